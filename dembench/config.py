@@ -1,0 +1,288 @@
+"""Scene specs: TOML or a dict -> frozen dataclasses. All input validation lives here.
+
+A bad field raises `SceneError` with one line naming the field, the value given and what is allowed,
+e.g. ``material.poisson_ratio = 0.7: must be in [0, 0.5)``. Units are SI throughout.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
+SHAPES = ("sphere",)  # shapes the engine can run; later issues extend this
+
+
+class SceneError(ValueError):
+    """A scene or experiment field is missing, malformed or out of range (message: one line)."""
+
+
+@dataclass(frozen=True)
+class Material:
+    density: float = 2650.0          # kg/m^3
+    youngs_modulus: float = 4.5e10   # Pa
+    poisson_ratio: float = 0.25
+    friction: float = 0.5            # Coulomb coefficient, particle-particle and particle-wall
+    restitution: float = 0.7         # normal coefficient of restitution; 1.0 = undamped
+
+
+@dataclass(frozen=True)
+class Box:
+    lo: tuple[float, float, float]
+    hi: tuple[float, float, float]
+    walls: tuple[str, ...] = FACES   # faces that carry a rigid wall of the particles' material
+
+
+@dataclass(frozen=True)
+class ParticleSpec:
+    axes: tuple[float, ...]                      # 1 value (sphere), 3 (ellipsoid) or 6 (poly-ellipsoid), m
+    position: tuple[float, float, float]
+    velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    orientation: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)   # unit quaternion (w, x, y, z)
+    angular_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Generate:
+    shape: str
+    count: int
+    axes: tuple[float, ...]          # nominal semi-axes, m
+    size_spread: float = 0.0         # sizes uniform in axes * [1 - s, 1 + s]
+    speed: float = 0.0               # each velocity component uniform in [-speed, speed], m/s
+    spacing: float = 1.05            # lattice spacing as a multiple of the largest diameter
+    lo: tuple[float, float, float] | None = None   # region filled by the lattice (default: the box)
+    hi: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Scene:
+    dt: float
+    steps: int
+    material: Material = field(default_factory=Material)
+    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    search: str = "cells"
+    seed: int = 1
+    box: Box | None = None
+    particles: tuple[ParticleSpec, ...] = ()
+    generate: Generate | None = None
+    allow_unstable: bool = False     # run even when dt is above the critical time step
+    max_overlap: float = 0.05        # stop when an overlap exceeds this fraction of the smaller radius
+    name: str = "scene"
+
+
+class _Table:
+    """Typed reads from one TOML table; remembers which keys were used so unknown ones are refused."""
+
+    def __init__(self, data: dict, where: str):
+        if not isinstance(data, dict):
+            raise SceneError(f"{where or 'scene'} = {data!r}: must be a table")
+        self.data, self.where, self.used = data, where, set()
+
+    def _name(self, key):
+        return f"{self.where}.{key}" if self.where else key
+
+    def has(self, key):
+        return key in self.data
+
+    def raw(self, key, default=None):
+        self.used.add(key)
+        return self.data.get(key, default)
+
+    def number(self, key, default=None, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
+        self.used.add(key)
+        if key not in self.data:
+            if default is None:
+                raise SceneError(f"{self._name(key)}: missing (required)")
+            return default
+        v = self.data[key]
+        kind = "an integer" if integer else "a number"
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
+            raise SceneError(f"{self._name(key)} = {v!r}: must be {kind}")
+        if not math.isfinite(v):
+            raise SceneError(f"{self._name(key)} = {v!r}: must be finite")
+        bad = ((lo is not None and (v < lo or (lo_open and v == lo)))
+               or (hi is not None and (v > hi or (hi_open and v == hi))))
+        if bad:
+            left = "(" if lo_open else "["
+            right = ")" if hi_open else "]"
+            rng = f"{left}{lo if lo is not None else '-inf'}, {hi if hi is not None else 'inf'}{right}"
+            raise SceneError(f"{self._name(key)} = {v!r}: must be in {rng}")
+        return int(v) if integer else float(v)
+
+    def vector(self, key, length, default=None, *, sizes=None, positive=False):
+        self.used.add(key)
+        if key not in self.data:
+            if default is None:
+                raise SceneError(f"{self._name(key)}: missing (required)")
+            return default
+        v = self.data[key]
+        allowed = sizes or (length,)
+        want = " or ".join(str(s) for s in allowed)
+        if (not isinstance(v, list) or len(v) not in allowed
+                or not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)):
+            raise SceneError(f"{self._name(key)} = {v!r}: must be a list of {want} numbers")
+        if not all(math.isfinite(c) for c in v):
+            raise SceneError(f"{self._name(key)} = {v!r}: must be finite")
+        if positive and not all(c > 0 for c in v):
+            raise SceneError(f"{self._name(key)} = {v!r}: every value must be > 0")
+        return tuple(float(c) for c in v)
+
+    def choice(self, key, allowed, default=None):
+        self.used.add(key)
+        if key not in self.data:
+            if default is None:
+                raise SceneError(f"{self._name(key)}: missing (required)")
+            return default
+        v = self.data[key]
+        if v not in allowed:
+            raise SceneError(f"{self._name(key)} = {v!r}: allowed: {', '.join(allowed)}")
+        return v
+
+    def boolean(self, key, default):
+        self.used.add(key)
+        v = self.data.get(key, default)
+        if not isinstance(v, bool):
+            raise SceneError(f"{self._name(key)} = {v!r}: must be true or false")
+        return v
+
+    def finish(self, allowed_tables=()):
+        extra = sorted(set(self.data) - self.used - set(allowed_tables))
+        if extra:
+            allowed = sorted(self.used | set(allowed_tables))
+            raise SceneError(f"{self._name(extra[0])}: unknown key (allowed: {', '.join(allowed)})")
+
+
+def _material(data) -> Material:
+    t = _Table(data, "material")
+    m = Material(
+        density=t.number("density", Material.density, lo=0, lo_open=True),
+        youngs_modulus=t.number("youngs_modulus", Material.youngs_modulus, lo=0, lo_open=True),
+        poisson_ratio=t.number("poisson_ratio", Material.poisson_ratio, lo=0.0, hi=0.5, hi_open=True),
+        friction=t.number("friction", Material.friction, lo=0.0),
+        restitution=t.number("restitution", Material.restitution, lo=0.0, hi=1.0, lo_open=True),
+    )
+    t.finish()
+    return m
+
+
+def _box(data) -> Box:
+    t = _Table(data, "box")
+    lo = t.vector("lo", 3)
+    hi = t.vector("hi", 3)
+    for k in range(3):
+        if not hi[k] > lo[k]:
+            raise SceneError(f"box.hi = {list(hi)}: must exceed box.lo = {list(lo)} on every axis")
+    walls = t.raw("walls", True)
+    if walls is True:
+        faces = FACES
+    elif walls is False:
+        faces = ()
+    elif isinstance(walls, list) and all(w in FACES for w in walls) and len(set(walls)) == len(walls):
+        faces = tuple(f for f in FACES if f in walls)
+    else:
+        raise SceneError(f"box.walls = {walls!r}: allowed: true, false or a list of distinct faces from "
+                         f"{', '.join(FACES)}")
+    t.finish()
+    return Box(lo=lo, hi=hi, walls=faces)
+
+
+def _shape_of_axes(axes: tuple[float, ...]) -> str:
+    if len(set(axes)) == 1:
+        return "sphere"
+    return "ellipsoid" if len(axes) == 3 else "poly-ellipsoid"
+
+
+def _check_shape_supported(shape: str, where: str, value):
+    if shape not in SHAPES:
+        raise SceneError(f"{where} = {value!r}: {shape} particles are not supported yet "
+                         f"(allowed: {', '.join(SHAPES)})")
+
+
+def _particle(data, k) -> ParticleSpec:
+    where = f"particle[{k}]"
+    t = _Table(data, where)
+    axes = t.vector("axes", 1, sizes=(1, 3, 6), positive=True)
+    _check_shape_supported(_shape_of_axes(axes), f"{where}.axes", list(axes))
+    q = t.vector("orientation", 4, ParticleSpec.orientation)
+    norm = math.sqrt(sum(c * c for c in q))
+    if norm == 0:
+        raise SceneError(f"{where}.orientation = {list(q)}: must be a non-zero quaternion (w, x, y, z)")
+    p = ParticleSpec(axes=axes, position=t.vector("position", 3),
+                     velocity=t.vector("velocity", 3, ParticleSpec.velocity),
+                     orientation=tuple(c / norm for c in q),
+                     angular_velocity=t.vector("angular_velocity", 3, ParticleSpec.angular_velocity))
+    t.finish()
+    return p
+
+
+def _generate(data, box: Box | None) -> Generate:
+    t = _Table(data, "generate")
+    shape = t.choice("shape", ("sphere", "ellipsoid", "poly-ellipsoid"))
+    _check_shape_supported(shape, "generate.shape", shape)
+    sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,)}[shape]
+    g = Generate(
+        shape=shape,
+        count=t.number("count", None, lo=0, integer=True),
+        axes=t.vector("axes", sizes[0], sizes=sizes, positive=True),
+        size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
+        speed=t.number("speed", 0.0, lo=0.0),
+        spacing=t.number("spacing", 1.05, lo=1.0, hi=10.0, lo_open=True),
+        lo=t.vector("lo", 3) if t.has("lo") else None,
+        hi=t.vector("hi", 3) if t.has("hi") else None,
+    )
+    t.finish()
+    if (g.lo is None or g.hi is None) and box is None:
+        raise SceneError("generate: needs a [box] or its own generate.lo and generate.hi to place particles in")
+    return g
+
+
+def scene_from_dict(data: dict, name: str = "scene") -> Scene:
+    """Validate a scene dict (the TOML's content) and return the frozen Scene."""
+    from .search import STRATEGIES   # the registry is the one list of search names
+
+    t = _Table(data, "")
+    box = _box(t.raw("box")) if t.has("box") else None
+    plist = t.raw("particle", [])
+    if not isinstance(plist, list):
+        raise SceneError(f"particle = {plist!r}: must be an array of tables ([[particle]])")
+    particles = tuple(_particle(p, k) for k, p in enumerate(plist))
+    generate = _generate(t.raw("generate"), box) if t.has("generate") else None
+    if not particles and (generate is None or generate.count == 0):
+        raise SceneError("scene: no particles (give [[particle]] tables or a [generate] table with count > 0)")
+    scene = Scene(
+        dt=t.number("dt", None, lo=0.0, lo_open=True),
+        steps=t.number("steps", 0, lo=0, integer=True),
+        material=_material(t.raw("material", {})),
+        gravity=t.vector("gravity", 3, (0.0, 0.0, -9.81)),
+        search=t.choice("search", tuple(STRATEGIES), "cells"),
+        seed=t.number("seed", 1, lo=0, integer=True),
+        box=box,
+        particles=particles,
+        generate=generate,
+        allow_unstable=t.boolean("allow_unstable", False),
+        max_overlap=t.number("max_overlap", 0.05, lo=0.0, hi=1.0, lo_open=True),
+        name=str(name),
+    )
+    t.finish(allowed_tables=("box", "particle", "generate", "material"))
+    if box is not None:
+        for k, p in enumerate(particles):
+            if not all(box.lo[d] <= p.position[d] <= box.hi[d] for d in range(3)):
+                raise SceneError(f"particle[{k}].position = {list(p.position)}: outside the box "
+                                 f"{list(box.lo)} .. {list(box.hi)}")
+    return scene
+
+
+def load_toml(path) -> dict:
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise SceneError(f"{path}: no such scene file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML ({exc})") from None
+
+
+def scene_from_toml(path) -> Scene:
+    return scene_from_dict(load_toml(path), name=Path(path).stem)

@@ -1,0 +1,172 @@
+"""Contact forces: Hertz normal, Mindlin tangential spring with history and Coulomb cap, viscous damping.
+
+One contact law (`contact_force`) serves particle-particle and particle-wall contacts; see
+`material.py` for the constants. Per contact, with normal n from body i to body j and v the velocity of
+j's contact point relative to i's:
+    F_n   = max(0, 4/3 E* sqrt(R*) d^1.5 - eta_n (v . n))             (never attractive)
+    xi    = rotated into the current tangent plane (length kept), then xi += v_t dt
+    F_t   = -k_t xi - eta_t v_t,  capped at mu F_n (then xi = -F_t / k_t: the spring holds the cap)
+The force on j is F_n n + F_t, on i its opposite; torques are (point - x) x F.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def contact_force(depth, nx, ny, nz, r_star, m_star, vx, vy, vz, xi, e_star, g_star, gamma, mu, dt,
+                  tangential):
+    """Force on body j (fx, fy, fz), its normal part fn (N), and the elastic energy (J) of one contact.
+    xi (3,) is the tangential spring (m), updated in place when `tangential`."""
+    a = math.sqrt(r_star * depth)
+    s_n = 2.0 * e_star * a
+    vn = vx * nx + vy * ny + vz * nz
+    f_el = 4.0 / 3.0 * e_star * math.sqrt(r_star) * depth * math.sqrt(depth)
+    fn = f_el - gamma * math.sqrt(m_star * s_n) * vn
+    if fn < 0.0:
+        fn = 0.0
+    energy = 0.4 * f_el * depth
+    fx, fy, fz = fn * nx, fn * ny, fn * nz
+    if not tangential:
+        return fx, fy, fz, fn, energy
+    # keep the stored spring in the current tangent plane, at its length
+    old = math.sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
+    p = xi[0] * nx + xi[1] * ny + xi[2] * nz
+    sx, sy, sz = xi[0] - p * nx, xi[1] - p * ny, xi[2] - p * nz
+    new = math.sqrt(sx * sx + sy * sy + sz * sz)
+    if new > 0.0:
+        scale = old / new
+        sx, sy, sz = sx * scale, sy * scale, sz * scale
+    tx, ty, tz = vx - vn * nx, vy - vn * ny, vz - vn * nz
+    sx += tx * dt
+    sy += ty * dt
+    sz += tz * dt
+    k_t = 8.0 * g_star * a
+    eta_t = gamma * math.sqrt(m_star * k_t)
+    ftx = -k_t * sx - eta_t * tx
+    fty = -k_t * sy - eta_t * ty
+    ftz = -k_t * sz - eta_t * tz
+    ft = math.sqrt(ftx * ftx + fty * fty + ftz * ftz)
+    cap = mu * fn
+    if ft > cap:
+        if ft > 0.0:
+            r = cap / ft
+            ftx, fty, ftz = ftx * r, fty * r, ftz * r
+        sx, sy, sz = -ftx / k_t, -fty / k_t, -ftz / k_t
+    xi[0], xi[1], xi[2] = sx, sy, sz
+    energy += 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
+    return fx + ftx, fy + fty, fz + ftz, fn, energy
+
+
+@njit(cache=True)
+def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
+    """Add sign * F at point p to body i's force and torque."""
+    fx, fy, fz = sign * fx, sign * fy, sign * fz
+    f[i, 0] += fx
+    f[i, 1] += fy
+    f[i, 2] += fz
+    rx, ry, rz = px - x[i, 0], py - x[i, 1], pz - x[i, 2]
+    t[i, 0] += ry * fz - rz * fy
+    t[i, 1] += rz * fx - rx * fz
+    t[i, 2] += rx * fy - ry * fx
+
+
+@njit(cache=True)
+def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, point, radius, count,
+                e_star, g_star, gamma, mu, dt, tangential,
+                h_count, h_partner, h_spring, n_count, n_partner, n_spring, f, t, fn_out, ft_out):
+    """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows.
+
+    Springs are read from (h_count, h_partner, h_spring) and written to (n_count, n_partner, n_spring)
+    (see history.py). Returns (elastic energy J, slots needed, largest overlap / smaller radius, its contact).
+    """
+    slots = n_partner.shape[1]
+    for k in range(n_count.shape[0]):
+        n_count[k] = 0
+    need = 0
+    energy = 0.0
+    worst, worst_k = 0.0, -1
+    xi = np.zeros(3)
+    for c in range(count):
+        i, j = ci[c], cj[c]
+        nx, ny, nz = normal[c, 0], normal[c, 1], normal[c, 2]
+        px, py, pz = point[c, 0], point[c, 1], point[c, 2]
+        # contact-point velocity of j relative to i
+        rix, riy, riz = px - x[i, 0], py - x[i, 1], pz - x[i, 2]
+        rjx, rjy, rjz = px - x[j, 0], py - x[j, 1], pz - x[j, 2]
+        vx = (v[j, 0] + w[j, 1] * rjz - w[j, 2] * rjy) - (v[i, 0] + w[i, 1] * riz - w[i, 2] * riy)
+        vy = (v[j, 1] + w[j, 2] * rjx - w[j, 0] * rjz) - (v[i, 1] + w[i, 2] * rix - w[i, 0] * riz)
+        vz = (v[j, 2] + w[j, 0] * rjy - w[j, 1] * rjx) - (v[i, 2] + w[i, 0] * riy - w[i, 1] * rix)
+        m_star = mass[i] * mass[j] / (mass[i] + mass[j])
+        owner, other = (i, ids[j]) if ids[i] < ids[j] else (j, ids[i])
+        sign = 1.0 if owner == i else -1.0   # springs are stored as j-relative-to-i of the id order
+        xi[0] = xi[1] = xi[2] = 0.0
+        if tangential:
+            for s in range(h_count[owner]):
+                if h_partner[owner, s] == other:
+                    xi[0] = sign * h_spring[owner, s, 0]
+                    xi[1] = sign * h_spring[owner, s, 1]
+                    xi[2] = sign * h_spring[owner, s, 2]
+                    break
+        fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], m_star, vx, vy, vz, xi,
+                                          e_star, g_star, gamma, mu, dt, tangential)
+        energy += e
+        if tangential:
+            s = n_count[owner]
+            n_count[owner] = s + 1
+            if s + 1 > need:
+                need = s + 1
+            if s < slots:
+                n_partner[owner, s] = other
+                n_spring[owner, s, 0] = sign * xi[0]
+                n_spring[owner, s, 1] = sign * xi[1]
+                n_spring[owner, s, 2] = sign * xi[2]
+        fn_out[c] = fn
+        ft_out[c, 0] = fx - fn * nx
+        ft_out[c, 1] = fy - fn * ny
+        ft_out[c, 2] = fz - fn * nz
+        if i < n_owned:
+            _apply(f, t, i, -1.0, fx, fy, fz, px, py, pz, x)
+        if j < n_owned:
+            _apply(f, t, j, 1.0, fx, fy, fz, px, py, pz, x)
+        ratio = depth[c] / min(r_bound[i], r_bound[j])
+        if ratio > worst:
+            worst, worst_k = ratio, c
+    return energy, need, worst, worst_k
+
+
+@njit(cache=True)
+def wall_forces(x, v, w, mass, r_bound, ci, cj, depth, normal, point, radius, count,
+                e_star, g_star, gamma, mu, dt, tangential, step, wall_spring, wall_step, f, t, fn_out, ft_out):
+    """Accumulate the forces of `count` particle-wall contacts (cj = wall index) into f, t.
+    The wall is body j, at rest. Returns (elastic energy J, largest overlap / radius, its contact)."""
+    energy = 0.0
+    worst, worst_k = 0.0, -1
+    xi = np.zeros(3)
+    for c in range(count):
+        i, wall = ci[c], cj[c]
+        nx, ny, nz = normal[c, 0], normal[c, 1], normal[c, 2]
+        px, py, pz = point[c, 0], point[c, 1], point[c, 2]
+        rx, ry, rz = px - x[i, 0], py - x[i, 1], pz - x[i, 2]
+        vx = -(v[i, 0] + w[i, 1] * rz - w[i, 2] * ry)
+        vy = -(v[i, 1] + w[i, 2] * rx - w[i, 0] * rz)
+        vz = -(v[i, 2] + w[i, 0] * ry - w[i, 1] * rx)
+        if tangential and wall_step[i, wall] == step - 1:
+            xi[0], xi[1], xi[2] = wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2]
+        else:
+            xi[0] = xi[1] = xi[2] = 0.0
+        fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], mass[i], vx, vy, vz, xi,
+                                          e_star, g_star, gamma, mu, dt, tangential)
+        energy += e
+        wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2] = xi[0], xi[1], xi[2]
+        wall_step[i, wall] = step
+        fn_out[c] = fn
+        ft_out[c, 0] = fx - fn * nx
+        ft_out[c, 1] = fy - fn * ny
+        ft_out[c, 2] = fz - fn * nz
+        _apply(f, t, i, -1.0, fx, fy, fz, px, py, pz, x)
+        ratio = depth[c] / r_bound[i]
+        if ratio > worst:
+            worst, worst_k = ratio, c
+    return energy, worst, worst_k

@@ -1,0 +1,61 @@
+"""Scene builders: particles from a Scene (explicit and lattice-generated), walls from its box."""
+from __future__ import annotations
+
+import numpy as np
+
+from .config import Scene, SceneError
+from .particles import Particles, expand_axes
+from .shapes import Walls
+
+
+def walls_of(scene: Scene) -> Walls:
+    if scene.box is None or not scene.box.walls:
+        return Walls(np.zeros((0, 3)), np.zeros(0), ())
+    return Walls.box(scene.box.lo, scene.box.hi, scene.box.walls)
+
+
+def lattice_sites(lo, hi, spacing: float) -> np.ndarray:
+    """Simple-cubic sites (k,3) in the region lo..hi (m) at `spacing` (m), x fastest, then y, then z."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    counts = np.floor((hi - lo) / spacing + 1e-9).astype(int)
+    if np.any(counts < 1):
+        return np.zeros((0, 3))
+    axes = [lo[d] + spacing * (0.5 + np.arange(counts[d])) for d in range(3)]
+    z, y, x = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
+    return np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
+
+
+def build_particles(scene: Scene) -> Particles:
+    """Explicit [[particle]] entries (ids 0..k-1, in order) followed by the [generate] lattice."""
+    rng = np.random.default_rng(scene.seed)
+    axes, x, v, w, q = [], [], [], [], []
+    for p in scene.particles:
+        axes.append(expand_axes(p.axes))
+        x.append(p.position)
+        v.append(p.velocity)
+        w.append(p.angular_velocity)
+        q.append(p.orientation)
+    g = scene.generate
+    if g is not None and g.count > 0:
+        base = expand_axes(g.axes)
+        scale = rng.uniform(1.0 - g.size_spread, 1.0 + g.size_spread, g.count)
+        gen_axes = base[None, :] * scale[:, None]
+        spacing = g.spacing * 2.0 * float(gen_axes.max())
+        lo = g.lo if g.lo is not None else scene.box.lo
+        hi = g.hi if g.hi is not None else scene.box.hi
+        sites = lattice_sites(lo, hi, spacing)
+        if sites.shape[0] < g.count:
+            raise SceneError(f"generate.count = {g.count}: only {sites.shape[0]} lattice sites fit in "
+                             f"{list(lo)} .. {list(hi)} at spacing {spacing:.4g} m (allowed: <= {sites.shape[0]})")
+        pos = sites[: g.count]
+        gap = spacing - 2.0 * gen_axes.max(axis=1)
+        pos = pos + rng.uniform(-0.25, 0.25, pos.shape) * gap[:, None]
+        axes.extend(gen_axes)
+        x.extend(pos)
+        v.extend(rng.uniform(-g.speed, g.speed, (g.count, 3)))
+        w.extend(np.zeros((g.count, 3)))
+        q.extend(np.tile([1.0, 0.0, 0.0, 0.0], (g.count, 1)))
+    n = len(axes)
+    return Particles.build(np.arange(n), np.array(axes).reshape(n, 6), np.array(x, float).reshape(n, 3),
+                           scene.material.density, v=np.array(v, float).reshape(n, 3),
+                           w=np.array(w, float).reshape(n, 3), q=np.array(q, float).reshape(n, 4))

@@ -1,0 +1,41 @@
+"""Contacts: the resolved touching pairs of one step (structure of arrays, reused between steps).
+
+For particle-particle contacts row k holds (capacity C, first `count` rows valid):
+    i, j     (C,)   int64    row indices of the two bodies (i < j); for wall contacts j is the wall index
+    depth    (C,)   float64  overlap delta >= 0, m
+    normal   (C,3)  float64  unit normal from body i to body j (for walls: from the body into the wall)
+    point    (C,3)  float64  contact point, world frame, m
+    radius   (C,)   float64  effective Hertz radius R*, m
+    fn       (C,)   float64  normal force magnitude (N), written by the force phase
+    ft       (C,3)  float64  tangential force on body j (N), written by the force phase
+"""
+from __future__ import annotations
+
+import numpy as np
+
+_FIELDS = {"i": ((), np.int64), "j": ((), np.int64), "depth": ((), np.float64), "normal": ((3,), np.float64),
+           "point": ((3,), np.float64), "radius": ((), np.float64), "fn": ((), np.float64),
+           "ft": ((3,), np.float64)}
+
+
+class Contacts:
+    def __init__(self, capacity: int = 256):
+        self.count = 0
+        self._alloc(max(int(capacity), 1))
+
+    def _alloc(self, cap):
+        for name, (tail, dtype) in _FIELDS.items():
+            setattr(self, name, np.zeros((cap,) + tail, dtype=dtype))
+
+    @property
+    def capacity(self) -> int:
+        return self.i.shape[0]
+
+    def reserve(self, cap: int):
+        """Make room for at least `cap` rows (contents are not kept)."""
+        if cap > self.capacity:
+            self._alloc(int(cap * 1.25) + 256)
+
+    def view(self) -> dict:
+        """The valid rows as a dict of array copies (for tests and output)."""
+        return {name: getattr(self, name)[: self.count].copy() for name in _FIELDS}

@@ -1,0 +1,270 @@
+"""The serial step loop with one timer per phase.
+
+Step (velocity-Verlet form of central difference; `integrate` is timed as one phase of two halves):
+    integrate   v += F/m dt/2; x += v dt
+    neighbor    pairs = search.pairs(x, r_bound)             candidate pairs (bounding spheres overlap)
+    resolution  contacts = resolve(pairs) and wall contacts   depth, normal, point, R*
+    force       F = m g + contact forces (tangential springs carried in ContactHistory)
+    integrate   v += F/m dt/2
+A run that goes unstable raises InstabilityError naming the step, the particle and the reason.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from .config import Scene, SceneError, scene_from_dict, scene_from_toml
+from .particles import Particles
+from .physics import ContactHistory, ContactLaw, critical_time_step
+from .physics.forces import pair_forces, wall_forces
+from .physics.integrate import drift, kick_spheres, reset_forces
+from .scene import build_particles, walls_of
+from .search import STRATEGIES
+from .shapes import Contacts, resolve_sphere_walls, resolve_spheres
+
+PHASES = ("neighbor", "resolution", "force", "integrate")
+ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
+ENERGY_BLOWUP_FACTOR = 10.0   # a run whose energy exceeds this multiple of its energy budget is unstable
+
+
+class InstabilityError(RuntimeError):
+    """The run went unstable: `step`, `particle` (global id) and `reason` say where and why."""
+
+    def __init__(self, step: int, particle, reason: str):
+        self.step, self.particle, self.reason = step, particle, reason
+        super().__init__(f"unstable at step {step}, particle {particle}: {reason}")
+
+
+class Simulation:
+    """A DEM run of one scene. `particles` is the live state (rows may be reordered; `gather()` sorts by id).
+
+    timers: seconds spent per phase over all steps run (JIT compilation is never included);
+    wall_time / cpu_time: seconds of whole steps (phases plus the driver between them).
+    counters: totals over the steps run of candidate pairs, contacts and wall contacts.
+    """
+
+    def __init__(self, scene: Scene, particles: Particles, comm=None):
+        if comm is not None and comm.Get_size() > 1:
+            raise SceneError(f"comm: {comm.Get_size()} ranks given; parallel runs are not implemented yet "
+                             "(allowed: None or a 1-rank communicator)")
+        kinds = set(np.unique(particles.kind).tolist())
+        if kinds - {0}:
+            raise SceneError("particles.kind: only spheres (kind 0) can be run by this version")
+        self.scene, self.particles, self.comm = scene, particles, comm
+        self.law = ContactLaw.from_material(scene.material)
+        self.walls = walls_of(scene)
+        self.search = STRATEGIES[scene.search].new()
+        n = particles.n
+        self.contacts = Contacts(4 * n + 16)
+        self.wall_contacts = Contacts(max(n * self.walls.count, 1))
+        self.history = ContactHistory(n, self.walls.count)
+        self.f = np.zeros((n, 3))
+        self.t = np.zeros((n, 3))
+        self.g = np.asarray(scene.gravity, dtype=np.float64)
+        self.time = 0.0
+        self.step_count = 0
+        self.timers = dict.fromkeys(PHASES, 0.0)
+        self.wall_time = 0.0          # whole steps, phases and the driver between them
+        self.cpu_time = 0.0
+        self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0}
+        self.max_overlap = 0.0        # largest overlap / smaller radius seen
+        self._elastic = 0.0
+        self._primed = False
+        self._warm = False
+        self.critical = self._critical_step()
+        if scene.dt > self.critical.dt and not scene.allow_unstable:
+            c = self.critical
+            raise SceneError(f"dt = {scene.dt:.4g}: above the critical time step {c.dt:.4g} s (Rayleigh "
+                             f"{c.rayleigh:.4g} s, Hertz limit {c.hertz:.4g} s at {c.speed:.3g} m/s); use "
+                             f"dt <= {c.dt:.4g} (0.1-0.3 of it is typical) or set allow_unstable = true")
+        self._energy_budget = None
+
+    # ---- construction -------------------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: dict, comm=None, name: str = "scene") -> "Simulation":
+        scene = scene_from_dict(data, name=name)
+        return cls(scene, build_particles(scene), comm=comm)
+
+    @classmethod
+    def from_toml(cls, path, comm=None) -> "Simulation":
+        scene = scene_from_toml(path)
+        return cls(scene, build_particles(scene), comm=comm)
+
+    def _critical_step(self):
+        p = self.particles
+        k = int(np.argmin(p.r_bound))
+        speed = 2.0 * float(np.sqrt((p.v ** 2).sum(axis=1)).max()) if p.n else 0.0
+        box = self.scene.box
+        if box is not None:
+            height = float(np.max(np.abs(np.asarray(box.hi) - np.asarray(box.lo))))
+            speed += math.sqrt(2.0 * float(np.linalg.norm(self.g)) * height)
+        return critical_time_step(float(p.r_bound[k]), float(p.mass[k]), self.scene.material, self.law, speed)
+
+    # ---- the step -------------------------------------------------------------------------------
+    def _contacts_and_forces(self):
+        """Neighbor estimate, resolution and forces at the current positions; returns the 3 phase times."""
+        p, sc, law = self.particles, self.scene, self.law
+        t0 = time.perf_counter()
+        pairs = self.search.pairs(p.x, p.r_bound)
+        t1 = time.perf_counter()
+        con, wcon = self.contacts, self.wall_contacts
+        con.reserve(pairs.shape[0])
+        con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
+                                    con.radius)
+        wcon.count = resolve_sphere_walls(p.x, p.r_bound, p.n, self.walls.normals, self.walls.offsets, wcon.i,
+                                          wcon.j, wcon.depth, wcon.normal, wcon.point, wcon.radius)
+        t2 = time.perf_counter()
+        tangential = law.friction > 0.0
+        h = self.history
+        while True:
+            reset_forces(self.f, self.t, p.mass, self.g, p.n)
+            nc, npart, nspring = h.next_buffers
+            e_pair, need, worst, worst_c = pair_forces(
+                p.id, p.x, p.v, p.w, p.mass, p.r_bound, p.n, con.i, con.j, con.depth, con.normal, con.point,
+                con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
+                h.count, h.partner, h.spring, nc, npart, nspring, self.f, self.t, con.fn, con.ft)
+            if need <= npart.shape[1]:
+                break
+            h.grow(2 * need)
+        h.swap()
+        e_wall, wworst, wworst_c = wall_forces(
+            p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
+            wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
+            self.step_count, h.wall_spring, h.wall_step, self.f, self.t, wcon.fn, wcon.ft)
+        t3 = time.perf_counter()
+        self._elastic = e_pair + e_wall
+        self.counters["pairs"] += pairs.shape[0]
+        self.counters["contacts"] += con.count
+        self.counters["wall_contacts"] += wcon.count
+        self._check_overlap(worst, worst_c, wworst, wworst_c)
+        return t1 - t0, t2 - t1, t3 - t2
+
+    def _check_overlap(self, worst, worst_c, wworst, wworst_c):
+        self.max_overlap = max(self.max_overlap, worst, wworst)
+        limit = self.scene.max_overlap
+        if worst <= limit and wworst <= limit:
+            return
+        p = self.particles
+        if worst >= wworst:
+            a, b = p.id[self.contacts.i[worst_c]], p.id[self.contacts.j[worst_c]]
+            what, ratio = f"pair ({a}, {b})", worst
+        else:
+            a = p.id[self.wall_contacts.i[wworst_c]]
+            what, ratio = f"wall {self.walls.names[self.wall_contacts.j[wworst_c]]}", wworst
+        raise InstabilityError(self.step_count, int(a),
+                               f"overlap {ratio:.3g} of the smaller radius in {what} exceeds max_overlap = "
+                               f"{limit:g}: time step {self.scene.dt:.3g} s too large for the impact speeds "
+                               f"(critical {self.critical.dt:.3g} s) or particles placed overlapping")
+
+    def _prime(self):
+        """Forces at the initial state (the first half-kick needs them); not timed."""
+        self.step_count = 0
+        self._contacts_and_forces()
+        for k in self.counters:
+            self.counters[k] = 0
+        self._energy_budget = self._budget()
+        self._primed = True
+
+    def _budget(self) -> float:
+        """Energy a stable run can never exceed: kinetic + elastic + the gravity drop across the box."""
+        e = self.energy()
+        p = self.particles
+        g = float(np.linalg.norm(self.g))
+        if self.scene.box is not None:
+            drop = float(np.max(np.asarray(self.scene.box.hi) - np.asarray(self.scene.box.lo)))
+        else:
+            drop = float(np.ptp(p.x, axis=0).max() if p.n else 0.0) + 1.0
+        return ENERGY_BLOWUP_FACTOR * (e["kinetic"] + e["elastic"] + float(p.mass.sum()) * g * drop) + 1e-300
+
+    def _step(self):
+        p, dt = self.particles, self.scene.dt
+        c0 = time.process_time()
+        t0 = time.perf_counter()
+        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n)
+        bad = drift(p.x, p.v, dt, p.n)
+        t1 = time.perf_counter()
+        self.step_count += 1
+        self.time += dt
+        if bad >= 0:
+            raise InstabilityError(self.step_count, int(p.id[bad]), "position is not finite (NaN or inf)")
+        t_nb, t_res, t_f = self._contacts_and_forces()
+        t2 = time.perf_counter()
+        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n)
+        t3 = time.perf_counter()
+        self.cpu_time += time.process_time() - c0
+        self.wall_time += t3 - t0
+        tm = self.timers
+        tm["neighbor"] += t_nb
+        tm["resolution"] += t_res
+        tm["force"] += t_f
+        tm["integrate"] += (t1 - t0) + (t3 - t2)
+        self.counters["steps"] += 1
+        if self.step_count % ENERGY_CHECK_EVERY == 0:
+            self._check_energy()
+
+    def _check_energy(self):
+        e = self.energy()
+        total = e["kinetic"] + e["elastic"]
+        if not math.isfinite(total) or total > self._energy_budget:
+            p = self.particles
+            ke = 0.5 * p.mass * (p.v ** 2).sum(axis=1)
+            k = int(np.nanargmax(np.where(np.isfinite(ke), ke, np.inf)))
+            raise InstabilityError(self.step_count, int(p.id[k]),
+                                   f"energy {total:.3g} J exceeds {ENERGY_BLOWUP_FACTOR:g}x the run's budget "
+                                   f"(energy blow-up: dt = {self.scene.dt:.3g} s, critical "
+                                   f"{self.critical.dt:.3g} s)")
+
+    def warm_up(self):
+        """Compile every kernel the step uses by stepping a throwaway copy, so no JIT lands in a timer."""
+        if not self._warm:
+            clone = copy.deepcopy(self)
+            clone._warm = True
+            clone.scene = replace(clone.scene, max_overlap=1.0)
+            try:
+                clone.run(1)
+            except InstabilityError:
+                pass
+            self._warm = True
+        return self
+
+    def run(self, steps: int | None = None, progress=None, progress_every: int = 100) -> "Simulation":
+        """Advance `steps` steps (default: the scene's). `progress(k)` is called with steps done so far."""
+        steps = self.scene.steps if steps is None else int(steps)
+        self.warm_up()
+        if not self._primed:
+            self._prime()
+        for k in range(steps):
+            self._step()
+            if progress is not None and ((k + 1) % progress_every == 0 or k + 1 == steps):
+                progress(k + 1)
+        return self
+
+    # ---- observables ----------------------------------------------------------------------------
+    def energy(self) -> dict:
+        """Energies (J): kinetic (translational + rotational), elastic (contact springs at the last force
+        evaluation), potential (gravity, relative to the origin) and their total."""
+        p = self.particles
+        trans = 0.5 * float(np.dot(p.mass, (p.v ** 2).sum(axis=1)))
+        rot = 0.5 * float((p.inertia * p.w ** 2).sum())
+        pot = -float(np.dot(p.mass, p.x @ self.g))
+        return {"kinetic": trans + rot, "translational": trans, "rotational": rot, "elastic": self._elastic,
+                "potential": pot, "total": trans + rot + self._elastic + pot}
+
+    def gather(self) -> Particles:
+        """All particles sorted by id (serial: a sorted copy of `particles`)."""
+        return self.particles.sorted_by_id()
+
+    def summary(self) -> dict:
+        """Per-step means of phase times and counts over the steps run so far."""
+        s = max(self.counters["steps"], 1)
+        e = self.energy()
+        out = {f"t_{k}": v / s for k, v in self.timers.items()}
+        out.update(steps=self.counters["steps"], t_step=self.wall_time / s,
+                   cpu_step=self.cpu_time / s, pairs=self.counters["pairs"] / s,
+                   contacts=self.counters["contacts"] / s, wall_contacts=self.counters["wall_contacts"] / s,
+                   kinetic=e["kinetic"], max_overlap=self.max_overlap, n=self.particles.n)
+        return out
