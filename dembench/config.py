@@ -68,6 +68,7 @@ class Scene:
     generate: Generate | None = None
     allow_unstable: bool = False     # run even when dt is above the critical time step
     max_overlap: float = 0.05        # stop when an overlap exceeds this fraction of the smaller radius
+    local_damping: float = 0.0       # Cundall local damping coefficient, for quasi-static preparation only
     name: str = "scene"
 
 
@@ -262,6 +263,7 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
         generate=generate,
         allow_unstable=t.boolean("allow_unstable", False),
         max_overlap=t.number("max_overlap", 0.05, lo=0.0, hi=1.0, lo_open=True),
+        local_damping=t.number("local_damping", 0.0, lo=0.0, hi=1.0, hi_open=True),
         name=str(name),
     )
     t.finish(allowed_tables=("box", "particle", "generate", "material"))

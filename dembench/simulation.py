@@ -164,8 +164,7 @@ class Simulation:
         """Forces at the initial state (the first half-kick needs them); not timed."""
         self.step_count = 0
         self._contacts_and_forces()
-        for k in self.counters:
-            self.counters[k] = 0
+        self.reset_timers()
         self._energy_budget = self._budget()
         self._primed = True
 
@@ -184,7 +183,7 @@ class Simulation:
         p, dt = self.particles, self.scene.dt
         c0 = time.process_time()
         t0 = time.perf_counter()
-        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n)
+        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n, self.scene.local_damping)
         bad = drift(p.x, p.v, dt, p.n)
         t1 = time.perf_counter()
         self.step_count += 1
@@ -193,7 +192,7 @@ class Simulation:
             raise InstabilityError(self.step_count, int(p.id[bad]), "position is not finite (NaN or inf)")
         t_nb, t_res, t_f = self._contacts_and_forces()
         t2 = time.perf_counter()
-        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n)
+        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n, self.scene.local_damping)
         t3 = time.perf_counter()
         self.cpu_time += time.process_time() - c0
         self.wall_time += t3 - t0
@@ -230,6 +229,13 @@ class Simulation:
                 pass
             self._warm = True
         return self
+
+    def reset_timers(self):
+        """Zero the phase timers and counters (e.g. after warm-up steps that should not be measured)."""
+        self.timers = dict.fromkeys(PHASES, 0.0)
+        self.wall_time = self.cpu_time = 0.0
+        for k in self.counters:
+            self.counters[k] = 0
 
     def run(self, steps: int | None = None, progress=None, progress_every: int = 100) -> "Simulation":
         """Advance `steps` steps (default: the scene's). `progress(k)` is called with steps done so far."""

@@ -4,6 +4,7 @@ Spheres rotate with w += T/I dt/2 (isotropic inertia; a sphere's orientation cha
 not integrated)."""
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -17,14 +18,21 @@ def reset_forces(f, t, mass, g, n_owned):
 
 
 @njit(cache=True)
-def kick_spheres(v, w, f, t, mass, inertia, h, n_owned):
-    """v += f/m h, w += t/I h for rows < n_owned (h in s; inertia (n,3), isotropic for spheres)."""
+def kick_spheres(v, w, f, t, mass, inertia, h, n_owned, alpha):
+    """v += f/m h, w += t/I h for rows < n_owned (h in s; inertia (n,3), isotropic for spheres).
+
+    alpha > 0 applies Cundall's local damping, f_d - alpha |f_d| sign(v_d) per component (and likewise
+    for torques): a preparation tool for quasi-static packing, off (0) in dynamic runs."""
     for i in range(n_owned):
         a = h / mass[i]
         b = h / inertia[i, 0]
         for d in range(3):
-            v[i, d] += f[i, d] * a
-            w[i, d] += t[i, d] * b
+            fd, td = f[i, d], t[i, d]
+            if alpha > 0.0:
+                fd -= alpha * abs(fd) * np.sign(v[i, d])
+                td -= alpha * abs(td) * np.sign(w[i, d])
+            v[i, d] += fd * a
+            w[i, d] += td * b
 
 
 @njit(cache=True)

@@ -1,0 +1,1 @@
+"""Benchmarks: settled beds and the sweep runner."""

@@ -1,0 +1,156 @@
+"""Settled beds: the packed state every timing point starts from, deposited once and cached as HDF5.
+
+The paper times steps on a packed bed (≈ 3-4 contacts per particle). Protocol (version BED_PROTOCOL):
+1. n particles of the paper's material and sizes (radius or major semi-axis 1.0-1.4 mm, E = 45 GPa,
+   nu = 0.25, mu = 0.5, rho = 2650, restitution 0.5) on a simple-cubic lattice (spacing 1.05 largest
+   diameters, random jitter) filling a square column of k x k sites, k = ceil(n^(1/3)), walls on all faces.
+2. Settle under gravity through the STAGES: first with the Young's modulus softened 100 times (so the
+   time step, 0.2 of each stage's critical step, is 10 times longer while the bed falls), then stiffened
+   10 times per stage with Cundall local damping 0.3 absorbing the energy each stiffening releases,
+   and last at the real modulus with no local damping: the scene the timings run. Each stage runs until
+   the mean kinetic energy per particle is below KE_BOUND * m g r (means over particles) and the
+   unbalanced force (mean net force / mean contact force) is below UNBALANCED_BOUND: static equilibrium.
+   (A single jump from soft to stiff would release the soft overlaps' energy times the stiffening
+   factor and blow the bed apart.)
+Beds are keyed by (shape, n, seed, protocol) and stored with their provenance (steps, time, coordination
+number, packing fraction, host, version).
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import scene_from_dict
+from ..io.hdf5 import read_particles, write_particles
+from ..io.meta import metadata
+from ..particles import Particles
+from ..search import STRATEGIES
+from ..simulation import Simulation
+
+BED_PROTOCOL = 1
+STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
+DT_FRACTION = 0.2
+KE_BOUND = 1e-3
+UNBALANCED_BOUND = 0.01
+MAX_STEPS = 400_000
+PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
+                  "restitution": 0.5}
+SHAPE_AXES = {"sphere": [1.2e-3]}     # nominal semi-axes; sizes spread +-1/6: 1.0-1.4 mm
+SIZE_SPREAD = 1.0 / 6.0
+LATTICE_SPACING = 1.05
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("DEMBENCH_CACHE", Path.home() / ".cache" / "dembench")) / "beds"
+
+
+def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
+              local_damping: float = 0.0) -> dict:
+    """The bed's scene as a dict: box, material (modulus divided by `softening`), generator; dt is set to
+    0.2 of the critical step."""
+    if shape not in SHAPE_AXES:
+        raise ValueError(f"shape = {shape!r}: allowed: {', '.join(SHAPE_AXES)}")
+    axes = SHAPE_AXES[shape]
+    spacing = LATTICE_SPACING * 2.0 * max(axes) * (1.0 + SIZE_SPREAD)
+    k = max(math.ceil(n ** (1.0 / 3.0)), 1)
+    layers = math.ceil(n / (k * k))
+    width = k * spacing
+    height = (layers + 1) * spacing
+    material = dict(PAPER_MATERIAL)
+    material["youngs_modulus"] /= softening
+    scene = {"dt": 1.0, "steps": 0, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": seed,
+             "material": material, "allow_unstable": True, "local_damping": local_damping,
+             "box": {"lo": [0.0, 0.0, 0.0], "hi": [width, width, height]},
+             "generate": {"shape": shape, "count": n, "axes": list(axes), "size_spread": SIZE_SPREAD,
+                          "spacing": LATTICE_SPACING}}
+    probe = Simulation.from_dict(scene)
+    scene["dt"] = DT_FRACTION * probe.critical.dt
+    scene["allow_unstable"] = False
+    return scene
+
+
+def unbalanced_force(sim: Simulation) -> float:
+    """Mean net force on a particle over the mean contact normal force (the usual quasi-static
+    equilibrium measure; Yade's unbalancedForce). inf when there are no contacts."""
+    fn = np.concatenate([sim.contacts.fn[: sim.contacts.count], sim.wall_contacts.fn[: sim.wall_contacts.count]])
+    if fn.size == 0 or fn.mean() == 0.0:
+        return float("inf")
+    return float(np.sqrt((sim.f ** 2).sum(axis=1)).mean() / fn.mean())
+
+
+def _settle(sim: Simulation, log, label: str) -> int:
+    """Run until the mean kinetic energy per particle is below KE_BOUND m g r and the unbalanced force is
+    below UNBALANCED_BOUND; returns the steps taken."""
+    p = sim.particles
+    g = float(np.linalg.norm(sim.g))
+    bound = KE_BOUND * float(p.mass.mean()) * g * float(p.r_bound.mean()) * p.n
+    chunk = 500
+    steps = 0
+    t0 = time.perf_counter()
+    while steps < MAX_STEPS:
+        sim.run(chunk)
+        steps += chunk
+        ke = sim.energy()["kinetic"]
+        unbalanced = unbalanced_force(sim)
+        if log and steps % (20 * chunk) == 0:
+            log(f"  {label}: step {steps}, kinetic {ke:.3g} J (bound {bound:.3g}), unbalanced force "
+                f"{unbalanced:.3g} (bound {UNBALANCED_BOUND:g}), {time.perf_counter() - t0:.0f} s")
+        if ke < bound and unbalanced < UNBALANCED_BOUND and steps >= 2 * chunk:
+            return steps
+    raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
+
+
+def bed_statistics(sim: Simulation) -> dict:
+    """Coordination number (particle-particle contacts per particle x 2), candidate pairs per particle, and
+    the packing fraction of the bed's interior, by sampling points away from the walls and the top."""
+    p = sim.particles
+    n = p.n
+    con = sim.contacts.count
+    pairs = STRATEGIES["cells"].pairs(p.x, p.r_bound).shape[0]
+    d = 2.0 * float(p.r_bound.max())
+    lo = np.asarray(sim.scene.box.lo) + d
+    hi = np.array([sim.scene.box.hi[0] - d, sim.scene.box.hi[1] - d, float((p.x[:, 2] + p.r_bound).max()) - 2 * d])
+    phi = float("nan")
+    if np.all(hi > lo):
+        rng = np.random.default_rng(0)
+        pts = rng.uniform(lo, hi, (20000, 3))
+        x = np.vstack([p.x, pts])
+        r = np.concatenate([p.r_bound, np.zeros(len(pts))])
+        hit = STRATEGIES["cells"].pairs(x, r)
+        inside = np.unique(hit[hit[:, 1] >= n, 1])
+        phi = len(inside) / len(pts)
+    return {"coordination": 2.0 * con / max(n, 1), "pairs_per_particle": pairs / max(n, 1),
+            "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}
+
+
+def deposit(shape: str, n: int, seed: int, log=None) -> tuple[dict, Particles, dict]:
+    """Build a settled bed from scratch (the protocol of this module's docstring)."""
+    t0 = time.perf_counter()
+    particles, steps, sim = None, [], None
+    for softening, damping in STAGES:
+        scene = bed_scene(shape, n, seed, softening=softening, local_damping=damping)
+        sim = (Simulation.from_dict(scene) if particles is None
+               else Simulation(scene_from_dict(scene), particles))
+        steps.append(_settle(sim, log, f"E/{softening:g}, local damping {damping:g}"))
+        particles = sim.particles
+    info = {"shape": shape, "n": n, "seed": seed, "protocol": BED_PROTOCOL, "stages": STAGES,
+            "stage_steps": steps, "dt": scene["dt"], "build_seconds": time.perf_counter() - t0,
+            **bed_statistics(sim), **metadata()}
+    return scene, sim.gather(), info
+
+
+def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None):
+    """(scene dict, Particles, info) of the settled bed, from the cache or deposited now and cached."""
+    path = (cache or cache_dir()) / f"{shape}-n{n}-seed{seed}-p{BED_PROTOCOL}.h5"
+    if path.exists():
+        particles, attrs = read_particles(path)
+        return attrs["scene"], particles, attrs["info"]
+    if log:
+        log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}")
+    scene, particles, info = deposit(shape, n, seed, log)
+    write_particles(path, particles, {"scene": scene, "info": info})
+    return scene, particles, info

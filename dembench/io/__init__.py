@@ -1,0 +1,1 @@
+"""Files: the sweep result store (CSV, atomic), particle snapshots (HDF5), run metadata."""

@@ -1,0 +1,40 @@
+"""Particle state in HDF5: one dataset per Particles field, attributes for provenance; written atomically."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import fields
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..particles import Particles
+
+
+def write_particles(path, particles: Particles, attrs: dict):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as h:
+            g = h.create_group("particles")
+            for f in fields(Particles):
+                g.create_dataset(f.name, data=getattr(particles, f.name))
+            for k, v in attrs.items():
+                h.attrs[k] = json.dumps(v)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_particles(path) -> tuple[Particles, dict]:
+    with h5py.File(path, "r") as h:
+        g = h["particles"]
+        p = Particles(**{f.name: np.array(g[f.name]) for f in fields(Particles)})
+        attrs = {k: json.loads(v) for k, v in h.attrs.items()}
+    return p, attrs
