@@ -106,13 +106,14 @@ def _settle(sim: Simulation, log, label: str) -> int:
 
 def bed_statistics(sim: Simulation) -> dict:
     """Coordination number (particle-particle contacts per particle x 2), candidate pairs per particle, and
-    the packing fraction of the bed's interior, by sampling points away from the walls and the top."""
+    the packing fraction sampled by 20,000 points in the bed below its rough top (two radii under the
+    highest surface) and one radius in from the side walls."""
     p = sim.particles
     n = p.n
     con = sim.contacts.count
     pairs = STRATEGIES["cells"].pairs(p.x, p.r_bound).shape[0]
-    d = 2.0 * float(p.r_bound.max())
-    lo = np.asarray(sim.scene.box.lo) + d
+    d = float(p.r_bound.max())
+    lo = np.asarray(sim.scene.box.lo) + np.array([d, d, 0.0])
     hi = np.array([sim.scene.box.hi[0] - d, sim.scene.box.hi[1] - d, float((p.x[:, 2] + p.r_bound).max()) - 2 * d])
     phi = float("nan")
     if np.all(hi > lo):

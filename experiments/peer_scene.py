@@ -1,0 +1,33 @@
+"""The peer sphere scene of ../shared/peers/liggghts (n^3 spheres, LIGGGHTS' parameters) as a dembench scene.
+
+Reads the identical initial state written by that folder's gen_scene.py (scenes/scene_n{n}.txt: x y z vx
+vy vz). Restitution: LIGGGHTS' damping for its input e = 0.5 is gamma = 2 sqrt(5/6) beta(0.5); dembench
+calibrates gamma to the restitution it is given, so the scene asks for the restitution that gives the same
+gamma (0.5503 with a non-attractive normal force), and the two codes damp contacts identically.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from dembench.physics.material import _hertz_restitution
+
+R, RHO, E, NU, MU, EN, DT, SPACING = 1.0e-3, 2500.0, 5.0e7, 0.3, 0.5, 0.5, 1.0e-5, 2.05e-3
+
+
+def liggghts_equivalent_restitution(en: float = EN) -> float:
+    beta = -math.log(en) / math.sqrt(math.log(en) ** 2 + math.pi ** 2)
+    return float(_hertz_restitution(2.0 * math.sqrt(5.0 / 6.0) * beta, 1e-4))
+
+
+def peer_scene(txt: Path, n: int, search: str = "cells") -> dict:
+    data = np.loadtxt(txt)
+    L = n * SPACING
+    return {"dt": DT, "steps": 1000, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": 12345 + n,
+            "material": {"density": RHO, "youngs_modulus": E, "poisson_ratio": NU, "friction": MU,
+                         "restitution": liggghts_equivalent_restitution()},
+            "box": {"lo": [0.0, 0.0, 0.0], "hi": [L, L, L]},
+            "particle": [{"axes": [R], "position": row[:3].tolist(), "velocity": row[3:6].tolist()}
+                         for row in data]}

@@ -1,0 +1,99 @@
+"""Settled beds, the sweep runner's rows and resume, the atomic result store, and the CLI."""
+import os
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from dembench.bench import beds
+from dembench.bench.runner import COLUMNS, sweep
+from dembench.cli import main
+from dembench.io.store import append_rows, read_rows
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    path = tmp_path_factory.mktemp("cache")
+    old = os.environ.get("DEMBENCH_CACHE")
+    os.environ["DEMBENCH_CACHE"] = str(path)
+    yield path
+    if old is None:
+        del os.environ["DEMBENCH_CACHE"]
+    else:
+        os.environ["DEMBENCH_CACHE"] = old
+
+
+def test_bed_is_settled_packed_and_cached(cache, monkeypatch):
+    scene, particles, info = beds.settled_bed("sphere", 40, seed=1)
+    assert particles.n == 40 and np.array_equal(particles.id, np.arange(40))
+    assert np.all(np.sqrt((particles.v ** 2).sum(axis=1)) < 0.05)
+    assert info["coordination"] > 2.0, info
+    assert 0.45 < info["packing_fraction"] < 0.70, info
+    assert 1.0e-3 * 0.999 <= particles.r_bound.min() and particles.r_bound.max() <= 1.4e-3 * 1.001
+
+    def never(*a, **k):
+        raise AssertionError("the cached bed was deposited again")
+    monkeypatch.setattr(beds, "deposit", never)
+    _, again, _ = beds.settled_bed("sphere", 40, seed=1)
+    assert np.array_equal(again.x, particles.x)
+
+
+def test_sweep_rows_and_resume(cache, tmp_path):
+    out = tmp_path / "rows.csv"
+    rows = sweep("sphere", [40], ["brute", "cells"], steps=5, warmup=2, repeats=1, out=out)
+    stored = read_rows(out)
+    assert len(rows) == 2 and len(stored) == 2
+    assert list(stored.columns[: len(COLUMNS)]) == COLUMNS
+    assert set(stored.search) == {"brute", "cells"}
+    assert (stored.nsf > 0).all() and (stored.nsf < 1).all()
+    assert (stored.pairs == stored.pairs.iloc[0]).all(), "both searches must see the same candidate pairs"
+    assert (stored.ranks == 1).all() and (stored.cg == 40).all() and (stored.host.str.len() > 0).all()
+    before = out.read_bytes()
+    again = sweep("sphere", [40], ["brute", "cells"], steps=5, warmup=2, repeats=1, out=out)
+    assert len(again) == 0 and out.read_bytes() == before, "resume re-measured finished points"
+    stored[stored.search == "brute"].to_csv(out, index=False)     # lose one point
+    third = sweep("sphere", [40], ["brute", "cells"], steps=5, warmup=2, repeats=1, out=out)
+    assert list(third.search) == ["cells"] and len(read_rows(out)) == 2
+
+
+def test_store_append_is_atomic(tmp_path, monkeypatch):
+    out = tmp_path / "r.csv"
+    append_rows(out, [{"a": 1, "b": 2}], ["a", "b"])
+    before = out.read_bytes()
+
+    def crash(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(os, "replace", crash)
+    with pytest.raises(KeyboardInterrupt):
+        append_rows(out, [{"a": 3, "b": 4}], ["a", "b"])
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["r.csv"], "temporary file left behind"
+    monkeypatch.undo()
+    append_rows(out, [{"a": 3, "b": 4}], ["a", "b"])
+    assert pd.read_csv(out).a.tolist() == [1, 3]
+
+
+def test_cli_run_prints_summary_and_refuses_bad_scenes(tmp_path):
+    from importlib import resources
+    runner = CliRunner()
+    scene = str(resources.files("dembench") / "examples" / "two_spheres.toml")
+    res = runner.invoke(main, ["run", scene, "--steps", "50"])
+    assert res.exit_code == 0, res.output
+    assert "steps/s" in res.output and "phase times" in res.output and "max overlap" in res.output
+    bad = tmp_path / "bad.toml"
+    bad.write_text((resources.files("dembench") / "examples" / "two_spheres.toml").read_text()
+                   .replace("poisson_ratio = 0.25", "poisson_ratio = 0.9"))
+    res = runner.invoke(main, ["run", str(bad)])
+    assert res.exit_code == 2
+    assert res.output.strip().splitlines() == ["dembench: material.poisson_ratio = 0.9: must be in [0.0, 0.5)"]
+
+
+def test_cli_sweep_writes_rows(cache, tmp_path):
+    out = tmp_path / "s.csv"
+    res = CliRunner().invoke(main, ["sweep", "--shape", "sphere", "--cg", "40", "--search", "cells",
+                                    "--steps", "3", "--warmup", "1", "--repeats", "1", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert len(read_rows(out)) == 1
+    res = CliRunner().invoke(main, ["sweep", "--search", "octree"])
+    assert res.exit_code == 2 and "allowed: brute, cells" in res.output

@@ -1,0 +1,79 @@
+"""Bad scenes stop with one line naming the field, the value and what is allowed."""
+import pytest
+
+from dembench.config import SceneError, scene_from_dict, scene_from_toml
+from dembench.simulation import Simulation
+
+GOOD = {"dt": 1e-7, "steps": 10,
+        "box": {"lo": [0, 0, 0], "hi": [0.01, 0.01, 0.01]},
+        "generate": {"shape": "sphere", "count": 8, "axes": [1e-3]}}
+
+
+def _with(path, value):
+    import copy
+    d = copy.deepcopy(GOOD)
+    *head, last = path.split(".")
+    t = d
+    for k in head:
+        t = t.setdefault(k, {})
+    t[last] = value
+    return d
+
+
+@pytest.mark.parametrize("path, value, pattern", [
+    ("dt", -1.0, r"^dt = -1.0: must be in \(0.0, inf\]$"),
+    ("dt", "fast", r"^dt = 'fast': must be a number$"),
+    ("steps", 1.5, r"^steps = 1.5: must be an integer$"),
+    ("search", "octree", r"^search = 'octree': allowed: brute, cells$"),
+    ("material.poisson_ratio", 0.7, r"^material.poisson_ratio = 0.7: must be in \[0.0, 0.5\)$"),
+    ("material.restitution", 0.0, r"^material.restitution = 0.0: must be in \(0.0, 1.0\]$"),
+    ("material.density", 0, r"^material.density = 0: must be in \(0, inf\]$"),
+    ("material.colour", "red", r"^material.colour: unknown key \(allowed: .*density.*\)$"),
+    ("box.walls", ["x-", "w+"], r"^box.walls = \['x-', 'w\+'\]: allowed: true, false or a list"),
+    ("box.hi", [0.01, -1, 0.01], r"^box.hi = \[0.01, -1.0, 0.01\]: must exceed box.lo"),
+    ("box.lo", [0, 0], r"^box.lo = \[0, 0\]: must be a list of 3 numbers$"),
+    ("generate.shape", "cube", r"^generate.shape = 'cube': allowed: sphere, ellipsoid, poly-ellipsoid$"),
+    ("generate.shape", "ellipsoid", r"^generate.shape = 'ellipsoid': ellipsoid particles are not supported yet"),
+    ("generate.count", 10 ** 6, r"^generate.count = 1000000: only \d+ lattice sites fit"),
+    ("generate.size_spread", 1.5, r"^generate.size_spread = 1.5: must be in \[0.0, 1.0\)$"),
+    ("gravity", [0, 0], r"^gravity = \[0, 0\]: must be a list of 3 numbers$"),
+    ("dtt", 1, r"^dtt: unknown key \(allowed: .*\)$"),
+])
+def test_bad_field_gives_one_line_naming_it(path, value, pattern):
+    with pytest.raises(SceneError, match=pattern) as info:
+        Simulation.from_dict(_with(path, value))
+    assert "\n" not in str(info.value)
+
+
+def test_missing_dt_and_no_particles():
+    d = dict(GOOD)
+    del d["dt"]
+    with pytest.raises(SceneError, match=r"^dt: missing \(required\)$"):
+        scene_from_dict(d)
+    with pytest.raises(SceneError, match="no particles"):
+        scene_from_dict({"dt": 1e-7})
+
+
+def test_particle_outside_box_and_bad_axes():
+    d = {"dt": 1e-7, "box": GOOD["box"], "particle": [{"axes": [1e-3], "position": [1, 0, 0]}]}
+    with pytest.raises(SceneError, match=r"^particle\[0\].position = \[1.0, 0.0, 0.0\]: outside the box"):
+        scene_from_dict(d)
+    d["particle"] = [{"axes": [1e-3, 2e-3], "position": [0.005] * 3}]
+    with pytest.raises(SceneError, match=r"^particle\[0\].axes = \[0.001, 0.002\]: must be a list of 1 or 3 or 6"):
+        scene_from_dict(d)
+
+
+def test_too_large_time_step_is_refused_unless_allowed():
+    with pytest.raises(SceneError, match=r"^dt = 1e-05: above the critical time step .* allow_unstable = true$"):
+        Simulation.from_dict(_with("dt", 1e-5))
+    sim = Simulation.from_dict({**_with("dt", 1e-5), "allow_unstable": True})
+    assert sim.scene.dt > sim.critical.dt
+
+
+def test_toml_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("dt = = 1\n")
+    with pytest.raises(SceneError, match=r"bad.toml: not valid TOML"):
+        scene_from_toml(bad)
+    with pytest.raises(SceneError, match=r"nope.toml: no such scene file"):
+        scene_from_toml(tmp_path / "nope.toml")

@@ -1,0 +1,86 @@
+"""The Simulation contract of DESIGN.md, the examples, and instability detection."""
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from dembench.particles import Particles
+from dembench.search import STRATEGIES
+from dembench.simulation import PHASES, InstabilityError, Simulation
+
+SCENE = {"dt": 1e-7, "steps": 50, "seed": 2,
+         "material": {"restitution": 0.5, "friction": 0.5},
+         "box": {"lo": [0, 0, 0], "hi": [0.01, 0.01, 0.01]},
+         "generate": {"shape": "sphere", "count": 60, "axes": [1e-3], "size_spread": 0.1, "speed": 0.5}}
+
+
+def test_contract_fields_and_methods():
+    sim = Simulation.from_dict(SCENE, comm=None)
+    p = sim.particles
+    for name, shape, dtype in [("id", (60,), np.int64), ("kind", (60,), np.int64), ("axes", (60, 6), np.float64),
+                               ("x", (60, 3), np.float64), ("v", (60, 3), np.float64), ("w", (60, 3), np.float64),
+                               ("q", (60, 4), np.float64), ("mass", (60,), np.float64),
+                               ("inertia", (60, 3), np.float64), ("r_bound", (60,), np.float64)]:
+        arr = getattr(p, name)
+        assert arr.shape == shape and arr.dtype == dtype, name
+    assert np.all(p.kind == 0) and np.allclose(p.axes, p.axes[:, :1])
+    sim.run()
+    assert sim.step_count == 50 and sim.time == pytest.approx(50 * 1e-7)
+    assert set(sim.timers) == set(PHASES) and all(v > 0 for v in sim.timers.values())
+    e = sim.energy()
+    assert {"kinetic", "elastic"} <= set(e) and e["kinetic"] > 0
+    g = sim.gather()
+    assert isinstance(g, Particles) and np.array_equal(g.id, np.sort(p.id))
+
+
+def test_from_toml_runs_the_shipped_examples():
+    for name in ("two_spheres.toml", "drop.toml"):
+        path = resources.files("dembench") / "examples" / name
+        sim = Simulation.from_toml(path)
+        sim.run(200)
+        assert np.all(np.isfinite(sim.particles.x))
+
+
+def test_every_search_gives_the_same_trajectory():
+    runs = {}
+    for name in STRATEGIES:
+        sim = Simulation.from_dict({**SCENE, "search": name})
+        sim.run(300)
+        runs[name] = sim.gather()
+    ref = runs.pop("brute")
+    for name, p in runs.items():
+        assert np.array_equal(p.x, ref.x), f"{name} trajectory differs from brute"
+
+
+def test_nan_stops_with_step_particle_and_reason():
+    sim = Simulation.from_dict(SCENE)
+    sim.run(5)
+    sim.particles.v[7, 1] = np.nan
+    with pytest.raises(InstabilityError, match=r"unstable at step 6, particle 7: position is not finite") as info:
+        sim.run(5)
+    assert info.value.step == 6 and info.value.particle == 7
+
+
+def test_huge_overlap_stops_the_run():
+    scene = {"dt": 1e-7, "gravity": [0, 0, 0], "material": {"friction": 0.0},
+             "particle": [{"axes": [1e-3], "position": [0, 0, 0], "velocity": [20.0, 0, 0]},
+                          {"axes": [1e-3], "position": [2.001e-3, 0, 0], "velocity": [-20.0, 0, 0]}],
+             "max_overlap": 0.02}   # this impact peaks at 0.041 of the radius
+    sim = Simulation.from_dict(scene)
+    with pytest.raises(InstabilityError, match=r"overlap 0.0[2-4]\d* of the smaller radius in pair \(0, 1\) exceeds max_overlap = 0.02"):
+        sim.run(2000)
+
+
+def test_too_large_time_step_blows_up_and_is_caught():
+    scene = {**SCENE, "dt": 2e-5, "allow_unstable": True, "max_overlap": 1.0}
+    sim = Simulation.from_dict(scene)
+    with pytest.raises(InstabilityError, match=r"unstable at step \d+, particle \d+: "):
+        sim.run(5000)
+
+
+def test_parallel_communicator_is_refused_clearly():
+    class TwoRanks:
+        def Get_size(self):
+            return 2
+    with pytest.raises(ValueError, match="parallel runs are not implemented yet"):
+        Simulation.from_dict(SCENE, comm=TwoRanks())
