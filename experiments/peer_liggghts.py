@@ -1,0 +1,96 @@
+"""dembench beside LIGGGHTS on the peer sphere scene, in one run, alternating, same initial state.
+
+usage: python experiments/peer_liggghts.py [--n 30] [--reps 5] [--out results/peer_liggghts.csv]
+Needs `liggghts` on PATH (apt-get install -y liggghts). Copies ../shared/peers/liggghts to a temporary
+folder, writes the n^3 scene with its gen_scene.py, then per repeat runs dembench (cells) and LIGGGHTS
+(the folder's run_one.py) in alternating order: 1 untimed set-up step, 1,000 timed steps each.
+Writes one row per code and repeat (us per particle-step of the timed loop, contacts per particle,
+dembench's phase split) and a cProfile of one dembench run beside the CSV.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import pstats
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from peer_scene import peer_scene  # noqa: E402
+
+from dembench.io.meta import metadata  # noqa: E402
+from dembench.io.store import append_rows, atomic_write_text  # noqa: E402
+from dembench.simulation import Simulation  # noqa: E402
+
+PEERS = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"
+COLUMNS = ["code", "n", "N", "repeat", "steps", "us_per_pstep", "contacts_per_particle", "neighbor_builds",
+           "t_neighbor", "t_resolution", "t_force", "t_integrate", "version", "git", "host", "cpu", "timestamp"]
+
+
+def run_dembench(txt: Path, n: int, steps: int = 1000, profile: Path | None = None) -> dict:
+    sim = Simulation.from_dict(peer_scene(txt, n), name=f"peer_n{n}")
+    sim.run(1)
+    sim.reset_timers()
+    prof = cProfile.Profile() if profile else None
+    t0 = time.perf_counter()
+    if prof:
+        prof.enable()
+    sim.run(steps)
+    if prof:
+        prof.disable()
+    wall = time.perf_counter() - t0
+    N = sim.particles.n
+    if prof:
+        s = io.StringIO()
+        pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(15)
+        atomic_write_text(profile, s.getvalue())
+    per = {f"t_{k}": v / steps / N * 1e6 for k, v in sim.timers.items()}
+    return dict(code="dembench cells", N=N, steps=steps, us_per_pstep=wall / steps / N * 1e6,
+                contacts_per_particle=(sim.contacts.count + sim.wall_contacts.count) / N,
+                neighbor_builds=steps, **per)
+
+
+def run_liggghts(folder: Path, n: int, rep: int) -> dict:
+    res = folder / "results" / "results.jsonl"
+    before = res.read_text().count("\n") if res.exists() else 0
+    subprocess.run([sys.executable, "run_one.py", "liggghts", str(n), str(rep)], cwd=folder, check=True,
+                   stdout=subprocess.DEVNULL)
+    line = res.read_text().splitlines()[before]
+    d = json.loads(line)
+    return dict(code=d["version"], N=d["N"], steps=1000, us_per_pstep=d["us_per_pstep"],
+                contacts_per_particle=d.get("contacts_per_particle"), neighbor_builds=d.get("neighbor_builds"))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=30)
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--out", default="results/peer_liggghts.csv")
+    a = ap.parse_args()
+    folder = Path(tempfile.mkdtemp(prefix="peer_")) / "liggghts"
+    shutil.copytree(PEERS, folder)
+    subprocess.run([sys.executable, "gen_scene.py", str(a.n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
+    txt = folder / "scenes" / f"scene_n{a.n}.txt"
+    out = Path(a.out)
+    for rep in range(1, a.reps + 1):
+        order = [run_dembench, run_liggghts] if rep % 2 else [run_liggghts, run_dembench]
+        for fn in order:
+            if fn is run_dembench:
+                prof = out.with_name(out.stem + "_profile.txt") if rep == 1 else None
+                row = run_dembench(txt, a.n, profile=prof)
+            else:
+                row = run_liggghts(folder, a.n, rep)
+            row.update(n=a.n, repeat=rep, **metadata())
+            append_rows(out, [row], COLUMNS)
+            print(f"rep {rep} {row['code']}: {row['us_per_pstep']:.4f} us/particle-step, "
+                  f"{row['contacts_per_particle']:.3f} contacts/particle", flush=True)
+
+
+if __name__ == "__main__":
+    main()
