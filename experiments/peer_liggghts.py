@@ -4,8 +4,9 @@ usage: python experiments/peer_liggghts.py [--n 30] [--reps 5] [--out results/pe
 Needs `liggghts` on PATH (apt-get install -y liggghts). Copies ../shared/peers/liggghts to a temporary
 folder, writes the n^3 scene with its gen_scene.py, then per repeat runs dembench (cells) and LIGGGHTS
 (the folder's run_one.py) in alternating order: 1 untimed set-up step, 1,000 timed steps each.
-Writes one row per code and repeat (us per particle-step of the timed loop, contacts per particle,
-dembench's phase split) and a cProfile of one dembench run beside the CSV.
+Writes one row per code and repeat (us per particle-step of the timed loop, contacts per particle as
+LIGGGHTS' `compute contact/atom` summed counts them, i.e. 2 x particle-particle contacts / N, and
+dembench's phase split in us per particle-step) and a cProfile of one dembench run beside the CSV.
 """
 from __future__ import annotations
 
@@ -29,7 +30,8 @@ from dembench.io.store import append_rows, atomic_write_text  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
 
 PEERS = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"
-COLUMNS = ["code", "n", "N", "repeat", "steps", "us_per_pstep", "contacts_per_particle", "neighbor_builds",
+COLUMNS = ["code", "n", "N", "repeat", "steps", "us_per_pstep", "contacts_per_particle", "wall_contacts",
+           "neighbor_builds",
            "t_neighbor", "t_resolution", "t_force", "t_integrate", "version", "git", "host", "cpu", "timestamp"]
 
 
@@ -52,7 +54,7 @@ def run_dembench(txt: Path, n: int, steps: int = 1000, profile: Path | None = No
         atomic_write_text(profile, s.getvalue())
     per = {f"t_{k}": v / steps / N * 1e6 for k, v in sim.timers.items()}
     return dict(code="dembench cells", N=N, steps=steps, us_per_pstep=wall / steps / N * 1e6,
-                contacts_per_particle=(sim.contacts.count + sim.wall_contacts.count) / N,
+                contacts_per_particle=2.0 * sim.contacts.count / N, wall_contacts=sim.wall_contacts.count,
                 neighbor_builds=steps, **per)
 
 
