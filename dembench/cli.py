@@ -38,13 +38,13 @@ def _name_list(allowed):
 class _Progress:
     """A rich progress bar on a terminal; one log line per update otherwise (CI logs)."""
 
-    def __init__(self, total: int, label: str):
+    def __init__(self, total: int, label: str, echo_updates: bool = True):
         from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
         self.console = Console(stderr=True)
         self.tty = self.console.is_terminal
-        self.label, self.total = label, total
+        self.label, self.total, self.echo_updates = label, total, echo_updates
         if self.tty:
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                                 TimeRemainingColumn(), console=self.console, transient=True)
@@ -62,7 +62,7 @@ class _Progress:
     def update(self, done: int, label: str | None = None):
         if self.tty:
             self.bar.update(self.task, completed=done, description=label or self.label)
-        else:
+        elif self.echo_updates:
             click.echo(f"{label or self.label}: {done}/{self.total}", err=True)
 
     def log(self, msg: str):
@@ -136,7 +136,7 @@ def sweep(shape, cgs, searches, steps, warmup, repeats, seed, experiment, out):
     from .bench.runner import sweep as run_sweep
 
     total = len(cgs) * len(searches) * repeats
-    with _Progress(total, f"sweep {shape}") as bar:
+    with _Progress(total, f"sweep {shape}", echo_updates=False) as bar:
         rows = run_sweep(shape, cgs, searches, steps=steps, warmup=warmup, repeats=repeats, out=out,
                          experiment=experiment, seed=seed, log=bar.log,
                          progress=lambda done, tot, label: bar.update(done, label))
