@@ -123,7 +123,8 @@ def run(scene, steps, search):
               help="particles per core (serial: the bed size), comma-separated")
 @click.option("--search", "searches", callback=_name_list(list(STRATEGIES)), default=",".join(STRATEGIES),
               show_default=True, help="search strategies, comma-separated")
-@click.option("--steps", type=click.IntRange(min=1), default=100, show_default=True, help="timed steps per point")
+@click.option("--steps", type=click.IntRange(min=1), default=None,
+              help="timed steps per point [default: max(100, 10^6 / CG)]")
 @click.option("--warmup", type=click.IntRange(min=0), default=20, show_default=True, help="untimed steps first")
 @click.option("--repeats", type=click.IntRange(min=1), default=3, show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="bed seed")

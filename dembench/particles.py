@@ -22,7 +22,6 @@ import numpy as np
 
 SPHERE, ELLIPSOID, POLY_ELLIPSOID = 0, 1, 2
 KIND_NAMES = {SPHERE: "sphere", ELLIPSOID: "ellipsoid", POLY_ELLIPSOID: "poly-ellipsoid"}
-KINDS = {name: kind for kind, name in KIND_NAMES.items()}
 
 
 def expand_axes(axes) -> np.ndarray:
@@ -123,9 +122,3 @@ class Particles:
 
     def sorted_by_id(self) -> "Particles":
         return self.take(np.argsort(self.id, kind="stable"))
-
-    @staticmethod
-    def concatenate(parts) -> "Particles":
-        parts = list(parts)
-        return Particles(**{f.name: np.concatenate([getattr(p, f.name) for p in parts])
-                            for f in fields(Particles)})

@@ -25,6 +25,15 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
+AUTO_PARTICLE_STEPS = 1_000_000   # --steps auto: at least this many particle-steps per point
+
+
+def auto_steps(n: int) -> int:
+    """Timed steps for a bed of n particles when none are given: >= 100 and >= 10^6 particle-steps,
+    so small beds are timed long enough for a steady median."""
+    return max(100, -(-AUTO_PARTICLE_STEPS // max(n, 1)))
+
+
 def measure(scene: dict, particles, search: str, steps: int, warmup: int) -> dict:
     """Time `steps` steps of the bed scene with this search, after `warmup` untimed steps."""
     sim = Simulation(scene_from_dict({**scene, "search": search}), particles.copy())
@@ -34,10 +43,10 @@ def measure(scene: dict, particles, search: str, steps: int, warmup: int) -> dic
     return sim.summary()
 
 
-def sweep(shape: str, cgs, searches, steps: int = 100, warmup: int = 20, repeats: int = 3, out=None,
+def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20, repeats: int = 3, out=None,
           experiment: str = "adhoc", seed: int = 1, log=None, progress=None) -> pd.DataFrame:
     """Run every (cg, repeat, search) point not already in `out`; returns the rows of this sweep.
-    `progress(done, total, label)` is called after each point."""
+    steps=None times auto_steps(cg) steps. `progress(done, total, label)` is called after each point."""
     done = read_rows(out) if out is not None else pd.DataFrame()
     have = set()
     if len(done):
@@ -46,7 +55,7 @@ def sweep(shape: str, cgs, searches, steps: int = 100, warmup: int = 20, repeats
     rows, count = [], 0
     for cg, repeat, search in points:
         key = dict(experiment=experiment, shape=shape, search=search, resolver="analytic", n=cg, ranks=1,
-                   cg=cg, repeat=repeat, steps=steps)
+                   cg=cg, repeat=repeat, steps=steps or auto_steps(cg))
         label = f"{shape} cg={cg} {search} repeat {repeat}"
         count += 1
         if tuple(str(key[k]) for k in KEY) in have:
@@ -57,7 +66,7 @@ def sweep(shape: str, cgs, searches, steps: int = 100, warmup: int = 20, repeats
             continue
         scene, particles, info = settled_bed(shape, cg, seed, log=log)
         t0 = time.perf_counter()
-        s = measure(scene, particles, search, steps, warmup)
+        s = measure(scene, particles, search, key["steps"], warmup)
         denom = s["t_neighbor"] + s["t_resolution"]
         row = dict(key, t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"], t_force=s["t_force"],
                    t_integrate=s["t_integrate"], t_comm=0.0, t_step=s["t_step"],

@@ -49,6 +49,3 @@ class ContactHistory:
             n, k = self.partner.shape
             cur = (cur[0], np.full((n, k), -1, dtype=np.int64), np.zeros((n, k, 3)))
         self._next = cur
-
-    def contacts(self) -> int:
-        return int(self.count.sum())

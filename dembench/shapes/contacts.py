@@ -35,7 +35,3 @@ class Contacts:
         """Make room for at least `cap` rows (contents are not kept)."""
         if cap > self.capacity:
             self._alloc(int(cap * 1.25) + 256)
-
-    def view(self) -> dict:
-        """The valid rows as a dict of array copies (for tests and output)."""
-        return {name: getattr(self, name)[: self.count].copy() for name in _FIELDS}
