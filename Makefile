@@ -28,3 +28,4 @@ peer:
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache
+	find dembench -name "*.nbi" -delete -o -name "*.nbc" -delete

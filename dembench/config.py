@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-SHAPES = ("sphere",)  # shapes the engine can run; later issues extend this
+SHAPES = ("sphere", "ellipsoid")  # shapes the engine can run; later issues extend this
 
 
 class SceneError(ValueError):
@@ -53,6 +53,7 @@ class Generate:
     spacing: float = 1.05            # lattice spacing as a multiple of the largest diameter
     lo: tuple[float, float, float] | None = None   # region filled by the lattice (default: the box)
     hi: tuple[float, float, float] | None = None
+    orientation: tuple[float, float, float, float] | None = None   # None: uniformly random
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,8 @@ class Scene:
     box: Box | None = None
     particles: tuple[ParticleSpec, ...] = ()
     generate: Generate | None = None
+    resolver: str | None = None      # contact resolver for non-spheres (None: the default for the shapes)
+    paper_thresholds: bool = False   # yan2010 with the paper code's absolute tolerances and overlap quantum
     allow_unstable: bool = False     # run even when dt is above the critical time step
     max_overlap: float = 0.05        # stop when an overlap exceeds this fraction of the smaller radius
     local_damping: float = 0.0       # Cundall local damping coefficient, for quasi-static preparation only
@@ -222,15 +225,35 @@ def _generate(data, box: Box | None) -> Generate:
     shape = t.choice("shape", ("sphere", "ellipsoid", "poly-ellipsoid"))
     _check_shape_supported(shape, "generate.shape", shape)
     sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,)}[shape]
+    if shape == "ellipsoid" and t.has("ratios"):
+        a = t.vector("axes", 1, positive=True)
+        ratios = t.vector("ratios", 2, positive=True)
+        if not all(0 < r <= 1 for r in ratios):
+            raise SceneError(f"generate.ratios = {list(ratios)}: must be b/a and c/a in (0, 1]")
+        axes = (a[0], a[0] * ratios[0], a[0] * ratios[1])
+    else:
+        axes = t.vector("axes", sizes[0], sizes=sizes, positive=True)
+    orientation = t.raw("orientation", "random")
+    if orientation == "random":
+        orientation = None
+    elif (isinstance(orientation, list) and len(orientation) == 4
+          and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in orientation)
+          and any(c != 0 for c in orientation)):
+        norm = math.sqrt(sum(c * c for c in orientation))
+        orientation = tuple(float(c) / norm for c in orientation)
+    else:
+        raise SceneError(f"generate.orientation = {orientation!r}: allowed: \"random\" or a non-zero "
+                         "quaternion [w, x, y, z]")
     g = Generate(
         shape=shape,
         count=t.number("count", None, lo=0, integer=True),
-        axes=t.vector("axes", sizes[0], sizes=sizes, positive=True),
+        axes=axes,
         size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
         speed=t.number("speed", 0.0, lo=0.0),
         spacing=t.number("spacing", 1.05, lo=1.0, hi=10.0, lo_open=True),
         lo=t.vector("lo", 3) if t.has("lo") else None,
         hi=t.vector("hi", 3) if t.has("hi") else None,
+        orientation=orientation,
     )
     t.finish()
     if (g.lo is None or g.hi is None) and box is None:
@@ -241,6 +264,7 @@ def _generate(data, box: Box | None) -> Generate:
 def scene_from_dict(data: dict, name: str = "scene") -> Scene:
     """Validate a scene dict (the TOML's content) and return the frozen Scene."""
     from .search import STRATEGIES   # the registry is the one list of search names
+    from .shapes import RESOLVERS
 
     t = _Table(data, "")
     box = _box(t.raw("box")) if t.has("box") else None
@@ -257,6 +281,8 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
         material=_material(t.raw("material", {})),
         gravity=t.vector("gravity", 3, (0.0, 0.0, -9.81)),
         search=t.choice("search", tuple(STRATEGIES), "cells"),
+        resolver=t.choice("resolver", tuple(RESOLVERS), "") or None,
+        paper_thresholds=t.boolean("paper_thresholds", False),
         seed=t.number("seed", 1, lo=0, integer=True),
         box=box,
         particles=particles,

@@ -5,6 +5,7 @@ import numpy as np
 
 from .config import Scene, SceneError
 from .particles import Particles, expand_axes
+from .quaternion import random_unit
 from .shapes import Walls
 
 
@@ -54,7 +55,10 @@ def build_particles(scene: Scene) -> Particles:
         x.extend(pos)
         v.extend(rng.uniform(-g.speed, g.speed, (g.count, 3)))
         w.extend(np.zeros((g.count, 3)))
-        q.extend(np.tile([1.0, 0.0, 0.0, 0.0], (g.count, 1)))
+        if g.orientation is None and g.shape != "sphere":
+            q.extend(random_unit(rng, g.count))
+        else:
+            q.extend(np.tile(g.orientation or (1.0, 0.0, 0.0, 0.0), (g.count, 1)))
     n = len(axes)
     return Particles.build(np.arange(n), np.array(axes).reshape(n, 6), np.array(x, float).reshape(n, 3),
                            scene.material.density, v=np.array(v, float).reshape(n, 3),

@@ -19,12 +19,13 @@ import numpy as np
 
 from .config import Scene, SceneError, scene_from_dict, scene_from_toml
 from .particles import Particles
+from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import pair_forces, wall_forces
-from .physics.integrate import drift, kick_spheres, reset_forces
+from .physics.integrate import drift, kick, reset_forces
 from .scene import build_particles, walls_of
 from .search import STRATEGIES
-from .shapes import Contacts, resolve_sphere_walls, resolve_spheres
+from .shapes import RESOLVERS, default_resolver, Contacts, body_frames, resolve_pairs, resolve_spheres, resolve_walls
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
@@ -52,8 +53,15 @@ class Simulation:
             raise SceneError(f"comm: {comm.Get_size()} ranks given; parallel runs are not implemented yet "
                              "(allowed: None or a 1-rank communicator)")
         kinds = set(np.unique(particles.kind).tolist())
-        if kinds - {0}:
-            raise SceneError("particles.kind: only spheres (kind 0) can be run by this version")
+        if kinds - {0, 1}:
+            raise SceneError("particles.kind: poly-ellipsoids cannot be run by this version "
+                             "(allowed: sphere, ellipsoid)")
+        self.resolver = RESOLVERS[scene.resolver or default_resolver(kinds)]
+        if not kinds <= set(self.resolver.kinds):
+            raise SceneError(f"resolver = {self.resolver.name!r}: cannot resolve ellipsoids "
+                             f"(allowed for this scene: {', '.join(n for n, r in RESOLVERS.items() if kinds <= set(r.kinds))})")
+        self.spheres_only = kinds <= {0}
+        self._no_frames = np.zeros((0, 3, 3))
         self.scene, self.particles, self.comm = scene, particles, comm
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
@@ -95,14 +103,16 @@ class Simulation:
         return cls(scene, build_particles(scene), comm=comm)
 
     def _critical_step(self):
+        """Critical step of the smallest body: its smallest semi-axis and its mass (see physics.material)."""
         p = self.particles
-        k = int(np.argmin(p.r_bound))
+        smallest = p.axes.min(axis=1)
+        k = int(np.argmin(smallest))
         speed = 2.0 * float(np.sqrt((p.v ** 2).sum(axis=1)).max()) if p.n else 0.0
         box = self.scene.box
         if box is not None:
             height = float(np.max(np.abs(np.asarray(box.hi) - np.asarray(box.lo))))
             speed += math.sqrt(2.0 * float(np.linalg.norm(self.g)) * height)
-        return critical_time_step(float(p.r_bound[k]), float(p.mass[k]), self.scene.material, self.law, speed)
+        return critical_time_step(float(smallest[k]), float(p.mass[k]), self.scene.material, self.law, speed)
 
     # ---- the step -------------------------------------------------------------------------------
     def _contacts_and_forces(self):
@@ -113,10 +123,18 @@ class Simulation:
         t1 = time.perf_counter()
         con, wcon = self.contacts, self.wall_contacts
         con.reserve(pairs.shape[0])
-        con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
-                                    con.radius)
-        wcon.count = resolve_sphere_walls(p.x, p.r_bound, p.n, self.walls.normals, self.walls.offsets, wcon.i,
-                                          wcon.j, wcon.depth, wcon.normal, wcon.point, wcon.radius)
+        if self.spheres_only:
+            R = A = self._no_frames
+            con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
+                                        con.radius)
+        else:
+            R, A = body_frames(p.q, p.axes)
+            con.count = resolve_pairs(p.x, p.kind, p.r_bound, R, A, pairs, self.resolver.code,
+                                      sc.paper_thresholds, con.i, con.j, con.depth, con.normal, con.point,
+                                      con.radius)
+        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, p.n, self.walls.normals,
+                                   self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
+                                   wcon.radius)
         t2 = time.perf_counter()
         tangential = law.friction > 0.0
         h = self.history
@@ -183,16 +201,17 @@ class Simulation:
         p, dt = self.particles, self.scene.dt
         c0 = time.process_time()
         t0 = time.perf_counter()
-        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n, self.scene.local_damping)
-        bad = drift(p.x, p.v, dt, p.n)
+        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, p.n, self.scene.local_damping)
+        bad = drift(p.x, p.v, p.w, p.q, p.inertia, p.kind, dt, p.n)
         t1 = time.perf_counter()
         self.step_count += 1
         self.time += dt
         if bad >= 0:
-            raise InstabilityError(self.step_count, int(p.id[bad]), "position is not finite (NaN or inf)")
+            raise InstabilityError(self.step_count, int(p.id[bad]),
+                                   "position or orientation is not finite (NaN or inf)")
         t_nb, t_res, t_f = self._contacts_and_forces()
         t2 = time.perf_counter()
-        kick_spheres(p.v, p.w, self.f, self.t, p.mass, p.inertia, 0.5 * dt, p.n, self.scene.local_damping)
+        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, p.n, self.scene.local_damping)
         t3 = time.perf_counter()
         self.cpu_time += time.process_time() - c0
         self.wall_time += t3 - t0
@@ -255,7 +274,8 @@ class Simulation:
         evaluation), potential (gravity, relative to the origin) and their total."""
         p = self.particles
         trans = 0.5 * float(np.dot(p.mass, (p.v ** 2).sum(axis=1)))
-        rot = 0.5 * float((p.inertia * p.w ** 2).sum())
+        w_body = np.einsum("nji,nj->ni", matrices(p.q), p.w)     # R^T w
+        rot = 0.5 * float((p.inertia * w_body ** 2).sum())
         pot = -float(np.dot(p.mass, p.x @ self.g))
         return {"kinetic": trans + rot, "translational": trans, "rotational": rot, "elastic": self._elastic,
                 "potential": pot, "total": trans + rot + self._elastic + pot}

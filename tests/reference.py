@@ -46,3 +46,28 @@ def damped_hertz_impact(m_star, r_star, e_star, gamma, v0, steps=200_000):
         d, u, t = dn, un, t + h
         if t > 20 * t_guess:
             raise RuntimeError("reference impact did not end")
+
+
+def hertz_elliptic_overlap(load, r1, r2, e_star):
+    """Exact Hertz approach (m) of two bodies whose relative principal radii are r1, r2 (m) under a normal
+    load (N), E* = effective modulus (Pa) (Johnson 1985, ch. 4): the contact ellipse's eccentricity e solves
+    B/A = (E(e)/(1 - e^2) - K(e)) / (K(e) - E(e)) with A = 1/(2 max r), B = 1/(2 min r), then
+    a^3 = 3 P (K - E) / (2 pi e^2 E* A) and delta = 3 P K / (2 pi a E*). mpmath, 30 digits."""
+    import mpmath as mp
+
+    mp.mp.dps = 30
+    A = mp.mpf(1) / (2 * max(r1, r2))
+    B = mp.mpf(1) / (2 * min(r1, r2))
+    P, E = mp.mpf(load), mp.mpf(e_star)
+    if abs(B / A - 1) < mp.mpf("1e-20"):
+        R = 1 / (2 * A)
+        return float((3 * P / (4 * E * mp.sqrt(R))) ** (mp.mpf(2) / 3))
+
+    def g(m):
+        K, Ee = mp.ellipk(m), mp.ellipe(m)
+        return (Ee / (1 - m) - K) / (K - Ee) - B / A
+
+    m = mp.findroot(g, (mp.mpf("1e-12"), 1 - mp.mpf("1e-12")), solver="anderson")
+    K, Ee = mp.ellipk(m), mp.ellipe(m)
+    a = (3 * P * (K - Ee) / (2 * mp.pi * m * E * A)) ** (mp.mpf(1) / 3)
+    return float(3 * P * K / (2 * mp.pi * a * E))

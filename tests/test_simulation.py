@@ -56,7 +56,7 @@ def test_nan_stops_with_step_particle_and_reason():
     sim = Simulation.from_dict(SCENE)
     sim.run(5)
     sim.particles.v[7, 1] = np.nan
-    with pytest.raises(InstabilityError, match=r"unstable at step 6, particle 7: position is not finite") as info:
+    with pytest.raises(InstabilityError, match=r"unstable at step 6, particle 7: position or orientation is not finite") as info:
         sim.run(5)
     assert info.value.step == 6 and info.value.particle == 7
 

@@ -1,7 +1,8 @@
 """Contact resolution: the geometry of one pair of bodies (depth, normal, point, effective radius).
 
-`RESOLVERS[name]` maps a resolver name to the kinds it resolves; the engine picks the kernel for the
-scene's shapes. `contact(...)` resolves one pair from Python (tests, tools).
+`RESOLVERS[name]` describes each resolver: the kinds it handles and its kernel code. Sphere-sphere pairs
+are always analytic; `yan2010` is the paper's sextic method for any pair involving an ellipsoid.
+`contact(...)` resolves one pair from Python (tests, studies).
 """
 from __future__ import annotations
 
@@ -9,12 +10,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..particles import KIND_NAMES, SPHERE
+from ..particles import ELLIPSOID, KIND_NAMES, SPHERE
+from ..quaternion import to_matrix
 from .contacts import Contacts
-from .planes import Walls, resolve_sphere_walls
+from .ellipsoid import make_workspace, quadric, yan2010_pair
+from .planes import Walls
+from .resolve import YAN2010, body_frames, resolve_pairs, resolve_walls
 from .sphere import resolve_spheres, sphere_pair
 
-RESOLVERS = {"analytic": (SPHERE,)}   # name -> kinds it can resolve
+
+@dataclass(frozen=True)
+class Resolver:
+    name: str
+    kinds: tuple          # body kinds it can resolve
+    code: int             # kernel selector for resolve_pairs (0: spheres only)
+    about: str
+
+
+RESOLVERS = {r.name: r for r in (
+    Resolver("analytic", (SPHERE,), 0, "spheres: closed form"),
+    Resolver("yan2010", (SPHERE, ELLIPSOID), YAN2010,
+             "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
+)}
+
+
+def default_resolver(kinds) -> str:
+    """The resolver a scene gets when it names none: analytic for spheres only, else yan2010."""
+    return "analytic" if set(kinds) <= {SPHERE} else "yan2010"
 
 
 @dataclass(frozen=True)
@@ -25,23 +47,43 @@ class PairContact:
     radius: float         # effective Hertz radius R*, m
 
 
-def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None) -> PairContact | None:
-    """Resolve one pair: None when apart, else the PairContact. Orientations are (w,x,y,z) quaternions."""
-    method = method or "analytic"
+def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
+            paper_thresholds: bool = False) -> PairContact | None:
+    """Resolve one pair: None when apart, else the PairContact. axes: 1, 3 or 6 semi-axes (m);
+    q: (w,x,y,z) body -> world; x: centre (m). paper_thresholds applies the paper code's absolute
+    tolerances, minimum relative overlap and 1e-8 m overlap quantum (yan2010 only)."""
+    from ..particles import expand_axes
+
+    method = method or default_resolver((kind_a, kind_b))
     if method not in RESOLVERS:
         raise ValueError(f"method = {method!r}: allowed: {', '.join(RESOLVERS)}")
+    res = RESOLVERS[method]
     for k in (kind_a, kind_b):
-        if k not in RESOLVERS[method]:
-            allowed = ", ".join(KIND_NAMES[s] for s in RESOLVERS[method])
+        if k not in res.kinds:
+            allowed = ", ".join(KIND_NAMES[s] for s in res.kinds)
             raise ValueError(f"kind = {KIND_NAMES.get(k, k)}: resolver {method!r} handles {allowed}")
     xa, xb = np.asarray(x_a, float), np.asarray(x_b, float)
-    ra, rb = float(np.max(axes_a)), float(np.max(axes_b))
-    depth, nx, ny, nz, rs = sphere_pair(xa, ra, xb, rb)
-    if depth <= 0.0 or rs == 0.0:
+    ea, eb = expand_axes(axes_a), expand_axes(axes_b)
+    if res.code == 0:
+        ra, rb = float(ea[0]), float(eb[0])
+        depth, nx, ny, nz, rs = sphere_pair(xa, ra, xb, rb)
+        if depth <= 0.0 or rs == 0.0:
+            return None
+        n = np.array([nx, ny, nz])
+        return PairContact(depth=depth, normal=n, point=xa + (ra - 0.5 * depth) * n, radius=rs)
+    mats = []
+    for q, e in ((q_a, ea), (q_b, eb)):
+        R = np.empty((3, 3))
+        to_matrix(np.asarray(q, float) / np.linalg.norm(q), R)
+        A = np.empty((3, 3))
+        quadric(R, e[0], e[2], e[4], A)
+        mats.append(A)
+    scale = float(max(ea.max(), eb.max()))
+    out = yan2010_pair(xa, mats[0], xb, mats[1], scale, make_workspace(), paper_thresholds)
+    if out[0] <= 0.0:
         return None
-    n = np.array([nx, ny, nz])
-    return PairContact(depth=depth, normal=n, point=xa + (ra - 0.5 * depth) * n, radius=rs)
+    return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])
 
 
-__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "contact", "resolve_spheres",
-           "resolve_sphere_walls"]
+__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver",
+           "resolve_pairs", "resolve_spheres", "resolve_walls"]

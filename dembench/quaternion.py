@@ -1,0 +1,55 @@
+"""Unit quaternions q = (w, x, y, z), body -> world, and the rotation matrices they stand for.
+
+Kernels here are scalar numba functions used inside other kernels; R is a (3,3) array the caller owns.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def to_matrix(q, R):
+    """Fill R (3,3) with the rotation of unit quaternion q (4,): world = R @ body."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    R[0, 0] = 1.0 - 2.0 * (y * y + z * z)
+    R[0, 1] = 2.0 * (x * y - w * z)
+    R[0, 2] = 2.0 * (x * z + w * y)
+    R[1, 0] = 2.0 * (x * y + w * z)
+    R[1, 1] = 1.0 - 2.0 * (x * x + z * z)
+    R[1, 2] = 2.0 * (y * z - w * x)
+    R[2, 0] = 2.0 * (x * z - w * y)
+    R[2, 1] = 2.0 * (y * z + w * x)
+    R[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+
+
+@njit(cache=True)
+def matrices(q):
+    """Rotation matrices (n,3,3) of quaternions q (n,4)."""
+    n = q.shape[0]
+    R = np.empty((n, 3, 3))
+    for i in range(n):
+        to_matrix(q[i], R[i])
+    return R
+
+
+@njit(cache=True, inline="always")
+def rotate_body_axis(q, k, angle):
+    """q <- q * exp(angle/2 e_k): rotate the body by `angle` (rad) about its own axis k (0, 1, 2)."""
+    c = math.cos(0.5 * angle)
+    s = math.sin(0.5 * angle)
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    if k == 0:
+        q[0], q[1], q[2], q[3] = c * w - s * x, c * x + s * w, c * y + s * z, c * z - s * y
+    elif k == 1:
+        q[0], q[1], q[2], q[3] = c * w - s * y, c * x - s * z, c * y + s * w, c * z + s * x
+    else:
+        q[0], q[1], q[2], q[3] = c * w - s * z, c * x + s * y, c * y - s * x, c * z + s * w
+
+
+def random_unit(rng, n: int) -> np.ndarray:
+    """n quaternions uniform on SO(3) (normalised Gaussian 4-vectors, w >= 0), shape (n,4)."""
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    q[q[:, 0] < 0] *= -1.0
+    return q

@@ -1,0 +1,92 @@
+"""Contact resolution over candidate pairs and walls for scenes with non-spherical bodies.
+
+Sphere-sphere pairs take the analytic path; any pair with an ellipsoid goes to the resolver given by
+`method` (1: yan2010). Quadrics are built once per call per body, the scratch space once per call.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from ..quaternion import matrices
+from .ellipsoid import make_workspace, plane_support, quadric, yan2010_pair
+from .sphere import sphere_pair
+
+YAN2010 = 1
+
+
+@njit(cache=True)
+def body_frames(q, axes):
+    """Rotation matrices R (n,3,3) and quadrics A (n,3,3) (m^-2) of every body."""
+    n = q.shape[0]
+    R = matrices(q)
+    A = np.empty((n, 3, 3))
+    for i in range(n):
+        quadric(R[i], axes[i, 0], axes[i, 2], axes[i, 4], A[i])
+    return R, A
+
+
+@njit(cache=True)
+def resolve_pairs(x, kind, r_bound, R, A, pairs, method, paper_thresholds, ci, cj, depth, normal, point,
+                  radius):
+    """Resolve candidate pairs (m,2); touching ones go to the contact arrays. Returns their count."""
+    ws = make_workspace()
+    c = 0
+    for k in range(pairs.shape[0]):
+        i, j = pairs[k, 0], pairs[k, 1]
+        if kind[i] == 0 and kind[j] == 0:
+            dep, nx, ny, nz, rs = sphere_pair(x[i], r_bound[i], x[j], r_bound[j])
+            if dep <= 0.0 or rs == 0.0:
+                continue
+            s = r_bound[i] - 0.5 * dep
+            px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
+        else:
+            scale = max(r_bound[i], r_bound[j])
+            dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], A[i], x[j], A[j], scale, ws, paper_thresholds)
+            if dep <= 0.0 or not math.isfinite(rs):
+                continue
+        ci[c] = i
+        cj[c] = j
+        depth[c] = dep
+        normal[c, 0], normal[c, 1], normal[c, 2] = nx, ny, nz
+        point[c, 0], point[c, 1], point[c, 2] = px, py, pz
+        radius[c] = rs
+        c += 1
+    return c
+
+
+@njit(cache=True)
+def resolve_walls(x, kind, axes, r_bound, R, A, n_owned, wn, wd, ci, cj, depth, normal, point, radius):
+    """Contacts of owned bodies with walls (inward normals wn (k,3), offsets wd (k,)): spheres
+    analytically, ellipsoids by their support point. Returns the count."""
+    ws = make_workspace()
+    ax = np.empty(3)
+    c = 0
+    for i in range(n_owned):
+        for w in range(wn.shape[0]):
+            nx, ny, nz = wn[w, 0], wn[w, 1], wn[w, 2]
+            if kind[i] == 0:
+                gap = nx * x[i, 0] + ny * x[i, 1] + nz * x[i, 2] - wd[w]
+                dep = r_bound[i] - gap
+                if dep <= 0.0:
+                    continue
+                s = r_bound[i] - 0.5 * dep
+                px, py, pz = x[i, 0] - s * nx, x[i, 1] - s * ny, x[i, 2] - s * nz
+                rs = r_bound[i]
+            else:
+                gap = nx * x[i, 0] + ny * x[i, 1] + nz * x[i, 2] - wd[w]
+                if gap >= r_bound[i]:
+                    continue
+                ax[0], ax[1], ax[2] = axes[i, 0], axes[i, 2], axes[i, 4]
+                dep, sx, sy, sz, rs = plane_support(x[i], A[i], R[i], ax, nx, ny, nz, wd[w], ws)
+                if dep <= 0.0:
+                    continue
+                px, py, pz = sx + 0.5 * dep * nx, sy + 0.5 * dep * ny, sz + 0.5 * dep * nz
+            ci[c] = i
+            cj[c] = w
+            depth[c] = dep
+            normal[c, 0], normal[c, 1], normal[c, 2] = -nx, -ny, -nz
+            point[c, 0], point[c, 1], point[c, 2] = px, py, pz
+            radius[c] = rs
+            c += 1
+    return c
