@@ -129,7 +129,7 @@ class Simulation:
                                         con.radius)
         else:
             R, A = body_frames(p.q, p.axes)
-            con.count = resolve_pairs(p.x, p.kind, p.r_bound, R, A, pairs, self.resolver.code,
+            con.count = resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, pairs, self.resolver.code,
                                       sc.paper_thresholds, con.i, con.j, con.depth, con.normal, con.point,
                                       con.radius)
         wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, p.n, self.walls.normals,
@@ -137,14 +137,15 @@ class Simulation:
                                    wcon.radius)
         t2 = time.perf_counter()
         tangential = law.friction > 0.0
+        track = tangential or not self.spheres_only     # springs, or R* held over a contact's life
         h = self.history
         while True:
             reset_forces(self.f, self.t, p.mass, self.g, p.n)
-            nc, npart, nspring = h.next_buffers
+            nc, npart, nspring, nrad = h.next_buffers
             e_pair, need, worst, worst_c = pair_forces(
                 p.id, p.x, p.v, p.w, p.mass, p.r_bound, p.n, con.i, con.j, con.depth, con.normal, con.point,
-                con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
-                h.count, h.partner, h.spring, nc, npart, nspring, self.f, self.t, con.fn, con.ft)
+                con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
+                h.count, h.partner, h.spring, h.radius, nc, npart, nspring, nrad, self.f, self.t, con.fn, con.ft)
             if need <= npart.shape[1]:
                 break
             h.grow(2 * need)
@@ -152,7 +153,7 @@ class Simulation:
         e_wall, wworst, wworst_c = wall_forces(
             p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
             wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
-            self.step_count, h.wall_spring, h.wall_step, self.f, self.t, wcon.fn, wcon.ft)
+            self.step_count, h.wall_spring, h.wall_radius, h.wall_step, self.f, self.t, wcon.fn, wcon.ft)
         t3 = time.perf_counter()
         self._elastic = e_pair + e_wall
         self.counters["pairs"] += pairs.shape[0]

@@ -74,13 +74,15 @@ def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
 
 @njit(cache=True)
 def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, point, radius, count,
-                e_star, g_star, gamma, mu, dt, tangential,
-                h_count, h_partner, h_spring, n_count, n_partner, n_spring, f, t, fn_out, ft_out):
+                e_star, g_star, gamma, mu, dt, tangential, track,
+                h_count, h_partner, h_spring, h_radius, n_count, n_partner, n_spring, n_radius,
+                f, t, fn_out, ft_out):
     """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows.
 
-    Springs are read from (h_count, h_partner, h_spring) and written to (n_count, n_partner, n_spring)
-    (see history.py). Returns (elastic energy J, slots needed, largest overlap / smaller radius, its contact).
-    """
+    With `track`, history is read from (h_count, h_partner, h_spring, h_radius) and written to the n_
+    arrays (see history.py): a contact that existed last step keeps its R* (radius[c] is overwritten
+    with it) and its spring. Returns (elastic energy J, slots needed, largest overlap / smaller radius,
+    its contact)."""
     slots = n_partner.shape[1]
     for k in range(n_count.shape[0]):
         n_count[k] = 0
@@ -102,17 +104,18 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
         owner, other = (i, ids[j]) if ids[i] < ids[j] else (j, ids[i])
         sign = 1.0 if owner == i else -1.0   # springs are stored as j-relative-to-i of the id order
         xi[0] = xi[1] = xi[2] = 0.0
-        if tangential:
+        if track:
             for s in range(h_count[owner]):
                 if h_partner[owner, s] == other:
                     xi[0] = sign * h_spring[owner, s, 0]
                     xi[1] = sign * h_spring[owner, s, 1]
                     xi[2] = sign * h_spring[owner, s, 2]
+                    radius[c] = h_radius[owner, s]
                     break
         fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], m_star, vx, vy, vz, xi,
                                           e_star, g_star, gamma, mu, dt, tangential)
         energy += e
-        if tangential:
+        if track:
             s = n_count[owner]
             n_count[owner] = s + 1
             if s + 1 > need:
@@ -122,6 +125,7 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
                 n_spring[owner, s, 0] = sign * xi[0]
                 n_spring[owner, s, 1] = sign * xi[1]
                 n_spring[owner, s, 2] = sign * xi[2]
+                n_radius[owner, s] = radius[c]
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx
         ft_out[c, 1] = fy - fn * ny
@@ -138,9 +142,11 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
 
 @njit(cache=True)
 def wall_forces(x, v, w, mass, r_bound, ci, cj, depth, normal, point, radius, count,
-                e_star, g_star, gamma, mu, dt, tangential, step, wall_spring, wall_step, f, t, fn_out, ft_out):
+                e_star, g_star, gamma, mu, dt, tangential, step, wall_spring, wall_radius, wall_step,
+                f, t, fn_out, ft_out):
     """Accumulate the forces of `count` particle-wall contacts (cj = wall index) into f, t.
-    The wall is body j, at rest. Returns (elastic energy J, largest overlap / radius, its contact)."""
+    The wall is body j, at rest; a contact that existed last step keeps its spring and R*.
+    Returns (elastic energy J, largest overlap / radius, its contact)."""
     energy = 0.0
     worst, worst_k = 0.0, -1
     xi = np.zeros(3)
@@ -152,14 +158,16 @@ def wall_forces(x, v, w, mass, r_bound, ci, cj, depth, normal, point, radius, co
         vx = -(v[i, 0] + w[i, 1] * rz - w[i, 2] * ry)
         vy = -(v[i, 1] + w[i, 2] * rx - w[i, 0] * rz)
         vz = -(v[i, 2] + w[i, 0] * ry - w[i, 1] * rx)
-        if tangential and wall_step[i, wall] == step - 1:
+        if wall_step[i, wall] == step - 1:
             xi[0], xi[1], xi[2] = wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2]
+            radius[c] = wall_radius[i, wall]
         else:
             xi[0] = xi[1] = xi[2] = 0.0
         fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], mass[i], vx, vy, vz, xi,
                                           e_star, g_star, gamma, mu, dt, tangential)
         energy += e
         wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2] = xi[0], xi[1], xi[2]
+        wall_radius[i, wall] = radius[c]
         wall_step[i, wall] = step
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx

@@ -9,7 +9,13 @@ only if that contact existed on the previous step.
     partner  (n, K)     int64    partner global id per slot
     spring   (n, K, 3)  float64  tangential displacement xi (m), world frame, of the higher-id body
                                  relative to the lower-id one
-    wall_spring (n, W, 3) float64, wall_step (n, W) int64: the step a wall contact was last active
+    radius   (n, K)     float64  the contact's Hertz radius R* (m), fixed when the contact began
+    wall_spring (n, W, 3), wall_radius (n, W) float64, wall_step (n, W) int64: the same for walls, and the
+                                 step a wall contact was last active
+
+Holding R* for the life of a contact keeps the Hertz force the gradient of one potential
+8/15 E* sqrt(R*) delta^2.5, so elastic contacts conserve energy; with R* re-evaluated every step from
+the curvature at a moving contact point an elastic ellipsoid gas drifts ~1e-4 in 20,000 steps.
 """
 from __future__ import annotations
 
@@ -18,13 +24,16 @@ import numpy as np
 
 class ContactHistory:
     def __init__(self, n: int, n_walls: int, slots: int = 8):
-        self.count = np.zeros(n, dtype=np.int64)
-        self.partner = np.full((n, slots), -1, dtype=np.int64)
-        self.spring = np.zeros((n, slots, 3))
-        self._next = (np.zeros(n, dtype=np.int64), np.full((n, slots), -1, dtype=np.int64),
-                      np.zeros((n, slots, 3)))
+        self.count, self.partner, self.spring, self.radius = self._buffers(n, slots)
+        self._next = self._buffers(n, slots)
         self.wall_spring = np.zeros((n, max(n_walls, 1), 3))
+        self.wall_radius = np.zeros((n, max(n_walls, 1)))
         self.wall_step = np.full((n, max(n_walls, 1)), -2, dtype=np.int64)
+
+    @staticmethod
+    def _buffers(n, slots):
+        return (np.zeros(n, dtype=np.int64), np.full((n, slots), -1, dtype=np.int64), np.zeros((n, slots, 3)),
+                np.zeros((n, slots)))
 
     @property
     def slots(self) -> int:
@@ -32,20 +41,17 @@ class ContactHistory:
 
     @property
     def next_buffers(self):
-        """(count, partner, spring) the force phase writes this step's springs into."""
+        """(count, partner, spring, radius) the force phase writes this step's history into."""
         return self._next
 
     def grow(self, slots: int):
         """Make room for `slots` per particle in the write buffers (the read side keeps its contents)."""
-        n = self.count.shape[0]
-        self._next = (np.zeros(n, dtype=np.int64), np.full((n, slots), -1, dtype=np.int64),
-                      np.zeros((n, slots, 3)))
+        self._next = self._buffers(self.count.shape[0], slots)
 
     def swap(self):
-        """The springs written this step become the ones read next step."""
-        cur = (self.count, self.partner, self.spring)
-        self.count, self.partner, self.spring = self._next
+        """The history written this step becomes the one read next step."""
+        cur = (self.count, self.partner, self.spring, self.radius)
+        self.count, self.partner, self.spring, self.radius = self._next
         if cur[1].shape[1] != self.partner.shape[1]:
-            n, k = self.partner.shape
-            cur = (cur[0], np.full((n, k), -1, dtype=np.int64), np.zeros((n, k, 3)))
+            cur = self._buffers(*self.partner.shape)
         self._next = cur

@@ -15,7 +15,7 @@ from ..quaternion import to_matrix
 from .contacts import Contacts
 from .ellipsoid import make_workspace, quadric, yan2010_pair
 from .planes import Walls
-from .resolve import YAN2010, body_frames, resolve_pairs, resolve_walls
+from .resolve import SUPPORT, YAN2010, body_frames, resolve_pairs, resolve_walls
 from .sphere import resolve_spheres, sphere_pair
 
 
@@ -31,6 +31,8 @@ RESOLVERS = {r.name: r for r in (
     Resolver("analytic", (SPHERE,), 0, "spheres: closed form"),
     Resolver("yan2010", (SPHERE, ELLIPSOID), YAN2010,
              "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
+    Resolver("support", (SPHERE, ELLIPSOID), SUPPORT,
+             "penetration depth along the common normal: Newton on the support functions' overlap"),
 )}
 
 

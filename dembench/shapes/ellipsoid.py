@@ -200,11 +200,14 @@ def deepest_point(P, Q, d, y, ws, paper_thresholds):
 def make_workspace():
     """Scratch arrays for ellipsoid kernels, allocated once per kernel call (never per pair):
     (coef, adj, D, G, roots, work, wr, wi, J, r, step, yt,   -- deepest_point
-     P, Q, d, dm, y1, y2, p1, C)                              -- yan2010_pair, plane_support"""
+     P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, plane_support
+     g, H, e1, e2, q1, q2, A1, A2)                            -- support_pair"""
     return (np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6), np.empty((6, 6)),
             np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4), np.empty(3),
             np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
-            np.empty(3), np.empty((3, 3)))
+            np.empty(3), np.empty((3, 3)),
+            np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
+            np.empty((3, 3)), np.empty((3, 3)))
 
 
 @njit(cache=True, inline="always")
@@ -245,7 +248,7 @@ def yan2010_pair(x1, A1, x2, A2, scale, ws, paper_thresholds):
     """Resolve bodies 1, 2 (centres x (3,), quadrics A (3,3) in m^-2); scale (m): the pair's largest
     semi-axis. Returns (depth m, nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
-    P, Q, d, dm, y1, y2, p1, C = ws[12:]
+    P, Q, d, dm, y1, y2, p1, C = ws[12:20]
     s2 = scale * scale
     for i in range(3):
         for j in range(3):
@@ -314,3 +317,158 @@ def plane_support(x, A, R, ax, nx, ny, nz, wd, ws):
     sp[0], sp[1], sp[2] = sx, sy, sz
     _add_curvature(C, A, sp, x[0], x[1], x[2], nx, ny, nz)
     return depth, sx, sy, sz, contact_radius(C)
+
+
+# ---- support: the penetration depth along the common normal, from the bodies' support functions ----
+#
+# overlap(u) = h1(u) + h2(-u) - u . (c2 - c1),  h(u) = sqrt(u^T Q u),  Q = A^-1 = R diag(a^2) R^T,
+# is the overlap of the two bodies' projections on the direction u. The bodies intersect iff it is
+# positive for every u; the penetration depth (minimum translational distance) is its minimum over unit
+# u, attained at the common normal u*, with support points s1 = c1 + Q1 u*/h1, s2 = c2 - Q2 u*/h2. By the
+# envelope theorem d(depth)/d(c2) = -u* and the rotation derivatives are the lever arms of s1, s2, so a
+# force F(depth) along u* is the exact gradient of a potential U(depth): the contact is conservative.
+# A negative overlap at any u proves the bodies apart (u is a separating axis).
+
+@njit(cache=True, inline="always")
+def _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2):
+    """overlap(u) for unit u; fills its gradient g (3,) and Hessian H (3,3) in R^3 (homogeneous of degree 1)."""
+    for i in range(3):
+        q1[i] = Q1[i, 0] * u[0] + Q1[i, 1] * u[1] + Q1[i, 2] * u[2]
+        q2[i] = Q2[i, 0] * u[0] + Q2[i, 1] * u[1] + Q2[i, 2] * u[2]
+    h1 = math.sqrt(u[0] * q1[0] + u[1] * q1[1] + u[2] * q1[2])
+    h2 = math.sqrt(u[0] * q2[0] + u[1] * q2[1] + u[2] * q2[2])
+    for i in range(3):
+        g[i] = q1[i] / h1 + q2[i] / h2 - d[i]
+        for j in range(3):
+            H[i, j] = (Q1[i, j] - q1[i] * q1[j] / (h1 * h1)) / h1 + (Q2[i, j] - q2[i] * q2[j] / (h2 * h2)) / h2
+    return h1 + h2 - (u[0] * d[0] + u[1] * d[1] + u[2] * d[2])
+
+
+@njit(cache=True)
+def min_overlap(Q1, Q2, d, u, max_iter, ws):
+    """Newton on the unit sphere for the least overlap(u), starting from unit u (3,), updated in place.
+    Returns (overlap at u, converged, separated): separated as soon as any iterate has overlap < 0."""
+    g, H, e1, e2, q1, q2 = ws[20:26]
+    for _ in range(max_iter):
+        val = _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2)
+        if val < 0.0:
+            return val, True, True
+        # tangent basis e1, e2 of u
+        if abs(u[0]) < 0.9:
+            e1[0], e1[1], e1[2] = 0.0, -u[2], u[1]
+        else:
+            e1[0], e1[1], e1[2] = u[2], 0.0, -u[0]
+        n1 = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+        for i in range(3):
+            e1[i] /= n1
+        e2[0] = u[1] * e1[2] - u[2] * e1[1]
+        e2[1] = u[2] * e1[0] - u[0] * e1[2]
+        e2[2] = u[0] * e1[1] - u[1] * e1[0]
+        gu = g[0] * u[0] + g[1] * u[1] + g[2] * u[2]     # = overlap(u) by homogeneity
+        b1 = g[0] * e1[0] + g[1] * e1[1] + g[2] * e1[2]
+        b2 = g[0] * e2[0] + g[1] * e2[1] + g[2] * e2[2]
+        # Riemannian Hessian on the sphere: e^T H e - (g . u) e^T e
+        h11 = h12 = h22 = 0.0
+        for i in range(3):
+            for j in range(3):
+                h11 += e1[i] * H[i, j] * e1[j]
+                h12 += e1[i] * H[i, j] * e2[j]
+                h22 += e2[i] * H[i, j] * e2[j]
+        h11 -= gu
+        h22 -= gu
+        det = h11 * h22 - h12 * h12
+        if h11 > 0.0 and det > 0.0:
+            s1 = -(h22 * b1 - h12 * b2) / det
+            s2 = -(h11 * b2 - h12 * b1) / det
+        else:                                     # not convex here: a gradient step of bounded length
+            gn = math.sqrt(b1 * b1 + b2 * b2)
+            scale = 0.25 / max(gn, 1e-300) if gn > 0.0 else 0.0
+            s1, s2 = -b1 * min(scale, 1.0), -b2 * min(scale, 1.0)
+        step = math.sqrt(s1 * s1 + s2 * s2)
+        if step > 0.5:                            # trust region on the sphere
+            s1 *= 0.5 / step
+            s2 *= 0.5 / step
+        for i in range(3):
+            u[i] += s1 * e1[i] + s2 * e2[i]
+        nu = math.sqrt(u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
+        for i in range(3):
+            u[i] /= nu
+        if step < 1e-13:
+            val = _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2)
+            return val, True, val < 0.0
+    val = _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2)
+    return val, False, val < 0.0
+
+
+@njit(cache=True)
+def support_pair(x1, R1, ax1, x2, R2, ax2, scale, warm, u_out, ws):
+    """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,)) by the least
+    overlap of their support functions, in units of `scale` (m). warm (3,): a unit normal to start from
+    (zeros: cold start from the centre line, then from the bodies' axes). Writes the normal to u_out.
+    Returns (depth m, nx, ny, nz, px, py, pz, R* m, iterations-ok); depth <= 0 when apart."""
+    Q1, Q2, d, dm, y1, y2, u, C = ws[12:20]
+    A1, A2 = ws[26], ws[27]
+    for i in range(3):
+        for j in range(3):
+            Q1[i, j] = (R1[i, 0] * R1[j, 0] * ax1[0] ** 2 + R1[i, 1] * R1[j, 1] * ax1[1] ** 2
+                        + R1[i, 2] * R1[j, 2] * ax1[2] ** 2) / (scale * scale)
+            Q2[i, j] = (R2[i, 0] * R2[j, 0] * ax2[0] ** 2 + R2[i, 1] * R2[j, 1] * ax2[1] ** 2
+                        + R2[i, 2] * R2[j, 2] * ax2[2] ** 2) / (scale * scale)
+        d[i] = (x2[i] - x1[i]) / scale
+    dn = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+    best = math.inf
+    ok = False
+    nstart = 1 + (0 if warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0 else 1)
+    for start in range(nstart + 12):
+        if start == 0 and nstart == 2:
+            u[0], u[1], u[2] = warm[0], warm[1], warm[2]
+        elif start < nstart:
+            if dn == 0.0:
+                continue
+            u[0], u[1], u[2] = d[0] / dn, d[1] / dn, d[2] / dn
+        else:                                    # cold fall-back: the six axes of the two bodies, both senses
+            k = start - nstart
+            Rk = R1 if k < 6 else R2
+            col = (k % 6) // 2
+            sg = 1.0 if k % 2 == 0 else -1.0
+            u[0], u[1], u[2] = sg * Rk[0, col], sg * Rk[1, col], sg * Rk[2, col]
+        val, conv, sep = min_overlap(Q1, Q2, d, u, 30, ws)
+        if sep:
+            return val * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
+        if conv and val < best:
+            best = val
+            ok = True
+            u_out[0], u_out[1], u_out[2] = u[0], u[1], u[2]
+        if conv and start < nstart:
+            break                                # warm start or centre line converged: accept
+    if not ok:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    nx, ny, nz = u_out[0], u_out[1], u_out[2]
+    # support points (scaled, origin at body 1): s1 = Q1 n / h1, s2 = d - Q2 n / h2
+    for i in range(3):
+        y1[i] = Q1[i, 0] * nx + Q1[i, 1] * ny + Q1[i, 2] * nz
+        y2[i] = Q2[i, 0] * nx + Q2[i, 1] * ny + Q2[i, 2] * nz
+    h1 = math.sqrt(nx * y1[0] + ny * y1[1] + nz * y1[2])
+    h2 = math.sqrt(nx * y2[0] + ny * y2[1] + nz * y2[2])
+    for i in range(3):
+        y1[i] = y1[i] / h1
+        y2[i] = d[i] - y2[i] / h2
+    # curvature from the quadrics A = Q^-1, in scaled units
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = 0.0
+    s2 = scale * scale
+    quadric(R1, ax1[0], ax1[1], ax1[2], A1)
+    quadric(R2, ax2[0], ax2[1], ax2[2], A2)
+    for i in range(3):
+        for j in range(3):
+            A1[i, j] *= s2
+            A2[i, j] *= s2
+    _add_curvature(C, A1, y1, 0.0, 0.0, 0.0, nx, ny, nz)
+    _add_curvature(C, A2, y2, d[0], d[1], d[2], nx, ny, nz)
+    rstar = contact_radius(C) * scale
+    depth = best * scale
+    px = x1[0] + 0.5 * (y1[0] + y2[0]) * scale
+    py = x1[1] + 0.5 * (y1[1] + y2[1]) * scale
+    pz = x1[2] + 0.5 * (y1[2] + y2[2]) * scale
+    return depth, nx, ny, nz, px, py, pz, rstar, True

@@ -9,10 +9,11 @@ import numpy as np
 from numba import njit
 
 from ..quaternion import matrices
-from .ellipsoid import make_workspace, plane_support, quadric, yan2010_pair
+from .ellipsoid import make_workspace, plane_support, quadric, support_pair, yan2010_pair
 from .sphere import sphere_pair
 
 YAN2010 = 1
+SUPPORT = 2
 
 
 @njit(cache=True)
@@ -27,10 +28,14 @@ def body_frames(q, axes):
 
 
 @njit(cache=True)
-def resolve_pairs(x, kind, r_bound, R, A, pairs, method, paper_thresholds, ci, cj, depth, normal, point,
-                  radius):
+def resolve_pairs(x, kind, axes, r_bound, R, A, pairs, method, paper_thresholds, ci, cj, depth, normal,
+                  point, radius):
     """Resolve candidate pairs (m,2); touching ones go to the contact arrays. Returns their count."""
     ws = make_workspace()
+    ax1 = np.empty(3)
+    ax2 = np.empty(3)
+    warm = np.zeros(3)
+    u = np.empty(3)
     c = 0
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
@@ -40,6 +45,13 @@ def resolve_pairs(x, kind, r_bound, R, A, pairs, method, paper_thresholds, ci, c
                 continue
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
+        elif method == SUPPORT:
+            scale = max(r_bound[i], r_bound[j])
+            ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
+            ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
+            dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, warm, u, ws)
+            if dep <= 0.0 or not math.isfinite(rs):
+                continue
         else:
             scale = max(r_bound[i], r_bound[j])
             dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], A[i], x[j], A[j], scale, ws, paper_thresholds)
