@@ -13,7 +13,7 @@ import numpy as np
 from ..particles import ELLIPSOID, KIND_NAMES, SPHERE
 from ..quaternion import to_matrix
 from .contacts import Contacts
-from .ellipsoid import make_workspace, quadric, yan2010_pair
+from .ellipsoid import make_workspace, support_pair, yan2010_pair
 from .planes import Walls
 from .resolve import SUPPORT, YAN2010, body_frames, resolve_pairs, resolve_walls
 from .sphere import resolve_spheres, sphere_pair
@@ -73,19 +73,22 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
             return None
         n = np.array([nx, ny, nz])
         return PairContact(depth=depth, normal=n, point=xa + (ra - 0.5 * depth) * n, radius=rs)
-    mats = []
-    for q, e in ((q_a, ea), (q_b, eb)):
+    rots = []
+    for q in (q_a, q_b):
         R = np.empty((3, 3))
         to_matrix(np.asarray(q, float) / np.linalg.norm(q), R)
-        A = np.empty((3, 3))
-        quadric(R, e[0], e[2], e[4], A)
-        mats.append(A)
+        rots.append(R)
     scale = float(max(ea.max(), eb.max()))
-    out = yan2010_pair(xa, mats[0], xb, mats[1], scale, make_workspace(), paper_thresholds)
+    ws = make_workspace()
+    if res.code == SUPPORT:
+        out = support_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, np.zeros(3),
+                           np.empty(3), ws)
+    else:
+        out = yan2010_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, ws, paper_thresholds)
     if out[0] <= 0.0:
         return None
     return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])
 
 
-__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver",
+__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver", "sphere_pair",
            "resolve_pairs", "resolve_spheres", "resolve_walls"]

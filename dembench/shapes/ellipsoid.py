@@ -101,6 +101,90 @@ def sextic(P, Q, d, coef, adj, D, G):
             coef[u + v] -= D[u] * D[v]
 
 
+@njit(cache=True, inline="always")
+def _two_sum(a, b):
+    """s + e == a + b exactly (Knuth)."""
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+@njit(cache=True, inline="always")
+def _two_prod(a, b):
+    """p + e == a * b exactly (Dekker's splitting; no FMA needed)."""
+    p = a * b
+    c = 134217729.0 * a
+    ah = c - (c - a)
+    al = a - ah
+    c = 134217729.0 * b
+    bh = c - (c - b)
+    bl = b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+@njit(cache=True)
+def ellipsoid_value_compensated(R, inv_ax, y, d):
+    """sum_k (inv_ax_k r_k . (y - d))^2 - 1, r_k the body axes (columns of R), in compensated
+    (double-double) arithmetic in the body frame. Where it cancels to ~0 on the surface it is still
+    accurate to ~1e-16 |y| |grad f|, even for disks and needles whose world quadric A has entries
+    (a/c)^2 apart, so the Newton polish fixes a surface point to the last bit."""
+    e0, l0 = _two_sum(y[0], -d[0])
+    e1, l1 = _two_sum(y[1], -d[1])
+    e2, l2 = _two_sum(y[2], -d[2])
+    e = (e0, e1, e2)
+    el = (l0, l1, l2)
+    hi, lo = -1.0, 0.0
+    for k in range(3):
+        th, tl = 0.0, 0.0               # t = s_k r_k . e as a double-double
+        for i in range(3):
+            rs = R[i, k] * inv_ax[k]
+            p, pe = _two_prod(rs, e[i])
+            th, err = _two_sum(th, p)
+            tl += err + pe + rs * el[i]
+        p, pe = _two_prod(th, th)
+        hi, err = _two_sum(hi, p)
+        lo += err + pe + 2.0 * th * tl
+    return hi + lo
+
+
+@njit(cache=True, inline="always")
+def _support_dd(R, ax, u):
+    """h(u) = sqrt(sum_k (ax_k r_k . u)^2) as a double-double (hi, lo)."""
+    hi, lo = 0.0, 0.0
+    for k in range(3):
+        th, tl = 0.0, 0.0
+        for i in range(3):
+            p, pe = _two_prod(R[i, k] * ax[k], u[i])
+            th, err = _two_sum(th, p)
+            tl += err + pe
+        p, pe = _two_prod(th, th)
+        hi, err = _two_sum(hi, p)
+        lo += err + pe + 2.0 * th * tl
+    r = math.sqrt(hi)
+    return r, (hi - r * r + lo) / (2.0 * r)
+
+
+@njit(cache=True)
+def support_overlap_compensated(R1, ax1, R2, ax2, d, u):
+    """h1(u) + h2(u) - u . d in compensated arithmetic (ax: scaled semi-axes), for the final depth: at
+    the minimiser it is insensitive to u, so its accuracy is that of this sum of O(1) terms."""
+    h1, l1 = _support_dd(R1, ax1, u)
+    h2, l2 = _support_dd(R2, ax2, u)
+    hi, lo = _two_sum(h1, h2)
+    lo += l1 + l2
+    for i in range(3):
+        p, pe = _two_prod(u[i], d[i])
+        hi, err = _two_sum(hi, -p)
+        lo += err - pe
+    return hi + lo
+
+
+@njit(cache=True, inline="always")
+def _pow2_scale(size):
+    """The power of two at or above `size` (m): scaling by it is exact in binary floating point."""
+    return 2.0 ** math.ceil(math.log2(size))
+
+
 @njit(cache=True)
 def _solve4(J, r, out):
     """Solve the 4x4 system J out = r by Gaussian elimination with partial pivoting (J, r destroyed).
@@ -130,9 +214,10 @@ def _solve4(J, r, out):
 
 
 @njit(cache=True)
-def lagrange_newton(P, Q, d, y, lam, iters, J, r, step):
+def lagrange_newton(P, Q, d, Rq, sq, y, lam, iters, J, r, step):
     """Newton steps on  P y + lam Q (y - d) = 0,  ((y-d)^T Q (y-d) - 1)/2 = 0  from (y, lam); y (3,) is
-    updated in place. Returns (lam, residual of the last iterate, ok)."""
+    updated in place. Rq, sq: the constraint body's axes and inverse scaled semi-axes (Q = Rq diag(sq^2)
+    Rq^T), for the compensated constraint residual. Returns (lam, residual of the last iterate, ok)."""
     res = 0.0
     for _ in range(iters):
         e0, e1, e2 = y[0] - d[0], y[1] - d[1], y[2] - d[2]
@@ -144,7 +229,7 @@ def lagrange_newton(P, Q, d, y, lam, iters, J, r, step):
             for j in range(3):
                 J[i, j] = P[i, j] + lam * Q[i, j]
         J[3, 3] = 0.0
-        r[3] = -0.5 * (e0 * (J[3, 0]) + e1 * (J[3, 1]) + e2 * (J[3, 2]) - 1.0)
+        r[3] = -0.5 * ellipsoid_value_compensated(Rq, sq, y, d)
         res = abs(r[0]) + abs(r[1]) + abs(r[2]) + abs(r[3])
         if not _solve4(J, r, step):
             return lam, res, False
@@ -152,13 +237,13 @@ def lagrange_newton(P, Q, d, y, lam, iters, J, r, step):
         y[1] += step[1]
         y[2] += step[2]
         lam += step[3]
-        if abs(step[0]) + abs(step[1]) + abs(step[2]) < 1e-15:
+        if abs(step[0]) + abs(step[1]) + abs(step[2]) < 1e-19:
             break
     return lam, res, True
 
 
 @njit(cache=True)
-def deepest_point(P, Q, d, y, ws, paper_thresholds):
+def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds):
     """Point y (3,) on {(y-d)^T Q (y-d) = 1} with the least y^T P y - 1 among the sextic's stationary
     points, in a scaled frame centred on body 1. Returns (f1 at y, lam, found); found is False when no
     stationary point lies inside body 1 (f1 < 0). ws: `make_workspace()`."""
@@ -187,7 +272,7 @@ def deepest_point(P, Q, d, y, ws, paper_thresholds):
             best, best_lam, found = f1, lam, True
             y[0], y[1], y[2] = yt[0], yt[1], yt[2]
     if found and not paper_thresholds:
-        lam, _, ok = lagrange_newton(P, Q, d, y, best_lam, 3, J, r, step)
+        lam, _, ok = lagrange_newton(P, Q, d, Rq, sq, y, best_lam, 4, J, r, step)
         best_lam = lam
         best = (y[0] * (P[0, 0] * y[0] + P[0, 1] * y[1] + P[0, 2] * y[2])
                 + y[1] * (P[1, 0] * y[0] + P[1, 1] * y[1] + P[1, 2] * y[2])
@@ -244,23 +329,25 @@ def contact_radius(C):
 
 
 @njit(cache=True)
-def yan2010_pair(x1, A1, x2, A2, scale, ws, paper_thresholds):
-    """Resolve bodies 1, 2 (centres x (3,), quadrics A (3,3) in m^-2); scale (m): the pair's largest
-    semi-axis. Returns (depth m, nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
+def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds):
+    """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,), m); scale (m): the
+    pair's largest semi-axis. Returns (depth m, nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
     P, Q, d, dm, y1, y2, p1, C = ws[12:20]
-    s2 = scale * scale
-    for i in range(3):
-        for j in range(3):
-            P[i, j] = A1[i, j] * s2
-            Q[i, j] = A2[i, j] * s2
+    s1, s2 = ws[20], ws[22]
+    scale = _pow2_scale(scale)
+    for k in range(3):
+        s1[k] = scale / ax1[k]
+        s2[k] = scale / ax2[k]
+    quadric(R1, ax1[0] / scale, ax1[1] / scale, ax1[2] / scale, P)
+    quadric(R2, ax2[0] / scale, ax2[1] / scale, ax2[2] / scale, Q)
     for i in range(3):
         d[i] = (x2[i] - x1[i]) / scale
         dm[i] = -d[i]
-    _, _, ok2 = deepest_point(P, Q, d, y2, ws, paper_thresholds)
+    _, _, ok2 = deepest_point(P, Q, d, R2, s2, y2, ws, paper_thresholds)
     if not ok2:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    _, _, ok1 = deepest_point(Q, P, dm, y1, ws, paper_thresholds)
+    _, _, ok1 = deepest_point(Q, P, dm, R1, s1, y1, ws, paper_thresholds)
     if not ok1:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     # p1 - p2 in the frame of body 1: (d + y1) - y2, all O(1): no cancellation of large coordinates
@@ -408,6 +495,7 @@ def support_pair(x1, R1, ax1, x2, R2, ax2, scale, warm, u_out, ws):
     Returns (depth m, nx, ny, nz, px, py, pz, R* m, iterations-ok); depth <= 0 when apart."""
     Q1, Q2, d, dm, y1, y2, u, C = ws[12:20]
     A1, A2 = ws[26], ws[27]
+    scale = _pow2_scale(scale)
     for i in range(3):
         for j in range(3):
             Q1[i, j] = (R1[i, 0] * R1[j, 0] * ax1[0] ** 2 + R1[i, 1] * R1[j, 1] * ax1[1] ** 2
@@ -467,7 +555,16 @@ def support_pair(x1, R1, ax1, x2, R2, ax2, scale, warm, u_out, ws):
     _add_curvature(C, A1, y1, 0.0, 0.0, 0.0, nx, ny, nz)
     _add_curvature(C, A2, y2, d[0], d[1], d[2], nx, ny, nz)
     rstar = contact_radius(C) * scale
+    for k in range(3):
+        dm[k] = ax1[k] / scale           # scaled semi-axes, reusing dm and p-sized scratch
+        y1[k] = ax2[k] / scale
+    best = support_overlap_compensated(R1, dm, R2, y1, d, u_out)
+    if best <= 0.0:
+        return best * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
     depth = best * scale
+    # support points again (y1 was reused above)
+    for i in range(3):
+        y1[i] = (Q1[i, 0] * nx + Q1[i, 1] * ny + Q1[i, 2] * nz) / h1
     px = x1[0] + 0.5 * (y1[0] + y2[0]) * scale
     py = x1[1] + 0.5 * (y1[1] + y2[1]) * scale
     pz = x1[2] + 0.5 * (y1[2] + y2[2]) * scale

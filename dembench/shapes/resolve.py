@@ -54,7 +54,10 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, pairs, method, paper_thresholds,
                 continue
         else:
             scale = max(r_bound[i], r_bound[j])
-            dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], A[i], x[j], A[j], scale, ws, paper_thresholds)
+            ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
+            ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
+            dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
+                                                           paper_thresholds)
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         ci[c] = i

@@ -1,0 +1,169 @@
+"""High-precision (mpmath, 50 digits) references for ellipsoid contact, independent of dembench's solvers.
+
+Both start from the best points of a dense NumPy sampling (global search) and refine the stationarity
+conditions by Newton's method in mpmath with analytic Jacobians; the answer is the best stationary point.
+
+- `yan_reference`: the deepest point of surface 2 inside body 1 (min f1 on f2 = 0) and vice versa, as
+  Yan et al. (2010) define them; depth |p1 - p2|, normal (p1 - p2)/depth, point the midpoint.
+- `support_reference`: the least overlap of the support functions over unit directions u,
+  h1(u) + h2(-u) - u.(c2 - c1), its minimiser (the normal) and the midpoint of the support points.
+"""
+from __future__ import annotations
+
+import mpmath as mp
+import numpy as np
+
+DPS = 50
+
+
+def _fib(n):
+    k = np.arange(n) + 0.5
+    phi = np.arccos(1 - 2 * k / n)
+    theta = np.pi * (1 + 5 ** 0.5) * k
+    return np.stack([np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)], axis=1)
+
+
+def _rot(q):
+    w, x, y, z = [mp.mpf(float(v)) for v in q]
+    n = mp.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / n, x / n, y / n, z / n
+    return mp.matrix([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def _body(axes, q, x):
+    R = _rot(q)
+    ax = [mp.mpf(float(a)) for a in axes]
+    A = R * mp.diag([1 / a ** 2 for a in ax]) * R.T
+    Q = R * mp.diag([a ** 2 for a in ax]) * R.T
+    return A, Q, mp.matrix([mp.mpf(float(v)) for v in x]), R, ax
+
+
+def _newton(F, J, z0, tol=mp.mpf(10) ** (-35), steps=60):
+    """Newton's method in mpmath with an analytic Jacobian; None unless |F| < tol is reached."""
+    z = mp.matrix(z0)
+    for _ in range(steps):
+        f = F(z)
+        if mp.norm(f) < tol:
+            return z
+        try:
+            z = z - mp.lu_solve(J(z), f)
+        except ZeroDivisionError:
+            return None
+    return z if mp.norm(F(z)) < tol else None
+
+
+def _deepest(A1, c1, A2, c2, R2, ax2, n_samples=20000, starts=6):
+    """argmin over surface 2 of f1 (x - c1)^T A1 (x - c1) - 1: (point, f1)."""
+    pts = _fib(n_samples)
+    Rf = np.array(R2.tolist(), dtype=float)
+    surf = (pts * np.array([float(a) for a in ax2])) @ Rf.T + np.array(c2.tolist(), dtype=float).ravel()
+    A1f = np.array(A1.tolist(), dtype=float)
+    rel = surf - np.array(c1.tolist(), dtype=float).ravel()
+    f1 = np.einsum("ni,ij,nj->n", rel, A1f, rel) - 1
+    best = None
+    def F(z):
+        X = mp.matrix([z[0], z[1], z[2]])
+        g = 2 * A1 * (X - c1) + z[3] * 2 * A2 * (X - c2)
+        return mp.matrix([g[0], g[1], g[2], ((X - c2).T * A2 * (X - c2))[0] - 1])
+
+    def J(z):
+        X = mp.matrix([z[0], z[1], z[2]])
+        M = 2 * A1 + z[3] * 2 * A2
+        g2 = 2 * A2 * (X - c2)
+        out = mp.matrix(4, 4)
+        for i in range(3):
+            for j in range(3):
+                out[i, j] = M[i, j]
+            out[i, 3] = g2[i]
+            out[3, i] = g2[i]
+        return out
+
+    for k in np.argsort(f1)[:starts]:
+        X0 = mp.matrix([mp.mpf(v) for v in surf[k]])
+        g1 = 2 * A1 * (X0 - c1)
+        g2 = 2 * A2 * (X0 - c2)
+        lam0 = -(g1.T * g2)[0] / (g2.T * g2)[0]
+        z = _newton(F, J, [X0[0], X0[1], X0[2], lam0])
+        if z is None:
+            continue
+        X = mp.matrix([z[0], z[1], z[2]])
+        val = ((X - c1).T * A1 * (X - c1))[0] - 1
+        if best is None or val < best[1]:
+            best = (X, val)
+    return best
+
+
+def yan_reference(axes1, q1, x1, axes2, q2, x2):
+    """(depth, normal (3,), point (3,)) as mpf/float arrays, or None if apart, at 50 digits."""
+    with mp.workdps(DPS):
+        A1, _, c1, R1, ax1 = _body(axes1, q1, x1)
+        A2, _, c2, R2, ax2 = _body(axes2, q2, x2)
+        p2, f1 = _deepest(A1, c1, A2, c2, R2, ax2)
+        p1, f2 = _deepest(A2, c2, A1, c1, R1, ax1)
+        if f1 >= 0 or f2 >= 0:
+            return None
+        e = p1 - p2
+        depth = mp.norm(e)
+        n = e / depth
+        return (depth, np.array([float(v) for v in n]), np.array([float(v) for v in (p1 + p2) / 2]))
+
+
+def support_reference(axes1, q1, x1, axes2, q2, x2, n_samples=20000, starts=6, hint=None):
+    """(least overlap (mpf, < 0 when apart), normal (3,), point (3,)) at 50 digits. `hint`: an extra
+    starting direction (the test's construction normal), besides the sampled ones."""
+    with mp.workdps(DPS):
+        _, Q1, c1, _, _ = _body(axes1, q1, x1)
+        _, Q2, c2, _, _ = _body(axes2, q2, x2)
+        d = c2 - c1
+        U = _fib(n_samples)
+        Q1f = np.array(Q1.tolist(), dtype=float)
+        Q2f = np.array(Q2.tolist(), dtype=float)
+        df = np.array(d.tolist(), dtype=float).ravel()
+        ov = (np.sqrt(np.einsum("ni,ij,nj->n", U, Q1f, U)) + np.sqrt(np.einsum("ni,ij,nj->n", U, Q2f, U)) - U @ df)
+
+        def overlap(u):
+            return mp.sqrt((u.T * Q1 * u)[0]) + mp.sqrt((u.T * Q2 * u)[0]) - (u.T * d)[0]
+
+        best = None
+        seeds = [U[k] for k in np.argsort(ov)[:starts]]
+        if hint is not None:
+            seeds.append(np.asarray(hint, float))
+        def F(z):
+            u = mp.matrix([z[0], z[1], z[2]])
+            g = Q1 * u / mp.sqrt((u.T * Q1 * u)[0]) + Q2 * u / mp.sqrt((u.T * Q2 * u)[0]) - d
+            return mp.matrix([g[0] - z[3] * z[0], g[1] - z[3] * z[1], g[2] - z[3] * z[2],
+                              z[0] ** 2 + z[1] ** 2 + z[2] ** 2 - 1])
+
+        def J(z):
+            u = mp.matrix([z[0], z[1], z[2]])
+            out = mp.matrix(4, 4)
+            H = mp.matrix(3, 3)
+            for Q in (Q1, Q2):
+                qu = Q * u
+                h = mp.sqrt((u.T * qu)[0])
+                H += Q / h - (qu * qu.T) / h ** 3
+            for i in range(3):
+                for j in range(3):
+                    out[i, j] = H[i, j] - (z[3] if i == j else 0)
+                out[i, 3] = -z[i]
+                out[3, i] = 2 * z[i]
+            return out
+
+        for seed in seeds:
+            u0 = mp.matrix([mp.mpf(v) for v in seed])
+            z = _newton(F, J, [u0[0], u0[1], u0[2], overlap(u0)])
+            if z is None:
+                continue
+            u = mp.matrix([z[0], z[1], z[2]])
+            u = u / mp.norm(u)
+            val = overlap(u)
+            if best is None or val < best[0]:
+                best = (val, u)
+        if best is None:
+            raise RuntimeError("support reference: no start converged")
+        val, u = best
+        s1 = c1 + Q1 * u / mp.sqrt((u.T * Q1 * u)[0])
+        s2 = c2 - Q2 * u / mp.sqrt((u.T * Q2 * u)[0])
+        return (val, np.array([float(v) for v in u]), np.array([float(v) for v in (s1 + s2) / 2]))
