@@ -68,6 +68,7 @@ class Simulation:
         self.search = STRATEGIES[scene.search].new()
         n = particles.n
         self.contacts = Contacts(4 * n + 16)
+        self._previous = Contacts(4 * n + 16)     # last step's contacts: warm starts for the resolver
         self.wall_contacts = Contacts(max(n * self.walls.count, 1))
         self.history = ContactHistory(n, self.walls.count)
         self.f = np.zeros((n, 3))
@@ -121,17 +122,21 @@ class Simulation:
         t0 = time.perf_counter()
         pairs = self.search.pairs(p.x, p.r_bound)
         t1 = time.perf_counter()
-        con, wcon = self.contacts, self.wall_contacts
-        con.reserve(pairs.shape[0])
+        wcon = self.wall_contacts
         if self.spheres_only:
+            con = self.contacts
+            con.reserve(pairs.shape[0])
             R = A = self._no_frames
             con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
                                         con.radius)
         else:
-            R, A = body_frames(p.q, p.axes)
-            con.count = resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, pairs, self.resolver.code,
-                                      sc.paper_thresholds, con.i, con.j, con.depth, con.normal, con.point,
-                                      con.radius)
+            prev, con = self.contacts, self._previous
+            self.contacts, self._previous = con, prev
+            con.reserve(pairs.shape[0])
+            R, A, Q = body_frames(p.q, p.axes)
+            con.count = resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, Q, pairs, self.resolver.code,
+                                      sc.paper_thresholds, prev.i, prev.j, prev.normal, prev.count, con.i, con.j,
+                                      con.depth, con.normal, con.point, con.radius)
         wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, p.n, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)

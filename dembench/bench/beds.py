@@ -39,7 +39,10 @@ UNBALANCED_BOUND = 0.01
 MAX_STEPS = 400_000
 PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
                   "restitution": 0.5}
-SHAPE_AXES = {"sphere": [1.2e-3]}     # nominal semi-axes; sizes spread +-1/6: 1.0-1.4 mm
+# nominal semi-axes; sizes spread +-1/6: radius or major semi-axis 1.0-1.4 mm; ellipsoids b/a = 0.8,
+# c/a = 0.6 (the paper code's reference input), deposited with the `support` resolver
+SHAPE_AXES = {"sphere": [1.2e-3], "ellipsoid": [1.2e-3, 0.96e-3, 0.72e-3]}
+DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support"}
 SIZE_SPREAD = 1.0 / 6.0
 LATTICE_SPACING = 1.05
 
@@ -63,6 +66,7 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
     material = dict(PAPER_MATERIAL)
     material["youngs_modulus"] /= softening
     scene = {"dt": 1.0, "steps": 0, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": seed,
+             "resolver": DEPOSITION_RESOLVER[shape],
              "material": material, "allow_unstable": True, "local_damping": local_damping,
              "box": {"lo": [0.0, 0.0, 0.0], "hi": [width, width, height]},
              "generate": {"shape": shape, "count": n, "axes": list(axes), "size_spread": SIZE_SPREAD,

@@ -81,8 +81,11 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
     scale = float(max(ea.max(), eb.max()))
     ws = make_workspace()
     if res.code == SUPPORT:
-        out = support_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, np.zeros(3),
-                           np.empty(3), ws)
+        frames = [body_frames(np.asarray(q, float)[None, :] / np.linalg.norm(q), e[None, :])
+                  for q, e in ((q_a, ea), (q_b, eb))]
+        (Ra, Aa, Qa), (Rb, Ab, Qb) = frames
+        out = support_pair(xa, Ra[0], ea[::2].copy(), Qa[0], Aa[0], xb, Rb[0], eb[::2].copy(), Qb[0], Ab[0], scale,
+                           np.zeros(3), np.empty(3), ws)
     else:
         out = yan2010_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, ws, paper_thresholds)
     if out[0] <= 0.0:

@@ -164,7 +164,7 @@ def _support_dd(R, ax, u):
     return r, (hi - r * r + lo) / (2.0 * r)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def support_overlap_compensated(R1, ax1, R2, ax2, d, u):
     """h1(u) + h2(u) - u . d in compensated arithmetic (ax: scaled semi-axes), for the final depth: at
     the minimiser it is insensitive to u, so its accuracy is that of this sum of O(1) terms."""
@@ -242,7 +242,7 @@ def lagrange_newton(P, Q, d, Rq, sq, y, lam, iters, J, r, step):
     return lam, res, True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds):
     """Point y (3,) on {(y-d)^T Q (y-d) = 1} with the least y^T P y - 1 among the sextic's stationary
     points, in a scaled frame centred on body 1. Returns (f1 at y, lam, found); found is False when no
@@ -286,13 +286,11 @@ def make_workspace():
     """Scratch arrays for ellipsoid kernels, allocated once per kernel call (never per pair):
     (coef, adj, D, G, roots, work, wr, wi, J, r, step, yt,   -- deepest_point
      P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, plane_support
-     g, H, e1, e2, q1, q2, A1, A2)                            -- support_pair"""
+     s1, s2, A1, A2)                                          -- yan2010_pair, support_pair"""
     return (np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6), np.empty((6, 6)),
             np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4), np.empty(3),
             np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
-            np.empty(3), np.empty((3, 3)),
-            np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
-            np.empty((3, 3)), np.empty((3, 3)))
+            np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)))
 
 
 @njit(cache=True, inline="always")
@@ -328,13 +326,13 @@ def contact_radius(C):
     return hertz_radius(0.5 * tr + disc, 0.5 * tr - disc, TABLE)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds):
     """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,), m); scale (m): the
     pair's largest semi-axis. Returns (depth m, nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
-    P, Q, d, dm, y1, y2, p1, C = ws[12:20]
-    s1, s2 = ws[20], ws[22]
+    P, Q, d, dm, y1, y2, p1, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
+    s1, s2 = ws[20], ws[21]
     scale = _pow2_scale(scale)
     for k in range(3):
         s1[k] = scale / ax1[k]
@@ -377,7 +375,7 @@ def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds):
     return depth, nx, ny, nz, px, py, pz, rstar
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def plane_support(x, A, R, ax, nx, ny, nz, wd, ws):
     """Deepest point of an ellipsoid (centre x, quadric A, orientation R, semi-axes ax (3,)) against the
     plane n . p = wd with n pointing away from the wall: s = x - Q n / sqrt(n^T Q n), Q = A^-1.
@@ -417,155 +415,159 @@ def plane_support(x, A, R, ax, nx, ny, nz, wd, ws):
 # A negative overlap at any u proves the bodies apart (u is a separating axis).
 
 @njit(cache=True, inline="always")
-def _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2):
-    """overlap(u) for unit u; fills its gradient g (3,) and Hessian H (3,3) in R^3 (homogeneous of degree 1)."""
-    for i in range(3):
-        q1[i] = Q1[i, 0] * u[0] + Q1[i, 1] * u[1] + Q1[i, 2] * u[2]
-        q2[i] = Q2[i, 0] * u[0] + Q2[i, 1] * u[1] + Q2[i, 2] * u[2]
-    h1 = math.sqrt(u[0] * q1[0] + u[1] * q1[1] + u[2] * q1[2])
-    h2 = math.sqrt(u[0] * q2[0] + u[1] * q2[1] + u[2] * q2[2])
-    for i in range(3):
-        g[i] = q1[i] / h1 + q2[i] / h2 - d[i]
-        for j in range(3):
-            H[i, j] = (Q1[i, j] - q1[i] * q1[j] / (h1 * h1)) / h1 + (Q2[i, j] - q2[i] * q2[j] / (h2 * h2)) / h2
-    return h1 + h2 - (u[0] * d[0] + u[1] * d[1] + u[2] * d[2])
+def _mv(Q, x, y, z):
+    """Q (3,3) times (x, y, z), as three scalars."""
+    return (Q[0, 0] * x + Q[0, 1] * y + Q[0, 2] * z, Q[1, 0] * x + Q[1, 1] * y + Q[1, 2] * z,
+            Q[2, 0] * x + Q[2, 1] * y + Q[2, 2] * z)
 
 
 @njit(cache=True)
-def min_overlap(Q1, Q2, d, u, max_iter, ws):
-    """Newton on the unit sphere for the least overlap(u), starting from unit u (3,), updated in place.
-    Returns (overlap at u, converged, separated): separated as soon as any iterate has overlap < 0."""
-    g, H, e1, e2, q1, q2 = ws[20:26]
+def min_overlap(Q1, Q2, d, u, max_iter):
+    """Newton on the unit sphere for the least overlap(u) = h1(u) + h2(u) - u.d, from unit u (3,),
+    updated in place (scaled units; Q the bodies' R diag(a^2) R^T). Returns (overlap at u, converged,
+    separated): separated as soon as any iterate has overlap < 0 (u is then a separating axis)."""
+    ux, uy, uz = u[0], u[1], u[2]
+    dx, dy, dz = d[0], d[1], d[2]
+    val = 0.0
     for _ in range(max_iter):
-        val = _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2)
+        a0, a1, a2 = _mv(Q1, ux, uy, uz)
+        b0, b1, b2 = _mv(Q2, ux, uy, uz)
+        h1 = math.sqrt(ux * a0 + uy * a1 + uz * a2)
+        h2 = math.sqrt(ux * b0 + uy * b1 + uz * b2)
+        val = h1 + h2 - (ux * dx + uy * dy + uz * dz)
         if val < 0.0:
+            u[0], u[1], u[2] = ux, uy, uz
             return val, True, True
-        # tangent basis e1, e2 of u
-        if abs(u[0]) < 0.9:
-            e1[0], e1[1], e1[2] = 0.0, -u[2], u[1]
+        i1, i2 = 1.0 / h1, 1.0 / h2
+        gx = a0 * i1 + b0 * i2 - dx
+        gy = a1 * i1 + b1 * i2 - dy
+        gz = a2 * i1 + b2 * i2 - dz
+        # tangent basis e, f of u
+        if abs(ux) < 0.9:
+            ex, ey, ez = 0.0, -uz, uy
         else:
-            e1[0], e1[1], e1[2] = u[2], 0.0, -u[0]
-        n1 = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
-        for i in range(3):
-            e1[i] /= n1
-        e2[0] = u[1] * e1[2] - u[2] * e1[1]
-        e2[1] = u[2] * e1[0] - u[0] * e1[2]
-        e2[2] = u[0] * e1[1] - u[1] * e1[0]
-        gu = g[0] * u[0] + g[1] * u[1] + g[2] * u[2]     # = overlap(u) by homogeneity
-        b1 = g[0] * e1[0] + g[1] * e1[1] + g[2] * e1[2]
-        b2 = g[0] * e2[0] + g[1] * e2[1] + g[2] * e2[2]
-        # Riemannian Hessian on the sphere: e^T H e - (g . u) e^T e
-        h11 = h12 = h22 = 0.0
-        for i in range(3):
-            for j in range(3):
-                h11 += e1[i] * H[i, j] * e1[j]
-                h12 += e1[i] * H[i, j] * e2[j]
-                h22 += e2[i] * H[i, j] * e2[j]
-        h11 -= gu
-        h22 -= gu
-        det = h11 * h22 - h12 * h12
-        if h11 > 0.0 and det > 0.0:
-            s1 = -(h22 * b1 - h12 * b2) / det
-            s2 = -(h11 * b2 - h12 * b1) / det
-        else:                                     # not convex here: a gradient step of bounded length
-            gn = math.sqrt(b1 * b1 + b2 * b2)
-            scale = 0.25 / max(gn, 1e-300) if gn > 0.0 else 0.0
-            s1, s2 = -b1 * min(scale, 1.0), -b2 * min(scale, 1.0)
+            ex, ey, ez = uz, 0.0, -ux
+        ne = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
+        ex, ey, ez = ex * ne, ey * ne, ez * ne
+        fx, fy, fz = uy * ez - uz * ey, uz * ex - ux * ez, ux * ey - uy * ex
+        ge = gx * ex + gy * ey + gz * ez
+        gf = gx * fx + gy * fy + gz * fz
+        # Riemannian Hessian: sum_k (e^T Q_k e / h_k - (q_k . e)^2 / h_k^3) - overlap (e^T e)
+        qe0, qe1, qe2 = _mv(Q1, ex, ey, ez)
+        qf0, qf1, qf2 = _mv(Q1, fx, fy, fz)
+        ae, af = a0 * ex + a1 * ey + a2 * ez, a0 * fx + a1 * fy + a2 * fz
+        i13 = i1 * i1 * i1
+        hee = (ex * qe0 + ey * qe1 + ez * qe2) * i1 - ae * ae * i13
+        hef = (fx * qe0 + fy * qe1 + fz * qe2) * i1 - ae * af * i13
+        hff = (fx * qf0 + fy * qf1 + fz * qf2) * i1 - af * af * i13
+        qe0, qe1, qe2 = _mv(Q2, ex, ey, ez)
+        qf0, qf1, qf2 = _mv(Q2, fx, fy, fz)
+        be, bf = b0 * ex + b1 * ey + b2 * ez, b0 * fx + b1 * fy + b2 * fz
+        i23 = i2 * i2 * i2
+        hee += (ex * qe0 + ey * qe1 + ez * qe2) * i2 - be * be * i23 - val
+        hef += (fx * qe0 + fy * qe1 + fz * qe2) * i2 - be * bf * i23
+        hff += (fx * qf0 + fy * qf1 + fz * qf2) * i2 - bf * bf * i23 - val
+        det = hee * hff - hef * hef
+        if hee > 0.0 and det > 0.0:
+            s1 = -(hff * ge - hef * gf) / det
+            s2 = -(hee * gf - hef * ge) / det
+        else:                                     # not convex here: a bounded gradient step
+            gn = math.sqrt(ge * ge + gf * gf)
+            scale = min(0.25 / gn, 1.0) if gn > 0.0 else 0.0
+            s1, s2 = -ge * scale, -gf * scale
         step = math.sqrt(s1 * s1 + s2 * s2)
         if step > 0.5:                            # trust region on the sphere
             s1 *= 0.5 / step
             s2 *= 0.5 / step
-        for i in range(3):
-            u[i] += s1 * e1[i] + s2 * e2[i]
-        nu = math.sqrt(u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
-        for i in range(3):
-            u[i] /= nu
-        if step < 1e-13:
-            val = _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2)
+        ux += s1 * ex + s2 * fx
+        uy += s1 * ey + s2 * fy
+        uz += s1 * ez + s2 * fz
+        nu = 1.0 / math.sqrt(ux * ux + uy * uy + uz * uz)
+        ux, uy, uz = ux * nu, uy * nu, uz * nu
+        if step < 1e-9:     # the depth is second order in u: 1e-9 rad leaves ~1e-18 of it
+            a0, a1, a2 = _mv(Q1, ux, uy, uz)
+            b0, b1, b2 = _mv(Q2, ux, uy, uz)
+            val = (math.sqrt(ux * a0 + uy * a1 + uz * a2) + math.sqrt(ux * b0 + uy * b1 + uz * b2)
+                   - (ux * dx + uy * dy + uz * dz))
+            u[0], u[1], u[2] = ux, uy, uz
             return val, True, val < 0.0
-    val = _overlap_grad_hess(u, Q1, Q2, d, g, H, q1, q2)
+    u[0], u[1], u[2] = ux, uy, uz
     return val, False, val < 0.0
 
 
-@njit(cache=True)
-def support_pair(x1, R1, ax1, x2, R2, ax2, scale, warm, u_out, ws):
-    """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,)) by the least
-    overlap of their support functions, in units of `scale` (m). warm (3,): a unit normal to start from
-    (zeros: cold start from the centre line, then from the bodies' axes). Writes the normal to u_out.
-    Returns (depth m, nx, ny, nz, px, py, pz, R* m, iterations-ok); depth <= 0 when apart."""
-    Q1, Q2, d, dm, y1, y2, u, C = ws[12:20]
-    A1, A2 = ws[26], ws[27]
+@njit(cache=True, inline="always")
+def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_out, ws):
+    """Resolve bodies 1, 2 by the least overlap of their support functions: centres x (3,), orientations
+    R (3,3), semi-axes ax (3,) (m), Q = R diag(ax^2) R^T (m^2) and A = Q^-1 (m^-2) of each; `scale` (m)
+    the pair's size. warm (3,): a unit normal to start from (zeros: none); then the centre line, then
+    the bodies' six axes. Writes the normal to u_out.
+    Returns (depth m, nx, ny, nz, px, py, pz, R* m, ok); depth <= 0 when apart (ok False: no start converged)."""
+    Q1, Q2, d, dm, y1, y2, u, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
+    A1, A2 = ws[22], ws[23]
     scale = _pow2_scale(scale)
+    inv2 = 1.0 / (scale * scale)          # a power of two: the scaling below is exact
     for i in range(3):
         for j in range(3):
-            Q1[i, j] = (R1[i, 0] * R1[j, 0] * ax1[0] ** 2 + R1[i, 1] * R1[j, 1] * ax1[1] ** 2
-                        + R1[i, 2] * R1[j, 2] * ax1[2] ** 2) / (scale * scale)
-            Q2[i, j] = (R2[i, 0] * R2[j, 0] * ax2[0] ** 2 + R2[i, 1] * R2[j, 1] * ax2[1] ** 2
-                        + R2[i, 2] * R2[j, 2] * ax2[2] ** 2) / (scale * scale)
+            Q1[i, j] = Qw1[i, j] * inv2
+            Q2[i, j] = Qw2[i, j] * inv2
         d[i] = (x2[i] - x1[i]) / scale
     dn = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
     best = math.inf
     ok = False
-    nstart = 1 + (0 if warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0 else 1)
-    for start in range(nstart + 12):
-        if start == 0 and nstart == 2:
+    has_warm = not (warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0)
+    for start in range(14):
+        if start == 0:
+            if not has_warm:
+                continue
             u[0], u[1], u[2] = warm[0], warm[1], warm[2]
-        elif start < nstart:
+        elif start == 1:
             if dn == 0.0:
                 continue
             u[0], u[1], u[2] = d[0] / dn, d[1] / dn, d[2] / dn
         else:                                    # cold fall-back: the six axes of the two bodies, both senses
-            k = start - nstart
+            k = start - 2
             Rk = R1 if k < 6 else R2
             col = (k % 6) // 2
             sg = 1.0 if k % 2 == 0 else -1.0
             u[0], u[1], u[2] = sg * Rk[0, col], sg * Rk[1, col], sg * Rk[2, col]
-        val, conv, sep = min_overlap(Q1, Q2, d, u, 30, ws)
+        val, conv, sep = min_overlap(Q1, Q2, d, u, 30)
         if sep:
             return val * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
         if conv and val < best:
             best = val
             ok = True
             u_out[0], u_out[1], u_out[2] = u[0], u[1], u[2]
-        if conv and start < nstart:
+        if conv and start <= 1:
             break                                # warm start or centre line converged: accept
     if not ok:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     nx, ny, nz = u_out[0], u_out[1], u_out[2]
+    if best < 1e-5:
+        # tiny overlap: the plain sum h1 + h2 - u.d cancels to it; recompute it compensated
+        for k in range(3):
+            dm[k] = ax1[k] / scale
+            y1[k] = ax2[k] / scale
+        best = support_overlap_compensated(R1, dm, R2, y1, d, u_out)
+        if best <= 0.0:
+            return best * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
     # support points (scaled, origin at body 1): s1 = Q1 n / h1, s2 = d - Q2 n / h2
     for i in range(3):
         y1[i] = Q1[i, 0] * nx + Q1[i, 1] * ny + Q1[i, 2] * nz
         y2[i] = Q2[i, 0] * nx + Q2[i, 1] * ny + Q2[i, 2] * nz
     h1 = math.sqrt(nx * y1[0] + ny * y1[1] + nz * y1[2])
     h2 = math.sqrt(nx * y2[0] + ny * y2[1] + nz * y2[2])
+    s2 = scale * scale
     for i in range(3):
         y1[i] = y1[i] / h1
         y2[i] = d[i] - y2[i] / h2
-    # curvature from the quadrics A = Q^-1, in scaled units
-    for i in range(3):
         for j in range(3):
             C[i, j] = 0.0
-    s2 = scale * scale
-    quadric(R1, ax1[0], ax1[1], ax1[2], A1)
-    quadric(R2, ax2[0], ax2[1], ax2[2], A2)
-    for i in range(3):
-        for j in range(3):
-            A1[i, j] *= s2
-            A2[i, j] *= s2
+            A1[i, j] = Aw1[i, j] * s2
+            A2[i, j] = Aw2[i, j] * s2
     _add_curvature(C, A1, y1, 0.0, 0.0, 0.0, nx, ny, nz)
     _add_curvature(C, A2, y2, d[0], d[1], d[2], nx, ny, nz)
     rstar = contact_radius(C) * scale
-    for k in range(3):
-        dm[k] = ax1[k] / scale           # scaled semi-axes, reusing dm and p-sized scratch
-        y1[k] = ax2[k] / scale
-    best = support_overlap_compensated(R1, dm, R2, y1, d, u_out)
-    if best <= 0.0:
-        return best * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
-    depth = best * scale
-    # support points again (y1 was reused above)
-    for i in range(3):
-        y1[i] = (Q1[i, 0] * nx + Q1[i, 1] * ny + Q1[i, 2] * nz) / h1
     px = x1[0] + 0.5 * (y1[0] + y2[0]) * scale
     py = x1[1] + 0.5 * (y1[1] + y2[1]) * scale
     pz = x1[2] + 0.5 * (y1[2] + y2[2]) * scale
-    return depth, nx, ny, nz, px, py, pz, rstar, True
+    return best * scale, nx, ny, nz, px, py, pz, rstar, True

@@ -18,25 +18,32 @@ SUPPORT = 2
 
 @njit(cache=True)
 def body_frames(q, axes):
-    """Rotation matrices R (n,3,3) and quadrics A (n,3,3) (m^-2) of every body."""
+    """Rotation matrices R (n,3,3), quadrics A = R diag(a^-2) R^T (m^-2) and their inverses
+    Q = R diag(a^2) R^T (m^2) of every body (ellipsoid semi-axes axes[:, 0::2])."""
     n = q.shape[0]
     R = matrices(q)
     A = np.empty((n, 3, 3))
+    Q = np.empty((n, 3, 3))
     for i in range(n):
-        quadric(R[i], axes[i, 0], axes[i, 2], axes[i, 4], A[i])
-    return R, A
+        a, b, c = axes[i, 0], axes[i, 2], axes[i, 4]
+        quadric(R[i], a, b, c, A[i])
+        quadric(R[i], 1.0 / a, 1.0 / b, 1.0 / c, Q[i])
+    return R, A, Q
 
 
 @njit(cache=True)
-def resolve_pairs(x, kind, axes, r_bound, R, A, pairs, method, paper_thresholds, ci, cj, depth, normal,
-                  point, radius):
-    """Resolve candidate pairs (m,2); touching ones go to the contact arrays. Returns their count."""
+def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
+                  prev_count, ci, cj, depth, normal, point, radius):
+    """Resolve candidate pairs (m,2) sorted by (i, j); touching ones go to the contact arrays, in pair
+    order. Returns their count. The previous step's contacts (prev_i, prev_j sorted the same way, their
+    normals prev_n) warm-start the support resolver: a merge walk finds each pair's last normal."""
     ws = make_workspace()
     ax1 = np.empty(3)
     ax2 = np.empty(3)
     warm = np.zeros(3)
     u = np.empty(3)
     c = 0
+    p = 0
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
         if kind[i] == 0 and kind[j] == 0:
@@ -46,10 +53,17 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, pairs, method, paper_thresholds,
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
         elif method == SUPPORT:
+            while p < prev_count and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
+                p += 1
+            if p < prev_count and prev_i[p] == i and prev_j[p] == j:
+                warm[0], warm[1], warm[2] = prev_n[p, 0], prev_n[p, 1], prev_n[p, 2]
+            else:
+                warm[0] = warm[1] = warm[2] = 0.0
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
-            dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, warm, u, ws)
+            dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2, Q[j],
+                                                               A[j], scale, warm, u, ws)
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         else:
