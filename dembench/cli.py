@@ -8,6 +8,7 @@ import click
 from .bench.beds import SHAPE_AXES
 from .config import SceneError
 from .search import STRATEGIES
+from .shapes import RESOLVERS
 
 
 def _err(msg: str, code: int):
@@ -124,14 +125,16 @@ def run(scene, steps, search):
 @click.option("--search", "searches", callback=_name_list(list(STRATEGIES)), default=",".join(STRATEGIES),
               show_default=True, help="search strategies, comma-separated")
 @click.option("--steps", type=click.IntRange(min=1), default=None,
-              help="timed steps per point [default: max(100, 10^6 / CG)]")
+              help="timed steps per point [default: max(20, 10^6 / CG) spheres, max(20, 5 10^4 / CG) ellipsoids]")
 @click.option("--warmup", type=click.IntRange(min=0), default=20, show_default=True, help="untimed steps first")
 @click.option("--repeats", type=click.IntRange(min=1), default=3, show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="bed seed")
+@click.option("--resolver", type=click.Choice(list(RESOLVERS)), default=None,
+              help="contact resolver [default: the paper's: analytic for spheres, yan2010 for ellipsoids]")
 @click.option("--experiment", default="adhoc", show_default=True, help="name recorded in every row")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="result CSV (appended atomically; points already in it are skipped)")
-def sweep(shape, cgs, searches, steps, warmup, repeats, seed, experiment, out):
+def sweep(shape, cgs, searches, steps, warmup, repeats, seed, resolver, experiment, out):
     """Time the step phases over granularity and search strategy on settled beds; write sweep rows."""
     from .bench.runner import summarize
     from .bench.runner import sweep as run_sweep
@@ -139,7 +142,7 @@ def sweep(shape, cgs, searches, steps, warmup, repeats, seed, experiment, out):
     total = len(cgs) * len(searches) * repeats
     with _Progress(total, f"sweep {shape}", echo_updates=False) as bar:
         rows = run_sweep(shape, cgs, searches, steps=steps, warmup=warmup, repeats=repeats, out=out,
-                         experiment=experiment, seed=seed, log=bar.log,
+                         experiment=experiment, seed=seed, log=bar.log, resolver=resolver,
                          progress=lambda done, tot, label: bar.update(done, label))
     if len(rows):
         table = summarize(rows)

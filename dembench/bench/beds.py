@@ -29,6 +29,7 @@ from ..io.hdf5 import read_particles, write_particles
 from ..io.meta import metadata
 from ..particles import Particles
 from ..search import STRATEGIES
+from ..shapes import body_frames
 from ..simulation import Simulation
 
 BED_PROTOCOL = 1
@@ -125,9 +126,12 @@ def bed_statistics(sim: Simulation) -> dict:
         pts = rng.uniform(lo, hi, (20000, 3))
         x = np.vstack([p.x, pts])
         r = np.concatenate([p.r_bound, np.zeros(len(pts))])
-        hit = STRATEGIES["cells"].pairs(x, r)
-        inside = np.unique(hit[hit[:, 1] >= n, 1])
-        phi = len(inside) / len(pts)
+        hit = STRATEGIES["cells"].pairs(x, r)           # point j within the bounding sphere of body i
+        hit = hit[hit[:, 1] >= n]
+        _, A, _ = body_frames(p.q, p.axes)
+        e = pts[hit[:, 1] - n] - p.x[hit[:, 0]]
+        inside = np.einsum("ki,kij,kj->k", e, A[hit[:, 0]], e) <= 1.0
+        phi = len(np.unique(hit[inside, 1])) / len(pts)
     return {"coordination": 2.0 * con / max(n, 1), "pairs_per_particle": pairs / max(n, 1),
             "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}
 

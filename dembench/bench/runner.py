@@ -25,18 +25,23 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
-AUTO_PARTICLE_STEPS = 1_000_000   # --steps auto: at least this many particle-steps per point
+AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000}   # --steps auto, per point
 
 
-def auto_steps(n: int) -> int:
-    """Timed steps for a bed of n particles when none are given: >= 100 and >= 10^6 particle-steps,
-    so small beds are timed long enough for a steady median."""
-    return max(100, -(-AUTO_PARTICLE_STEPS // max(n, 1)))
+def auto_steps(shape: str, n: int) -> int:
+    """Timed steps for a bed of n particles when none are given: >= 20 and >= AUTO_PARTICLE_STEPS[shape]
+    particle-steps, so small beds are timed long enough for a steady median."""
+    return max(20, -(-AUTO_PARTICLE_STEPS[shape] // max(n, 1)))
 
 
-def measure(scene: dict, particles, search: str, steps: int, warmup: int) -> dict:
-    """Time `steps` steps of the bed scene with this search, after `warmup` untimed steps."""
-    sim = Simulation(scene_from_dict({**scene, "search": search}), particles.copy())
+def paper_resolver(shape: str) -> str:
+    """The resolver paper-style sweeps use by default: the paper's own (yan2010) for ellipsoids."""
+    return "analytic" if shape == "sphere" else "yan2010"
+
+
+def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int) -> dict:
+    """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps."""
+    sim = Simulation(scene_from_dict({**scene, "search": search, "resolver": resolver}), particles.copy())
     sim.run(warmup)
     sim.reset_timers()
     sim.run(steps)
@@ -44,9 +49,12 @@ def measure(scene: dict, particles, search: str, steps: int, warmup: int) -> dic
 
 
 def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20, repeats: int = 3, out=None,
-          experiment: str = "adhoc", seed: int = 1, log=None, progress=None) -> pd.DataFrame:
+          experiment: str = "adhoc", seed: int = 1, log=None, progress=None, resolver: str | None = None
+          ) -> pd.DataFrame:
     """Run every (cg, repeat, search) point not already in `out`; returns the rows of this sweep.
-    steps=None times auto_steps(cg) steps. `progress(done, total, label)` is called after each point."""
+    steps=None times auto_steps(cg) steps; resolver=None uses paper_resolver(shape).
+    `progress(done, total, label)` is called after each point."""
+    resolver = resolver or paper_resolver(shape)
     done = read_rows(out) if out is not None else pd.DataFrame()
     have = set()
     if len(done):
@@ -54,9 +62,9 @@ def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20,
     points = [(cg, r, s) for cg in cgs for r in range(repeats) for s in searches]
     rows, count = [], 0
     for cg, repeat, search in points:
-        key = dict(experiment=experiment, shape=shape, search=search, resolver="analytic", n=cg, ranks=1,
-                   cg=cg, repeat=repeat, steps=steps or auto_steps(cg))
-        label = f"{shape} cg={cg} {search} repeat {repeat}"
+        key = dict(experiment=experiment, shape=shape, search=search, resolver=resolver, n=cg, ranks=1,
+                   cg=cg, repeat=repeat, steps=steps or auto_steps(shape, cg))
+        label = f"{shape} cg={cg} {search} {resolver} repeat {repeat}"
         count += 1
         if tuple(str(key[k]) for k in KEY) in have:
             if log:
@@ -66,7 +74,7 @@ def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20,
             continue
         scene, particles, info = settled_bed(shape, cg, seed, log=log)
         t0 = time.perf_counter()
-        s = measure(scene, particles, search, key["steps"], warmup)
+        s = measure(scene, particles, search, resolver, key["steps"], warmup)
         denom = s["t_neighbor"] + s["t_resolution"]
         row = dict(key, t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"], t_force=s["t_force"],
                    t_integrate=s["t_integrate"], t_comm=0.0, t_step=s["t_step"],
@@ -86,6 +94,6 @@ def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20,
 
 
 def summarize(rows: pd.DataFrame) -> pd.DataFrame:
-    """Median over repeats per (shape, cg, search): phase times (s/step), NSF, pairs, contacts."""
+    """Median over repeats per (shape, resolver, cg, search): phase times (s/step), NSF, pairs, contacts."""
     cols = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts"]
-    return rows.groupby(["shape", "cg", "search"])[cols].median().reset_index()
+    return rows.groupby(["shape", "resolver", "cg", "search"])[cols].median().reset_index()

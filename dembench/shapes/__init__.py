@@ -37,8 +37,11 @@ RESOLVERS = {r.name: r for r in (
 
 
 def default_resolver(kinds) -> str:
-    """The resolver a scene gets when it names none: analytic for spheres only, else yan2010."""
-    return "analytic" if set(kinds) <= {SPHERE} else "yan2010"
+    """The resolver a scene gets when it names none: analytic for spheres only, else `support` (as
+    accurate as yan2010 against the 50-digit references, for tiny overlaps, disks and needles, ~10x
+    cheaper, and energy-conserving; tests/test_ellipsoid_contact.py, test_ellipsoid_physics.py).
+    Paper-style sweeps name `yan2010` themselves."""
+    return "analytic" if set(kinds) <= {SPHERE} else "support"
 
 
 @dataclass(frozen=True)
