@@ -45,7 +45,8 @@ class Simulation:
 
     timers: seconds spent per phase over all steps run (JIT compilation is never included);
     wall_time / cpu_time: seconds of whole steps (phases plus the driver between them).
-    counters: totals over the steps run of candidate pairs, contacts and wall contacts.
+    counters: totals over the steps run of candidate pairs, contacts, wall contacts, and pairs the
+    support resolver handed to yan2010 because no Newton start converged.
     """
 
     def __init__(self, scene: Scene, particles: Particles, comm=None):
@@ -79,7 +80,7 @@ class Simulation:
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.wall_time = 0.0          # whole steps, phases and the driver between them
         self.cpu_time = 0.0
-        self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0}
+        self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0}
         self.max_overlap = 0.0        # largest overlap / smaller radius seen
         self._elastic = 0.0
         self._primed = False
@@ -134,9 +135,10 @@ class Simulation:
             self.contacts, self._previous = con, prev
             con.reserve(pairs.shape[0])
             R, A, Q = body_frames(p.q, p.axes)
-            con.count = resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, Q, pairs, self.resolver.code,
-                                      sc.paper_thresholds, prev.i, prev.j, prev.normal, prev.count, con.i, con.j,
-                                      con.depth, con.normal, con.point, con.radius)
+            con.count, fallbacks = resolve_pairs(
+                p.x, p.kind, p.axes, p.r_bound, R, A, Q, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
+                prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
+            self.counters["fallbacks"] += fallbacks
         wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, p.n, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)
@@ -298,5 +300,6 @@ class Simulation:
         out.update(steps=self.counters["steps"], t_step=self.wall_time / s,
                    cpu_step=self.cpu_time / s, pairs=self.counters["pairs"] / s,
                    contacts=self.counters["contacts"] / s, wall_contacts=self.counters["wall_contacts"] / s,
+                   fallbacks=self.counters["fallbacks"],
                    kinetic=e["kinetic"], max_overlap=self.max_overlap, n=self.particles.n)
         return out

@@ -1,4 +1,4 @@
-"""The peer sphere scene of ../shared/peers/liggghts (n^3 spheres, LIGGGHTS' parameters) as a dembench scene.
+"""The peer scenes of ../shared/peers/liggghts (n^3 spheres or ellipsoids, LIGGGHTS' parameters) as dembench scenes.
 
 Reads the identical initial state written by that folder's gen_scene.py (scenes/scene_n{n}.txt: x y z vx
 vy vz). Restitution: LIGGGHTS' damping for its input e = 0.5 is gamma = 2 sqrt(5/6) beta(0.5); dembench
@@ -22,12 +22,35 @@ def liggghts_equivalent_restitution(en: float = EN) -> float:
     return float(_hertz_restitution(2.0 * math.sqrt(5.0 / 6.0) * beta, 1e-4))
 
 
-def peer_scene(txt: Path, n: int, search: str = "cells") -> dict:
+ELLIPSOID_AXES = [1.0e-3, 0.8e-3, 0.6e-3]
+
+
+def peer_orientations(n: int, count: int) -> np.ndarray:
+    """The ellipsoid peer scene's orientations (ellipsoid/gen_sq_include.py): normalised Gaussian
+    4-vectors from default_rng(777 + n), w >= 0, in particle order. (count, 4)."""
+    rng = np.random.default_rng(777 + n)
+    q = rng.normal(size=(count, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    q[q[:, 0] < 0] *= -1.0
+    return q
+
+
+def peer_scene(txt: Path, n: int, search: str = "cells", shape: str = "sphere", dt: float = DT,
+               resolver: str | None = None) -> dict:
+    """The peer scene of n^3 bodies: spheres of radius 1 mm, or ellipsoids 1.0/0.8/0.6 mm with the
+    peer's orientations; same lattice, velocities, material, walls and gravity."""
     data = np.loadtxt(txt)
     L = n * SPACING
-    return {"dt": DT, "steps": 1000, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": 12345 + n,
-            "material": {"density": RHO, "youngs_modulus": E, "poisson_ratio": NU, "friction": MU,
-                         "restitution": liggghts_equivalent_restitution()},
-            "box": {"lo": [0.0, 0.0, 0.0], "hi": [L, L, L]},
-            "particle": [{"axes": [R], "position": row[:3].tolist(), "velocity": row[3:6].tolist()}
-                         for row in data]}
+    if shape == "sphere":
+        bodies = [{"axes": [R], "position": row[:3].tolist(), "velocity": row[3:6].tolist()} for row in data]
+    else:
+        q = peer_orientations(n, len(data))
+        bodies = [{"axes": ELLIPSOID_AXES, "position": row[:3].tolist(), "velocity": row[3:6].tolist(),
+                   "orientation": qq.tolist()} for row, qq in zip(data, q)]
+    scene = {"dt": dt, "steps": 1000, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": 12345 + n,
+             "material": {"density": RHO, "youngs_modulus": E, "poisson_ratio": NU, "friction": MU,
+                          "restitution": liggghts_equivalent_restitution()},
+             "box": {"lo": [0.0, 0.0, 0.0], "hi": [L, L, L]}, "particle": bodies}
+    if resolver:
+        scene["resolver"] = resolver
+    return scene

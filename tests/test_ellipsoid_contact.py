@@ -102,3 +102,17 @@ def test_unknown_method_and_kind_are_refused():
         contact(1, [1, 1, 1], [1, 0, 0, 0], [0, 0, 0], 1, [1, 1, 1], [1, 0, 0, 0], [1, 0, 0], method="newton")
     with pytest.raises(ValueError, match="kind = ellipsoid: resolver 'analytic' handles sphere"):
         contact(1, [1, 0.5, 0.5], [1, 0, 0, 0], [0, 0, 0], 0, [1], [1, 0, 0, 0], [1, 0, 0], method="analytic")
+
+
+def test_paper_thresholds_quantise_and_drop_tiny_overlaps():
+    ax = (1e-3, 0.8e-3, 0.6e-3)
+    q = [1, 0, 0, 0]
+    for gap, expect in [(3.3e-8, 3e-8), (2.6e-8, 3e-8), (1e-9, None)]:   # 1e-9 m is below min relative 1e-6
+        x2 = [2e-3 - gap, 0, 0]
+        plain = contact(1, ax, q, [0, 0, 0], 1, ax, q, x2, method="yan2010")
+        paper = contact(1, ax, q, [0, 0, 0], 1, ax, q, x2, method="yan2010", paper_thresholds=True)
+        assert plain.depth == pytest.approx(gap, rel=1e-6)
+        if expect is None:
+            assert paper is None
+        else:
+            assert paper.depth == pytest.approx(expect, rel=1e-9), "overlap not quantised to 1e-8 m"

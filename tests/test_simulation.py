@@ -34,7 +34,7 @@ def test_contract_fields_and_methods():
 
 
 def test_from_toml_runs_the_shipped_examples():
-    for name in ("two_spheres.toml", "drop.toml"):
+    for name in ("two_spheres.toml", "drop.toml", "ellipsoids.toml"):
         path = resources.files("dembench") / "examples" / name
         sim = Simulation.from_toml(path)
         sim.run(200)

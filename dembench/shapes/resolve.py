@@ -35,8 +35,9 @@ def body_frames(q, axes):
 def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
                   prev_count, ci, cj, depth, normal, point, radius):
     """Resolve candidate pairs (m,2) sorted by (i, j); touching ones go to the contact arrays, in pair
-    order. Returns their count. The previous step's contacts (prev_i, prev_j sorted the same way, their
-    normals prev_n) warm-start the support resolver: a merge walk finds each pair's last normal."""
+    order. Returns (their count, fall-backs): the previous step's contacts (prev_i, prev_j sorted the same
+    way, their normals prev_n) warm-start the support resolver (a merge walk finds each pair's last
+    normal); a pair none of whose starts converges is resolved by yan2010 instead and counted."""
     ws = make_workspace()
     ax1 = np.empty(3)
     ax2 = np.empty(3)
@@ -44,6 +45,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_threshol
     u = np.empty(3)
     c = 0
     p = 0
+    fallbacks = 0
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
         if kind[i] == 0 and kind[j] == 0:
@@ -64,6 +66,9 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_threshol
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
             dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2, Q[j],
                                                                A[j], scale, warm, u, ws)
+            if not ok:
+                fallbacks += 1
+                dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws, False)
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         else:
@@ -81,7 +86,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_threshol
         point[c, 0], point[c, 1], point[c, 2] = px, py, pz
         radius[c] = rs
         c += 1
-    return c
+    return c, fallbacks
 
 
 @njit(cache=True)

@@ -1,0 +1,81 @@
+"""Contact resolution cost per candidate pair: spheres, and every ellipsoid resolver, on settled beds.
+
+usage: python experiments/resolver_cost.py [--cg 500,2000] [--out results/resolver_cost.csv]
+For each bed size: the sphere bed and the ellipsoid bed of that size (cached settled beds), candidate
+pairs from `cells`; each resolver's kernel is timed on the bed's pairs, interleaved, process CPU time,
+min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
+normals, as in a run) and cold (no previous contacts).
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from dembench.bench.beds import settled_bed
+from dembench.io.meta import metadata
+from dembench.io.store import append_rows
+from dembench.search import STRATEGIES
+from dembench.shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres
+
+COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "repeats", "version", "git",
+           "host", "cpu", "timestamp"]
+
+
+def _best(fn, repeats=7):
+    fn()
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t)
+    return best
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cg", default="500,2000")
+    ap.add_argument("--out", default="results/resolver_cost.csv")
+    a = ap.parse_args()
+    for n in [int(v) for v in a.cg.split(",")]:
+        rows = []
+        _, sp, _ = settled_bed("sphere", n, 1)
+        pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
+        con = Contacts(len(pairs) + 1)
+        t = _best(lambda: resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal,
+                                          con.point, con.radius))
+        c = resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point, con.radius)
+        rows.append(dict(shape="sphere", cg=n, resolver="analytic", start="-", pairs=len(pairs), contacts=c,
+                         us_per_pair=t / len(pairs) * 1e6))
+        _, ep, _ = settled_bed("ellipsoid", n, 1)
+        pairs = STRATEGIES["cells"].pairs(ep.x, ep.r_bound)
+        R, A, Q = body_frames(ep.q, ep.axes)
+        prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
+
+        def resolve(name, warm):
+            src = prev if warm else Contacts(1)
+            return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, pairs, RESOLVERS[name].code, False,
+                                 src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j, cur.depth,
+                                 cur.normal, cur.point, cur.radius)[0]
+
+        prev.count, _ = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, pairs, RESOLVERS["support"].code,
+                                   False, cur.i, cur.j, cur.normal, 0, prev.i, prev.j, prev.depth, prev.normal,
+                                   prev.point, prev.radius)
+        for name, warm in (("yan2010", False), ("support", True), ("support", False)):
+            t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
+            rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
+                             pairs=len(pairs), contacts=resolve(name, warm), us_per_pair=t / len(pairs) * 1e6))
+        for r in rows:
+            r.update(repeats=7, **metadata())
+            print(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per candidate "
+                  f"pair, {r['contacts']} contacts of {r['pairs']} pairs")
+        append_rows(a.out, rows, COLUMNS)
+        sph = rows[0]["us_per_pair"]
+        yan, warm, cold = (r["us_per_pair"] for r in rows[1:])
+        print(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
+              f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")
+
+
+if __name__ == "__main__":
+    main()
