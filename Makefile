@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test sweep peer clean
+.PHONY: install test sweep sweep-ellipsoid peer peer-ellipsoid resolver-cost clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -20,7 +20,21 @@ test:
 sweep:
 	$(VENV)/bin/dembench sweep --shape sphere --cg 50,150,500,2000,5000 --search brute,cells \
 		--experiment sphere-serial --out results/sphere_sweep.csv
-	$(PY) experiments/sphere_tables.py results/sphere_sweep.csv > results/sphere_sweep.md
+	$(PY) experiments/sweep_tables.py results/sphere_sweep.csv > results/sphere_sweep.md
+
+# The serial ellipsoid sweep of issue 3 (the paper's resolver, yan2010, both searches).
+sweep-ellipsoid:
+	$(VENV)/bin/dembench sweep --shape ellipsoid --cg 50,150,500,2000 --search brute,cells \
+		--experiment ellipsoid-serial --out results/ellipsoid_sweep.csv
+	$(PY) experiments/sweep_tables.py results/ellipsoid_sweep.csv > results/ellipsoid_sweep.md
+
+# Contact resolution cost per candidate pair (spheres, yan2010, support) on the settled beds.
+resolver-cost:
+	$(PY) experiments/resolver_cost.py --cg 500,2000 --out results/resolver_cost.csv
+
+# dembench on the peer ellipsoid scene (LIGGGHTS' superquadric figures are in the peer README).
+peer-ellipsoid:
+	$(PY) experiments/peer_ellipsoid.py --n 10,20 --dt 6e-6,1e-5 --reps 3 --out results/peer_ellipsoid.csv
 
 # dembench beside LIGGGHTS on the peer sphere scene (needs: apt-get install -y liggghts).
 peer:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
 
 from dembench.bench.beds import settled_bed
 from dembench.io.meta import metadata

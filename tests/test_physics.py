@@ -118,7 +118,7 @@ def test_oblique_impact_tangential_force_never_exceeds_coulomb():
              "particle": [{"axes": [r], "position": [0, 0, r + 1e-7], "velocity": [0.3, 0.1, -0.2],
                            "angular_velocity": [50.0, -20.0, 10.0]}]}
     sim = Simulation.from_dict(scene)
-    ratios, slipping, sticking = [], 0, 0
+    ratios = []
     for _ in range(600):
         sim.run(1)
         wc = sim.wall_contacts

@@ -13,7 +13,9 @@ import numpy as np
 from ..particles import ELLIPSOID, KIND_NAMES, SPHERE
 from ..quaternion import to_matrix
 from .contacts import Contacts
-from .ellipsoid import make_workspace, support_pair, yan2010_pair
+from .ellipsoid import make_workspace
+from .support import support_pair
+from .yan2010 import yan2010_pair
 from .planes import Walls
 from .resolve import SUPPORT, YAN2010, body_frames, resolve_pairs, resolve_walls
 from .sphere import resolve_spheres, sphere_pair

@@ -9,7 +9,9 @@ import numpy as np
 from numba import njit
 
 from ..quaternion import matrices
-from .ellipsoid import make_workspace, plane_support, quadric, support_pair, yan2010_pair
+from .ellipsoid import make_workspace, plane_support, quadric
+from .support import support_pair
+from .yan2010 import yan2010_pair
 from .sphere import sphere_pair
 
 YAN2010 = 1
