@@ -13,6 +13,13 @@ Fields (n particles):
     mass     (n,)   float64  kg
     inertia  (n,3)  float64  principal moments of inertia (kg m^2), body frame
     r_bound  (n,)   float64  bounding-sphere radius about the centre of mass (m)
+    shape_offset (n,3) float64  where the shape's own frame (a poly-ellipsoid's octant frame) has its
+                             origin, in the body frame (m); zero for spheres and ellipsoids
+    shape_q  (n,4)  float64  rotation shape frame -> body frame (w, x, y, z); identity unless poly
+
+The body frame is the principal frame with its origin at the centre of mass: x and q are the centre of
+mass and the principal axes. A poly-ellipsoid's centre of mass is not its octants' common origin and its
+principal axes tilt away from the octant axes, so its geometry is carried by shape_offset and shape_q.
 """
 from __future__ import annotations
 
@@ -45,19 +52,85 @@ def kind_of_axes(axes6: np.ndarray) -> int:
     return POLY_ELLIPSOID
 
 
-def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float):
-    """Mass (n,) in kg and principal inertia (n,3) in kg m^2 of solid bodies of uniform density (kg/m^3).
+OCTANTS = np.array([(sx, sy, sz) for sx in (1, -1) for sy in (1, -1) for sz in (1, -1)], dtype=np.float64)
 
-    Spheres and ellipsoids are closed-form (I = m/5 (b^2+c^2, a^2+c^2, a^2+b^2)); poly-ellipsoids are not
-    supported yet and raise.
-    """
+
+def octant_axes(axes6: np.ndarray, signs) -> tuple:
+    """Semi-axes (A, B, C) of the octant with signs (sx, sy, sz) of a (6,) poly-ellipsoid (a+, a-, b+, b-, c+, c-)."""
+    return (axes6[0] if signs[0] > 0 else axes6[1], axes6[2] if signs[1] > 0 else axes6[3],
+            axes6[4] if signs[2] > 0 else axes6[5])
+
+
+def poly_moments(axes6: np.ndarray):
+    """Volume (m^3), centroid d (3,) and second moments M_ij = integral x_i x_j dV (3,3) of a
+    poly-ellipsoid in its octant frame (Peters et al. 2009: eight octant ellipsoids sharing axes).
+    Per octant of semi-axes A, B, C and signs s: V = pi ABC/6, integral x = s_x pi A^2 BC/16,
+    integral x^2 = pi A^3 BC/30, integral xy = s_x s_y A^2 B^2 C/15 (and cyclic)."""
+    V = 0.0
+    S = np.zeros(3)
+    M = np.zeros((3, 3))
+    for s in OCTANTS:
+        ax = np.array(octant_axes(axes6, s))
+        abc = ax.prod()
+        V += np.pi * abc / 6.0
+        S += s * np.pi * abc * ax / 16.0
+        M += np.diag(np.pi * abc * ax ** 2 / 30.0)
+        for i, j in ((0, 1), (0, 2), (1, 2)):
+            v = s[i] * s[j] * abc * ax[i] * ax[j] / 15.0
+            M[i, j] += v
+            M[j, i] += v
+    return V, S / V, M
+
+
+def principal_frame(inertia_tensor: np.ndarray):
+    """Principal moments (3,) ascending and the right-handed rotation P (3,3) whose columns are the
+    principal axes, of a symmetric inertia tensor: I = P diag(moments) P^T."""
+    moments, P = np.linalg.eigh(inertia_tensor)
+    if np.linalg.det(P) < 0:
+        P[:, 2] *= -1.0
+    return moments, P
+
+
+def poly_bounding_radius(axes6: np.ndarray, centre: np.ndarray, samples: int = 200) -> float:
+    """Bounding radius (m) of a poly-ellipsoid about `centre` (octant frame): the largest distance over a
+    dense parametric sampling of each octant's surface patch, with a 1e-3 margin, never above the
+    rigorous bound |centre| + largest semi-axis."""
+    t = np.linspace(0.0, np.pi / 2, samples)
+    th, ph = np.meshgrid(t, t, indexing="ij")
+    unit = np.stack([np.cos(th) * np.cos(ph), np.cos(th) * np.sin(ph), np.sin(th)], axis=-1).reshape(-1, 3)
+    best = 0.0
+    for s in OCTANTS:
+        pts = unit * s * np.array(octant_axes(axes6, s))
+        best = max(best, float(np.sqrt(((pts - centre) ** 2).sum(axis=1)).max()))
+    return min(best * (1.0 + 1e-3), float(np.linalg.norm(centre) + axes6.max()))
+
+
+def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float):
+    """Mass (n,) kg, principal inertia (n,3) kg m^2, bounding radius about the centre of mass (n,) m,
+    shape offset (n,3) m and shape rotation (n,4) (see the module docstring) of solid bodies of uniform
+    density (kg/m^3). Spheres and ellipsoids are closed form (I = m/5 (b^2+c^2, a^2+c^2, a^2+b^2));
+    poly-ellipsoids from their octant moments: I_cm = rho (tr M 1 - M) - m (|d|^2 1 - d d^T),
+    diagonalised."""
+    from .quaternion import from_matrix
+
     kind = np.asarray(kind)
-    if np.any(kind == POLY_ELLIPSOID):
-        raise ValueError("kind: poly-ellipsoid mass properties are not implemented yet (allowed: sphere, ellipsoid)")
+    n = kind.shape[0]
     a, b, c = axes[:, 0], axes[:, 2], axes[:, 4]
     mass = density * 4.0 / 3.0 * np.pi * a * b * c
     inertia = np.stack([b * b + c * c, a * a + c * c, a * a + b * b], axis=1) * (mass / 5.0)[:, None]
-    return mass, inertia
+    r_bound = axes.max(axis=1)
+    offset = np.zeros((n, 3))
+    shape_q = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    for i in np.nonzero(kind == POLY_ELLIPSOID)[0]:
+        V, d, M = poly_moments(axes[i])
+        m = density * V
+        I_cm = density * (np.trace(M) * np.eye(3) - M) - m * (d @ d * np.eye(3) - np.outer(d, d))
+        moments, P = principal_frame(I_cm)
+        mass[i], inertia[i] = m, moments
+        r_bound[i] = poly_bounding_radius(axes[i], d)
+        offset[i] = -P.T @ d            # x_body = P^T (x_octant - d)
+        shape_q[i] = from_matrix(P.T)
+    return mass, inertia, r_bound, offset, shape_q
 
 
 @dataclass
@@ -74,11 +147,18 @@ class Particles:
     mass: np.ndarray
     inertia: np.ndarray
     r_bound: np.ndarray
+    shape_offset: np.ndarray = None
+    shape_q: np.ndarray = None
 
     def __post_init__(self):
         n = self.id.shape[0]
+        if self.shape_offset is None:
+            self.shape_offset = np.zeros((n, 3))
+        if self.shape_q is None:
+            self.shape_q = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
         expect = {"id": (n,), "kind": (n,), "axes": (n, 6), "x": (n, 3), "v": (n, 3), "w": (n, 3),
-                  "q": (n, 4), "mass": (n,), "inertia": (n, 3), "r_bound": (n,)}
+                  "q": (n, 4), "mass": (n,), "inertia": (n, 3), "r_bound": (n,), "shape_offset": (n, 3),
+                  "shape_q": (n, 4)}
         for name, shape in expect.items():
             arr = getattr(self, name)
             dtype = np.int64 if name in ("id", "kind") else np.float64
@@ -104,14 +184,14 @@ class Particles:
         n = ids.shape[0]
         axes = np.asarray(axes, dtype=np.float64).reshape(n, 6)
         kind = np.array([kind_of_axes(a) for a in axes], dtype=np.int64)
-        mass, inertia = mass_properties(kind, axes, density)
+        mass, inertia, r_bound, offset, shape_q = mass_properties(kind, axes, density)
         zeros = np.zeros((n, 3))
         if q is None:
             q = np.zeros((n, 4))
             q[:, 0] = 1.0
         return cls(id=ids, kind=kind, axes=axes, x=x, v=zeros.copy() if v is None else v,
-                   w=zeros.copy() if w is None else w, q=q, mass=mass, inertia=inertia,
-                   r_bound=axes.max(axis=1))
+                   w=zeros.copy() if w is None else w, q=q, mass=mass, inertia=inertia, r_bound=r_bound,
+                   shape_offset=offset, shape_q=shape_q)
 
     def copy(self) -> "Particles":
         return Particles(**{f.name: getattr(self, f.name).copy() for f in fields(self)})

@@ -35,6 +35,7 @@ def write_particles(path, particles: Particles, attrs: dict):
 def read_particles(path) -> tuple[Particles, dict]:
     with h5py.File(path, "r") as h:
         g = h["particles"]
-        p = Particles(**{f.name: np.array(g[f.name]) for f in fields(Particles)})
+        # fields added after a file was written (shape_offset, shape_q) take their defaults
+        p = Particles(**{f.name: np.array(g[f.name]) for f in fields(Particles) if f.name in g})
         attrs = {k: json.loads(v) for k, v in h.attrs.items()}
     return p, attrs
