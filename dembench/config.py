@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-SHAPES = ("sphere", "ellipsoid")  # shapes the engine can run; later issues extend this
+SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")  # shapes the engine can run
 
 
 class SceneError(ValueError):

@@ -176,9 +176,9 @@ class Particles:
 
     @classmethod
     def build(cls, ids, axes, x, density, v=None, w=None, q=None) -> "Particles":
-        """Particles from ids (n,), semi-axes (n,6), positions (n,3) and a density (kg/m^3).
-
-        The kind of each body is the simplest one its axes allow (equal axes make a sphere).
+        """Particles from ids (n,), semi-axes (n,6), centres of mass (n,3) and a density (kg/m^3); q (n,4):
+        orientations of the shape frames (a poly-ellipsoid's octant frame), turned into the principal
+        body frame's. The kind of each body is the simplest one its axes allow (equal axes make a sphere).
         """
         ids = np.asarray(ids, dtype=np.int64)
         n = ids.shape[0]
@@ -189,6 +189,11 @@ class Particles:
         if q is None:
             q = np.zeros((n, 4))
             q[:, 0] = 1.0
+        q = np.array(q, dtype=np.float64).reshape(n, 4)
+        poly = kind == POLY_ELLIPSOID
+        if np.any(poly):
+            from .quaternion import conjugate, multiply
+            q[poly] = multiply(q[poly], conjugate(shape_q[poly]))     # R_body = R_shape S^T
         return cls(id=ids, kind=kind, axes=axes, x=x, v=zeros.copy() if v is None else v,
                    w=zeros.copy() if w is None else w, q=q, mass=mass, inertia=inertia, r_bound=r_bound,
                    shape_offset=offset, shape_q=shape_q)

@@ -18,14 +18,15 @@ from dataclasses import replace
 import numpy as np
 
 from .config import Scene, SceneError, scene_from_dict, scene_from_toml
-from .particles import Particles
+from .particles import KIND_NAMES, Particles
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import pair_forces, wall_forces
 from .physics.integrate import drift, kick, reset_forces
 from .scene import build_particles, walls_of
 from .search import STRATEGIES
-from .shapes import RESOLVERS, default_resolver, Contacts, body_frames, resolve_pairs, resolve_spheres, resolve_walls
+from .shapes import (RESOLVERS, Contacts, body_frames, default_resolver, resolve_pairs, resolve_spheres,
+                     resolve_walls, shape_frames)
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
@@ -54,13 +55,11 @@ class Simulation:
             raise SceneError(f"comm: {comm.Get_size()} ranks given; parallel runs are not implemented yet "
                              "(allowed: None or a 1-rank communicator)")
         kinds = set(np.unique(particles.kind).tolist())
-        if kinds - {0, 1}:
-            raise SceneError("particles.kind: poly-ellipsoids cannot be run by this version "
-                             "(allowed: sphere, ellipsoid)")
         self.resolver = RESOLVERS[scene.resolver or default_resolver(kinds)]
         if not kinds <= set(self.resolver.kinds):
-            raise SceneError(f"resolver = {self.resolver.name!r}: cannot resolve ellipsoids "
-                             f"(allowed for this scene: {', '.join(n for n, r in RESOLVERS.items() if kinds <= set(r.kinds))})")
+            shapes = ", ".join(KIND_NAMES[k] for k in sorted(kinds - set(self.resolver.kinds)))
+            raise SceneError(f"resolver = {self.resolver.name!r}: cannot resolve {shapes} (allowed for this "
+                             f"scene: {', '.join(n for n, r in RESOLVERS.items() if kinds <= set(r.kinds))})")
         self.spheres_only = kinds <= {0}
         self._no_frames = np.zeros((0, 3, 3))
         self.scene, self.particles, self.comm = scene, particles, comm
@@ -127,7 +126,8 @@ class Simulation:
         if self.spheres_only:
             con = self.contacts
             con.reserve(pairs.shape[0])
-            R = A = self._no_frames
+            R = A = M = self._no_frames
+            o = p.x
             con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
                                         con.radius)
         else:
@@ -135,11 +135,12 @@ class Simulation:
             self.contacts, self._previous = con, prev
             con.reserve(pairs.shape[0])
             R, A, Q = body_frames(p.q, p.axes)
+            M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
             con.count, fallbacks = resolve_pairs(
-                p.x, p.kind, p.axes, p.r_bound, R, A, Q, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
+                p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
                 prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
             self.counters["fallbacks"] += fallbacks
-        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, p.n, self.walls.normals,
+        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, M, o, p.n, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)
         t2 = time.perf_counter()

@@ -33,7 +33,7 @@ def _with(path, value):
     ("box.hi", [0.01, -1, 0.01], r"^box.hi = \[0.01, -1.0, 0.01\]: must exceed box.lo"),
     ("box.lo", [0, 0], r"^box.lo = \[0, 0\]: must be a list of 3 numbers$"),
     ("generate.shape", "cube", r"^generate.shape = 'cube': allowed: sphere, ellipsoid, poly-ellipsoid$"),
-    ("generate.shape", "poly-ellipsoid", r"^generate.shape = 'poly-ellipsoid': poly-ellipsoid particles are not supported yet"),
+    ("generate.shape", "poly-ellipsoid", r"^generate.axes = \[0.001\]: must be a list of 6 numbers$"),
     ("generate.orientation", "up", r'^generate.orientation = .up.: allowed: "random" or a non-zero quaternion'),
     ("resolver", "newton", r"^resolver = 'newton': allowed: analytic, yan2010, support$"),
     ("generate.count", 10 ** 6, r"^generate.count = 1000000: only \d+ lattice sites fit"),

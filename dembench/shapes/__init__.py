@@ -10,14 +10,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..particles import ELLIPSOID, KIND_NAMES, SPHERE
+from ..particles import ELLIPSOID, KIND_NAMES, POLY_ELLIPSOID, SPHERE
 from ..quaternion import to_matrix
 from .contacts import Contacts
 from .ellipsoid import make_workspace
 from .support import support_pair
 from .yan2010 import yan2010_pair
 from .planes import Walls
-from .resolve import SUPPORT, YAN2010, body_frames, resolve_pairs, resolve_walls
+from .polyellipsoid import poly_support_pair
+from .resolve import SUPPORT, YAN2010, body_frames, resolve_pairs, resolve_walls, shape_frames
 from .sphere import resolve_spheres, sphere_pair
 
 
@@ -33,7 +34,7 @@ RESOLVERS = {r.name: r for r in (
     Resolver("analytic", (SPHERE,), 0, "spheres: closed form"),
     Resolver("yan2010", (SPHERE, ELLIPSOID), YAN2010,
              "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
-    Resolver("support", (SPHERE, ELLIPSOID), SUPPORT,
+    Resolver("support", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
              "penetration depth along the common normal: Newton on the support functions' overlap"),
 )}
 
@@ -52,14 +53,16 @@ class PairContact:
     normal: np.ndarray    # (3,) unit, from a to b
     point: np.ndarray     # (3,) world, m
     radius: float         # effective Hertz radius R*, m
+    octants: tuple = None  # poly-ellipsoids: the octant (0-7, bit k: negative along axis k) of each body
 
 
 def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
             paper_thresholds: bool = False) -> PairContact | None:
     """Resolve one pair: None when apart, else the PairContact. axes: 1, 3 or 6 semi-axes (m);
-    q: (w,x,y,z) body -> world; x: centre (m). paper_thresholds applies the paper code's absolute
-    tolerances, minimum relative overlap and 1e-8 m overlap quantum (yan2010 only)."""
-    from ..particles import expand_axes
+    q: (w,x,y,z) shape frame -> world (for a poly-ellipsoid its octant frame); x: centre of mass (m).
+    paper_thresholds applies the paper code's absolute tolerances, minimum relative overlap and 1e-8 m
+    overlap quantum (yan2010 only)."""
+    from ..particles import expand_axes, poly_moments
 
     method = method or default_resolver((kind_a, kind_b))
     if method not in RESOLVERS:
@@ -78,6 +81,20 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
             return None
         n = np.array([nx, ny, nz])
         return PairContact(depth=depth, normal=n, point=xa + (ra - 0.5 * depth) * n, radius=rs)
+    if POLY_ELLIPSOID in (kind_a, kind_b):
+        frames = []
+        for q, e, x, k in ((q_a, ea, xa, kind_a), (q_b, eb, xb, kind_b)):
+            R = np.empty((3, 3))
+            to_matrix(np.asarray(q, float) / np.linalg.norm(q), R)
+            centroid = poly_moments(e)[1] if k == POLY_ELLIPSOID else np.zeros(3)
+            frames.append((x - R @ centroid, R))
+        (oa, Ma), (ob, Mb) = frames
+        out = poly_support_pair(oa, Ma, ea, ob, Mb, eb, float(max(ea.max(), eb.max())), np.zeros(3), np.empty(3),
+                                make_workspace())
+        if out[0] <= 0.0:
+            return None
+        return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7],
+                           octants=(int(out[8]), int(out[9])))
     rots = []
     for q in (q_a, q_b):
         R = np.empty((3, 3))
@@ -98,5 +115,6 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
     return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])
 
 
-__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver", "sphere_pair",
+__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver",
+           "shape_frames", "sphere_pair",
            "resolve_pairs", "resolve_spheres", "resolve_walls"]

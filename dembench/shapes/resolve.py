@@ -1,15 +1,17 @@
 """Contact resolution over candidate pairs and walls for scenes with non-spherical bodies.
 
-Sphere-sphere pairs take the analytic path; any pair with an ellipsoid goes to the resolver given by
-`method` (1: yan2010). Quadrics are built once per call per body, the scratch space once per call.
+Sphere-sphere pairs take the analytic path; a pair with a poly-ellipsoid the poly-ellipsoid support path;
+any other pair with an ellipsoid the resolver given by `method` (1: yan2010, 2: support). Frames and
+quadrics are built once per call per body, the scratch space once per call.
 """
 import math
 
 import numpy as np
 from numba import njit
 
-from ..quaternion import matrices
+from ..quaternion import matrices, to_matrix
 from .ellipsoid import make_workspace, plane_support, quadric
+from .polyellipsoid import poly_plane_support, poly_support_pair
 from .support import support_pair
 from .yan2010 import yan2010_pair
 from .sphere import sphere_pair
@@ -34,7 +36,25 @@ def body_frames(q, axes):
 
 
 @njit(cache=True)
-def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
+def shape_frames(x, R, shape_q, shape_offset):
+    """Octant frames M = R S (n,3,3) (world <- shape frame; S from shape_q) and shape origins
+    o = x + R shape_offset (n,3), m: where each body's geometry sits in the world."""
+    n = x.shape[0]
+    M = np.empty((n, 3, 3))
+    o = np.empty((n, 3))
+    S = np.empty((3, 3))
+    for i in range(n):
+        to_matrix(shape_q[i], S)
+        for a in range(3):
+            o[i, a] = x[i, a] + R[i, a, 0] * shape_offset[i, 0] + R[i, a, 1] * shape_offset[i, 1] \
+                + R[i, a, 2] * shape_offset[i, 2]
+            for b in range(3):
+                M[i, a, b] = R[i, a, 0] * S[0, b] + R[i, a, 1] * S[1, b] + R[i, a, 2] * S[2, b]
+    return M, o
+
+
+@njit(cache=True)
+def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
                   prev_count, ci, cj, depth, normal, point, radius):
     """Resolve candidate pairs (m,2) sorted by (i, j); touching ones go to the contact arrays, in pair
     order. Returns (their count, fall-backs): the previous step's contacts (prev_i, prev_j sorted the same
@@ -56,6 +76,21 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_threshol
                 continue
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
+        elif kind[i] == 2 or kind[j] == 2:
+            while p < prev_count and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
+                p += 1
+            if p < prev_count and prev_i[p] == i and prev_j[p] == j:
+                warm[0], warm[1], warm[2] = prev_n[p, 0], prev_n[p, 1], prev_n[p, 2]
+            else:
+                warm[0] = warm[1] = warm[2] = 0.0
+            out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], max(r_bound[i], r_bound[j]), warm,
+                                    u, ws)
+            dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[10]
+            if not ok:
+                fallbacks += 1
+                continue
+            if dep <= 0.0 or not math.isfinite(rs):
+                continue
         elif method == SUPPORT:
             while p < prev_count and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
                 p += 1
@@ -92,9 +127,9 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, pairs, method, paper_threshol
 
 
 @njit(cache=True)
-def resolve_walls(x, kind, axes, r_bound, R, A, n_owned, wn, wd, ci, cj, depth, normal, point, radius):
+def resolve_walls(x, kind, axes, r_bound, R, A, M, o, n_owned, wn, wd, ci, cj, depth, normal, point, radius):
     """Contacts of owned bodies with walls (inward normals wn (k,3), offsets wd (k,)): spheres
-    analytically, ellipsoids by their support point. Returns the count."""
+    analytically, ellipsoids and poly-ellipsoids by their support point. Returns the count."""
     ws = make_workspace()
     ax = np.empty(3)
     c = 0
@@ -113,8 +148,11 @@ def resolve_walls(x, kind, axes, r_bound, R, A, n_owned, wn, wd, ci, cj, depth, 
                 gap = nx * x[i, 0] + ny * x[i, 1] + nz * x[i, 2] - wd[w]
                 if gap >= r_bound[i]:
                     continue
-                ax[0], ax[1], ax[2] = axes[i, 0], axes[i, 2], axes[i, 4]
-                dep, sx, sy, sz, rs = plane_support(x[i], A[i], R[i], ax, nx, ny, nz, wd[w], ws)
+                if kind[i] == 2:
+                    dep, sx, sy, sz, rs, _ = poly_plane_support(o[i], M[i], axes[i], nx, ny, nz, wd[w], ws)
+                else:
+                    ax[0], ax[1], ax[2] = axes[i, 0], axes[i, 2], axes[i, 4]
+                    dep, sx, sy, sz, rs = plane_support(x[i], A[i], R[i], ax, nx, ny, nz, wd[w], ws)
                 if dep <= 0.0:
                     continue
                 px, py, pz = sx + 0.5 * dep * nx, sy + 0.5 * dep * ny, sz + 0.5 * dep * nz

@@ -55,15 +55,41 @@ def _mv(Q, x, y, z):
             Q[2, 0] * x + Q[2, 1] * y + Q[2, 2] * z)
 
 
+@njit(cache=True, inline="always")
+def octant_quadric(M, ax6, ux, uy, uz, sign, inv2, Q):
+    """Q = M diag(a_s^2) M^T * inv2 for the octant a poly-ellipsoid presents in direction sign * u
+    (M: world <- octant frame, ax6: (a+, a-, b+, b-, c+, c-)); returns the octant's signs as 0..7
+    (bit k set: negative along axis k)."""
+    s0 = sign * (M[0, 0] * ux + M[1, 0] * uy + M[2, 0] * uz)
+    s1 = sign * (M[0, 1] * ux + M[1, 1] * uy + M[2, 1] * uz)
+    s2 = sign * (M[0, 2] * ux + M[1, 2] * uy + M[2, 2] * uz)
+    a0 = ax6[0] if s0 >= 0.0 else ax6[1]
+    a1 = ax6[2] if s1 >= 0.0 else ax6[3]
+    a2 = ax6[4] if s2 >= 0.0 else ax6[5]
+    code = (0 if s0 >= 0.0 else 1) + (0 if s1 >= 0.0 else 2) + (0 if s2 >= 0.0 else 4)
+    a = (a0 * a0 * inv2, a1 * a1 * inv2, a2 * a2 * inv2)
+    for i in range(3):
+        for j in range(i, 3):
+            v = M[i, 0] * M[j, 0] * a[0] + M[i, 1] * M[j, 1] * a[1] + M[i, 2] * M[j, 2] * a[2]
+            Q[i, j] = v
+            Q[j, i] = v
+    return code
+
+
 @njit(cache=True)
-def min_overlap(Q1, Q2, d, u, max_iter):
+def min_overlap(Q1, Q2, d, u, max_iter, poly, M1, ax1, M2, ax2, inv2):
     """Newton on the unit sphere for the least overlap(u) = h1(u) + h2(u) - u.d, from unit u (3,),
     updated in place (scaled units; Q the bodies' R diag(a^2) R^T). Returns (overlap at u, converged,
-    separated): separated as soon as any iterate has overlap < 0 (u is then a separating axis)."""
+    separated): separated as soon as any iterate has overlap < 0 (u is then a separating axis).
+    poly: the bodies are poly-ellipsoids (octant frames M, six semi-axes ax): Q1, Q2 are rebuilt each
+    iteration for the octants facing u (body 1) and -u (body 2); the support function stays C^1."""
     ux, uy, uz = u[0], u[1], u[2]
     dx, dy, dz = d[0], d[1], d[2]
     val = 0.0
     for _ in range(max_iter):
+        if poly:
+            octant_quadric(M1, ax1, ux, uy, uz, 1.0, inv2, Q1)
+            octant_quadric(M2, ax2, ux, uy, uz, -1.0, inv2, Q2)
         a0, a1, a2 = _mv(Q1, ux, uy, uz)
         b0, b1, b2 = _mv(Q2, ux, uy, uz)
         h1 = math.sqrt(ux * a0 + uy * a1 + uz * a2)
@@ -118,7 +144,12 @@ def min_overlap(Q1, Q2, d, u, max_iter):
         uz += s1 * ez + s2 * fz
         nu = 1.0 / math.sqrt(ux * ux + uy * uy + uz * uz)
         ux, uy, uz = ux * nu, uy * nu, uz * nu
-        if step < 1e-9:     # the depth is second order in u: 1e-9 rad leaves ~1e-18 of it
+        if step < 1e-9 or (poly and abs(ge) + abs(gf) < 1e-13):
+            # the depth is second order in u: 1e-9 rad leaves ~1e-18 of it (a poly-ellipsoid's minimum
+            # on an octant plane, where the Hessian jumps, is accepted on a vanishing gradient)
+            if poly:
+                octant_quadric(M1, ax1, ux, uy, uz, 1.0, inv2, Q1)
+                octant_quadric(M2, ax2, ux, uy, uz, -1.0, inv2, Q2)
             a0, a1, a2 = _mv(Q1, ux, uy, uz)
             b0, b1, b2 = _mv(Q2, ux, uy, uz)
             val = (math.sqrt(ux * a0 + uy * a1 + uz * a2) + math.sqrt(ux * b0 + uy * b1 + uz * b2)
@@ -164,7 +195,7 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
             col = (k % 6) // 2
             sg = 1.0 if k % 2 == 0 else -1.0
             u[0], u[1], u[2] = sg * Rk[0, col], sg * Rk[1, col], sg * Rk[2, col]
-        val, conv, sep = min_overlap(Q1, Q2, d, u, 30)
+        val, conv, sep = min_overlap(Q1, Q2, d, u, 30, False, R1, ws[4], R2, ws[4], inv2)
         if sep:
             return val * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
         if conv and val < best:
