@@ -167,3 +167,91 @@ def support_reference(axes1, q1, x1, axes2, q2, x2, n_samples=20000, starts=6, h
         s1 = c1 + Q1 * u / mp.sqrt((u.T * Q1 * u)[0])
         s2 = c2 - Q2 * u / mp.sqrt((u.T * Q2 * u)[0])
         return (val, np.array([float(v) for v in u]), np.array([float(v) for v in (s1 + s2) / 2]))
+
+
+def poly_support_reference(axes1, q1, x1, axes2, q2, x2, n_samples=20000, starts=6, hint=None):
+    """As support_reference for poly-ellipsoids: axes (6,) (a+, a-, b+, b-, c+, c-), q the octant frame's
+    orientation, x the centre of mass (the octants' origin sits at x - R centroid). The support function
+    h(u) = o.u + sqrt(sum_k (a_k(sign v_k) v_k)^2), v = R^T u, is piecewise by octant; Newton works on the
+    octant of the current iterate. Returns (least overlap, normal (3,), point (3,), (octant 1, octant 2))."""
+    from dembench.particles import poly_moments
+
+    with mp.workdps(DPS):
+        bodies = []
+        for axes, q, x in ((axes1, q1, x1), (axes2, q2, x2)):
+            R = _rot(q)
+            ax = [mp.mpf(float(a)) for a in axes]
+            V, S, Mom = mp.mpf(0), mp.matrix(3, 1), None
+            # the centroid at 50 digits: sum over octants of s pi A^2 BC / 16 (and cyclic) over the volume
+            for sx in (1, -1):
+                for sy in (1, -1):
+                    for sz in (1, -1):
+                        A = ax[0] if sx > 0 else ax[1]
+                        B = ax[2] if sy > 0 else ax[3]
+                        C = ax[4] if sz > 0 else ax[5]
+                        V += mp.pi * A * B * C / 6
+                        S += mp.matrix([sx * A, sy * B, sz * C]) * (mp.pi * A * B * C / 16)
+            o = mp.matrix([mp.mpf(float(v)) for v in x]) - R * (S / V)
+            bodies.append((R, ax, o))
+        (R1, ax1, o1), (R2, ax2, o2) = bodies
+        d = o2 - o1
+
+        def Qsel(R, ax, u, sign):
+            v = R.T * u * sign
+            a = [ax[0] if v[0] >= 0 else ax[1], ax[2] if v[1] >= 0 else ax[3], ax[4] if v[2] >= 0 else ax[5]]
+            code = (0 if v[0] >= 0 else 1) + (0 if v[1] >= 0 else 2) + (0 if v[2] >= 0 else 4)
+            return R * mp.diag([t ** 2 for t in a]) * R.T, code
+
+        def overlap(u):
+            Q1, _ = Qsel(R1, ax1, u, 1)
+            Q2, _ = Qsel(R2, ax2, u, -1)
+            return mp.sqrt((u.T * Q1 * u)[0]) + mp.sqrt((u.T * Q2 * u)[0]) - (u.T * d)[0]
+
+        U = _fib(n_samples)
+        ov = np.array([float(overlap(mp.matrix([mp.mpf(c) for c in uu]))) for uu in U[::10]])
+        seeds = [U[::10][k] for k in np.argsort(ov)[:starts]]
+        if hint is not None:
+            seeds.append(np.asarray(hint, float))
+
+        def F(z):
+            u = mp.matrix([z[0], z[1], z[2]])
+            Q1, _ = Qsel(R1, ax1, u, 1)
+            Q2, _ = Qsel(R2, ax2, u, -1)
+            g = Q1 * u / mp.sqrt((u.T * Q1 * u)[0]) + Q2 * u / mp.sqrt((u.T * Q2 * u)[0]) - d
+            return mp.matrix([g[0] - z[3] * z[0], g[1] - z[3] * z[1], g[2] - z[3] * z[2],
+                              z[0] ** 2 + z[1] ** 2 + z[2] ** 2 - 1])
+
+        def J(z):
+            u = mp.matrix([z[0], z[1], z[2]])
+            out = mp.matrix(4, 4)
+            H = mp.matrix(3, 3)
+            for Q in (Qsel(R1, ax1, u, 1)[0], Qsel(R2, ax2, u, -1)[0]):
+                qu = Q * u
+                h = mp.sqrt((u.T * qu)[0])
+                H += Q / h - (qu * qu.T) / h ** 3
+            for i in range(3):
+                for j in range(3):
+                    out[i, j] = H[i, j] - (z[3] if i == j else 0)
+                out[i, 3] = -z[i]
+                out[3, i] = 2 * z[i]
+            return out
+
+        best = None
+        for seed in seeds:
+            u0 = mp.matrix([mp.mpf(v) for v in seed])
+            z = _newton(F, J, [u0[0], u0[1], u0[2], overlap(u0)])
+            if z is None:
+                continue
+            u = mp.matrix([z[0], z[1], z[2]])
+            u = u / mp.norm(u)
+            val = overlap(u)
+            if best is None or val < best[0]:
+                best = (val, u)
+        if best is None:
+            raise RuntimeError("poly support reference: no start converged")
+        val, u = best
+        Q1, c1 = Qsel(R1, ax1, u, 1)
+        Q2, c2 = Qsel(R2, ax2, u, -1)
+        s1 = o1 + Q1 * u / mp.sqrt((u.T * Q1 * u)[0])
+        s2 = o2 - Q2 * u / mp.sqrt((u.T * Q2 * u)[0])
+        return (val, np.array([float(v) for v in u]), np.array([float(v) for v in (s1 + s2) / 2]), (c1, c2))

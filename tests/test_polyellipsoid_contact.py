@@ -1,0 +1,99 @@
+"""Poly-ellipsoid contact against a 50-digit reference, every octant pair; the ellipsoid limit; energy."""
+import math
+
+import numpy as np
+import pytest
+
+from dembench.particles import POLY_ELLIPSOID, poly_moments
+from dembench.quaternion import matrices
+from dembench.shapes import contact
+from dembench.simulation import Simulation
+
+from .reference_contact import poly_support_reference
+
+POLY = np.array([1.2, 0.7, 0.9, 0.6, 0.8, 0.5]) * 1e-3
+OTHER = np.array([1.0, 0.8, 0.7, 0.5, 0.6, 0.45]) * 1e-3
+QUARTZ = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25}
+
+
+def _R(q):
+    return matrices(np.asarray(q, float)[None, :] / np.linalg.norm(q))[0]
+
+
+def _touching(q1, q2, u):
+    """Centre of body 2 such that the poly-ellipsoids touch with common normal u (support points meet)."""
+    pts = []
+    for q, ax, sign in ((q1, POLY, 1.0), (q2, OTHER, -1.0)):
+        R = _R(q)
+        v = R.T @ (sign * u)
+        a = np.where(v >= 0, ax[0::2], ax[1::2])
+        support = R @ (a ** 2 * v) / np.sqrt(((a * v) ** 2).sum())      # from the octant origin
+        centroid = R @ poly_moments(ax)[1]
+        pts.append((support, centroid))
+    (s1, c1), (s2, c2) = pts
+    # o1 = -c1 (body 1's centre of mass at 0); o2 = o1 + s1 - s2; x2 = o2 + c2
+    return -c1 + s1 - s2 + c2
+
+
+@pytest.mark.slow
+def test_poly_support_matches_reference_on_every_octant_pair():
+    rng = np.random.default_rng(21)
+    seen = set()
+    worst = 0.0
+    for trial in range(64):
+        q1, q2 = rng.normal(size=4), rng.normal(size=4)
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        x_touch = _touching(q1, q2, u)
+        w = x_touch / np.linalg.norm(x_touch)
+        rel = (1e-2, 1e-4, 1e-6, 1e-8)[trial % 4]
+        x2 = x_touch - rel * POLY.min() / float(np.dot(u, w)) * w
+        ref = poly_support_reference(POLY, q1, [0, 0, 0], OTHER, q2, x2, hint=u)
+        got = contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x2, method="support")
+        assert got is not None and ref[0] > 0, f"trial {trial}: contact missed (reference {float(ref[0])})"
+        err = abs(got.depth - float(ref[0])) / float(ref[0])
+        worst = max(worst, err)
+        assert err <= 1e-6, f"trial {trial}, overlap {rel}: depth error {err:.2e}"
+        assert got.octants == ref[3], f"trial {trial}: octants {got.octants} vs {ref[3]}"
+        assert math.acos(min(1.0, float(got.normal @ ref[1]))) <= 1e-6
+        seen.add(got.octants)
+        x_apart = x_touch + 1e-8 * POLY.min() / float(np.dot(u, w)) * w
+        assert contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x_apart,
+                       method="support") is None, f"trial {trial}: spurious contact 1e-8 apart"
+    assert len(seen) >= 20, f"only {len(seen)} octant pairs exercised"
+    print(f"worst relative depth error {worst:.1e} over {len(seen)} octant pairs")
+
+
+def test_symmetric_poly_ellipsoid_resolves_like_the_ellipsoid():
+    e6 = [1e-3, 1e-3, 0.8e-3, 0.8e-3, 0.6e-3, 0.6e-3]
+    e3 = [1e-3, 0.8e-3, 0.6e-3]
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        q1, q2 = rng.normal(size=4), rng.normal(size=4)
+        x2 = rng.normal(size=3)
+        x2 *= 1.5e-3 / np.linalg.norm(x2)
+        a = contact(POLY_ELLIPSOID, e6, q1, [0, 0, 0], POLY_ELLIPSOID, e6, q2, x2, method="support")
+        b = contact(1, e3, q1, [0, 0, 0], 1, e3, q2, x2, method="support")
+        assert (a is None) == (b is None)
+        if a is not None:
+            assert a.depth == pytest.approx(b.depth, rel=1e-12, abs=1e-18)
+            assert np.allclose(a.normal, b.normal, atol=1e-12)
+            assert a.radius == pytest.approx(b.radius, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_elastic_frictionless_poly_ellipsoid_gas_conserves_energy():
+    sim = Simulation.from_dict({
+        "dt": 1e-7, "steps": 20000, "gravity": [0, 0, 0], "seed": 5,
+        "material": dict(QUARTZ, restitution=1.0, friction=0.0),
+        "box": {"lo": [0, 0, 0], "hi": [0.016, 0.016, 0.016]},
+        "generate": {"shape": "poly-ellipsoid", "count": 120, "axes": POLY.tolist(), "size_spread": 0.1,
+                     "speed": 1.0, "spacing": 1.2}})
+    sim.run(0)
+    e0 = sim.energy()["total"]
+    sim.run()
+    drift = (sim.energy()["total"] - e0) / e0
+    print(f"poly-ellipsoid gas: drift {drift:.2e}, {sim.counters['contacts']} pair and "
+          f"{sim.counters['wall_contacts']} wall contact-steps")
+    assert sim.counters["contacts"] > 1000 and sim.counters["wall_contacts"] > 2000
+    assert abs(drift) < 1e-4, f"relative energy drift {drift:.2e}"
