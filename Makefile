@@ -24,7 +24,7 @@ sweep:
 
 # The serial ellipsoid sweep of issue 3 (the paper's resolver, yan2010, both searches).
 sweep-ellipsoid:
-	$(VENV)/bin/dembench sweep --shape ellipsoid --cg 50,150,500,2000 --search brute,cells \
+	$(VENV)/bin/dembench sweep --shape ellipsoid --cg 50,150,500,2000,5000 --search brute,cells \
 		--experiment ellipsoid-serial --out results/ellipsoid_sweep.csv
 	$(PY) experiments/sweep_tables.py results/ellipsoid_sweep.csv > results/ellipsoid_sweep.md
 

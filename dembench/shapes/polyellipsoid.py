@@ -15,7 +15,7 @@ import math
 from numba import njit
 
 from .ellipsoid import _add_curvature, _pow2_scale, contact_radius, quadric
-from .support import min_overlap, octant_quadric, support_overlap_compensated
+from .support import least_overlap, octant_quadric, support_overlap_compensated
 
 
 @njit(cache=True, inline="always")
@@ -38,34 +38,9 @@ def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws):
     inv2 = 1.0 / (scale * scale)
     for i in range(3):
         d[i] = (o2[i] - o1[i]) / scale
-    dn = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
-    best = math.inf
-    ok = False
-    has_warm = not (warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0)
-    for start in range(14):
-        if start == 0:
-            if not has_warm:
-                continue
-            u[0], u[1], u[2] = warm[0], warm[1], warm[2]
-        elif start == 1:
-            if dn == 0.0:
-                continue
-            u[0], u[1], u[2] = d[0] / dn, d[1] / dn, d[2] / dn
-        else:
-            k = start - 2
-            Mk = M1 if k < 6 else M2
-            col = (k % 6) // 2
-            sg = 1.0 if k % 2 == 0 else -1.0
-            u[0], u[1], u[2] = sg * Mk[0, col], sg * Mk[1, col], sg * Mk[2, col]
-        val, conv, sep = min_overlap(Q1, Q2, d, u, 40, True, M1, ax1, M2, ax2, inv2)
-        if sep:
-            return val * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1, -1, True
-        if conv and val < best:
-            best = val
-            ok = True
-            u_out[0], u_out[1], u_out[2] = u[0], u[1], u[2]
-        if conv and start <= 1:
-            break
+    best, ok, sep = least_overlap(Q1, Q2, d, u, u_out, warm, True, M1, ax1, M2, ax2, inv2, 40)
+    if sep:
+        return best * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1, -1, True
     if not ok:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1, -1, False
     nx, ny, nz = u_out[0], u_out[1], u_out[2]

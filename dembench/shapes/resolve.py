@@ -53,6 +53,19 @@ def shape_frames(x, R, shape_q, shape_offset):
     return M, o
 
 
+@njit(cache=True, inline="always")
+def _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm):
+    """Advance the merge pointer p over last step's sorted contacts to pair (i, j); warm (3,) gets its
+    normal, or zeros if (i, j) was not in contact. Returns the new pointer."""
+    while p < prev_count and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
+        p += 1
+    if p < prev_count and prev_i[p] == i and prev_j[p] == j:
+        warm[0], warm[1], warm[2] = prev_n[p, 0], prev_n[p, 1], prev_n[p, 2]
+    else:
+        warm[0] = warm[1] = warm[2] = 0.0
+    return p
+
+
 @njit(cache=True)
 def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
                   prev_count, ci, cj, depth, normal, point, radius):
@@ -77,12 +90,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
         elif kind[i] == 2 or kind[j] == 2:
-            while p < prev_count and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
-                p += 1
-            if p < prev_count and prev_i[p] == i and prev_j[p] == j:
-                warm[0], warm[1], warm[2] = prev_n[p, 0], prev_n[p, 1], prev_n[p, 2]
-            else:
-                warm[0] = warm[1] = warm[2] = 0.0
+            p = _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm)
             out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], max(r_bound[i], r_bound[j]), warm,
                                     u, ws)
             dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[10]
@@ -92,12 +100,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         elif method == SUPPORT:
-            while p < prev_count and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
-                p += 1
-            if p < prev_count and prev_i[p] == i and prev_j[p] == j:
-                warm[0], warm[1], warm[2] = prev_n[p, 0], prev_n[p, 1], prev_n[p, 2]
-            else:
-                warm[0] = warm[1] = warm[2] = 0.0
+            p = _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm)
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]

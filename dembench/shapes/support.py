@@ -76,88 +76,163 @@ def octant_quadric(M, ax6, ux, uy, uz, sign, inv2, Q):
     return code
 
 
+@njit(cache=True, inline="always")
+def _newton_on_sphere(Q1, Q2, dx, dy, dz, ux, uy, uz):
+    """One Newton step on the unit sphere for overlap(u) = sqrt(u^T Q1 u) + sqrt(u^T Q2 u) - u.d.
+    Returns (overlap at u, new ux, uy, uz, step length, |tangent gradient|_1)."""
+    a0, a1, a2 = _mv(Q1, ux, uy, uz)
+    b0, b1, b2 = _mv(Q2, ux, uy, uz)
+    h1 = math.sqrt(ux * a0 + uy * a1 + uz * a2)
+    h2 = math.sqrt(ux * b0 + uy * b1 + uz * b2)
+    val = h1 + h2 - (ux * dx + uy * dy + uz * dz)
+    if val < 0.0:
+        return val, ux, uy, uz, 0.0, 0.0
+    i1, i2 = 1.0 / h1, 1.0 / h2
+    gx = a0 * i1 + b0 * i2 - dx
+    gy = a1 * i1 + b1 * i2 - dy
+    gz = a2 * i1 + b2 * i2 - dz
+    # tangent basis e, f of u
+    if abs(ux) < 0.9:
+        ex, ey, ez = 0.0, -uz, uy
+    else:
+        ex, ey, ez = uz, 0.0, -ux
+    ne = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
+    ex, ey, ez = ex * ne, ey * ne, ez * ne
+    fx, fy, fz = uy * ez - uz * ey, uz * ex - ux * ez, ux * ey - uy * ex
+    ge = gx * ex + gy * ey + gz * ez
+    gf = gx * fx + gy * fy + gz * fz
+    # Riemannian Hessian: sum_k (e^T Q_k e / h_k - (q_k . e)^2 / h_k^3) - overlap (e^T e)
+    qe0, qe1, qe2 = _mv(Q1, ex, ey, ez)
+    qf0, qf1, qf2 = _mv(Q1, fx, fy, fz)
+    ae, af = a0 * ex + a1 * ey + a2 * ez, a0 * fx + a1 * fy + a2 * fz
+    i13 = i1 * i1 * i1
+    hee = (ex * qe0 + ey * qe1 + ez * qe2) * i1 - ae * ae * i13
+    hef = (fx * qe0 + fy * qe1 + fz * qe2) * i1 - ae * af * i13
+    hff = (fx * qf0 + fy * qf1 + fz * qf2) * i1 - af * af * i13
+    qe0, qe1, qe2 = _mv(Q2, ex, ey, ez)
+    qf0, qf1, qf2 = _mv(Q2, fx, fy, fz)
+    be, bf = b0 * ex + b1 * ey + b2 * ez, b0 * fx + b1 * fy + b2 * fz
+    i23 = i2 * i2 * i2
+    hee += (ex * qe0 + ey * qe1 + ez * qe2) * i2 - be * be * i23 - val
+    hef += (fx * qe0 + fy * qe1 + fz * qe2) * i2 - be * bf * i23
+    hff += (fx * qf0 + fy * qf1 + fz * qf2) * i2 - bf * bf * i23 - val
+    det = hee * hff - hef * hef
+    if hee > 0.0 and det > 0.0:
+        s1 = -(hff * ge - hef * gf) / det
+        s2 = -(hee * gf - hef * ge) / det
+    else:                                     # not convex here: a bounded gradient step
+        gn = math.sqrt(ge * ge + gf * gf)
+        scale = min(0.25 / gn, 1.0) if gn > 0.0 else 0.0
+        s1, s2 = -ge * scale, -gf * scale
+    step = math.sqrt(s1 * s1 + s2 * s2)
+    if step > 0.5:                            # trust region on the sphere
+        s1 *= 0.5 / step
+        s2 *= 0.5 / step
+    ux += s1 * ex + s2 * fx
+    uy += s1 * ey + s2 * fy
+    uz += s1 * ez + s2 * fz
+    nu = 1.0 / math.sqrt(ux * ux + uy * uy + uz * uz)
+    return val, ux * nu, uy * nu, uz * nu, step, abs(ge) + abs(gf)
+
+
+@njit(cache=True, inline="always")
+def _overlap(Q1, Q2, dx, dy, dz, ux, uy, uz):
+    a0, a1, a2 = _mv(Q1, ux, uy, uz)
+    b0, b1, b2 = _mv(Q2, ux, uy, uz)
+    return (math.sqrt(ux * a0 + uy * a1 + uz * a2) + math.sqrt(ux * b0 + uy * b1 + uz * b2)
+            - (ux * dx + uy * dy + uz * dz))
+
+
 @njit(cache=True)
-def min_overlap(Q1, Q2, d, u, max_iter, poly, M1, ax1, M2, ax2, inv2):
+def min_overlap(Q1, Q2, d, u, max_iter):
     """Newton on the unit sphere for the least overlap(u) = h1(u) + h2(u) - u.d, from unit u (3,),
     updated in place (scaled units; Q the bodies' R diag(a^2) R^T). Returns (overlap at u, converged,
     separated): separated as soon as any iterate has overlap < 0 (u is then a separating axis).
-    poly: the bodies are poly-ellipsoids (octant frames M, six semi-axes ax): Q1, Q2 are rebuilt each
-    iteration for the octants facing u (body 1) and -u (body 2); the support function stays C^1."""
+    The depth is second order in u: stopping at steps below 1e-9 rad leaves ~1e-18 of it."""
     ux, uy, uz = u[0], u[1], u[2]
     dx, dy, dz = d[0], d[1], d[2]
-    val = 0.0
     for _ in range(max_iter):
-        if poly:
-            octant_quadric(M1, ax1, ux, uy, uz, 1.0, inv2, Q1)
-            octant_quadric(M2, ax2, ux, uy, uz, -1.0, inv2, Q2)
-        a0, a1, a2 = _mv(Q1, ux, uy, uz)
-        b0, b1, b2 = _mv(Q2, ux, uy, uz)
-        h1 = math.sqrt(ux * a0 + uy * a1 + uz * a2)
-        h2 = math.sqrt(ux * b0 + uy * b1 + uz * b2)
-        val = h1 + h2 - (ux * dx + uy * dy + uz * dz)
+        val, vx, vy, vz, step, _ = _newton_on_sphere(Q1, Q2, dx, dy, dz, ux, uy, uz)
         if val < 0.0:
             u[0], u[1], u[2] = ux, uy, uz
             return val, True, True
-        i1, i2 = 1.0 / h1, 1.0 / h2
-        gx = a0 * i1 + b0 * i2 - dx
-        gy = a1 * i1 + b1 * i2 - dy
-        gz = a2 * i1 + b2 * i2 - dz
-        # tangent basis e, f of u
-        if abs(ux) < 0.9:
-            ex, ey, ez = 0.0, -uz, uy
-        else:
-            ex, ey, ez = uz, 0.0, -ux
-        ne = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
-        ex, ey, ez = ex * ne, ey * ne, ez * ne
-        fx, fy, fz = uy * ez - uz * ey, uz * ex - ux * ez, ux * ey - uy * ex
-        ge = gx * ex + gy * ey + gz * ez
-        gf = gx * fx + gy * fy + gz * fz
-        # Riemannian Hessian: sum_k (e^T Q_k e / h_k - (q_k . e)^2 / h_k^3) - overlap (e^T e)
-        qe0, qe1, qe2 = _mv(Q1, ex, ey, ez)
-        qf0, qf1, qf2 = _mv(Q1, fx, fy, fz)
-        ae, af = a0 * ex + a1 * ey + a2 * ez, a0 * fx + a1 * fy + a2 * fz
-        i13 = i1 * i1 * i1
-        hee = (ex * qe0 + ey * qe1 + ez * qe2) * i1 - ae * ae * i13
-        hef = (fx * qe0 + fy * qe1 + fz * qe2) * i1 - ae * af * i13
-        hff = (fx * qf0 + fy * qf1 + fz * qf2) * i1 - af * af * i13
-        qe0, qe1, qe2 = _mv(Q2, ex, ey, ez)
-        qf0, qf1, qf2 = _mv(Q2, fx, fy, fz)
-        be, bf = b0 * ex + b1 * ey + b2 * ez, b0 * fx + b1 * fy + b2 * fz
-        i23 = i2 * i2 * i2
-        hee += (ex * qe0 + ey * qe1 + ez * qe2) * i2 - be * be * i23 - val
-        hef += (fx * qe0 + fy * qe1 + fz * qe2) * i2 - be * bf * i23
-        hff += (fx * qf0 + fy * qf1 + fz * qf2) * i2 - bf * bf * i23 - val
-        det = hee * hff - hef * hef
-        if hee > 0.0 and det > 0.0:
-            s1 = -(hff * ge - hef * gf) / det
-            s2 = -(hee * gf - hef * ge) / det
-        else:                                     # not convex here: a bounded gradient step
-            gn = math.sqrt(ge * ge + gf * gf)
-            scale = min(0.25 / gn, 1.0) if gn > 0.0 else 0.0
-            s1, s2 = -ge * scale, -gf * scale
-        step = math.sqrt(s1 * s1 + s2 * s2)
-        if step > 0.5:                            # trust region on the sphere
-            s1 *= 0.5 / step
-            s2 *= 0.5 / step
-        ux += s1 * ex + s2 * fx
-        uy += s1 * ey + s2 * fy
-        uz += s1 * ez + s2 * fz
-        nu = 1.0 / math.sqrt(ux * ux + uy * uy + uz * uz)
-        ux, uy, uz = ux * nu, uy * nu, uz * nu
-        if step < 1e-9 or (poly and abs(ge) + abs(gf) < 1e-13):
-            # the depth is second order in u: 1e-9 rad leaves ~1e-18 of it (a poly-ellipsoid's minimum
-            # on an octant plane, where the Hessian jumps, is accepted on a vanishing gradient)
-            if poly:
-                octant_quadric(M1, ax1, ux, uy, uz, 1.0, inv2, Q1)
-                octant_quadric(M2, ax2, ux, uy, uz, -1.0, inv2, Q2)
-            a0, a1, a2 = _mv(Q1, ux, uy, uz)
-            b0, b1, b2 = _mv(Q2, ux, uy, uz)
-            val = (math.sqrt(ux * a0 + uy * a1 + uz * a2) + math.sqrt(ux * b0 + uy * b1 + uz * b2)
-                   - (ux * dx + uy * dy + uz * dz))
+        ux, uy, uz = vx, vy, vz
+        if step < 1e-9:
+            val = _overlap(Q1, Q2, dx, dy, dz, ux, uy, uz)
             u[0], u[1], u[2] = ux, uy, uz
             return val, True, val < 0.0
     u[0], u[1], u[2] = ux, uy, uz
-    return val, False, val < 0.0
+    return _overlap(Q1, Q2, dx, dy, dz, ux, uy, uz), False, False
+
+
+@njit(cache=True)
+def min_overlap_poly(Q1, Q2, d, u, max_iter, M1, ax1, M2, ax2, inv2):
+    """min_overlap for poly-ellipsoids (octant frames M, six semi-axes ax, inv2 = 1/scale^2): Q1, Q2 are
+    rebuilt each iterate for the octants facing u (body 1) and -u (body 2); the support function is C^1,
+    so a minimum on an octant plane, where the Hessian jumps, is accepted on a vanishing gradient."""
+    ux, uy, uz = u[0], u[1], u[2]
+    dx, dy, dz = d[0], d[1], d[2]
+    for _ in range(max_iter):
+        octant_quadric(M1, ax1, ux, uy, uz, 1.0, inv2, Q1)
+        octant_quadric(M2, ax2, ux, uy, uz, -1.0, inv2, Q2)
+        val, vx, vy, vz, step, grad = _newton_on_sphere(Q1, Q2, dx, dy, dz, ux, uy, uz)
+        if val < 0.0:
+            u[0], u[1], u[2] = ux, uy, uz
+            return val, True, True
+        if grad < 1e-13:
+            u[0], u[1], u[2] = ux, uy, uz
+            return val, True, False
+        ux, uy, uz = vx, vy, vz
+        if step < 1e-9:
+            octant_quadric(M1, ax1, ux, uy, uz, 1.0, inv2, Q1)
+            octant_quadric(M2, ax2, ux, uy, uz, -1.0, inv2, Q2)
+            val = _overlap(Q1, Q2, dx, dy, dz, ux, uy, uz)
+            u[0], u[1], u[2] = ux, uy, uz
+            return val, True, val < 0.0
+    u[0], u[1], u[2] = ux, uy, uz
+    return val, False, False
+
+
+@njit(cache=True, inline="always")
+def least_overlap(Q1, Q2, d, u, u_out, warm, poly, M1, ax1, M2, ax2, inv2, max_iter):
+    """The least overlap over unit directions from several starts: warm (3,) if non-zero, the centre
+    line d, then the six axes of the two bodies (columns of M1, M2) both ways; the first of the warm
+    start or the centre line to converge is accepted. Returns (least overlap, ok, separated); u_out
+    holds its direction (or, when separated, nothing: the bodies are apart).
+    support_pair keeps its own copy of this loop for ellipsoids: routing them through here (inlined or
+    not) measured 2x slower per pair (0.77 vs 0.38 us), the cost of the array arguments it carries."""
+    dn = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+    best = math.inf
+    ok = False
+    has_warm = not (warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0)
+    for start in range(14):
+        if start == 0:
+            if not has_warm:
+                continue
+            u[0], u[1], u[2] = warm[0], warm[1], warm[2]
+        elif start == 1:
+            if dn == 0.0:
+                continue
+            u[0], u[1], u[2] = d[0] / dn, d[1] / dn, d[2] / dn
+        else:
+            k = start - 2
+            Mk = M1 if k < 6 else M2
+            col = (k % 6) // 2
+            sg = 1.0 if k % 2 == 0 else -1.0
+            u[0], u[1], u[2] = sg * Mk[0, col], sg * Mk[1, col], sg * Mk[2, col]
+        if poly:
+            val, conv, sep = min_overlap_poly(Q1, Q2, d, u, max_iter, M1, ax1, M2, ax2, inv2)
+        else:
+            val, conv, sep = min_overlap(Q1, Q2, d, u, max_iter)
+        if sep:
+            return val, False, True
+        if conv and val < best:
+            best = val
+            ok = True
+            u_out[0], u_out[1], u_out[2] = u[0], u[1], u[2]
+        if conv and start <= 1:
+            break
+    return best, ok, False
 
 
 @njit(cache=True, inline="always")
@@ -195,7 +270,7 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
             col = (k % 6) // 2
             sg = 1.0 if k % 2 == 0 else -1.0
             u[0], u[1], u[2] = sg * Rk[0, col], sg * Rk[1, col], sg * Rk[2, col]
-        val, conv, sep = min_overlap(Q1, Q2, d, u, 30, False, R1, ws[4], R2, ws[4], inv2)
+        val, conv, sep = min_overlap(Q1, Q2, d, u, 30)
         if sep:
             return val * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
         if conv and val < best:
