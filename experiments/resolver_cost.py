@@ -4,7 +4,7 @@ usage: python experiments/resolver_cost.py [--cg 500,2000] [--out results/resolv
 For each bed size: the sphere bed and the ellipsoid bed of that size (cached settled beds), candidate
 pairs from `cells`; each resolver's kernel is timed on the bed's pairs, interleaved, process CPU time,
 min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
-normals, as in a run) and cold (no previous contacts).
+normals, as in a run) and cold (no previous contacts). --poly adds the poly-ellipsoid bed of each size.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from dembench.bench.beds import settled_bed
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.search import STRATEGIES
-from dembench.shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres
+from dembench.shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres, shape_frames
 
 COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "repeats", "version", "git",
            "host", "cpu", "timestamp"]
@@ -32,10 +32,30 @@ def _best(fn, repeats=7):
     return best
 
 
+def _poly_row(n):
+    """support on the settled poly-ellipsoid bed of size n, warm-started (steady state)."""
+    _, pp, _ = settled_bed("poly-ellipsoid", n, 1)
+    pairs = STRATEGIES["cells"].pairs(pp.x, pp.r_bound)
+    R, A, Q = body_frames(pp.q, pp.axes)
+    M, o = shape_frames(pp.x, R, pp.shape_q, pp.shape_offset)
+    prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
+    code = RESOLVERS["support"].code
+
+    def resolve(src, count, dst):
+        return resolve_pairs(pp.x, pp.kind, pp.axes, pp.r_bound, R, A, Q, M, o, pairs, code, False, src.i, src.j,
+                             src.normal, count, dst.i, dst.j, dst.depth, dst.normal, dst.point, dst.radius)[0]
+
+    prev.count = resolve(cur, 0, prev)
+    t = _best(lambda: resolve(prev, prev.count, cur))
+    return dict(shape="poly-ellipsoid", cg=n, resolver="support", start="warm", pairs=len(pairs),
+                contacts=resolve(prev, prev.count, cur), us_per_pair=t / len(pairs) * 1e6)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cg", default="500,2000")
     ap.add_argument("--out", default="results/resolver_cost.csv")
+    ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support resolver)")
     a = ap.parse_args()
     for n in [int(v) for v in a.cg.split(",")]:
         rows = []
@@ -50,28 +70,34 @@ def main():
         _, ep, _ = settled_bed("ellipsoid", n, 1)
         pairs = STRATEGIES["cells"].pairs(ep.x, ep.r_bound)
         R, A, Q = body_frames(ep.q, ep.axes)
+        M, o = shape_frames(ep.x, R, ep.shape_q, ep.shape_offset)
         prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
 
         def resolve(name, warm):
             src = prev if warm else Contacts(1)
-            return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, pairs, RESOLVERS[name].code, False,
+            return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code, False,
                                  src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j, cur.depth,
                                  cur.normal, cur.point, cur.radius)[0]
 
-        prev.count, _ = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, pairs, RESOLVERS["support"].code,
+        prev.count, _ = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS["support"].code,
                                    False, cur.i, cur.j, cur.normal, 0, prev.i, prev.j, prev.depth, prev.normal,
                                    prev.point, prev.radius)
         for name, warm in (("yan2010", False), ("support", True), ("support", False)):
             t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
             rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
                              pairs=len(pairs), contacts=resolve(name, warm), us_per_pair=t / len(pairs) * 1e6))
+        if a.poly:
+            rows.append(_poly_row(n))
         for r in rows:
             r.update(repeats=7, **metadata())
             print(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per candidate "
                   f"pair, {r['contacts']} contacts of {r['pairs']} pairs")
         append_rows(a.out, rows, COLUMNS)
         sph = rows[0]["us_per_pair"]
-        yan, warm, cold = (r["us_per_pair"] for r in rows[1:])
+        yan, warm, cold = (r["us_per_pair"] for r in rows[1:4])
+        if a.poly:
+            poly = rows[4]["us_per_pair"]
+            print(f"cg {n}: poly-ellipsoid/ellipsoid (support, warm) {poly / warm:.2f}x, poly/sphere {poly / sph:.0f}x")
         print(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
               f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")
 

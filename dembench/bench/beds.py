@@ -29,7 +29,7 @@ from ..io.hdf5 import read_particles, write_particles
 from ..io.meta import metadata
 from ..particles import Particles
 from ..search import STRATEGIES
-from ..shapes import body_frames
+from ..shapes import body_frames, shape_frames
 from ..simulation import Simulation
 
 BED_PROTOCOL = 1
@@ -41,15 +41,17 @@ MAX_STEPS = 400_000
 PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
                   "restitution": 0.5}
 # nominal semi-axes; sizes spread +-1/6: radius or major semi-axis 1.0-1.4 mm; ellipsoids b/a = 0.8,
-# c/a = 0.6 (the paper code's reference input), deposited with the `support` resolver
-SHAPE_AXES = {"sphere": [1.2e-3], "ellipsoid": [1.2e-3, 0.96e-3, 0.72e-3]}
-DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support"}
+# c/a = 0.6 (the paper code's reference input); poly-ellipsoids (a+, a-, b+, b-, c+, c-) = a (1, 0.8,
+# 0.8, 0.6, 0.6, 0.5) (our choice: the paper gives no dimensions); non-spheres deposited with `support`
+SHAPE_AXES = {"sphere": [1.2e-3], "ellipsoid": [1.2e-3, 0.96e-3, 0.72e-3],
+              "poly-ellipsoid": [1.2e-3, 0.96e-3, 0.96e-3, 0.72e-3, 0.72e-3, 0.6e-3]}
+DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support", "poly-ellipsoid": "support"}
 SIZE_SPREAD = 1.0 / 6.0
 LATTICE_SPACING = 1.05
 
 
 def cache_dir() -> Path:
-    return Path(os.environ.get("DEMBENCH_CACHE", Path.home() / ".cache" / "dembench")) / "beds"
+    return Path(os.environ.get("DEMBENCH_CACHE") or Path.home() / ".cache" / "dembench") / "beds"
 
 
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
@@ -128,9 +130,12 @@ def bed_statistics(sim: Simulation) -> dict:
         r = np.concatenate([p.r_bound, np.zeros(len(pts))])
         hit = STRATEGIES["cells"].pairs(x, r)           # point j within the bounding sphere of body i
         hit = hit[hit[:, 1] >= n]
-        _, A, _ = body_frames(p.q, p.axes)
-        e = pts[hit[:, 1] - n] - p.x[hit[:, 0]]
-        inside = np.einsum("ki,kij,kj->k", e, A[hit[:, 0]], e) <= 1.0
+        R, _, _ = body_frames(p.q, p.axes)
+        M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
+        b = hit[:, 0]
+        v = np.einsum("kji,kj->ki", M[b], pts[hit[:, 1] - n] - o[b])      # in each body's shape frame
+        ax = np.where(v >= 0, p.axes[b][:, 0::2], p.axes[b][:, 1::2])     # the octant's semi-axes
+        inside = ((v / ax) ** 2).sum(axis=1) <= 1.0
         phi = len(np.unique(hit[inside, 1])) / len(pts)
     return {"coordination": 2.0 * con / max(n, 1), "pairs_per_particle": pairs / max(n, 1),
             "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}

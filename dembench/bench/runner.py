@@ -25,7 +25,7 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
-AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000}   # --steps auto, per point
+AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000, "poly-ellipsoid": 50_000}   # --steps auto
 
 
 def auto_steps(shape: str, n: int) -> int:
@@ -35,8 +35,9 @@ def auto_steps(shape: str, n: int) -> int:
 
 
 def paper_resolver(shape: str) -> str:
-    """The resolver paper-style sweeps use by default: the paper's own (yan2010) for ellipsoids."""
-    return "analytic" if shape == "sphere" else "yan2010"
+    """The resolver paper-style sweeps use by default: the paper's own (yan2010) for ellipsoids; for
+    poly-ellipsoids, until their paper method exists, `support`."""
+    return {"sphere": "analytic", "ellipsoid": "yan2010"}.get(shape, "support")
 
 
 def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int) -> dict:

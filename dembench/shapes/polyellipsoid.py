@@ -26,7 +26,7 @@ def octant_semi_axes(ax6, code, out):
     out[2] = ax6[5] if code & 4 else ax6[4]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws):
     """Resolve two bodies given by octant origins o (3,) (m), octant frames M (3,3) (world <- octant) and
     six semi-axes ax (6,) (m) each (an ellipsoid has equal pairs, a sphere six equal values); scale (m):
