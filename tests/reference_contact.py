@@ -174,14 +174,12 @@ def poly_support_reference(axes1, q1, x1, axes2, q2, x2, n_samples=20000, starts
     orientation, x the centre of mass (the octants' origin sits at x - R centroid). The support function
     h(u) = o.u + sqrt(sum_k (a_k(sign v_k) v_k)^2), v = R^T u, is piecewise by octant; Newton works on the
     octant of the current iterate. Returns (least overlap, normal (3,), point (3,), (octant 1, octant 2))."""
-    from dembench.particles import poly_moments
-
     with mp.workdps(DPS):
         bodies = []
         for axes, q, x in ((axes1, q1, x1), (axes2, q2, x2)):
             R = _rot(q)
             ax = [mp.mpf(float(a)) for a in axes]
-            V, S, Mom = mp.mpf(0), mp.matrix(3, 1), None
+            V, S = mp.mpf(0), mp.matrix(3, 1)
             # the centroid at 50 digits: sum over octants of s pi A^2 BC / 16 (and cyclic) over the volume
             for sx in (1, -1):
                 for sy in (1, -1):
