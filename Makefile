@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test sweep sweep-ellipsoid peer peer-ellipsoid resolver-cost clean
+.PHONY: install test sweep sweep-ellipsoid sweep-poly peer peer-ellipsoid resolver-cost clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -28,9 +28,17 @@ sweep-ellipsoid:
 		--experiment ellipsoid-serial --out results/ellipsoid_sweep.csv
 	$(PY) experiments/sweep_tables.py results/ellipsoid_sweep.csv > results/ellipsoid_sweep.md
 
+# A first poly-ellipsoid sweep (issue 4, in progress: resolver `support` until the paper's method exists).
+sweep-poly:
+	$(VENV)/bin/dembench sweep --shape poly-ellipsoid --cg 50,150,500 --search brute,cells \
+		--experiment poly-serial --out results/poly_sweep.csv
+	$(PY) experiments/sweep_tables.py results/poly_sweep.csv > results/poly_sweep.md
+
 # Contact resolution cost per candidate pair (spheres, yan2010, support) on the settled beds.
 resolver-cost:
-	$(PY) experiments/resolver_cost.py --cg 500,2000 --out results/resolver_cost.csv
+	rm -f results/resolver_cost.csv
+	$(PY) experiments/resolver_cost.py --cg 500 --poly --out results/resolver_cost.csv
+	$(PY) experiments/resolver_cost.py --cg 2000 --out results/resolver_cost.csv
 
 # dembench on the peer ellipsoid scene (LIGGGHTS' superquadric figures are in the peer README).
 peer-ellipsoid:
