@@ -25,8 +25,8 @@ from .physics.forces import pair_forces, wall_forces
 from .physics.integrate import drift, kick, reset_forces
 from .scene import build_particles, walls_of
 from .search import STRATEGIES
-from .shapes import (RESOLVERS, Contacts, body_frames, default_resolver, resolve_pairs, resolve_spheres,
-                     resolve_walls, shape_frames)
+from .shapes import (RESOLVERS, Contacts, body_frames_into, default_resolver, resolve_pairs, resolve_spheres,
+                     resolve_walls, shape_frames_into)
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
@@ -61,7 +61,9 @@ class Simulation:
             raise SceneError(f"resolver = {self.resolver.name!r}: cannot resolve {shapes} (allowed for this "
                              f"scene: {', '.join(n for n, r in RESOLVERS.items() if kinds <= set(r.kinds))})")
         self.spheres_only = kinds <= {0}
-        self._no_frames = np.zeros((0, 3, 3))
+        # per-body frames of non-spheres, refilled every step (R, A, Q, M: (n,3,3); o: (n,3))
+        m = 0 if self.spheres_only else particles.n
+        self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
         self.scene, self.particles, self.comm = scene, particles, comm
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
@@ -123,24 +125,23 @@ class Simulation:
         pairs = self.search.pairs(p.x, p.r_bound)
         t1 = time.perf_counter()
         wcon = self.wall_contacts
+        R, A, Q, M, o = self._frames
         if self.spheres_only:
             con = self.contacts
             con.reserve(pairs.shape[0])
-            R = A = M = self._no_frames
-            o = p.x
             con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
                                         con.radius)
         else:
             prev, con = self.contacts, self._previous
             self.contacts, self._previous = con, prev
             con.reserve(pairs.shape[0])
-            R, A, Q = body_frames(p.q, p.axes)
-            M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
+            body_frames_into(p.q, p.axes, R, A, Q)
+            shape_frames_into(p.x, R, p.shape_q, p.shape_offset, M, o)
             con.count, fallbacks = resolve_pairs(
                 p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
                 prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
             self.counters["fallbacks"] += fallbacks
-        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, R, A, M, o, p.n, self.walls.normals,
+        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, p.n, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)
         t2 = time.perf_counter()

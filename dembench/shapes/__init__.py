@@ -18,7 +18,8 @@ from .support import support_pair
 from .yan2010 import yan2010_pair
 from .planes import Walls
 from .polyellipsoid import poly_support_pair
-from .resolve import SUPPORT, YAN2010, body_frames, resolve_pairs, resolve_walls, shape_frames
+from .resolve import (SUPPORT, YAN2010, body_frames, body_frames_into, resolve_pairs, resolve_walls,
+                      shape_frames, shape_frames_into)
 from .sphere import resolve_spheres, sphere_pair
 
 
@@ -116,5 +117,5 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
 
 
 __all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver",
-           "shape_frames", "sphere_pair",
+           "body_frames_into", "shape_frames", "shape_frames_into", "sphere_pair",
            "resolve_pairs", "resolve_spheres", "resolve_walls"]

@@ -1,5 +1,5 @@
-"""Ellipsoid geometry shared by the resolvers: quadrics, curvature and the Hertz radius, the plane
-support point, exact-arithmetic helpers and the per-call scratch space.
+"""Ellipsoid geometry shared by the resolvers: quadrics, curvature and the Hertz radius,
+exact-arithmetic helpers and the per-call scratch space.
 
 An ellipsoid of semi-axes (a, b, c) about centre c with orientation R is f(x) = (x-c)^T A (x-c) - 1 <= 0,
 A = R diag(a^-2, b^-2, c^-2) R^T; its support function is h(u) = c.u + sqrt(u^T Q u), Q = A^-1.
@@ -61,7 +61,7 @@ def _pow2_scale(size):
 def make_workspace():
     """Scratch arrays for ellipsoid kernels, allocated once per kernel call (never per pair):
     (coef, adj, D, G, roots, work, wr, wi, J, r, step, yt,   -- deepest_point
-     P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, plane_support
+     P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, support_pair
      s1, s2, A1, A2)                                          -- yan2010_pair, support_pair"""
     return (np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6), np.empty((6, 6)),
             np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4), np.empty(3),
@@ -100,32 +100,3 @@ def contact_radius(C):
     prod = 0.5 * (tr * tr - tr2)
     disc = math.sqrt(max(0.25 * tr * tr - prod, 0.0))
     return hertz_radius(0.5 * tr + disc, 0.5 * tr - disc, TABLE)
-
-
-@njit(cache=True, inline="always")
-def plane_support(x, A, R, ax, nx, ny, nz, wd, ws):
-    """Deepest point of an ellipsoid (centre x, quadric A, orientation R, semi-axes ax (3,)) against the
-    plane n . p = wd with n pointing away from the wall: s = x - Q n / sqrt(n^T Q n), Q = A^-1.
-    Returns (depth, sx, sy, sz, R*) with depth = wd - n . s (> 0 when touching)."""
-    # Q n = R diag(a^2) R^T n
-    u0 = R[0, 0] * nx + R[1, 0] * ny + R[2, 0] * nz
-    u1 = R[0, 1] * nx + R[1, 1] * ny + R[2, 1] * nz
-    u2 = R[0, 2] * nx + R[1, 2] * ny + R[2, 2] * nz
-    u0 *= ax[0] * ax[0]
-    u1 *= ax[1] * ax[1]
-    u2 *= ax[2] * ax[2]
-    qx = R[0, 0] * u0 + R[0, 1] * u1 + R[0, 2] * u2
-    qy = R[1, 0] * u0 + R[1, 1] * u1 + R[1, 2] * u2
-    qz = R[2, 0] * u0 + R[2, 1] * u1 + R[2, 2] * u2
-    h = math.sqrt(nx * qx + ny * qy + nz * qz)
-    sx, sy, sz = x[0] - qx / h, x[1] - qy / h, x[2] - qz / h
-    depth = wd - (nx * sx + ny * sy + nz * sz)
-    if depth <= 0.0:
-        return depth, sx, sy, sz, 0.0
-    sp, C = ws[18], ws[19]
-    for i in range(3):
-        for j in range(3):
-            C[i, j] = 0.0
-    sp[0], sp[1], sp[2] = sx, sy, sz
-    _add_curvature(C, A, sp, x[0], x[1], x[2], nx, ny, nz)
-    return depth, sx, sy, sz, contact_radius(C)

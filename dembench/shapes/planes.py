@@ -1,7 +1,8 @@
 """Walls: rigid planes n . x = d with inward unit normal n (pointing into the box).
 
 Body-plane contact (resolve.py): spheres analytically, delta = r - (n . x - d); ellipsoids by the
-support point of the body against the plane (ellipsoid.plane_support). The normal points from the body
+support point of the octant facing the plane (polyellipsoid.poly_plane_support; an ellipsoid's
+octants are all alike). The normal points from the body
 into the wall (-n), the contact point is midway through the overlap, R* is the body's own (flat wall).
 """
 from __future__ import annotations

@@ -9,8 +9,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..quaternion import matrices, to_matrix
-from .ellipsoid import make_workspace, plane_support, quadric
+from ..quaternion import to_matrix
+from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
 from .support import support_pair
 from .yan2010 import yan2010_pair
@@ -21,35 +21,43 @@ SUPPORT = 2
 
 
 @njit(cache=True)
-def body_frames(q, axes):
-    """Rotation matrices R (n,3,3), quadrics A = R diag(a^-2) R^T (m^-2) and their inverses
+def body_frames_into(q, axes, R, A, Q):
+    """Fill rotation matrices R (n,3,3), quadrics A = R diag(a^-2) R^T (m^-2) and their inverses
     Q = R diag(a^2) R^T (m^2) of every body (ellipsoid semi-axes axes[:, 0::2])."""
-    n = q.shape[0]
-    R = matrices(q)
-    A = np.empty((n, 3, 3))
-    Q = np.empty((n, 3, 3))
-    for i in range(n):
+    for i in range(q.shape[0]):
+        to_matrix(q[i], R[i])
         a, b, c = axes[i, 0], axes[i, 2], axes[i, 4]
         quadric(R[i], a, b, c, A[i])
         quadric(R[i], 1.0 / a, 1.0 / b, 1.0 / c, Q[i])
-    return R, A, Q
 
 
 @njit(cache=True)
-def shape_frames(x, R, shape_q, shape_offset):
-    """Octant frames M = R S (n,3,3) (world <- shape frame; S from shape_q) and shape origins
+def shape_frames_into(x, R, shape_q, shape_offset, M, o):
+    """Fill octant frames M = R S (n,3,3) (world <- shape frame; S from shape_q) and shape origins
     o = x + R shape_offset (n,3), m: where each body's geometry sits in the world."""
-    n = x.shape[0]
-    M = np.empty((n, 3, 3))
-    o = np.empty((n, 3))
     S = np.empty((3, 3))
-    for i in range(n):
+    for i in range(x.shape[0]):
         to_matrix(shape_q[i], S)
         for a in range(3):
             o[i, a] = x[i, a] + R[i, a, 0] * shape_offset[i, 0] + R[i, a, 1] * shape_offset[i, 1] \
                 + R[i, a, 2] * shape_offset[i, 2]
             for b in range(3):
                 M[i, a, b] = R[i, a, 0] * S[0, b] + R[i, a, 1] * S[1, b] + R[i, a, 2] * S[2, b]
+
+
+def body_frames(q, axes):
+    """(R, A, Q) of body_frames_into, freshly allocated (n,3,3) each."""
+    n = q.shape[0]
+    R, A, Q = np.empty((n, 3, 3)), np.empty((n, 3, 3)), np.empty((n, 3, 3))
+    body_frames_into(q, axes, R, A, Q)
+    return R, A, Q
+
+
+def shape_frames(x, R, shape_q, shape_offset):
+    """(M, o) of shape_frames_into, freshly allocated."""
+    n = x.shape[0]
+    M, o = np.empty((n, 3, 3)), np.empty((n, 3))
+    shape_frames_into(x, R, shape_q, shape_offset, M, o)
     return M, o
 
 
@@ -130,11 +138,11 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
 
 
 @njit(cache=True)
-def resolve_walls(x, kind, axes, r_bound, R, A, M, o, n_owned, wn, wd, ci, cj, depth, normal, point, radius):
+def resolve_walls(x, kind, axes, r_bound, M, o, n_owned, wn, wd, ci, cj, depth, normal, point, radius):
     """Contacts of owned bodies with walls (inward normals wn (k,3), offsets wd (k,)): spheres
-    analytically, ellipsoids and poly-ellipsoids by their support point. Returns the count."""
+    analytically, ellipsoids and poly-ellipsoids by the support point of the octant facing the wall
+    (an ellipsoid's octants are all alike). Returns the count."""
     ws = make_workspace()
-    ax = np.empty(3)
     c = 0
     for i in range(n_owned):
         for w in range(wn.shape[0]):
@@ -151,11 +159,7 @@ def resolve_walls(x, kind, axes, r_bound, R, A, M, o, n_owned, wn, wd, ci, cj, d
                 gap = nx * x[i, 0] + ny * x[i, 1] + nz * x[i, 2] - wd[w]
                 if gap >= r_bound[i]:
                     continue
-                if kind[i] == 2:
-                    dep, sx, sy, sz, rs, _ = poly_plane_support(o[i], M[i], axes[i], nx, ny, nz, wd[w], ws)
-                else:
-                    ax[0], ax[1], ax[2] = axes[i, 0], axes[i, 2], axes[i, 4]
-                    dep, sx, sy, sz, rs = plane_support(x[i], A[i], R[i], ax, nx, ny, nz, wd[w], ws)
+                dep, sx, sy, sz, rs, _ = poly_plane_support(o[i], M[i], axes[i], nx, ny, nz, wd[w], ws)
                 if dep <= 0.0:
                     continue
                 px, py, pz = sx + 0.5 * dep * nx, sy + 0.5 * dep * ny, sz + 0.5 * dep * nz
