@@ -30,7 +30,7 @@ sweep-ellipsoid:
 
 # A first poly-ellipsoid sweep (issue 4, in progress: resolver `support` until the paper's method exists).
 sweep-poly:
-	$(VENV)/bin/dembench sweep --shape poly-ellipsoid --cg 50,150,500 --search brute,cells \
+	$(VENV)/bin/dembench sweep --shape poly-ellipsoid --cg 50,150,500,2000,5000 --search brute,cells \
 		--experiment poly-serial --out results/poly_sweep.csv
 	$(PY) experiments/sweep_tables.py results/poly_sweep.csv > results/poly_sweep.md
 

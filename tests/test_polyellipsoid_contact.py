@@ -1,4 +1,5 @@
-"""Poly-ellipsoid contact against a 50-digit reference, every octant pair; the ellipsoid limit; energy."""
+"""Poly-ellipsoid contact against a 50-digit reference, every octant pair; the ellipsoid limit; resting on
+each half-axis against an elastic half-space solution; R* across octant planes; energy."""
 import math
 
 import numpy as np
@@ -9,11 +10,17 @@ from dembench.quaternion import matrices
 from dembench.shapes import contact
 from dembench.simulation import Simulation
 
+from .reference import hertz_elliptic_overlap, quadrant_profile_approach
 from .reference_contact import poly_support_reference
 
 POLY = np.array([1.2, 0.7, 0.9, 0.6, 0.8, 0.5]) * 1e-3
 OTHER = np.array([1.0, 0.8, 0.7, 0.5, 0.6, 0.45]) * 1e-3
 QUARTZ = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25}
+E_STAR = 4.5e10 / (2 * (1 - 0.25 ** 2))       # a body on a wall of its own material
+H = math.sqrt(0.5)
+# octant-frame orientation putting half-axis (axis k, sign) downwards, onto a z- wall
+POLES = {(0, 1): (H, 0, H, 0), (0, -1): (H, 0, -H, 0), (1, 1): (H, -H, 0, 0), (1, -1): (H, H, 0, 0),
+         (2, 1): (0, 1, 0, 0), (2, -1): (1, 0, 0, 0)}
 
 
 def _R(q):
@@ -97,3 +104,67 @@ def test_elastic_frictionless_poly_ellipsoid_gas_conserves_energy():
           f"{sim.counters['wall_contacts']} wall contact-steps")
     assert sim.counters["contacts"] > 1000 and sim.counters["wall_contacts"] > 2000
     assert abs(drift) < 1e-4, f"relative energy drift {drift:.2e}"
+
+
+def test_half_space_reference_reproduces_hertz():
+    load = 5e-5
+    for kx, ky in ((1000.0, 1000.0), (1000.0, 2500.0)):
+        got = quadrant_profile_approach((kx, kx), (ky, ky), load, E_STAR)
+        ref = hertz_elliptic_overlap(load, 1 / kx, 1 / ky, E_STAR)
+        assert got == pytest.approx(ref, rel=2e-3)
+
+
+def _pole_curvatures(ax6, k, sign):
+    """(k+, k-) along each of the two tangential octant axes at the pole of half-axis (k, sign) (1/m)."""
+    s = ax6[2 * k + (0 if sign > 0 else 1)]
+    return [(s / ax6[2 * i] ** 2, s / ax6[2 * i + 1] ** 2) for i in range(3) if i != k]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pole", sorted(POLES))
+def test_poly_ellipsoid_resting_on_each_half_axis_matches_elastic_half_space(pole):
+    """On a pole four octants meet and the curvature differs on either side of it: the static overlap is
+    checked against a boundary-element solution of that piecewise profile (not against one octant's Hertz).
+    Off the poles the centre of mass is not above the contact, so the orientation is held (rotational
+    inertia scaled up): this tests the contact, not the equilibrium."""
+    k, sign = pole
+    mat = dict(QUARTZ, restitution=0.3, friction=0.5)
+    volume, centroid, _ = poly_moments(POLY)
+    m = QUARTZ["density"] * volume
+    kx, ky = _pole_curvatures(POLY, k, sign)
+    ref = quadrant_profile_approach(kx, ky, m * 9.81, E_STAR)
+    q = POLES[pole]
+    origin = np.array([0.0, 0.0, POLY[2 * k + (0 if sign > 0 else 1)] - ref])
+    com = origin + _R(q) @ centroid
+    sim = Simulation.from_dict({"dt": 1e-7, "gravity": [0, 0, -9.81], "material": mat,
+                                "box": {"lo": [-0.01, -0.01, 0.0], "hi": [0.01, 0.01, 0.02], "walls": ["z-"]},
+                                "particle": [{"axes": POLY.tolist(), "position": com.tolist(), "orientation": list(q)}]})
+    sim.particles.inertia *= 1e12
+    sim.run(20000)
+    wc = sim.wall_contacts
+    assert wc.count == 1
+    assert wc.depth[0] == pytest.approx(ref, rel=0.01), f"overlap {wc.depth[0]} vs half-space {ref}"
+    assert wc.fn[0] == pytest.approx(m * 9.81, rel=1e-3)
+
+
+def test_hertz_radius_is_continuous_across_an_octant_plane():
+    """A wall contact rolled across the b+/b- plane: R* moves smoothly from one octant's value to the other's
+    (a one-octant rule would jump by the ratio of the two sides' curvatures)."""
+    from dembench.shapes import wall_contact
+
+    depth = 1e-6
+    radii = []
+    for theta in np.linspace(-2e-2, 2e-2, 201):
+        q = (math.cos(0.5 * theta), math.sin(0.5 * theta), 0, 0)     # tilt about x: the support point moves in y
+        R = _R(q)
+        v = R.T @ np.array([0.0, 0.0, -1.0])
+        a = np.where(v >= 0, POLY[0::2], POLY[1::2])
+        lowest = (R @ (a ** 2 * v))[2] / np.sqrt(((a * v) ** 2).sum())     # from the octant origin, at 0
+        com = R @ poly_moments(POLY)[1]
+        got = wall_contact(POLY_ELLIPSOID, POLY, q, com, [0, 0, 1], lowest + depth)
+        assert got.depth == pytest.approx(depth, rel=1e-9)
+        radii.append(got.radius)
+    radii = np.array(radii)
+    jumps = np.abs(np.diff(radii)) / radii[:-1]
+    assert jumps.max() < 0.01, f"R* jumps by {jumps.max():.3f} between neighbouring tilts"
+    assert abs(radii[0] / radii[-1] - 1) > 0.1        # the two sides do differ

@@ -2,7 +2,8 @@
 
 `RESOLVERS[name]` describes each resolver: the kinds it handles and its kernel code. Sphere-sphere pairs
 are always analytic; `yan2010` is the paper's sextic method for any pair involving an ellipsoid.
-`contact(...)` resolves one pair from Python (tests, studies).
+`contact(...)` resolves one pair and `wall_contact(...)` one body against a plane, from Python (tests,
+studies).
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from .ellipsoid import make_workspace
 from .support import support_pair
 from .yan2010 import yan2010_pair
 from .planes import Walls
-from .polyellipsoid import poly_support_pair
+from .polyellipsoid import poly_plane_support, poly_support_pair
 from .resolve import (SUPPORT, YAN2010, body_frames, body_frames_into, resolve_pairs, resolve_walls,
                       shape_frames, shape_frames_into)
 from .sphere import resolve_spheres, sphere_pair
@@ -116,6 +117,29 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
     return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])
 
 
+def wall_contact(kind, axes, q, x, normal, offset) -> PairContact | None:
+    """One body against the plane normal . p = offset (normal (3,) unit, pointing out of the wall into the
+    space): None when apart, else the PairContact (normal into the wall; octants: the body's octant)."""
+    from ..particles import expand_axes, poly_moments
+
+    e = expand_axes(axes)
+    x = np.asarray(x, float)
+    n = np.asarray(normal, float)
+    if kind == SPHERE:
+        depth = float(e[0] - (n @ x - offset))
+        if depth <= 0.0:
+            return None
+        return PairContact(depth=depth, normal=-n, point=x - (e[0] - 0.5 * depth) * n, radius=float(e[0]))
+    R = np.empty((3, 3))
+    to_matrix(np.asarray(q, float) / np.linalg.norm(q), R)
+    o = x - R @ (poly_moments(e)[1] if kind == POLY_ELLIPSOID else np.zeros(3))
+    depth, sx, sy, sz, rs, code = poly_plane_support(o, R, e, n[0], n[1], n[2], float(offset), make_workspace())
+    if depth <= 0.0:
+        return None
+    return PairContact(depth=depth, normal=-n, point=np.array([sx, sy, sz]) + 0.5 * depth * n, radius=rs,
+                       octants=(int(code),))
+
+
 __all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver",
            "body_frames_into", "shape_frames", "shape_frames_into", "sphere_pair",
-           "resolve_pairs", "resolve_spheres", "resolve_walls"]
+           "resolve_pairs", "resolve_spheres", "resolve_walls", "wall_contact"]

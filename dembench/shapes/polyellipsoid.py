@@ -9,6 +9,14 @@ quadrics rebuilt at every Newton iterate (min_overlap(poly=True)); the octant ho
 point is reported, and the Hertz radius comes from the curvature of those octants. Cost: about one
 ellipsoid pair plus a quadric per iterate (no octant-pair enumeration: the paper's code may solve up
 to 64 octant pairs).
+
+Where the contact patch (half-width ~ sqrt(R* depth)) straddles an octant plane, the gap profile is
+piecewise parabolic, curvature k+ on one side and k- on the other. Its elastic solution (a half-space
+boundary-element solve, tests/reference_contact.py) is that of Hertz with the curvature whose inverse
+square root is the mean of the sides' (the mean contact half-width): within 0.25% in static overlap for
+k+/k- = 3, where the arithmetic mean of curvatures is 3.6% off. blended_curvature applies that rule as a
+matrix mean over the straddled octants, weighted linearly by how far the patch reaches across each
+plane, so R* is continuous as a contact crosses an octant plane.
 """
 import math
 
@@ -72,7 +80,17 @@ def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws):
     quadric(M2, s2[0] / scale, s2[1] / scale, s2[2] / scale, A2)
     _add_curvature(C, A1, y1, 0.0, 0.0, 0.0, nx, ny, nz)
     _add_curvature(C, A2, y2, d[0], d[1], d[2], nx, ny, nz)
-    rstar = contact_radius(C) * scale
+    rstar = contact_radius(C)
+    reach = math.sqrt(rstar * best)
+    z = (0.0, 0.0, 0.0)
+    if straddles(M1, ax1, z, y1, reach) or straddles(M2, ax2, (d[0], d[1], d[2]), y2, reach):
+        for i in range(3):
+            for j in range(3):
+                C[i, j] = 0.0
+        blended_curvature(C, M1, ax1, z, y1, nx, ny, nz, reach, 1.0 / scale, A1)
+        blended_curvature(C, M2, ax2, (d[0], d[1], d[2]), y2, nx, ny, nz, reach, 1.0 / scale, A2)
+        rstar = contact_radius(C)
+    rstar *= scale
     px = o1[0] + 0.5 * (y1[0] + y2[0]) * scale
     py = o1[1] + 0.5 * (y1[1] + y2[1]) * scale
     pz = o1[2] + 0.5 * (y1[2] + y2[2]) * scale
@@ -101,4 +119,96 @@ def poly_plane_support(o, M, ax6, nx, ny, nz, wd, ws):
             C[i, j] = 0.0
     sp[0], sp[1], sp[2] = sx, sy, sz
     _add_curvature(C, A, sp, o[0], o[1], o[2], nx, ny, nz)
-    return depth, sx, sy, sz, contact_radius(C), code
+    rstar = contact_radius(C)
+    reach = math.sqrt(rstar * depth)
+    oc = (o[0], o[1], o[2])
+    if straddles(M, ax6, oc, sp, reach):
+        for i in range(3):
+            for j in range(3):
+                C[i, j] = 0.0
+        blended_curvature(C, M, ax6, oc, sp, nx, ny, nz, reach, 1.0, A)
+        rstar = contact_radius(C)
+    return depth, sx, sy, sz, rstar, code
+
+
+@njit(cache=True, inline="always")
+def _side_weight(M, ax6, o, x, k, reach):
+    """The weight (0..1) of the + side of octant plane k in a patch of half-width reach about the
+    support point x (3,) (1 or 0 when the patch lies on one side, or the two sides are alike)."""
+    xk = M[0, k] * (x[0] - o[0]) + M[1, k] * (x[1] - o[1]) + M[2, k] * (x[2] - o[2])
+    if ax6[2 * k] == ax6[2 * k + 1] or abs(xk) >= reach:
+        return 1.0 if xk >= 0.0 else 0.0
+    return 0.5 + 0.5 * xk / reach
+
+
+@njit(cache=True, inline="always")
+def straddles(M, ax6, o, x, reach):
+    """True when a patch of half-width reach (m) about x (3,) crosses a plane between unlike octants
+    of the body with origin o (3,), frame M (3,3) and six semi-axes ax6 (6,)."""
+    for k in range(3):
+        w = _side_weight(M, ax6, o, x, k, reach)
+        if 0.0 < w < 1.0:
+            return True
+    return False
+
+
+@njit(cache=True)
+def blended_curvature(C, M, ax6, o, x, nx, ny, nz, reach, inv_scale, A):
+    """C (3,3) += the effective curvature tensor, at its support point x (3,) with outward normal n, of
+    a body whose contact patch of half-width reach straddles octant planes: K = (sum_s w_s K_s^-1/2)^-2
+    over the octants s adjacent to x, K_s the tangent-plane curvature of octant s's quadric (semi-axes
+    times inv_scale; A (3,3) scratch), w_s the product of the side weights. Lengths in x's units."""
+    w0 = _side_weight(M, ax6, o, x, 0, reach)
+    w1 = _side_weight(M, ax6, o, x, 1, reach)
+    w2 = _side_weight(M, ax6, o, x, 2, reach)
+    # a tangent basis t1, t2 of the plane normal to n
+    if abs(nx) < 0.9:
+        t1x, t1y, t1z = 0.0, nz, -ny
+    else:
+        t1x, t1y, t1z = -nz, 0.0, nx
+    t = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x, t1y, t1z = t1x / t, t1y / t, t1z / t
+    t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
+    s11, s12, s22 = 0.0, 0.0, 0.0
+    for code in range(8):
+        w = (w0 if code & 1 == 0 else 1.0 - w0) * (w1 if code & 2 == 0 else 1.0 - w1) * \
+            (w2 if code & 4 == 0 else 1.0 - w2)
+        if w == 0.0:
+            continue
+        a0 = (ax6[1] if code & 1 else ax6[0]) * inv_scale
+        a1 = (ax6[3] if code & 2 else ax6[2]) * inv_scale
+        a2 = (ax6[5] if code & 4 else ax6[4]) * inv_scale
+        quadric(M, a0, a1, a2, A)
+        gx = A[0, 0] * (x[0] - o[0]) + A[0, 1] * (x[1] - o[1]) + A[0, 2] * (x[2] - o[2])
+        gy = A[1, 0] * (x[0] - o[0]) + A[1, 1] * (x[1] - o[1]) + A[1, 2] * (x[2] - o[2])
+        gz = A[2, 0] * (x[0] - o[0]) + A[2, 1] * (x[1] - o[1]) + A[2, 2] * (x[2] - o[2])
+        g = math.sqrt(gx * gx + gy * gy + gz * gz)
+        k11, k12, k22 = 0.0, 0.0, 0.0
+        for i in range(3):
+            a1i = A[i, 0] * t1x + A[i, 1] * t1y + A[i, 2] * t1z
+            a2i = A[i, 0] * t2x + A[i, 1] * t2y + A[i, 2] * t2z
+            ti1 = t1x if i == 0 else (t1y if i == 1 else t1z)
+            ti2 = t2x if i == 0 else (t2y if i == 1 else t2z)
+            k11 += ti1 * a1i
+            k12 += ti1 * a2i
+            k22 += ti2 * a2i
+        k11, k12, k22 = k11 / g, k12 / g, k22 / g
+        # K^-1/2 = sqrt(K^-1), sqrt of a 2x2 SPD matrix N = (N + sqrt(det N) I) / sqrt(tr N + 2 sqrt(det N))
+        det = k11 * k22 - k12 * k12
+        n11, n12, n22 = k22 / det, -k12 / det, k11 / det
+        sd = math.sqrt(n11 * n22 - n12 * n12)
+        norm = w / math.sqrt(n11 + n22 + 2.0 * sd)
+        s11 += (n11 + sd) * norm
+        s12 += n12 * norm
+        s22 += (n22 + sd) * norm
+    # K = (S^-1)^2
+    det = s11 * s22 - s12 * s12
+    i11, i12, i22 = s22 / det, -s12 / det, s11 / det
+    c11 = i11 * i11 + i12 * i12
+    c12 = i11 * i12 + i12 * i22
+    c22 = i12 * i12 + i22 * i22
+    t1 = (t1x, t1y, t1z)
+    t2 = (t2x, t2y, t2z)
+    for i in range(3):
+        for j in range(3):
+            C[i, j] += c11 * t1[i] * t1[j] + c12 * (t1[i] * t2[j] + t2[i] * t1[j]) + c22 * t2[i] * t2[j]
