@@ -122,7 +122,7 @@ def run(scene, steps, search):
 @click.option("--shape", type=click.Choice(list(SHAPE_AXES)), default="sphere", show_default=True)
 @click.option("--cg", "cgs", callback=_int_list, default="50,150,500,2000,5000", show_default=True,
               help="particles per core (serial: the bed size), comma-separated")
-@click.option("--search", "searches", callback=_name_list(list(STRATEGIES)), default=",".join(STRATEGIES),
+@click.option("--search", "searches", callback=_name_list(list(STRATEGIES)), default="brute,cells",
               show_default=True, help="search strategies, comma-separated")
 @click.option("--steps", type=click.IntRange(min=1), default=None,
               help="timed steps per point [default: max(20, 10^6 / CG) spheres, max(20, 5 10^4 / CG) ellipsoids]")

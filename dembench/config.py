@@ -63,6 +63,7 @@ class Scene:
     material: Material = field(default_factory=Material)
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     search: str = "cells"
+    skin: float | None = None        # verlet search skin (m); None: 0.2 of the largest bounding radius
     seed: int = 1
     box: Box | None = None
     particles: tuple[ParticleSpec, ...] = ()
@@ -281,6 +282,7 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
         material=_material(t.raw("material", {})),
         gravity=t.vector("gravity", 3, (0.0, 0.0, -9.81)),
         search=t.choice("search", tuple(STRATEGIES), "cells"),
+        skin=t.number("skin", 0.0, lo=0.0, lo_open=True) or None,
         resolver=t.choice("resolver", tuple(RESOLVERS), "") or None,
         paper_thresholds=t.boolean("paper_thresholds", False),
         seed=t.number("seed", 1, lo=0, integer=True),

@@ -24,7 +24,7 @@ from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import pair_forces, wall_forces
 from .physics.integrate import drift, kick, reset_forces
 from .scene import build_particles, walls_of
-from .search import STRATEGIES
+from .search import make_strategy
 from .shapes import (RESOLVERS, Contacts, body_frames_into, default_resolver, resolve_pairs, resolve_spheres,
                      resolve_walls, shape_frames_into)
 
@@ -47,7 +47,8 @@ class Simulation:
     timers: seconds spent per phase over all steps run (JIT compilation is never included);
     wall_time / cpu_time: seconds of whole steps (phases plus the driver between them).
     counters: totals over the steps run of candidate pairs, contacts, wall contacts, and pairs the
-    support resolver handed to yan2010 because no Newton start converged.
+    support resolver handed to yan2010 because no Newton start converged (fallbacks), and search
+    structure builds (search_builds: every step, except where a verlet list was reused).
     """
 
     def __init__(self, scene: Scene, particles: Particles, comm=None):
@@ -67,7 +68,7 @@ class Simulation:
         self.scene, self.particles, self.comm = scene, particles, comm
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
-        self.search = STRATEGIES[scene.search].new()
+        self.search = make_strategy(scene.search, scene.skin)
         n = particles.n
         self.contacts = Contacts(4 * n + 16)
         self._previous = Contacts(4 * n + 16)     # last step's contacts: warm starts for the resolver
@@ -81,7 +82,8 @@ class Simulation:
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.wall_time = 0.0          # whole steps, phases and the driver between them
         self.cpu_time = 0.0
-        self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0}
+        self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0,
+                         "search_builds": 0}
         self.max_overlap = 0.0        # largest overlap / smaller radius seen
         self._elastic = 0.0
         self._primed = False
@@ -122,8 +124,10 @@ class Simulation:
         """Neighbor estimate, resolution and forces at the current positions; returns the 3 phase times."""
         p, sc, law = self.particles, self.scene, self.law
         t0 = time.perf_counter()
+        builds = self.search.builds
         pairs = self.search.pairs(p.x, p.r_bound)
         t1 = time.perf_counter()
+        self.counters["search_builds"] += self.search.builds - builds
         wcon = self.wall_contacts
         R, A, Q, M, o = self._frames
         if self.spheres_only:
@@ -302,6 +306,6 @@ class Simulation:
         out.update(steps=self.counters["steps"], t_step=self.wall_time / s,
                    cpu_step=self.cpu_time / s, pairs=self.counters["pairs"] / s,
                    contacts=self.counters["contacts"] / s, wall_contacts=self.counters["wall_contacts"] / s,
-                   fallbacks=self.counters["fallbacks"],
+                   fallbacks=self.counters["fallbacks"], search_builds=self.counters["search_builds"] / s,
                    kinetic=e["kinetic"], max_overlap=self.max_overlap, n=self.particles.n)
         return out

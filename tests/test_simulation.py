@@ -47,6 +47,11 @@ def test_every_search_gives_the_same_trajectory():
         sim = Simulation.from_dict({**SCENE, "search": name})
         sim.run(300)
         runs[name] = sim.gather()
+        builds = sim.counters["search_builds"]
+        if name == "verlet":
+            assert builds < 30, f"verlet rebuilt {builds} times in 300 steps"     # moves ~0.1 skin
+        else:
+            assert builds == 300
     ref = runs.pop("brute")
     for name, p in runs.items():
         assert np.array_equal(p.x, ref.x), f"{name} trajectory differs from brute"

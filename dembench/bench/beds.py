@@ -18,13 +18,13 @@ number, packing fraction, host, version).
 from __future__ import annotations
 
 import math
-import os
 import time
 from pathlib import Path
 
 import numpy as np
 
 from ..config import scene_from_dict
+from ..io.cache import cache_root
 from ..io.hdf5 import read_particles, write_particles
 from ..io.meta import metadata
 from ..particles import Particles
@@ -51,7 +51,7 @@ LATTICE_SPACING = 1.05
 
 
 def cache_dir() -> Path:
-    return Path(os.environ.get("DEMBENCH_CACHE") or Path.home() / ".cache" / "dembench") / "beds"
+    return cache_root() / "beds"
 
 
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,

@@ -21,7 +21,7 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
            "t_resolution", "t_force", "t_integrate", "t_comm", "t_step", "nsf", "pairs", "contacts",
            "version", "git", "host", "cpu", "timestamp",
            # beyond the contract: CPU time per step, wall contacts, the bed and time step measured on
-           "cpu_step", "wall_contacts", "dt", "bed_coordination", "bed_packing_fraction"]
+           "cpu_step", "wall_contacts", "dt", "bed_coordination", "bed_packing_fraction", "search_builds"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
@@ -82,7 +82,7 @@ def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20,
                    nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
                    contacts=s["contacts"], **metadata(), cpu_step=s["cpu_step"],
                    wall_contacts=s["wall_contacts"], dt=scene["dt"], bed_coordination=info["coordination"],
-                   bed_packing_fraction=info["packing_fraction"])
+                   bed_packing_fraction=info["packing_fraction"], search_builds=s["search_builds"])
         rows.append(row)
         if out is not None:
             append_rows(out, [row], COLUMNS)

@@ -39,6 +39,19 @@ def sort_pairs(pairs, n):
     return out
 
 
+def checked(x, r_bound, n_owned):
+    """(x, r_bound, n_owned) as contiguous float64 arrays and an int, or a ValueError naming the argument."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    r = np.ascontiguousarray(r_bound, dtype=np.float64)
+    n = x.shape[0]
+    if x.ndim != 2 or x.shape[1] != 3 or r.shape != (n,):
+        raise ValueError(f"pairs: x must be (n,3) and r_bound (n,), got {x.shape} and {r.shape}")
+    n_owned = n if n_owned is None else int(n_owned)
+    if not 0 <= n_owned <= n:
+        raise ValueError(f"pairs: n_owned = {n_owned} must be in [0, {n}]")
+    return x, r, n_owned
+
+
 class SearchStrategy:
     """Base of the registry's strategies. Subclasses implement `_find(x, r, n_owned, out) -> count`,
     a numba kernel call that writes up to len(out) pairs and returns how many it found."""
@@ -49,21 +62,17 @@ class SearchStrategy:
     def __init__(self):
         self._out = np.empty((1024, 2), dtype=np.int64)
         self.calls = 0
+        self.builds = 0
 
     def new(self) -> "SearchStrategy":
         """A fresh instance with its own buffers and state (the registry holds shared ones)."""
         return type(self)()
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
-        x = np.ascontiguousarray(x, dtype=np.float64)
-        r = np.ascontiguousarray(r_bound, dtype=np.float64)
+        x, r, n_owned = checked(x, r_bound, n_owned)
         n = x.shape[0]
-        if x.ndim != 2 or x.shape[1] != 3 or r.shape != (n,):
-            raise ValueError(f"pairs: x must be (n,3) and r_bound (n,), got {x.shape} and {r.shape}")
-        n_owned = n if n_owned is None else int(n_owned)
-        if not 0 <= n_owned <= n:
-            raise ValueError(f"pairs: n_owned = {n_owned} must be in [0, {n}]")
         self.calls += 1
+        self.builds += 1
         while True:
             m = self._find(x, r, n_owned, self._out)
             if m <= self._out.shape[0]:

@@ -1,0 +1,131 @@
+"""`auto`: the fastest of `brute`, `cells` and `tree` for the input at hand, from a calibration measured
+on this machine.
+
+Calibration (once per machine and dembench version, cached as JSON under the cache root's `search/`):
+each strategy is timed, process CPU time, min over repeats, on random clouds of spheres at packing
+fraction 0.3 for n in CAL_N and size spreads r_max / r_min in CAL_SPREAD.
+Rule (`choose`): take the calibrated spread nearest the input's in log scale and the calibrated n nearest
+the input's in log scale (clamped to the calibrated range); use the strategy that was fastest there.
+The choice is remade only when n changes (radii are fixed in a run). `choice` holds the current one.
+"""
+from __future__ import annotations
+
+import json
+import math
+import socket
+import time
+
+import numpy as np
+
+from .. import __version__
+from ..io.cache import cache_root
+from ..io.store import atomic_write_text
+from .base import SearchStrategy, checked
+
+CANDIDATES = ("brute", "cells", "tree")
+CAL_N = (16, 32, 64, 128, 256, 512, 1024, 4096, 16384)
+CAL_SPREAD = (1.0, 4.0)
+
+
+def calibration_cloud(n: int, spread: float, seed: int = 0):
+    """Centres (n,3) and radii (n,) of a random cloud: radii uniform in [1, spread] (m, scale-free), box
+    sized for a sphere packing fraction of 0.3."""
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(1.0, spread, n) if spread > 1.0 else np.ones(n)
+    side = (4.0 / 3.0 * math.pi * float((r ** 3).sum()) / 0.3) ** (1.0 / 3.0)
+    return rng.uniform(0.0, side, (n, 3)), r
+
+
+def _cpu_time(fn, budget=0.02, repeats=5):
+    """Min over repeats of the CPU time of one call, each repeat looping for at least `budget` s."""
+    fn()
+    best = math.inf
+    for _ in range(repeats):
+        calls, t0 = 0, time.process_time()
+        while True:
+            fn()
+            calls += 1
+            t = time.process_time() - t0
+            if t >= budget:
+                break
+        best = min(best, t / calls)
+    return best
+
+
+def measure_calibration() -> dict:
+    """{"n": [...], "spread": [...], "seconds": {strategy: [[s per call for each n] per spread]}, host, version}."""
+    from . import STRATEGIES
+
+    seconds = {name: [] for name in CANDIDATES}
+    for spread in CAL_SPREAD:
+        clouds = [calibration_cloud(n, spread) for n in CAL_N]
+        for name in CANDIDATES:
+            s = STRATEGIES[name].new()
+            seconds[name].append([_cpu_time(lambda: s.pairs(x, r)) for x, r in clouds])
+    return {"n": list(CAL_N), "spread": list(CAL_SPREAD), "seconds": seconds, "host": socket.gethostname(),
+            "version": __version__}
+
+
+def calibration_path():
+    return cache_root() / "search" / f"auto-{socket.gethostname()}-{__version__}.json"
+
+
+def calibration(refresh: bool = False) -> dict:
+    """The cached calibration of this machine, measured now if missing (or refresh)."""
+    path = calibration_path()
+    if path.exists() and not refresh:
+        return json.loads(path.read_text())
+    table = measure_calibration()
+    atomic_write_text(path, json.dumps(table, indent=1))
+    return table
+
+
+def _nearest_log(values, v):
+    return min(range(len(values)), key=lambda k: abs(math.log(values[k]) - math.log(max(v, 1e-300))))
+
+
+def choose(table: dict, n: int, spread: float) -> str:
+    """The strategy `auto` uses for n particles of size spread r_max / r_min (the module's rule)."""
+    if n < 2:
+        return "brute"
+    s = _nearest_log(table["spread"], spread)
+    k = _nearest_log(table["n"], n)
+    times = {name: table["seconds"][name][s][k] for name in table["seconds"]}
+    return min(times, key=times.get)
+
+
+class AutoSearch(SearchStrategy):
+    """`auto` over a calibration table (None: this machine's cached one, measured at the first call)."""
+
+    name = "auto"
+    complexity = "that of the strategy it picks"
+
+    def __init__(self, table: dict | None = None):
+        super().__init__()
+        self.table = table
+        self.choice = None
+        self._n = -1
+        self._strategies = {}
+
+    def new(self) -> "AutoSearch":
+        return type(self)(self.table)
+
+    def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
+        from . import STRATEGIES
+
+        x, r, n_owned = checked(x, r_bound, n_owned)
+        self.calls += 1
+        n = x.shape[0]
+        if n != self._n:
+            if self.table is None:
+                self.table = calibration()
+            positive = r[r > 0]
+            spread = float(positive.max() / positive.min()) if positive.size else 1.0
+            self.choice, self._n = choose(self.table, n, spread), n
+            if self.choice not in self._strategies:
+                self._strategies[self.choice] = STRATEGIES[self.choice].new()
+        inner = self._strategies[self.choice]
+        builds = inner.builds
+        out = inner.pairs(x, r, n_owned)
+        self.builds += inner.builds - builds
+        return out

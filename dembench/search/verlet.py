@@ -1,0 +1,96 @@
+"""`verlet`: a base strategy's candidate list, widened by a skin and reused while it stays valid.
+
+Algorithm: at a build the base strategy (`cells` by default) lists every pair within r_i + r_j + skin;
+each later call only filters that list to the pairs within r_i + r_j now. The list stays a superset as
+long as no two particles have together closed more than the skin since the build: with d_i each row's
+displacement plus any growth of its bounding radius, it is rebuilt when the two largest d_i sum past
+the skin (a sharper test than the usual "one particle moved half the skin", and as safe). Bounding
+spheres are about the centre of mass, so rotation never changes a particle's reach. A change of n or
+n_owned also rebuilds (halo layouts change under MPI); a reordering of rows shows as displacement.
+Complexity: a build costs the base strategy's O(n) with ((2r + skin) / 2r)^3 more candidates; a reuse
+O(n + list) with no binning, so a bed that barely moves pays almost nothing for its search.
+When it wins: wherever particles move less than the skin over many steps (settled and slowly flowing
+beds: every production DEM code, LIGGGHTS, LAMMPS, Yade, uses it); it loses when the flow is fast
+enough to rebuild every few steps.
+Reference: Verlet (1967) Phys. Rev. 159:98; Allen & Tildesley, "Computer Simulation of Liquids", 5.3.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .base import SearchStrategy, checked
+
+SKIN_FRACTION = 0.2     # default skin: this fraction of the largest bounding radius at the first build
+
+
+@njit(cache=True)
+def closing_bound(x, r, x_ref, r_ref):
+    """The largest sum over two rows of (displacement + bounding-radius growth) since the reference (m):
+    no pair has closed its gap by more than this."""
+    d1, d2 = 0.0, 0.0
+    for i in range(x.shape[0]):
+        dx = x[i, 0] - x_ref[i, 0]
+        dy = x[i, 1] - x_ref[i, 1]
+        dz = x[i, 2] - x_ref[i, 2]
+        d = np.sqrt(dx * dx + dy * dy + dz * dz) + max(r[i] - r_ref[i], 0.0)
+        if d > d1:
+            d1, d2 = d, d1
+        elif d > d2:
+            d2 = d
+    return d1 + d2
+
+
+@njit(cache=True)
+def filter_pairs(candidates, x, r):
+    """The rows (i, j) of candidates (m,2) whose spheres overlap now, in the same order."""
+    m = candidates.shape[0]
+    out = np.empty_like(candidates)
+    k = 0
+    for c in range(m):
+        i, j = candidates[c, 0], candidates[c, 1]
+        dx = x[j, 0] - x[i, 0]
+        dy = x[j, 1] - x[i, 1]
+        dz = x[j, 2] - x[i, 2]
+        t = r[i] + r[j]
+        if dx * dx + dy * dy + dz * dz <= t * t:
+            out[k, 0] = i
+            out[k, 1] = j
+            k += 1
+    return out[:k]
+
+
+class VerletList(SearchStrategy):
+    """Verlet list over `base` (a strategy name) with a skin (m; None: SKIN_FRACTION of the largest
+    bounding radius at the first build). `builds` counts list builds, `calls` calls."""
+
+    name = "verlet"
+    complexity = "O(n) per build, O(n + list) per reuse"
+
+    def __init__(self, base: str = "cells", skin: float | None = None):
+        super().__init__()
+        from . import STRATEGIES
+
+        if base not in STRATEGIES or base == self.name:
+            raise ValueError(f"verlet base = {base!r}: allowed: "
+                             f"{', '.join(k for k in STRATEGIES if k not in ('verlet', 'auto'))}")
+        if skin is not None and not skin > 0:
+            raise ValueError(f"verlet skin = {skin!r}: must be > 0 (m)")
+        self.base_name, self.skin = base, skin
+        self.base = STRATEGIES[base].new()
+        self._list = None
+
+    def new(self) -> "VerletList":
+        return type(self)(self.base_name, self.skin)
+
+    def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
+        x, r, n_owned = checked(x, r_bound, n_owned)
+        self.calls += 1
+        if self.skin is None:
+            self.skin = SKIN_FRACTION * float(r.max()) if r.size else 1.0
+        if (self._list is None or x.shape[0] != self._x.shape[0] or n_owned != self._n_owned
+                or closing_bound(x, r, self._x, self._r) > self.skin):
+            self._list = self.base.pairs(x, r + 0.5 * self.skin, n_owned)
+            self._x, self._r, self._n_owned = x.copy(), r.copy(), n_owned
+            self.builds += 1
+        return filter_pairs(self._list, x, r)
