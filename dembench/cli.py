@@ -1,4 +1,4 @@
-"""Command line: dembench run | sweep. Thin: parse, call, print."""
+"""Command line: dembench run | sweep | bench-search. Thin: parse, call, print."""
 from __future__ import annotations
 
 import sys
@@ -147,6 +147,33 @@ def sweep(shape, cgs, searches, steps, warmup, repeats, seed, resolver, experime
     if len(rows):
         table = summarize(rows)
         click.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+
+
+@main.command("bench-search")
+@click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
+              help="settled (tiled) sphere beds and/or random polydisperse clouds")
+@click.option("--n", "sizes", callback=_int_list, default="50,150,500,2000,5000,20000,100000,1000000",
+              show_default=True, help="particle counts, comma-separated")
+@click.option("--memory-at", "memory_at", callback=_int_list, default="1000000", show_default=True,
+              help="sizes at which each method's peak memory is measured (a fresh process each)")
+@click.option("--repeats", type=click.IntRange(min=1), default=5, show_default=True)
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="result CSV (appended atomically; points already in it are skipped); a .md table beside it")
+@click.option("--force", is_flag=True, help="remeasure points already in --out")
+def bench_search(inputs, sizes, memory_at, repeats, out, force):
+    """Time every neighbor search and the peer libraries on the same inputs, one process, CPU time."""
+    from pathlib import Path
+
+    from .bench.search_bench import bench, markdown
+    from .io.store import atomic_write_text, read_rows
+
+    with _Progress(len(inputs) * len(sizes), "bench-search", echo_updates=False) as bar:
+        rows = bench(inputs, sizes, out=out, memory_at=memory_at, repeats=repeats, log=bar.log, force=force)
+    if out is not None:
+        rows = read_rows(out).to_dict("records")
+        atomic_write_text(Path(out).with_suffix(".md"), markdown(rows))
+    if rows:
+        click.echo(markdown(rows))
 
 
 if __name__ == "__main__":

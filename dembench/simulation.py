@@ -22,11 +22,11 @@ from .particles import KIND_NAMES, Particles
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import pair_forces, wall_forces
-from .physics.integrate import drift, kick, reset_forces
+from .physics.integrate import kick, kick_drift, reset_forces
 from .scene import build_particles, walls_of
 from .search import make_strategy
-from .shapes import (RESOLVERS, Contacts, body_frames_into, default_resolver, resolve_pairs, resolve_spheres,
-                     resolve_walls, shape_frames_into)
+from .shapes import (RESOLVERS, Contacts, WallList, body_frames_into, default_resolver, resolve_pairs,
+                     resolve_spheres, resolve_walls, shape_frames_into)
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
@@ -68,6 +68,7 @@ class Simulation:
         self.scene, self.particles, self.comm = scene, particles, comm
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
+        self.wall_list = WallList(self.walls, scene.skin)
         self.search = make_strategy(scene.search, scene.skin)
         n = particles.n
         self.contacts = Contacts(4 * n + 16)
@@ -120,8 +121,9 @@ class Simulation:
         return critical_time_step(float(smallest[k]), float(p.mass[k]), self.scene.material, self.law, speed)
 
     # ---- the step -------------------------------------------------------------------------------
-    def _contacts_and_forces(self):
-        """Neighbor estimate, resolution and forces at the current positions; returns the 3 phase times."""
+    def _contacts_and_forces(self, reset: bool = True):
+        """Neighbor estimate, resolution and forces at the current positions; returns the 3 phase times.
+        reset=False: f and t already hold gravity and zero (kick_drift set them)."""
         p, sc, law = self.particles, self.scene, self.law
         t0 = time.perf_counter()
         builds = self.search.builds
@@ -145,7 +147,8 @@ class Simulation:
                 p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
                 prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
             self.counters["fallbacks"] += fallbacks
-        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, p.n, self.walls.normals,
+        rows, n_rows = self.wall_list.rows(p.x, p.r_bound, p.n)
+        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)
         t2 = time.perf_counter()
@@ -153,7 +156,9 @@ class Simulation:
         track = tangential or not self.spheres_only     # springs, or R* held over a contact's life
         h = self.history
         while True:
-            reset_forces(self.f, self.t, p.mass, self.g, p.n)
+            if reset:
+                reset_forces(self.f, self.t, p.mass, self.g, p.n)
+            reset = True                   # a retry with more history slots starts from scratch
             nc, npart, nspring, nrad = h.next_buffers
             e_pair, need, worst, worst_c = pair_forces(
                 p.id, p.x, p.v, p.w, p.mass, p.r_bound, p.n, con.i, con.j, con.depth, con.normal, con.point,
@@ -215,15 +220,15 @@ class Simulation:
         p, dt = self.particles, self.scene.dt
         c0 = time.process_time()
         t0 = time.perf_counter()
-        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, p.n, self.scene.local_damping)
-        bad = drift(p.x, p.v, p.w, p.q, p.inertia, p.kind, dt, p.n)
+        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt, p.n,
+                         self.scene.local_damping)
         t1 = time.perf_counter()
         self.step_count += 1
         self.time += dt
         if bad >= 0:
             raise InstabilityError(self.step_count, int(p.id[bad]),
                                    "position or orientation is not finite (NaN or inf)")
-        t_nb, t_res, t_f = self._contacts_and_forces()
+        t_nb, t_res, t_f = self._contacts_and_forces(reset=False)
         t2 = time.perf_counter()
         kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, p.n, self.scene.local_damping)
         t3 = time.perf_counter()

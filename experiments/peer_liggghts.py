@@ -1,9 +1,11 @@
 """dembench beside LIGGGHTS on the peer sphere scene, in one run, alternating, same initial state.
 
-usage: python experiments/peer_liggghts.py [--n 30] [--reps 5] [--out results/peer_liggghts.csv]
+usage: python experiments/peer_liggghts.py [--n 30] [--reps 5] [--search cells,verlet]
+                                          [--out results/peer_liggghts.csv]
 Needs `liggghts` on PATH (apt-get install -y liggghts). Copies ../shared/peers/liggghts to a temporary
-folder, writes the n^3 scene with its gen_scene.py, then per repeat runs dembench (cells) and LIGGGHTS
-(the folder's run_one.py) in alternating order: 1 untimed set-up step, 1,000 timed steps each.
+folder, writes the n^3 scene with its gen_scene.py, then per repeat runs dembench (each search; verlet
+with LIGGGHTS' skin, 0.5 mm) and LIGGGHTS (the folder's run_one.py), the order alternating between
+repeats: 1 untimed set-up step, 1,000 timed steps each.
 Writes one row per code and repeat (us per particle-step of the timed loop, contacts per particle as
 LIGGGHTS' `compute contact/atom` summed counts them, i.e. 2 x particle-particle contacts / N, and
 dembench's phase split in us per particle-step) and a cProfile of one dembench run beside the CSV.
@@ -25,6 +27,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from peer_scene import peer_scene  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"))
+from params import SKIN  # noqa: E402  (the peer's neighbor skin, m)
+
 from dembench.io.meta import metadata  # noqa: E402
 from dembench.io.store import append_rows, atomic_write_text  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
@@ -35,8 +40,11 @@ COLUMNS = ["code", "n", "N", "repeat", "steps", "us_per_pstep", "contacts_per_pa
            "t_neighbor", "t_resolution", "t_force", "t_integrate", "version", "git", "host", "cpu", "timestamp"]
 
 
-def run_dembench(txt: Path, n: int, steps: int = 1000, profile: Path | None = None) -> dict:
-    sim = Simulation.from_dict(peer_scene(txt, n), name=f"peer_n{n}")
+def run_dembench(txt: Path, n: int, search: str, steps: int = 1000, profile: Path | None = None) -> dict:
+    scene = peer_scene(txt, n, search=search)
+    if search == "verlet":
+        scene["skin"] = SKIN
+    sim = Simulation.from_dict(scene, name=f"peer_n{n}")
     sim.run(1)
     sim.reset_timers()
     prof = cProfile.Profile() if profile else None
@@ -53,9 +61,9 @@ def run_dembench(txt: Path, n: int, steps: int = 1000, profile: Path | None = No
         pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(15)
         atomic_write_text(profile, s.getvalue())
     per = {f"t_{k}": v / steps / N * 1e6 for k, v in sim.timers.items()}
-    return dict(code="dembench cells", N=N, steps=steps, us_per_pstep=wall / steps / N * 1e6,
+    return dict(code=f"dembench {search}", N=N, steps=steps, us_per_pstep=wall / steps / N * 1e6,
                 contacts_per_particle=2.0 * sim.contacts.count / N, wall_contacts=sim.wall_contacts.count,
-                neighbor_builds=steps, **per)
+                neighbor_builds=sim.counters["search_builds"], **per)
 
 
 def run_liggghts(folder: Path, n: int, rep: int) -> dict:
@@ -73,19 +81,21 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=30)
     ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--search", default="cells,verlet")
     ap.add_argument("--out", default="results/peer_liggghts.csv")
     a = ap.parse_args()
+    searches = a.search.split(",")
     folder = Path(tempfile.mkdtemp(prefix="peer_")) / "liggghts"
     shutil.copytree(PEERS, folder)
     subprocess.run([sys.executable, "gen_scene.py", str(a.n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
     txt = folder / "scenes" / f"scene_n{a.n}.txt"
     out = Path(a.out)
     for rep in range(1, a.reps + 1):
-        order = [run_dembench, run_liggghts] if rep % 2 else [run_liggghts, run_dembench]
-        for fn in order:
-            if fn is run_dembench:
-                prof = out.with_name(out.stem + "_profile.txt") if rep == 1 else None
-                row = run_dembench(txt, a.n, profile=prof)
+        order = searches + ["liggghts"] if rep % 2 else ["liggghts"] + searches[::-1]
+        for code in order:
+            if code != "liggghts":
+                prof = out.with_name(f"{out.stem}_{code}_profile.txt") if rep == 1 else None
+                row = run_dembench(txt, a.n, code, profile=prof)
             else:
                 row = run_liggghts(folder, a.n, rep)
             row.update(n=a.n, repeat=rep, **metadata())

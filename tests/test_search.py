@@ -1,12 +1,14 @@
 """Every search strategy returns the contract's pairs, identical to a NumPy reference (hypothesis), on
 clouds, flat sheets, lines and a moving bed; the verlet rebuild rule; the auto rule."""
+import math
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dembench.search import STRATEGIES, sort_pairs
-from dembench.search.auto import CANDIDATES, AutoSearch, calibration_cloud, choose, measure_calibration
+from dembench.search.auto import CANDIDATES, AutoSearch, _estimate, calibration, calibration_cloud, choose
 from dembench.search.verlet import VerletList
 
 from .reference import pairs_reference
@@ -130,10 +132,12 @@ def test_auto_follows_its_rule():
                          "tree": [[3.0, 4.5, 12.0], [3.0, 5.0, 20.0]]}}
     assert choose(table, 1, 1.0) == "brute"
     assert choose(table, 20, 1.0) == "brute"
-    assert choose(table, 200, 1.2) == "cells"      # nearest n 256, nearest spread 1
+    assert choose(table, 200, 1.2) == "cells"      # spread 1; log-log between n = 16 and 256
     assert choose(table, 300, 3.0) == "tree"       # nearest spread 4
-    assert choose(table, 10 ** 6, 1.0) == "cells"  # clamped to the largest calibrated n
+    assert choose(table, 10 ** 6, 1.0) == "cells"  # past the largest calibrated n: proportional to n
     assert choose(table, 10 ** 6, 5.0) == "tree"
+    assert _estimate([10, 100], [1.0, 20.0], 30) == pytest.approx(20 ** (math.log(3) / math.log(10)))
+    assert _estimate([10, 100], [1.0, 20.0], 5) == pytest.approx(0.5)
     auto = AutoSearch(table)
     x, r = _cloud(1, 300, 1.0, "uniform", 0.3)
     auto.pairs(x, r)
@@ -142,12 +146,12 @@ def test_auto_follows_its_rule():
 
 @pytest.mark.slow
 def test_calibration_times_every_candidate_at_every_point():
-    table = measure_calibration()
+    table = calibration()          # this machine's, measured now unless cached
     for name in CANDIDATES:
         times = np.array(table["seconds"][name])
         assert times.shape == (len(table["spread"]), len(table["n"])) and np.all(times > 0)
-    x, r = calibration_cloud(500, 4.0)
-    assert r.min() >= 1.0 and r.max() <= 4.0 and len(x) == 500
+    x, r = calibration_cloud(500, 10.0)
+    assert len(x) == 500 and np.sum(r == 10.0) == 5 and np.sum(r == 1.0) == 495
 
 
 def test_touching_pair_is_included_and_far_pair_is_not():

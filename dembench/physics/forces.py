@@ -14,16 +14,18 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_force(depth, nx, ny, nz, r_star, m_star, vx, vy, vz, xi, e_star, g_star, gamma, mu, dt,
                   tangential):
     """Force on body j (fx, fy, fz), its normal part fn (N), and the elastic energy (J) of one contact.
-    xi (3,) is the tangential spring (m), updated in place when `tangential`."""
+    xi (3,) is the tangential spring (m), updated in place when `tangential`.
+    Square roots are shared where the law allows (a = sqrt(R* d): F_el = 4/3 E* a d, S_n = 2 E* a,
+    k_t = 8 G* a, both dampers scale with sqrt(m* a)): three per sticking contact instead of eight."""
     a = math.sqrt(r_star * depth)
-    s_n = 2.0 * e_star * a
+    sm = math.sqrt(m_star * a)
     vn = vx * nx + vy * ny + vz * nz
-    f_el = 4.0 / 3.0 * e_star * math.sqrt(r_star) * depth * math.sqrt(depth)
-    fn = f_el - gamma * math.sqrt(m_star * s_n) * vn
+    f_el = 4.0 / 3.0 * e_star * a * depth
+    fn = f_el - gamma * math.sqrt(2.0 * e_star) * sm * vn
     if fn < 0.0:
         fn = 0.0
     energy = 0.4 * f_el * depth
@@ -31,35 +33,34 @@ def contact_force(depth, nx, ny, nz, r_star, m_star, vx, vy, vz, xi, e_star, g_s
     if not tangential:
         return fx, fy, fz, fn, energy
     # keep the stored spring in the current tangent plane, at its length
-    old = math.sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
+    old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]
     p = xi[0] * nx + xi[1] * ny + xi[2] * nz
     sx, sy, sz = xi[0] - p * nx, xi[1] - p * ny, xi[2] - p * nz
-    new = math.sqrt(sx * sx + sy * sy + sz * sz)
-    if new > 0.0:
-        scale = old / new
+    new2 = sx * sx + sy * sy + sz * sz
+    if new2 > 0.0 and new2 != old2:
+        scale = math.sqrt(old2 / new2)
         sx, sy, sz = sx * scale, sy * scale, sz * scale
     tx, ty, tz = vx - vn * nx, vy - vn * ny, vz - vn * nz
     sx += tx * dt
     sy += ty * dt
     sz += tz * dt
     k_t = 8.0 * g_star * a
-    eta_t = gamma * math.sqrt(m_star * k_t)
+    eta_t = gamma * math.sqrt(8.0 * g_star) * sm
     ftx = -k_t * sx - eta_t * tx
     fty = -k_t * sy - eta_t * ty
     ftz = -k_t * sz - eta_t * tz
-    ft = math.sqrt(ftx * ftx + fty * fty + ftz * ftz)
+    ft2 = ftx * ftx + fty * fty + ftz * ftz
     cap = mu * fn
-    if ft > cap:
-        if ft > 0.0:
-            r = cap / ft
-            ftx, fty, ftz = ftx * r, fty * r, ftz * r
+    if ft2 > cap * cap:
+        r = cap / math.sqrt(ft2)
+        ftx, fty, ftz = ftx * r, fty * r, ftz * r
         sx, sy, sz = -ftx / k_t, -fty / k_t, -ftz / k_t
     xi[0], xi[1], xi[2] = sx, sy, sz
     energy += 0.5 * k_t * (sx * sx + sy * sy + sz * sz)
     return fx + ftx, fy + fty, fz + ftz, fn, energy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
     """Add sign * F at point p to body i's force and torque."""
     fx, fy, fz = sign * fx, sign * fy, sign * fz

@@ -3,10 +3,14 @@ on this machine.
 
 Calibration (once per machine and dembench version, cached as JSON under the cache root's `search/`):
 each strategy is timed, process CPU time, min over repeats, on random clouds of spheres at packing
-fraction 0.3 for n in CAL_N and size spreads r_max / r_min in CAL_SPREAD.
-Rule (`choose`): take the calibrated spread nearest the input's in log scale and the calibrated n nearest
-the input's in log scale (clamped to the calibrated range); use the strategy that was fastest there.
-The choice is remade only when n changes (radii are fixed in a run). `choice` holds the current one.
+fraction 0.3 for n in CAL_N and size spreads in CAL_SPREAD. The spread that matters is r_max / r_median
+(link cells are sized by the largest sphere, so a few coarse grains among fines fill every cell with
+fines), and the calibration clouds are bimodal: 1% of the spheres (at least one) `spread` times larger.
+Rule (`choose`): take the calibrated spread nearest the input's r_max / r_median in log scale; estimate each strategy's time
+at the input's n by log-log interpolation between the two calibrated n around it (outside the range: the
+nearest calibrated n, scaled by n / n_calibrated); use the fastest. The choice is remade only when n
+changes (radii are fixed in a run); after it, a call costs one length check more than the chosen
+strategy's. `choice` holds the current one.
 """
 from __future__ import annotations
 
@@ -23,15 +27,17 @@ from ..io.store import atomic_write_text
 from .base import SearchStrategy, checked
 
 CANDIDATES = ("brute", "cells", "tree")
-CAL_N = (16, 32, 64, 128, 256, 512, 1024, 4096, 16384)
-CAL_SPREAD = (1.0, 4.0)
+CAL_N = (16, 32, 48, 64, 96, 128, 256, 512, 1024, 4096, 16384)
+CAL_SPREAD = (1.0, 3.0, 10.0, 30.0)
 
 
 def calibration_cloud(n: int, spread: float, seed: int = 0):
-    """Centres (n,3) and radii (n,) of a random cloud: radii uniform in [1, spread] (m, scale-free), box
-    sized for a sphere packing fraction of 0.3."""
+    """Centres (n,3) and radii (n,) of a random cloud: radius 1 (scale-free), 1% of them (at least one)
+    `spread`; box sized for a sphere packing fraction of 0.3."""
     rng = np.random.default_rng(seed)
-    r = rng.uniform(1.0, spread, n) if spread > 1.0 else np.ones(n)
+    r = np.ones(n)
+    if spread > 1.0:
+        r[rng.permutation(n)[:max(1, n // 100)]] = spread
     side = (4.0 / 3.0 * math.pi * float((r ** 3).sum()) / 0.3) ** (1.0 / 3.0)
     return rng.uniform(0.0, side, (n, 3)), r
 
@@ -84,13 +90,24 @@ def _nearest_log(values, v):
     return min(range(len(values)), key=lambda k: abs(math.log(values[k]) - math.log(max(v, 1e-300))))
 
 
+def _estimate(ns, ts, n):
+    """Time at n from calibrated times ts at sizes ns (ascending): log-log interpolation inside the range,
+    proportional to n outside it."""
+    if n <= ns[0]:
+        return ts[0] * n / ns[0]
+    if n >= ns[-1]:
+        return ts[-1] * n / ns[-1]
+    k = next(k for k in range(1, len(ns)) if ns[k] >= n)
+    f = math.log(n / ns[k - 1]) / math.log(ns[k] / ns[k - 1])
+    return math.exp((1 - f) * math.log(ts[k - 1]) + f * math.log(ts[k]))
+
+
 def choose(table: dict, n: int, spread: float) -> str:
-    """The strategy `auto` uses for n particles of size spread r_max / r_min (the module's rule)."""
+    """The strategy `auto` uses for n particles of size spread r_max / r_median (the module's rule)."""
     if n < 2:
         return "brute"
     s = _nearest_log(table["spread"], spread)
-    k = _nearest_log(table["n"], n)
-    times = {name: table["seconds"][name][s][k] for name in table["seconds"]}
+    times = {name: _estimate(table["n"], table["seconds"][name][s], n) for name in table["seconds"]}
     return min(times, key=times.get)
 
 
@@ -100,32 +117,37 @@ class AutoSearch(SearchStrategy):
     name = "auto"
     complexity = "that of the strategy it picks"
 
-    def __init__(self, table: dict | None = None):
-        super().__init__()
+    def __init__(self, table: dict | None = None):      # no buffers of its own: the chosen strategy's
         self.table = table
         self.choice = None
         self._n = -1
         self._strategies = {}
+        self._inner = None
+
+    @property
+    def calls(self):
+        return sum(s.calls for s in self._strategies.values())
+
+    @property
+    def builds(self):
+        return sum(s.builds for s in self._strategies.values())
 
     def new(self) -> "AutoSearch":
         return type(self)(self.table)
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
+        if len(x) != self._n:
+            self._choose(*checked(x, r_bound, n_owned)[:2])
+        return self._inner.pairs(x, r_bound, n_owned)
+
+    def _choose(self, x, r):
         from . import STRATEGIES
 
-        x, r, n_owned = checked(x, r_bound, n_owned)
-        self.calls += 1
-        n = x.shape[0]
-        if n != self._n:
-            if self.table is None:
-                self.table = calibration()
-            positive = r[r > 0]
-            spread = float(positive.max() / positive.min()) if positive.size else 1.0
-            self.choice, self._n = choose(self.table, n, spread), n
-            if self.choice not in self._strategies:
-                self._strategies[self.choice] = STRATEGIES[self.choice].new()
-        inner = self._strategies[self.choice]
-        builds = inner.builds
-        out = inner.pairs(x, r, n_owned)
-        self.builds += inner.builds - builds
-        return out
+        if self.table is None:
+            self.table = calibration()
+        positive = r[r > 0]
+        spread = float(positive.max() / np.median(positive)) if positive.size else 1.0
+        self.choice, self._n = choose(self.table, x.shape[0], spread), x.shape[0]
+        if self.choice not in self._strategies:
+            self._strategies[self.choice] = STRATEGIES[self.choice].new()
+        self._inner = self._strategies[self.choice]

@@ -10,8 +10,9 @@ Complexity: O(n log n) to sort, O(n log n + m) to query (m candidate pairs), O(n
 Why a BVH and not a k-d tree or sort-and-sweep: the boxes carry every sphere's own radius, so a bed of
 mixed sizes costs no more than a uniform one (link cells size every cell by the largest sphere, a k-d
 tree queries with the largest radius, and one-axis sort-and-sweep tests a whole slab: O(n^(5/3)) in 3D).
-When it wins: wide size spreads (r_max / r_min of several), sparse or clustered clouds where a cell grid
-is mostly empty; on a dense uniform bed `cells` is faster by the log factor.
+When it wins (measured here, auto's calibration): beds of fines with a few coarse grains, where the cell
+edge set by the largest sphere puts many fines in every cell: with 1% of the spheres 10x larger it is
+2x faster than `cells` from n ~ 200 up; on uniform or narrow size distributions `cells` is 3-4x faster.
 Reference: Karras (2012) "Maximizing parallelism in the construction of BVHs, octrees and k-d trees",
 HPG; Ericson (2005) "Real-Time Collision Detection", ch. 6 and 7.3 (Morton order).
 """

@@ -43,7 +43,9 @@ def closing_bound(x, r, x_ref, r_ref):
 
 @njit(cache=True)
 def filter_pairs(candidates, x, r):
-    """The rows (i, j) of candidates (m,2) whose spheres overlap now, in the same order."""
+    """The rows (i, j) of candidates (m,2) whose spheres overlap now, in the same order. Branch-free (the
+    row is always written, the count advanced by the test): a filter that keeps about half its input
+    mispredicts every other branch otherwise (3x slower)."""
     m = candidates.shape[0]
     out = np.empty_like(candidates)
     k = 0
@@ -53,10 +55,9 @@ def filter_pairs(candidates, x, r):
         dy = x[j, 1] - x[i, 1]
         dz = x[j, 2] - x[i, 2]
         t = r[i] + r[j]
-        if dx * dx + dy * dy + dz * dz <= t * t:
-            out[k, 0] = i
-            out[k, 1] = j
-            k += 1
+        out[k, 0] = i
+        out[k, 1] = j
+        k += dx * dx + dy * dy + dz * dz <= t * t
     return out[:k]
 
 

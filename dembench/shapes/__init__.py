@@ -17,7 +17,7 @@ from .contacts import Contacts
 from .ellipsoid import make_workspace
 from .support import support_pair
 from .yan2010 import yan2010_pair
-from .planes import Walls
+from .planes import WallList, Walls
 from .polyellipsoid import poly_plane_support, poly_support_pair
 from .resolve import (SUPPORT, YAN2010, body_frames, body_frames_into, resolve_pairs, resolve_walls,
                       shape_frames, shape_frames_into)
@@ -140,6 +140,6 @@ def wall_contact(kind, axes, q, x, normal, offset) -> PairContact | None:
                        octants=(int(code),))
 
 
-__all__ = ["Contacts", "PairContact", "RESOLVERS", "Walls", "body_frames", "contact", "default_resolver",
+__all__ = ["Contacts", "PairContact", "RESOLVERS", "WallList", "Walls", "body_frames", "contact", "default_resolver",
            "body_frames_into", "shape_frames", "shape_frames_into", "sphere_pair",
            "resolve_pairs", "resolve_spheres", "resolve_walls", "wall_contact"]

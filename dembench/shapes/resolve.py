@@ -14,7 +14,7 @@ from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
 from .support import support_pair
 from .yan2010 import yan2010_pair
-from .sphere import sphere_pair
+from .sphere import sphere_gap
 
 YAN2010 = 1
 SUPPORT = 2
@@ -92,7 +92,8 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
         if kind[i] == 0 and kind[j] == 0:
-            dep, nx, ny, nz, rs = sphere_pair(x[i], r_bound[i], x[j], r_bound[j])
+            dep, nx, ny, nz, rs = sphere_gap(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2], r_bound[i],
+                                             r_bound[j])
             if dep <= 0.0 or rs == 0.0:
                 continue
             s = r_bound[i] - 0.5 * dep
@@ -138,13 +139,14 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
 
 
 @njit(cache=True)
-def resolve_walls(x, kind, axes, r_bound, M, o, n_owned, wn, wd, ci, cj, depth, normal, point, radius):
-    """Contacts of owned bodies with walls (inward normals wn (k,3), offsets wd (k,)): spheres
+def resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, depth, normal, point, radius):
+    """Contacts with walls (inward normals wn (k,3), offsets wd (k,)) of the bodies rows[:n_rows]: spheres
     analytically, ellipsoids and poly-ellipsoids by the support point of the octant facing the wall
     (an ellipsoid's octants are all alike). Returns the count."""
     ws = make_workspace()
     c = 0
-    for i in range(n_owned):
+    for k in range(n_rows):
+        i = rows[k]
         for w in range(wn.shape[0]):
             nx, ny, nz = wn[w, 0], wn[w, 1], wn[w, 2]
             if kind[i] == 0:
