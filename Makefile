@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test sweep sweep-ellipsoid sweep-poly peer peer-ellipsoid resolver-cost clean
+.PHONY: install test sweep sweep-ellipsoid sweep-poly bench-search peer peer-ellipsoid resolver-cost clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -28,11 +28,16 @@ sweep-ellipsoid:
 		--experiment ellipsoid-serial --out results/ellipsoid_sweep.csv
 	$(PY) experiments/sweep_tables.py results/ellipsoid_sweep.csv > results/ellipsoid_sweep.md
 
-# A first poly-ellipsoid sweep (issue 4, in progress: resolver `support` until the paper's method exists).
+# The serial poly-ellipsoid sweep of issue 4 (resolver `support`: the paper's octant-pair method is not built).
 sweep-poly:
 	$(VENV)/bin/dembench sweep --shape poly-ellipsoid --cg 50,150,500,2000,5000 --search brute,cells \
 		--experiment poly-serial --out results/poly_sweep.csv
 	$(PY) experiments/sweep_tables.py results/poly_sweep.csv > results/poly_sweep.md
+
+# Every neighbor search and the peer libraries (install them: pip install -e '.[peers]') on the same inputs
+# (issue 5); results/search_bench.csv and .md. Resumes: delete the CSV to remeasure everything.
+bench-search:
+	$(VENV)/bin/dembench bench-search --out results/search_bench.csv
 
 # Contact resolution cost per candidate pair (spheres, yan2010, support) on the settled beds.
 resolver-cost:
@@ -47,6 +52,7 @@ peer-ellipsoid:
 # dembench beside LIGGGHTS on the peer sphere scene (needs: apt-get install -y liggghts).
 peer:
 	$(PY) experiments/peer_liggghts.py --n 30 --reps 5 --out results/peer_liggghts.csv
+	$(PY) experiments/peer_liggghts.py --n 40 --reps 5 --out results/peer_liggghts.csv
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

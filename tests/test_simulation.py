@@ -89,3 +89,21 @@ def test_parallel_communicator_is_refused_clearly():
             return 2
     with pytest.raises(ValueError, match="parallel runs are not implemented yet"):
         Simulation.from_dict(SCENE, comm=TwoRanks())
+
+
+def test_wall_list_gives_the_same_trajectory_as_testing_every_row():
+    """A fast gas in a walled box: the wall list (rebuilt as rows move) finds every wall contact that
+    testing every row against every wall finds, step by step (bit-identical trajectories)."""
+    from dembench.shapes import WallList
+
+    scene = {**SCENE, "generate": {**SCENE["generate"], "speed": 5.0}}
+    runs = []
+    for skin in (None, 1.0):          # default skin; a skin wider than the box lists every row
+        sim = Simulation.from_dict(scene)
+        sim.wall_list = WallList(sim.walls, skin)
+        sim.run(2000)
+        runs.append((sim.gather(), sim.wall_list.builds, sim.counters["wall_contacts"]))
+    (a, builds, contacts), (b, _, contacts_all) = runs
+    assert contacts == contacts_all > 100
+    assert builds > 3, f"wall list built {builds} times: the test does not exercise rebuilds"
+    assert np.array_equal(a.x, b.x)
