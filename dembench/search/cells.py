@@ -8,7 +8,9 @@ dx > 0), so each pair is found exactly once without marking cells. The 13 cells 
 of consecutive cells (the grid is padded with empty cells), which keeps the inner loops long.
 Complexity: O(n) time and memory at bounded density; a box that would need more than 8 cells per
 particle gets larger cells (still correct, a pair can never span more than one cell).
-When it wins: from a few hundred particles up; below ~100 the binning overhead makes `brute` as fast.
+When it wins: from about 60 particles up on this machine (auto's calibration: brute is faster at 48,
+cells at 64), by 27x at 5,000 and at 170 ns per particle at 10^6; it loses its edge when a few coarse
+grains set the cell size for many fines (then `tree`).
 Reference: Grest, Duenweg & Kremer (1989) CPC 55:269; Yan & Regueiro section 3.1, Eq. 1, Fig. 2.
 """
 import numpy as np

@@ -21,7 +21,7 @@ from numba import njit
 
 from .base import SearchStrategy
 
-LEAF = 8
+LEAF = 16
 
 
 @njit(cache=True, inline="always")
