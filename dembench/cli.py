@@ -152,7 +152,7 @@ def sweep(shape, cgs, searches, steps, warmup, repeats, seed, resolver, experime
 @main.command("bench-search")
 @click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
               help="settled (tiled) sphere beds and/or random polydisperse clouds")
-@click.option("--n", "sizes", callback=_int_list, default="50,150,500,2000,5000,20000,100000,1000000",
+@click.option("--n", "sizes", callback=_int_list, default="50,64,75,100,150,300,500,2000,5000,20000,100000,1000000",
               show_default=True, help="particle counts, comma-separated")
 @click.option("--memory-at", "memory_at", callback=_int_list, default="1000000", show_default=True,
               help="sizes at which each method's peak memory is measured (a fresh process each)")
