@@ -25,6 +25,7 @@ from .physics.forces import pair_forces, wall_forces
 from .physics.integrate import kick, kick_drift, reset_forces
 from .scene import build_particles, walls_of
 from .search import make_strategy
+from .search.verlet import VerletList
 from .shapes import (RESOLVERS, Contacts, WallList, body_frames_into, default_resolver, resolve_pairs,
                      resolve_spheres, resolve_walls, shape_frames_into)
 
@@ -68,8 +69,9 @@ class Simulation:
         self.scene, self.particles, self.comm = scene, particles, comm
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
-        self.wall_list = WallList(self.walls, scene.skin)
         self.search = make_strategy(scene.search, scene.skin)
+        self.wall_list = WallList(self.walls, scene.skin)
+        self._walls_follow_search = isinstance(self.search, VerletList)   # one displacement check for both
         n = particles.n
         self.contacts = Contacts(4 * n + 16)
         self._previous = Contacts(4 * n + 16)     # last step's contacts: warm starts for the resolver
@@ -129,7 +131,8 @@ class Simulation:
         builds = self.search.builds
         pairs = self.search.pairs(p.x, p.r_bound)
         t1 = time.perf_counter()
-        self.counters["search_builds"] += self.search.builds - builds
+        built = self.search.builds - builds
+        self.counters["search_builds"] += built
         wcon = self.wall_contacts
         R, A, Q, M, o = self._frames
         if self.spheres_only:
@@ -147,7 +150,10 @@ class Simulation:
                 p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
                 prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
             self.counters["fallbacks"] += fallbacks
-        rows, n_rows = self.wall_list.rows(p.x, p.r_bound, p.n)
+        follows = self._walls_follow_search
+        if follows and self.wall_list.skin is None:
+            self.wall_list.skin = self.search.skin
+        rows, n_rows = self.wall_list.rows(p.x, p.r_bound, p.n, rebuild=built > 0 if follows else None)
         wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)

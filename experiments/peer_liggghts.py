@@ -8,7 +8,8 @@ with LIGGGHTS' skin, 0.5 mm) and LIGGGHTS (the folder's run_one.py), the order a
 repeats: 1 untimed set-up step, 1,000 timed steps each.
 Writes one row per code and repeat (us per particle-step of the timed loop, contacts per particle as
 LIGGGHTS' `compute contact/atom` summed counts them, i.e. 2 x particle-particle contacts / N, and
-dembench's phase split in us per particle-step) and a cProfile of one dembench run beside the CSV.
+dembench's phase split in us per particle-step) and a cProfile of one extra dembench run per search
+beside the CSV (not among the timed repeats).
 """
 from __future__ import annotations
 
@@ -90,12 +91,13 @@ def main():
     subprocess.run([sys.executable, "gen_scene.py", str(a.n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
     txt = folder / "scenes" / f"scene_n{a.n}.txt"
     out = Path(a.out)
+    for code in searches:              # profiles first, in runs of their own: cProfile slows what it watches
+        run_dembench(txt, a.n, code, profile=out.with_name(f"{out.stem}_{code}_profile.txt"))
     for rep in range(1, a.reps + 1):
         order = searches + ["liggghts"] if rep % 2 else ["liggghts"] + searches[::-1]
         for code in order:
             if code != "liggghts":
-                prof = out.with_name(f"{out.stem}_{code}_profile.txt") if rep == 1 else None
-                row = run_dembench(txt, a.n, code, profile=prof)
+                row = run_dembench(txt, a.n, code)
             else:
                 row = run_liggghts(folder, a.n, rep)
             row.update(n=a.n, repeat=rep, **metadata())

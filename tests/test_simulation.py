@@ -107,3 +107,8 @@ def test_wall_list_gives_the_same_trajectory_as_testing_every_row():
     assert contacts == contacts_all > 100
     assert builds > 3, f"wall list built {builds} times: the test does not exercise rebuilds"
     assert np.array_equal(a.x, b.x)
+    follow = Simulation.from_dict({**scene, "search": "verlet"})     # the wall list rebuilt with the verlet list
+    follow.run(2000)
+    assert follow._walls_follow_search and follow.counters["wall_contacts"] == contacts
+    assert follow.wall_list.builds == follow.search.builds
+    assert np.array_equal(follow.gather().x, a.x)

@@ -13,6 +13,10 @@ only if that contact existed on the previous step.
     wall_spring (n, W, 3), wall_radius (n, W) float64, wall_step (n, W) int64: the same for walls, and the
                                  step a wall contact was last active
 
+Slots start at 4 per particle (a particle holds only its contacts with higher-id partners: 2-3 in a dense
+bed) and double when a step needs more; with 8 the arrays fall out of cache and the force phase costs 14%
+more on the peer scene.
+
 Holding R* for the life of a contact keeps the Hertz force the gradient of one potential
 8/15 E* sqrt(R*) delta^2.5, so elastic contacts conserve energy; with R* re-evaluated every step from
 the curvature at a moving contact point an elastic ellipsoid gas drifts ~1e-4 in 20,000 steps.
@@ -23,7 +27,7 @@ import numpy as np
 
 
 class ContactHistory:
-    def __init__(self, n: int, n_walls: int, slots: int = 8):
+    def __init__(self, n: int, n_walls: int, slots: int = 4):
         self.count, self.partner, self.spring, self.radius = self._buffers(n, slots)
         self._next = self._buffers(n, slots)
         self.wall_spring = np.zeros((n, max(n_walls, 1), 3))

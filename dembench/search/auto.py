@@ -27,7 +27,7 @@ from ..io.store import atomic_write_text
 from .base import SearchStrategy, checked
 
 CANDIDATES = ("brute", "cells", "tree")
-CAL_N = (16, 32, 48, 64, 96, 128, 256, 512, 1024, 4096, 16384)
+CAL_N = (16, 32, 48, 64, 96, 128, 256, 512, 1024, 4096)
 CAL_SPREAD = (1.0, 3.0, 10.0, 30.0)
 
 

@@ -80,12 +80,14 @@ class WallList:
         self._count = 0
         self._x = None
 
-    def rows(self, x, r_bound, n_owned):
-        """(rows (k,) int64, k): the owned rows to test against the walls this step."""
+    def rows(self, x, r_bound, n_owned, rebuild=None):
+        """(rows (k,) int64, k): the owned rows to test against the walls this step. rebuild: when a verlet
+        search with the same skin decides for both (it rebuilds when two rows' displacements sum past the
+        skin, so no row has moved more than the skin while it reuses), True or False; None: check here."""
         if self.walls.count == 0:
             return self._rows, 0
-        if (self._x is None or self._x.shape != x.shape or n_owned != self._n_owned
-                or max_displacement(x, self._x) > self.skin):
+        stale = self._x is None or self._x.shape != x.shape or n_owned != self._n_owned
+        if stale or (rebuild if rebuild is not None else max_displacement(x, self._x) > self.skin):
             if self.skin is None:
                 self.skin = 0.2 * float(r_bound.max()) if r_bound.size else 1.0
             if self._rows.shape[0] < n_owned:
