@@ -135,9 +135,9 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
             _apply(f, t, i, -1.0, fx, fy, fz, px, py, pz, x)
         if j < n_owned:
             _apply(f, t, j, 1.0, fx, fy, fz, px, py, pz, x)
-        ratio = depth[c] / min(r_bound[i], r_bound[j])
-        if ratio > worst:
-            worst, worst_k = ratio, c
+        r_min = min(r_bound[i], r_bound[j])
+        if depth[c] > worst * r_min:           # no division per contact
+            worst, worst_k = depth[c] / r_min, c
     return energy, need, worst, worst_k
 
 
@@ -175,7 +175,6 @@ def wall_forces(x, v, w, mass, r_bound, ci, cj, depth, normal, point, radius, co
         ft_out[c, 1] = fy - fn * ny
         ft_out[c, 2] = fz - fn * nz
         _apply(f, t, i, -1.0, fx, fy, fz, px, py, pz, x)
-        ratio = depth[c] / r_bound[i]
-        if ratio > worst:
-            worst, worst_k = ratio, c
+        if depth[c] > worst * r_bound[i]:
+            worst, worst_k = depth[c] / r_bound[i], c
     return energy, worst, worst_k
