@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import click
 
@@ -23,6 +24,24 @@ def _int_list(ctx, param, value):
         raise click.BadParameter(f"{value!r}: must be comma-separated integers, e.g. 50,150,500") from None
     if not out or any(v < 2 for v in out):
         raise click.BadParameter(f"{value!r}: every value must be an integer >= 2")
+    return out
+
+
+def _split(ctx, param, value):
+    """A comma-separated list as given (the spec validates it, with one-line errors)."""
+    return None if value is None else [v.strip() for v in value.split(",") if v.strip()]
+
+
+def _split_ints(ctx, param, value):
+    """A comma-separated list of integers; anything else is passed on for the spec to refuse in one line."""
+    if value is None:
+        return None
+    out = []
+    for v in _split(ctx, param, value):
+        try:
+            out.append(int(v))
+        except ValueError:
+            out.append(v)
     return out
 
 
@@ -119,34 +138,64 @@ def run(scene, steps, search):
 
 
 @main.command()
-@click.option("--shape", type=click.Choice(list(SHAPE_AXES)), default="sphere", show_default=True)
-@click.option("--cg", "cgs", callback=_int_list, default="50,150,500,2000,5000", show_default=True,
-              help="particles per core (serial: the bed size), comma-separated")
-@click.option("--search", "searches", callback=_name_list(list(STRATEGIES)), default="brute,cells",
-              show_default=True, help="search strategies, comma-separated")
+@click.option("--spec", "spec_path", type=click.Path(dir_okay=False), default=None,
+              help="an experiment spec (TOML, see experiments/); the flags below override its fields")
+@click.option("--shape", "shapes", callback=_split, default=None,
+              help="shapes, comma-separated [default: sphere]")
+@click.option("--cg", "cgs", callback=_split_ints, default=None,
+              help="particles per core (serial: the bed size), comma-separated [default: 50,150,500,2000,5000]")
+@click.option("--search", "searches", callback=_split, default=None,
+              help="search strategies, comma-separated [default: brute,cells]")
+@click.option("--resolver", "resolvers", callback=_split, default=None, help="paper (the paper's method per shape), fast, or resolver names [default: paper]")
 @click.option("--steps", type=click.IntRange(min=1), default=None,
-              help="timed steps per point [default: max(20, 10^6 / CG) spheres, max(20, 5 10^4 / CG) ellipsoids]")
-@click.option("--warmup", type=click.IntRange(min=0), default=20, show_default=True, help="untimed steps first")
-@click.option("--repeats", type=click.IntRange(min=1), default=3, show_default=True)
-@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="bed seed")
-@click.option("--resolver", type=click.Choice(list(RESOLVERS)), default=None,
-              help="contact resolver [default: the paper's: analytic for spheres, yan2010 for ellipsoids]")
-@click.option("--experiment", default="adhoc", show_default=True, help="name recorded in every row")
+              help="timed steps per point [default: auto, max(20, 10^6 / CG) spheres, max(20, 5 10^4 / CG) others]")
+@click.option("--warmup", type=click.IntRange(min=0), default=None, help="untimed steps first [default: 20]")
+@click.option("--repeats", type=click.IntRange(min=1), default=None, help="[default: 3]")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="bed seed [default: 1]")
+@click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or adhoc]")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
-              help="result CSV (appended atomically; points already in it are skipped)")
-def sweep(shape, cgs, searches, steps, warmup, repeats, seed, resolver, experiment, out):
-    """Time the step phases over granularity and search strategy on settled beds; write sweep rows."""
+              help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "
+                   "atomically and points already in it are skipped")
+@click.option("--force", is_flag=True, help="remeasure points already in the CSV")
+def sweep(spec_path, shapes, cgs, searches, resolvers, steps, warmup, repeats, seed, experiment, out, force):
+    """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
+    point; write sweep rows."""
     from .bench.runner import summarize
     from .bench.runner import sweep as run_sweep
+    from .bench.spec import spec_from_dict
+    from .config import load_toml
 
-    total = len(cgs) * len(searches) * repeats
-    with _Progress(total, f"sweep {shape}", echo_updates=False) as bar:
-        rows = run_sweep(shape, cgs, searches, steps=steps, warmup=warmup, repeats=repeats, out=out,
-                         experiment=experiment, seed=seed, log=bar.log, resolver=resolver,
-                         progress=lambda done, tot, label: bar.update(done, label))
+    try:
+        data = load_toml(spec_path) if spec_path else {"shapes": ["sphere"], "cg": [50, 150, 500, 2000, 5000]}
+    except SceneError as exc:
+        _err(str(exc), 2)
+    flags = {"shapes": shapes, "cg": cgs, "search": searches, "resolver": resolvers, "warmup": warmup,
+             "repeats": repeats, "seed": seed, "name": experiment, "out": out}
+    data = {**data, **{k: v for k, v in flags.items() if v is not None}}
+    if steps is not None:
+        data["steps"] = steps
+    if out is None and experiment is not None:
+        data["out"] = f"results/{experiment}.csv"
+    default_name = Path(spec_path).stem if spec_path else "adhoc"
+    try:
+        spec = spec_from_dict(data, name=default_name)
+    except SceneError as exc:
+        _err(str(exc), 2)
+    points = spec.points()
+    click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}", err=True)
+    with _Progress(len(points), f"sweep {spec.name}", echo_updates=False) as bar:
+        try:
+            rows = run_sweep(spec, force=force, log=bar.log, progress=lambda done, tot, label: bar.update(done, label))
+        except KeyboardInterrupt:
+            _err(f"interrupted; the finished rows are in {spec.out}: rerun the same command to finish", 130)
     if len(rows):
-        table = summarize(rows)
-        click.echo(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        ok = rows[rows["status"] == "ok"]
+        if len(ok):
+            click.echo(summarize(ok).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        failed = rows[rows["status"] == "failed"]
+        for _, r in failed.drop_duplicates(["shape", "cg", "search", "resolver"]).iterrows():
+            click.echo(f"failed: {r['shape']} cg={r['cg']} {r['search']} {r['resolver']}: {r['reason']}", err=True)
+    click.echo(f"rows in {spec.out}", err=True)
 
 
 @main.command("bench-search")

@@ -45,7 +45,7 @@ class InstabilityError(RuntimeError):
 class Simulation:
     """A DEM run of one scene. `particles` is the live state (rows may be reordered; `gather()` sorts by id).
 
-    timers: seconds spent per phase over all steps run (JIT compilation is never included);
+    timers, cpu_timers: wall and process-CPU seconds per phase over all steps run (JIT is never included);
     wall_time / cpu_time: seconds of whole steps (phases plus the driver between them).
     counters: totals over the steps run of candidate pairs, contacts, wall contacts, and pairs the
     support resolver handed to yan2010 because no Newton start converged (fallbacks), and search
@@ -83,6 +83,7 @@ class Simulation:
         self.time = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(PHASES, 0.0)
+        self.cpu_timers = dict.fromkeys(PHASES, 0.0)   # process CPU time per phase
         self.wall_time = 0.0          # whole steps, phases and the driver between them
         self.cpu_time = 0.0
         self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0,
@@ -124,13 +125,13 @@ class Simulation:
 
     # ---- the step -------------------------------------------------------------------------------
     def _contacts_and_forces(self, reset: bool = True):
-        """Neighbor estimate, resolution and forces at the current positions; returns the 3 phase times.
-        reset=False: f and t already hold gravity and zero (kick_drift set them)."""
+        """Neighbor estimate, resolution and forces at the current positions, each phase's wall and CPU
+        time added to the timers. reset=False: f and t already hold gravity and zero (kick_drift set them)."""
         p, sc, law = self.particles, self.scene, self.law
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         builds = self.search.builds
         pairs = self.search.pairs(p.x, p.r_bound)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         built = self.search.builds - builds
         self.counters["search_builds"] += built
         wcon = self.wall_contacts
@@ -157,7 +158,7 @@ class Simulation:
         wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         tangential = law.friction > 0.0
         track = tangential or not self.spheres_only     # springs, or R* held over a contact's life
         h = self.history
@@ -178,13 +179,19 @@ class Simulation:
             p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
             wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
             self.step_count, h.wall_spring, h.wall_radius, h.wall_step, self.f, self.t, wcon.fn, wcon.ft)
-        t3 = time.perf_counter()
+        t3, c3 = time.perf_counter(), time.process_time()
+        tm, cm = self.timers, self.cpu_timers
+        tm["neighbor"] += t1 - t0
+        tm["resolution"] += t2 - t1
+        tm["force"] += t3 - t2
+        cm["neighbor"] += c1 - c0
+        cm["resolution"] += c2 - c1
+        cm["force"] += c3 - c2
         self._elastic = e_pair + e_wall
         self.counters["pairs"] += pairs.shape[0]
         self.counters["contacts"] += con.count
         self.counters["wall_contacts"] += wcon.count
         self._check_overlap(worst, worst_c, wworst, wworst_c)
-        return t1 - t0, t2 - t1, t3 - t2
 
     def _check_overlap(self, worst, worst_c, wworst, wworst_c):
         self.max_overlap = max(self.max_overlap, worst, wworst)
@@ -224,27 +231,23 @@ class Simulation:
 
     def _step(self):
         p, dt = self.particles, self.scene.dt
-        c0 = time.process_time()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt, p.n,
                          self.scene.local_damping)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         self.step_count += 1
         self.time += dt
         if bad >= 0:
             raise InstabilityError(self.step_count, int(p.id[bad]),
                                    "position or orientation is not finite (NaN or inf)")
-        t_nb, t_res, t_f = self._contacts_and_forces(reset=False)
-        t2 = time.perf_counter()
+        self._contacts_and_forces(reset=False)
+        t2, c2 = time.perf_counter(), time.process_time()
         kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, p.n, self.scene.local_damping)
-        t3 = time.perf_counter()
-        self.cpu_time += time.process_time() - c0
+        t3, c3 = time.perf_counter(), time.process_time()
+        self.cpu_time += c3 - c0
         self.wall_time += t3 - t0
-        tm = self.timers
-        tm["neighbor"] += t_nb
-        tm["resolution"] += t_res
-        tm["force"] += t_f
-        tm["integrate"] += (t1 - t0) + (t3 - t2)
+        self.timers["integrate"] += (t1 - t0) + (t3 - t2)
+        self.cpu_timers["integrate"] += (c1 - c0) + (c3 - c2)
         self.counters["steps"] += 1
         if self.step_count % ENERGY_CHECK_EVERY == 0:
             self._check_energy()
@@ -277,6 +280,7 @@ class Simulation:
     def reset_timers(self):
         """Zero the phase timers and counters (e.g. after warm-up steps that should not be measured)."""
         self.timers = dict.fromkeys(PHASES, 0.0)
+        self.cpu_timers = dict.fromkeys(PHASES, 0.0)
         self.wall_time = self.cpu_time = 0.0
         for k in self.counters:
             self.counters[k] = 0
@@ -314,6 +318,7 @@ class Simulation:
         s = max(self.counters["steps"], 1)
         e = self.energy()
         out = {f"t_{k}": v / s for k, v in self.timers.items()}
+        out.update({f"cpu_{k}": v / s for k, v in self.cpu_timers.items()})
         out.update(steps=self.counters["steps"], t_step=self.wall_time / s,
                    cpu_step=self.cpu_time / s, pairs=self.counters["pairs"] / s,
                    contacts=self.counters["contacts"] / s, wall_contacts=self.counters["wall_contacts"] / s,

@@ -8,6 +8,7 @@ from click.testing import CliRunner
 
 from dembench.bench import beds
 from dembench.bench.runner import COLUMNS, sweep
+from dembench.bench.spec import spec_from_dict
 from dembench.cli import main
 from dembench.io.store import append_rows, read_rows
 
@@ -39,9 +40,14 @@ def test_bed_is_settled_packed_and_cached(cache, monkeypatch):
     assert np.array_equal(again.x, particles.x)
 
 
+def _spec(out, **kw):
+    return spec_from_dict({"shapes": ["sphere"], "cg": [40], "search": ["brute", "cells"], "steps": 5,
+                           "warmup": 2, "repeats": 1, "out": str(out), **kw})
+
+
 def test_sweep_rows_and_resume(cache, tmp_path):
     out = tmp_path / "rows.csv"
-    rows = sweep("sphere", [40], ["brute", "cells"], steps=5, warmup=2, repeats=1, out=out)
+    rows = sweep(_spec(out))
     stored = read_rows(out)
     assert len(rows) == 2 and len(stored) == 2
     assert list(stored.columns[: len(COLUMNS)]) == COLUMNS
@@ -49,12 +55,16 @@ def test_sweep_rows_and_resume(cache, tmp_path):
     assert (stored.nsf > 0).all() and (stored.nsf < 1).all()
     assert (stored.pairs == stored.pairs.iloc[0]).all(), "both searches must see the same candidate pairs"
     assert (stored.ranks == 1).all() and (stored.cg == 40).all() and (stored.host.str.len() > 0).all()
+    assert (stored.status == "ok").all() and (stored.cores >= 1).all() and (stored.cpu_neighbor > 0).all()
     before = out.read_bytes()
-    again = sweep("sphere", [40], ["brute", "cells"], steps=5, warmup=2, repeats=1, out=out)
+    again = sweep(_spec(out))
     assert len(again) == 0 and out.read_bytes() == before, "resume re-measured finished points"
     stored[stored.search == "brute"].to_csv(out, index=False)     # lose one point
-    third = sweep("sphere", [40], ["brute", "cells"], steps=5, warmup=2, repeats=1, out=out)
+    third = sweep(_spec(out))
     assert list(third.search) == ["cells"] and len(read_rows(out)) == 2
+    forced = sweep(_spec(out), force=True)                        # remeasured, each row replacing its old one
+    after = read_rows(out)
+    assert len(forced) == 2 and len(after) == 2 and set(after.timestamp) >= set(forced.timestamp)
 
 
 def test_store_append_is_atomic(tmp_path, monkeypatch):
@@ -95,5 +105,21 @@ def test_cli_sweep_writes_rows(cache, tmp_path):
                                     "--steps", "3", "--warmup", "1", "--repeats", "1", "--out", str(out)])
     assert res.exit_code == 0, res.output
     assert len(read_rows(out)) == 1
-    res = CliRunner().invoke(main, ["sweep", "--search", "octree"])
-    assert res.exit_code == 2 and "allowed: brute, cells" in res.output
+    assert f"-> {out}" in res.output and f"rows in {out}" in res.output
+    for args, message in ((["--search", "octree"], "dembench: search = 'octree': allowed: brute, cells, tree"),
+                          (["--shape", "cube"], "dembench: shapes = 'cube': allowed: sphere, ellipsoid"),
+                          (["--resolver", "newton"], "dembench: resolver = 'newton': allowed: paper, fast"),
+                          (["--cg", "0"], "dembench: cg = 0: must be >= 2"),
+                          (["--cg", "-5,50"], "dembench: cg = -5: must be >= 2")):
+        res = CliRunner().invoke(main, ["sweep", *args])
+        assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
+        assert res.output.startswith(message), res.output
+    spec = tmp_path / "bad.toml"
+    spec.write_text('shapes = ["sphere"\n')
+    res = CliRunner().invoke(main, ["sweep", "--spec", str(spec)])
+    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1
+    assert "not valid TOML" in res.output
+    spec.write_text('shapes = ["sphere"]\ncg = [50]\nrepeat = 3\n')
+    res = CliRunner().invoke(main, ["sweep", "--spec", str(spec)])
+    assert res.output.strip() == "dembench: repeat: unknown key (allowed: cg, name, out, ranks, repeats, " \
+                                 "resolver, search, seed, shapes, steps, warmup)"

@@ -78,5 +78,5 @@ def test_toml_errors(tmp_path):
     bad.write_text("dt = = 1\n")
     with pytest.raises(SceneError, match=r"bad.toml: not valid TOML"):
         scene_from_toml(bad)
-    with pytest.raises(SceneError, match=r"nope.toml: no such scene file"):
+    with pytest.raises(SceneError, match=r"nope.toml: no such file"):
         scene_from_toml(tmp_path / "nope.toml")

@@ -161,7 +161,10 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
     """(scene dict, Particles, info) of the settled bed, from the cache or deposited now and cached."""
     path = (cache or cache_dir()) / f"{shape}-n{n}-seed{seed}-p{BED_PROTOCOL}.h5"
     if path.exists():
-        particles, attrs = read_particles(path)
+        try:
+            particles, attrs = read_particles(path)
+        except (OSError, KeyError, ValueError) as exc:
+            raise RuntimeError(f"cached bed {path} is unreadable ({exc}): delete it to deposit it again") from None
         return attrs["scene"], particles, attrs["info"]
     if log:
         log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}")

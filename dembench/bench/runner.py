@@ -1,27 +1,38 @@
-"""The sweep runner: (shape, CG, search, repeat) points -> timed runs on settled beds -> result rows.
+"""The sweep runner: a spec's points -> timed runs on settled beds, each point in a process of its own ->
+result rows, appended atomically as each repeat finishes.
 
-Each point starts from the cached settled bed of its size, warms up (JIT compilation and the first
-steps are never timed), then times `steps` steps. Searches are interleaved within a repeat so machine
-drift hits all of them alike. Rows are appended to the CSV store atomically as each point finishes;
-a rerun skips the points already stored (resume).
+A point (shape, cg, search, resolver, ranks) runs in a fresh Python process (`python -m
+dembench.bench.point`), so one point's JIT state, memory and caches never leak into another's; the
+child loads (or deposits) the settled bed, warms up (JIT compilation and `warmup` steps never timed), then
+times `steps` steps per repeat and prints one JSON row per repeat; the parent appends each row to the
+CSV as it arrives. A rerun skips the repeats already stored (finished or failed) and runs the rest;
+`force` remeasures everything, each new row replacing its old one only when it is written. A point that fails (a bed that will not settle, an unstable run, a crash)
+is stored as failed with the reason and the sweep goes on. Interrupted (SIGINT), the parent stops its
+child and leaves the CSV with whole rows only.
 """
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 import time
 
 import pandas as pd
 
 from ..config import scene_from_dict
-from ..io.meta import metadata
+from ..io.meta import machine, metadata
 from ..io.store import append_rows, read_rows
 from ..simulation import Simulation
-from .beds import settled_bed
+from .spec import Point, Spec
 
 COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps", "t_neighbor",
            "t_resolution", "t_force", "t_integrate", "t_comm", "t_step", "nsf", "pairs", "contacts",
            "version", "git", "host", "cpu", "timestamp",
-           # beyond the contract: CPU time per step, wall contacts, the bed and time step measured on
-           "cpu_step", "wall_contacts", "dt", "bed_coordination", "bed_packing_fraction", "search_builds"]
+           # beyond the contract: outcome, CPU time per step and phase, wall contacts, the bed and time step,
+           # search builds, the machine
+           "status", "reason", "cpu_step", "cpu_neighbor", "cpu_resolution", "cpu_force", "cpu_integrate",
+           "wall_contacts", "dt", "bed_coordination", "bed_packing_fraction", "search_builds", "warmup",
+           "cores", "load_avg", "python", "numpy", "numba"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
@@ -35,8 +46,8 @@ def auto_steps(shape: str, n: int) -> int:
 
 
 def paper_resolver(shape: str) -> str:
-    """The resolver paper-style sweeps use by default: the paper's own (yan2010) for ellipsoids; for
-    poly-ellipsoids, until their paper method exists, `support`."""
+    """The resolver paper-style sweeps use: the paper's own (yan2010) for ellipsoids; for poly-ellipsoids,
+    whose paper method is not built, `support`."""
     return {"sphere": "analytic", "ellipsoid": "yan2010"}.get(shape, "support")
 
 
@@ -49,52 +60,112 @@ def measure(scene: dict, particles, search: str, resolver: str, steps: int, warm
     return sim.summary()
 
 
-def sweep(shape: str, cgs, searches, steps: int | None = None, warmup: int = 20, repeats: int = 3, out=None,
-          experiment: str = "adhoc", seed: int = 1, log=None, progress=None, resolver: str | None = None
-          ) -> pd.DataFrame:
-    """Run every (cg, repeat, search) point not already in `out`; returns the rows of this sweep.
-    steps=None times auto_steps(cg) steps; resolver=None uses paper_resolver(shape).
-    `progress(done, total, label)` is called after each point."""
-    resolver = resolver or paper_resolver(shape)
-    done = read_rows(out) if out is not None else pd.DataFrame()
+def point_rows(spec: Spec, point: Point, repeats, log=None):
+    """Measure `repeats` (repeat indices) of one point in this process; yields one row per repeat."""
+    from .beds import settled_bed
+
+    scene, particles, info = settled_bed(point.shape, point.n, spec.seed, log=log)
+    steps = spec.steps or auto_steps(point.shape, point.cg)
+    for repeat in repeats:
+        start = machine()
+        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup)
+        denom = s["t_neighbor"] + s["t_resolution"]
+        yield dict(_key(spec, point, repeat), t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"],
+                   t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=0.0, t_step=s["t_step"],
+                   nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
+                   contacts=s["contacts"], **metadata(), status="ok", reason="", cpu_step=s["cpu_step"],
+                   cpu_neighbor=s["cpu_neighbor"], cpu_resolution=s["cpu_resolution"], cpu_force=s["cpu_force"],
+                   cpu_integrate=s["cpu_integrate"], wall_contacts=s["wall_contacts"], dt=scene["dt"],
+                   bed_coordination=info["coordination"], bed_packing_fraction=info["packing_fraction"],
+                   search_builds=s["search_builds"], warmup=spec.warmup, **start)
+
+
+def _key(spec: Spec, point: Point, repeat: int) -> dict:
+    return dict(experiment=spec.name, shape=point.shape, search=point.search, resolver=point.resolver,
+                n=point.n, ranks=point.ranks, cg=point.cg, repeat=repeat,
+                steps=spec.steps or auto_steps(point.shape, point.cg))
+
+
+def _label(point: Point) -> str:
+    return f"{point.shape} cg={point.cg} {point.search} {point.resolver}"
+
+
+def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
+    payload = {"spec": {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec.__dict__.items()},
+               "point": point.__dict__, "repeats": list(repeats)}
+    return [sys.executable, "-m", "dembench.bench.point", json.dumps(payload)]
+
+
+def _failed(spec, point, repeats, reason):
+    return [dict(_key(spec, point, r), status="failed", reason=reason, t_comm=0.0, **metadata(), **machine())
+            for r in repeats]
+
+
+def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFrame:
+    """Run every repeat of every point of `spec` not already in spec.out (all of them with force); returns
+    this run's rows. progress(done, total, label) is called after each point."""
     have = set()
-    if len(done):
+    done = read_rows(spec.out)
+    if len(done) and not force:
         have = set(map(tuple, done[KEY].astype(str).values.tolist()))
-    points = [(cg, r, s) for cg in cgs for r in range(repeats) for s in searches]
-    rows, count = [], 0
-    for cg, repeat, search in points:
-        key = dict(experiment=experiment, shape=shape, search=search, resolver=resolver, n=cg, ranks=1,
-                   cg=cg, repeat=repeat, steps=steps or auto_steps(shape, cg))
-        label = f"{shape} cg={cg} {search} {resolver} repeat {repeat}"
-        count += 1
-        if tuple(str(key[k]) for k in KEY) in have:
+    points = spec.points()
+    rows = []
+    for k, point in enumerate(points, 1):
+        todo = [r for r in range(spec.repeats)
+                if tuple(str(v) for v in _key(spec, point, r).values()) not in have]
+        label = _label(point)
+        if not todo:
             if log:
                 log(f"{label}: already measured, skipped")
-            if progress:
-                progress(count, len(points), label)
-            continue
-        scene, particles, info = settled_bed(shape, cg, seed, log=log)
-        t0 = time.perf_counter()
-        s = measure(scene, particles, search, resolver, key["steps"], warmup)
-        denom = s["t_neighbor"] + s["t_resolution"]
-        row = dict(key, t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"], t_force=s["t_force"],
-                   t_integrate=s["t_integrate"], t_comm=0.0, t_step=s["t_step"],
-                   nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
-                   contacts=s["contacts"], **metadata(), cpu_step=s["cpu_step"],
-                   wall_contacts=s["wall_contacts"], dt=scene["dt"], bed_coordination=info["coordination"],
-                   bed_packing_fraction=info["packing_fraction"], search_builds=s["search_builds"])
-        rows.append(row)
-        if out is not None:
-            append_rows(out, [row], COLUMNS)
-        if log:
-            log(f"{label}: {s['t_step'] * 1e6:.1f} us/step, NSF {row['nsf']:.3f} "
-                f"({time.perf_counter() - t0:.1f} s)")
+        else:
+            rows += _run_point(spec, point, todo, log)
         if progress:
-            progress(count, len(points), label)
+            progress(k, len(points), label)
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def _run_point(spec: Spec, point: Point, todo, log) -> list[dict]:
+    t0 = time.perf_counter()
+    got, tail = [], []
+    child = subprocess.Popen(_child_command(spec, point, todo), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True)           # one stream: no pipe can fill while the other is read
+    try:
+        for line in child.stdout:
+            if line.startswith("FAIL: "):
+                tail.append(line.strip())
+            elif line.startswith("ROW "):
+                row = json.loads(line[4:])
+                append_rows(spec.out, [row], COLUMNS, key=KEY)      # a forced rerun replaces the old row
+                got.append(row)
+                if log:
+                    log(f"{_label(point)} repeat {row['repeat']}: {row['t_step'] * 1e6:.1f} us/step, "
+                        f"NSF {row['nsf']:.3f}")
+            elif line.strip():
+                tail = tail[-20:] + [line.strip()]
+                if log:
+                    log(line.rstrip())
+        child.wait()
+    except BaseException:
+        child.kill()
+        child.wait()
+        raise
+    missing = [r for r in todo if r not in {g["repeat"] for g in got}]
+    if missing:
+        reason = next((t[6:] for t in reversed(tail) if t.startswith("FAIL: ")), None)
+        reason = reason or (tail[-1] if tail else f"exit status {child.returncode}")
+        failed = _failed(spec, point, missing, reason)
+        append_rows(spec.out, failed, COLUMNS, key=KEY)
+        got += failed
+        if log:
+            log(f"{_label(point)}: FAILED ({reason})")
+    elif log:
+        log(f"{_label(point)}: {len(got)} repeats in {time.perf_counter() - t0:.1f} s")
+    return got
 
 
 def summarize(rows: pd.DataFrame) -> pd.DataFrame:
     """Median over repeats per (shape, resolver, cg, search): phase times (s/step), NSF, pairs, contacts."""
     cols = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts"]
+    if "status" in rows.columns:
+        rows = rows[rows["status"].fillna("ok") == "ok"]
     return rows.groupby(["shape", "resolver", "cg", "search"])[cols].median().reset_index()

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import functools
+import os
 import platform
 import socket
 import subprocess
@@ -42,3 +43,12 @@ def metadata() -> dict:
     """Columns every result row carries: version, git, host, cpu, timestamp (UTC, ISO 8601)."""
     return {"version": __version__, "git": git_commit(), "host": socket.gethostname(), "cpu": cpu_model(),
             "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+
+
+def machine() -> dict:
+    """More of the machine a sweep point ran on: cores, 1-minute load average now, library versions."""
+    import numba
+    import numpy
+
+    return {"cores": os.cpu_count(), "load_avg": round(os.getloadavg()[0], 2),
+            "python": platform.python_version(), "numpy": numpy.__version__, "numba": numba.__version__}

@@ -32,10 +32,14 @@ def read_rows(path) -> pd.DataFrame:
     return pd.read_csv(path)
 
 
-def append_rows(path, rows: list[dict], columns: list[str]):
-    """Append rows (dicts with at least `columns`) to the CSV at path, atomically."""
+def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | None = None):
+    """Append rows (dicts with at least `columns`) to the CSV at path, atomically; with `key` (column
+    names), stored rows with the same key values as a new row are replaced by it."""
     old = read_rows(path)
     new = pd.DataFrame(rows)
+    if key and len(old):
+        new_keys = set(map(tuple, new[key].astype(str).values.tolist()))
+        old = old[[k not in new_keys for k in map(tuple, old[key].astype(str).values.tolist())]]
     both = pd.concat([old, new], ignore_index=True) if len(old) else new
     order = [c for c in columns if c in both.columns] + [c for c in both.columns if c not in columns]
     atomic_write_text(path, both[order].to_csv(index=False))

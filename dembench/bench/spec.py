@@ -1,0 +1,158 @@
+"""Experiment specs: what a sweep measures, as a TOML file under experiments/ or from the CLI's flags.
+
+    name = "paper-serial"                  # recorded in every row as `experiment`
+    out = "results/paper_serial.csv"       # the result CSV (relative to the working directory)
+    shapes = ["sphere", "ellipsoid", "poly-ellipsoid"]
+    cg = [50, 150, 500, 2000, 5000]        # particles per core (serial: the bed size)
+    search = ["brute", "cells"]
+    resolver = ["paper", "fast"]           # "paper" (the paper's method for the shape), "fast" (the default
+                                           # resolver), or resolver names; a shape takes those it can use
+    ranks = [1]
+    steps = "auto"                         # timed steps per point, or an integer
+    warmup = 20                            # untimed steps before them (after JIT warm-up)
+    repeats = 3
+    seed = 1                               # the settled bed's seed
+
+Every point (shape, cg, search, resolver, ranks) runs on the settled bed of its shape and size
+(bench/beds.py: the paper's deposition scene) in a process of its own. Bad fields raise SceneError
+with one line naming the field and what is allowed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..config import SceneError, _Table, load_toml
+
+SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
+RESOLVER_ALIASES = ("paper", "fast")
+
+
+@dataclass(frozen=True)
+class Point:
+    shape: str
+    cg: int
+    search: str
+    resolver: str
+    ranks: int = 1
+
+    @property
+    def n(self) -> int:
+        return self.cg * self.ranks
+
+
+@dataclass(frozen=True)
+class Spec:
+    name: str
+    out: str
+    shapes: tuple[str, ...]
+    cgs: tuple[int, ...]
+    searches: tuple[str, ...]
+    resolvers: tuple[str, ...] = ("paper",)
+    ranks: tuple[int, ...] = (1,)
+    steps: int | None = None            # None: auto_steps(shape, cg)
+    warmup: int = 20
+    repeats: int = 3
+    seed: int = 1
+
+    def points(self) -> list[Point]:
+        """Every point of the sweep, in order: shape, cg, resolver, search, ranks (aliases resolved per
+        shape, duplicates dropped: a sphere has one resolver)."""
+        out = []
+        for shape in self.shapes:
+            resolvers = []
+            for r in self.resolvers:
+                name = resolver_for(shape, r)
+                if name is not None and name not in resolvers:
+                    resolvers.append(name)
+            for cg in self.cgs:
+                for resolver in resolvers:
+                    for search in self.searches:
+                        for ranks in self.ranks:
+                            out.append(Point(shape, cg, search, resolver, ranks))
+        return out
+
+
+def resolver_for(shape: str, name: str) -> str | None:
+    """The resolver a point of `shape` uses for the spec's entry `name` (None: it cannot resolve shape)."""
+    from ..particles import ELLIPSOID, POLY_ELLIPSOID, SPHERE
+    from ..shapes import RESOLVERS, default_resolver
+    from .runner import paper_resolver
+
+    kind = {"sphere": SPHERE, "ellipsoid": ELLIPSOID, "poly-ellipsoid": POLY_ELLIPSOID}[shape]
+    if name == "paper":
+        return paper_resolver(shape)
+    if name == "fast":
+        return default_resolver((kind,))
+    if shape == "sphere":
+        return "analytic"
+    return name if kind in RESOLVERS[name].kinds else None
+
+
+def _names(t: _Table, key: str, allowed, default=None) -> tuple:
+    t.used.add(key)
+    v = t.data.get(key, default)
+    if v is None:
+        raise SceneError(f"{key}: missing (required)")
+    if isinstance(v, str):
+        v = [v]
+    if not isinstance(v, list) or not v:
+        raise SceneError(f"{key} = {v!r}: must be a non-empty list of names from {', '.join(allowed)}")
+    for name in v:
+        if name not in allowed:
+            raise SceneError(f"{key} = {name!r}: allowed: {', '.join(allowed)}")
+    return tuple(dict.fromkeys(v))
+
+
+def _ints(t: _Table, key: str, default=None, lo: int = 1) -> tuple:
+    t.used.add(key)
+    v = t.data.get(key, default)
+    if v is None:
+        raise SceneError(f"{key}: missing (required)")
+    if isinstance(v, int) and not isinstance(v, bool):
+        v = [v]
+    if (not isinstance(v, list) or not v
+            or not all(isinstance(c, int) and not isinstance(c, bool) for c in v)):
+        raise SceneError(f"{key} = {v!r}: must be a non-empty list of integers")
+    for c in v:
+        if c < lo:
+            raise SceneError(f"{key} = {c}: must be >= {lo}")
+    return tuple(dict.fromkeys(v))
+
+
+def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
+    """Validate a spec dict (the TOML's content)."""
+    from ..search import STRATEGIES
+    from ..shapes import RESOLVERS
+
+    t = _Table(data, "")
+    spec_name = str(t.raw("name", name))
+    out = t.raw("out", f"results/{spec_name}.csv")
+    if not isinstance(out, str) or not out.endswith(".csv"):
+        raise SceneError(f"out = {out!r}: must be a path ending in .csv")
+    steps = t.raw("steps", "auto")
+    if steps != "auto" and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
+        raise SceneError(f"steps = {steps!r}: must be \"auto\" or an integer >= 1")
+    spec = Spec(
+        name=spec_name, out=out,
+        shapes=_names(t, "shapes", SHAPES),
+        cgs=_ints(t, "cg", lo=2),
+        searches=_names(t, "search", tuple(STRATEGIES), ["brute", "cells"]),
+        resolvers=_names(t, "resolver", RESOLVER_ALIASES + tuple(RESOLVERS), ["paper"]),
+        ranks=_ints(t, "ranks", [1]),
+        steps=None if steps == "auto" else steps,
+        warmup=t.number("warmup", 20, lo=0, integer=True),
+        repeats=t.number("repeats", 3, lo=1, integer=True),
+        seed=t.number("seed", 1, lo=0, integer=True),
+    )
+    t.finish()
+    if spec.ranks != (1,):
+        raise SceneError(f"ranks = {list(spec.ranks)}: only [1] until the parallel code exists (issue 8)")
+    if not spec.points():
+        raise SceneError(f"resolver = {list(spec.resolvers)}: none of them resolves "
+                         f"{', '.join(spec.shapes)}")
+    return spec
+
+
+def spec_from_toml(path) -> Spec:
+    return spec_from_dict(load_toml(path), name=Path(path).stem)

@@ -1,0 +1,86 @@
+"""Sweeps that are interrupted (SIGINT, SIGKILL) finish on rerun with no row lost or duplicated; a point
+that fails is recorded with its reason and the sweep goes on."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from dembench.bench.runner import KEY, sweep
+from dembench.bench.spec import spec_from_dict
+from dembench.io.store import read_rows
+
+SPEC = """name = "interrupt"
+out = "{out}"
+shapes = ["sphere"]
+cg = [40]
+search = ["brute", "cells", "tree"]
+steps = 400
+warmup = 2
+repeats = 3
+"""
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("DEMBENCH_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def _start(spec_path):
+    return subprocess.Popen([sys.executable, "-m", "dembench.cli", "sweep", "--spec", str(spec_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def _wait_rows(out, k, proc, timeout=240):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if out.exists() and len(read_rows(out)) >= k:
+            return
+        assert proc.poll() is None, proc.stdout.read().decode()[-2000:]
+        time.sleep(0.05)
+    raise AssertionError(f"no {k} rows after {timeout} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_an_interrupted_sweep_finishes_on_rerun_with_every_row_once(tmp_path, cache, sig):
+    out = tmp_path / "rows.csv"
+    spec_path = tmp_path / "spec.toml"
+    spec_path.write_text(SPEC.format(out=out))
+    proc = _start(spec_path)
+    _wait_rows(out, 2, proc)
+    proc.send_signal(sig)
+    proc.wait(timeout=60)
+    assert proc.returncode != 0
+    first = read_rows(out)
+    assert 2 <= len(first) < 9, "the sweep was not interrupted mid-way"
+    assert not [p for p in out.parent.iterdir() if p.name.endswith(".tmp") and p.name.startswith(".rows")] \
+        or sig == signal.SIGKILL       # SIGKILL may strike mid-write: a temporary file, never a torn CSV
+    again = subprocess.run([sys.executable, "-m", "dembench.cli", "sweep", "--spec", str(spec_path)],
+                           capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr[-2000:]
+    rows = read_rows(out)
+    keys = rows[KEY].astype(str).agg("|".join, axis=1)
+    assert len(rows) == 9 and keys.is_unique, rows[KEY]
+    assert (rows.status == "ok").all()
+    kept = first[KEY].astype(str).agg("|".join, axis=1)
+    assert set(kept) <= set(keys)
+    assert set(first.timestamp) <= set(rows.timestamp), "finished rows were measured again"
+
+
+def test_a_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path, cache):
+    beds = cache / "beds"
+    beds.mkdir(parents=True)
+    from dembench.bench.beds import BED_PROTOCOL
+    (beds / f"sphere-n41-seed1-p{BED_PROTOCOL}.h5").write_bytes(b"not an HDF5 file")     # a corrupt bed
+    spec = spec_from_dict({"shapes": ["sphere"], "cg": [41, 40], "search": ["cells"], "steps": 3, "warmup": 1,
+                           "repeats": 1, "out": str(tmp_path / "rows.csv")})
+    rows = sweep(spec)
+    assert list(rows.status) == ["failed", "ok"]
+    bad = rows.iloc[0]
+    assert bad.cg == 41 and "sphere-n41-seed1" in bad.reason and "delete it" in bad.reason, bad.reason
+    assert len(read_rows(spec.out)) == 2
+    assert len(sweep(spec)) == 0          # failed points are not retried unless forced
