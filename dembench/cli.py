@@ -1,4 +1,4 @@
-"""Command line: dembench run | sweep | bench-search. Thin: parse, call, print."""
+"""Command line: dembench run | sweep | table | bench-search. Thin: parse, call, print."""
 from __future__ import annotations
 
 import sys
@@ -196,6 +196,46 @@ def sweep(spec_path, shapes, cgs, searches, resolvers, steps, warmup, repeats, s
         for _, r in failed.drop_duplicates(["shape", "cg", "search", "resolver"]).iterrows():
             click.echo(f"failed: {r['shape']} cg={r['cg']} {r['search']} {r['resolver']}: {r['reason']}", err=True)
     click.echo(f"rows in {spec.out}", err=True)
+
+
+def _latest_sweep_csv() -> Path | None:
+    """The most recently written CSV under results/ with sweep rows (experiment and t_step columns)."""
+    found = []
+    for path in Path("results").glob("*.csv"):
+        with open(path) as fh:
+            head = fh.readline().strip().split(",")
+        if "experiment" in head and "t_step" in head:
+            found.append((path.stat().st_mtime, path))
+    return max(found)[1] if found else None
+
+
+@main.command("table")
+@click.argument("number", type=click.IntRange(1, 5))
+@click.option("--from", "sources", multiple=True, type=click.Path(exists=True, dir_okay=False),
+              help="sweep CSVs (repeatable) [default: the most recently written one under results/]")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/tables", show_default=True,
+              help="where tableN.md is written")
+def table_cmd(number, sources, out_dir):
+    """Print the paper's Table NUMBER (1-5) rebuilt from sweep rows, the paper's values beside ours."""
+    import pandas as pd
+
+    from .io.store import atomic_write_text, read_rows
+    from .report import table
+
+    if not sources:
+        latest = _latest_sweep_csv()
+        if latest is None:
+            _err("no sweep CSV under results/: run `dembench sweep` first or give --from", 2)
+        sources = (latest,)
+    rows = pd.concat([read_rows(s) for s in sources], ignore_index=True)
+    try:
+        text = table(number, rows)
+    except ValueError as exc:
+        _err(str(exc), 2)
+    path = Path(out_dir) / f"table{number}.md"
+    atomic_write_text(path, text + "\n")
+    click.echo(text)
+    click.echo(f"(from {', '.join(map(str, sources))}; written to {path})", err=True)
 
 
 @main.command("bench-search")
