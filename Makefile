@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test tables bench-search peer peer-ellipsoid resolver-cost clean
+.PHONY: install test check-update tables bench-search peer peer-ellipsoid resolver-cost clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -13,8 +13,14 @@ install: $(VENV)/bin/activate
 $(VENV)/bin/activate:
 	$(PYTHON) -m venv $(VENV)
 
+# The test suite, then the performance gate on timing ratios (bands: results/baseline/ratios.toml).
 test:
 	$(PY) -m pytest -q
+	$(VENV)/bin/dembench check --quick
+
+# Re-measure the bands of `dembench check` on this machine (commit results/baseline/ratios.toml after).
+check-update:
+	$(VENV)/bin/dembench check --quick --update
 
 # The paper's serial Tables 1-5 (issue 6): the sweep of experiments/paper_serial.toml (resumes; delete
 # results/paper_serial.csv to remeasure) and the five tables under results/tables/.

@@ -238,6 +238,39 @@ def table_cmd(number, sources, out_dir):
     click.echo(f"(from {', '.join(map(str, sources))}; written to {path})", err=True)
 
 
+@main.command()
+@click.option("--quick", is_flag=True, help="smaller inputs and 7 repeats (CI: well under a minute)")
+@click.option("--update", is_flag=True, help="measure afresh and rewrite the bands")
+@click.option("--baseline", type=click.Path(dir_okay=False), default="results/baseline/ratios.toml",
+              show_default=True, help="the bands")
+def check(quick, update, baseline):
+    """Performance regression gate on timing ratios measured in one process; exits 1 on a failure."""
+    import math
+
+    from .bench import check as gate
+
+    if update:
+        values = gate.measure(quick)
+        gate.write_bands(values, baseline, quick)
+        for r in gate.RATIOS:
+            click.echo(f"{r.name:36s} {values[r.name]:9.3f}")
+        click.echo(f"bands written to {baseline}", err=True)
+        return
+    try:
+        bands = gate.load_bands(baseline)
+    except SceneError as exc:
+        _err(str(exc), 2)
+    ok, rows = gate.run(quick, bands, log=lambda m: click.echo(m, err=True))
+    click.echo(f"{'ratio':36s} {'measured':>9s}  {'band':>17s}  verdict")
+    for row in rows:
+        lo, hi = row["band"]
+        band = f">= {lo:.3g}" if math.isinf(hi) else f"<= {hi:.3g}"
+        click.echo(f"{row['ratio']:36s} {row['measured']:9.3f}  {band:>17s}  {row['verdict']}")
+    if not ok:
+        _err("performance regression: a ratio is outside its band (measured again "
+             f"{gate.RETRIES} times)", 1)
+
+
 @main.command("bench-search")
 @click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
               help="settled (tiled) sphere beds and/or random polydisperse clouds")

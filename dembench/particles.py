@@ -121,15 +121,22 @@ def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float):
     r_bound = axes.max(axis=1)
     offset = np.zeros((n, 3))
     shape_q = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    unit_shapes = {}       # bodies alike up to scale share one computation: V ~ s^3, I ~ s^5, d, r ~ s
     for i in np.nonzero(kind == POLY_ELLIPSOID)[0]:
-        V, d, M = poly_moments(axes[i])
-        m = density * V
-        I_cm = density * (np.trace(M) * np.eye(3) - M) - m * (d @ d * np.eye(3) - np.outer(d, d))
-        moments, P = principal_frame(I_cm)
-        mass[i], inertia[i] = m, moments
-        r_bound[i] = poly_bounding_radius(axes[i], d)
-        offset[i] = -P.T @ d            # x_body = P^T (x_octant - d)
-        shape_q[i] = from_matrix(P.T)
+        scale = float(axes[i].max())
+        key = tuple(np.round(axes[i] / scale, 12))
+        if key not in unit_shapes:
+            unit = axes[i] / scale
+            V, d, M = poly_moments(unit)
+            I_cm = (np.trace(M) * np.eye(3) - M) - V * (d @ d * np.eye(3) - np.outer(d, d))
+            moments, P = principal_frame(I_cm)
+            unit_shapes[key] = (V, moments, poly_bounding_radius(unit, d), -P.T @ d, from_matrix(P.T))
+        V, moments, r, off, q = unit_shapes[key]
+        mass[i] = density * V * scale ** 3
+        inertia[i] = density * moments * scale ** 5
+        r_bound[i] = r * scale
+        offset[i] = off * scale            # x_body = P^T (x_octant - d)
+        shape_q[i] = q
     return mass, inertia, r_bound, offset, shape_q
 
 

@@ -1,0 +1,227 @@
+"""`dembench check`: the performance regression gate, on timing *ratios* measured in one process.
+
+Absolute times on a shared 2-core machine drift by tens of percent; ratios of two kernels timed in the
+same process, interleaved, with process CPU time and the minimum over repeats, hold to a few percent.
+Each ratio encodes something dembench must keep true:
+
+    neighbor_brute_over_cells_5000   O(n) must stay far ahead of O(n^2) at 5,000 particles   (higher is better)
+    neighbor_brute_over_cells_50     ... and not fall behind it at 50                        (lower is better)
+    resolution_ellipsoid_over_sphere an ellipsoid pair (support) per sphere pair             (lower is better)
+    resolution_poly_over_ellipsoid   a poly-ellipsoid pair per ellipsoid pair (support)      (lower is better)
+    resolution_yan2010_over_support  the fast resolver's speed-up over the paper's           (higher is better)
+    step_over_kernels                whole step / its four phases: the driver's overhead     (lower is better)
+
+Inputs are synthetic and need no settled bed (a fresh CI machine has none): random polydisperse clouds
+(bench-search's) for the searches, jittered lattices of randomly oriented bodies, overlapping their
+neighbours, for the resolvers, and a lattice of spheres settling in a box for the step. Bands live in
+results/baseline/ratios.toml with the machine they were measured on; `update` rewrites them from a fresh
+measurement: a band is the measured value widened by TOLERANCE in the failing direction. A ratio outside
+its band is measured again, up to RETRIES times, before it fails.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+BASELINE = Path("results/baseline/ratios.toml")
+TOLERANCE = 0.35
+RETRIES = 3
+
+
+@dataclass(frozen=True)
+class Ratio:
+    name: str
+    better: str          # "higher" or "lower"
+    about: str
+
+
+RATIOS = (
+    Ratio("neighbor_brute_over_cells_5000", "higher", "neighbor estimate, brute / cells, N = 5,000 cloud"),
+    Ratio("neighbor_brute_over_cells_50", "lower", "neighbor estimate, brute / cells, N = 50 cloud"),
+    Ratio("resolution_ellipsoid_over_sphere", "lower", "resolution per candidate pair, ellipsoid / sphere"),
+    Ratio("resolution_poly_over_ellipsoid", "lower", "resolution per candidate pair, poly / ellipsoid"),
+    Ratio("resolution_yan2010_over_support", "higher", "resolution per candidate pair, yan2010 / support"),
+    Ratio("step_over_kernels", "lower", "whole step CPU / sum of its four phases' CPU"),
+)
+
+
+def _cpu_min(fn, repeats: int, budget: float) -> float:
+    """Min over repeats of the process CPU seconds of one call, each repeat looping for >= budget s."""
+    best = math.inf
+    for _ in range(repeats):
+        calls, t0 = 0, time.process_time()
+        while True:
+            fn()
+            calls += 1
+            t = time.process_time() - t0
+            if t >= budget:
+                break
+        best = min(best, t / calls)
+    return best
+
+
+def lattice_bodies(shape: str, n: int, seed: int = 0):
+    """Particles of one shape (major semi-axis 1 mm, the beds' aspect ratios) on a jittered cubic lattice,
+    randomly oriented, spaced so neighbours' bounding spheres overlap and about half of them touch."""
+    from ..bench.beds import SHAPE_AXES
+    from ..particles import Particles, expand_axes
+    from ..quaternion import random_unit
+
+    rng = np.random.default_rng(seed)
+    axes = np.asarray(SHAPE_AXES[shape]) / max(SHAPE_AXES[shape]) * 1e-3
+    spacing = (1.98 if shape == "sphere" else 1.55) * 1e-3
+    k = math.ceil(n ** (1 / 3))
+    grid = np.stack(np.meshgrid(*[np.arange(k)] * 3, indexing="ij"), axis=-1).reshape(-1, 3)[:n]
+    x = grid * spacing + rng.normal(0.0, 0.01 * spacing, (n, 3))
+    return Particles.build(np.arange(n), np.tile(expand_axes(axes), (n, 1)), x, 2650.0, q=random_unit(rng, n))
+
+
+def _resolution_timers(n: int):
+    """Functions () -> None resolving the candidate pairs of each lattice, and their pair counts."""
+    from ..search import STRATEGIES
+    from ..shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres, shape_frames
+
+    out = {}
+    sp = lattice_bodies("sphere", n)
+    sph_pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
+    con = Contacts(len(sph_pairs) + 1)
+    out["sphere"] = (lambda: resolve_spheres(sp.x, sp.r_bound, sph_pairs, con.i, con.j, con.depth, con.normal,
+                                             con.point, con.radius), len(sph_pairs))
+    for shape in ("ellipsoid", "poly-ellipsoid"):
+        p = lattice_bodies(shape, n)
+        pairs = STRATEGIES["cells"].pairs(p.x, p.r_bound)
+        R, A, Q = body_frames(p.q, p.axes)
+        M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
+        prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
+        for name in ("support", "yan2010") if shape == "ellipsoid" else ("support",):
+            code = RESOLVERS[name].code
+
+            def resolve(p=p, pairs=pairs, R=R, A=A, Q=Q, M=M, o=o, prev=prev, cur=cur, code=code):
+                resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, code, False, prev.i, prev.j,
+                              prev.normal, prev.count, cur.i, cur.j, cur.depth, cur.normal, cur.point, cur.radius)
+            # warm starts from the same pairs' previous normals, as in a run
+            prev.count = resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs,
+                                       RESOLVERS["support"].code, False, cur.i, cur.j, cur.normal, 0, prev.i,
+                                       prev.j, prev.depth, prev.normal, prev.point, prev.radius)[0]
+            out[f"{shape}:{name}"] = (resolve, len(pairs))
+    return out
+
+
+def _step_sim(n: int):
+    from ..simulation import Simulation
+
+    side = 1.2 * 2.4e-3 * math.ceil(n ** (1 / 3))
+    sim = Simulation.from_dict({
+        "dt": 5e-8, "gravity": [0, 0, -9.81], "seed": 3,
+        "material": {"restitution": 0.5, "friction": 0.5},
+        "box": {"lo": [0, 0, 0], "hi": [side, side, side]},
+        "generate": {"shape": "sphere", "count": n, "axes": [1e-3], "size_spread": 0.2, "speed": 0.2}})
+    sim.run(20)
+    return sim
+
+
+def measure(quick: bool = True) -> dict:
+    """{ratio name: value} measured once, interleaved, CPU time, min over >= 7 repeats."""
+    from ..bench.search_bench import cloud_input
+    from ..search import STRATEGIES
+
+    repeats, budget = (7, 0.02) if quick else (15, 0.05)
+    brute, cells = STRATEGIES["brute"].new(), STRATEGIES["cells"].new()
+    clouds = {n: cloud_input(n, seed=4) for n in (50, 5000)}
+    timers = _resolution_timers(500 if quick else 2000)
+    sim = _step_sim(1000 if quick else 4000)
+    best = {}
+
+    def keep(key, seconds):
+        best[key] = min(best.get(key, math.inf), seconds)
+
+    for _ in range(repeats):                       # interleaved: one repeat of everything per round
+        for n, (x, r) in clouds.items():
+            keep(("brute", n), _cpu_min(lambda: brute.pairs(x, r), 1, budget))
+            keep(("cells", n), _cpu_min(lambda: cells.pairs(x, r), 1, budget))
+        for key, (fn, pairs) in timers.items():
+            keep(key, _cpu_min(fn, 1, budget) / pairs)
+        sim.reset_timers()
+        sim.run(20 if quick else 50)
+        keep("step", sim.cpu_time / sum(sim.cpu_timers.values()))
+    return {"neighbor_brute_over_cells_5000": best[("brute", 5000)] / best[("cells", 5000)],
+            "neighbor_brute_over_cells_50": best[("brute", 50)] / best[("cells", 50)],
+            "resolution_ellipsoid_over_sphere": best["ellipsoid:support"] / best["sphere"],
+            "resolution_poly_over_ellipsoid": best["poly-ellipsoid:support"] / best["ellipsoid:support"],
+            "resolution_yan2010_over_support": best["ellipsoid:yan2010"] / best["ellipsoid:support"],
+            "step_over_kernels": best["step"]}
+
+
+def band_for(ratio: Ratio, value: float) -> tuple[float, float]:
+    """(lo, hi) of a freshly measured ratio: widened by TOLERANCE on the failing side, open on the other."""
+    if ratio.better == "higher":
+        return value * (1.0 - TOLERANCE), math.inf
+    return 0.0, value * (1.0 + TOLERANCE)
+
+
+def passes(band, value) -> bool:
+    return band[0] <= value <= band[1]
+
+
+def load_bands(path=BASELINE) -> dict:
+    import tomllib
+
+    from ..config import SceneError
+
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise SceneError(f"{path}: no baseline (run `dembench check --update` to measure one)") from None
+    bands = {}
+    for r in RATIOS:
+        entry = data.get("ratios", {}).get(r.name)
+        if entry is None:
+            raise SceneError(f"{path}: ratios.{r.name}: missing (run `dembench check --update`)")
+        bands[r.name] = (float(entry.get("lo", 0.0)), float(entry.get("hi", math.inf)))
+    return bands
+
+
+def write_bands(values: dict, path=BASELINE, quick: bool = True):
+    from ..io.meta import machine, metadata
+    from ..io.store import atomic_write_text
+
+    meta = {**metadata(), **machine()}
+    lines = ["# Bands of `dembench check` (regenerate: dembench check --update" + (" --quick" if quick else "") + ").",
+             f"# Each band is the measured value widened by {TOLERANCE:.0%} on the failing side.", "",
+             "[machine]"] + [f'{k} = "{v}"' for k, v in meta.items()] + [""]
+    for r in RATIOS:
+        lo, hi = band_for(r, values[r.name])
+        lines += [f"[ratios.{r.name}]", f'about = "{r.about}"', f'better = "{r.better}"',
+                  f"measured = {values[r.name]:.4g}"]
+        lines += [f"lo = {lo:.4g}"] if r.better == "higher" else [f"hi = {hi:.4g}"]
+        lines.append("")
+    atomic_write_text(path, "\n".join(lines))
+
+
+def run(quick: bool = True, bands: dict | None = None, log=print) -> tuple[bool, list[dict]]:
+    """Measure, compare with the bands, re-measure failures up to RETRIES times. Returns (ok, table rows)."""
+    bands = bands or load_bands()
+    values = measure(quick)
+    attempts = 1
+    while attempts <= RETRIES and not all(passes(bands[k], v) for k, v in values.items()):
+        failing = [k for k, v in values.items() if not passes(bands[k], v)]
+        log(f"outside the band: {', '.join(failing)}; measuring again ({attempts}/{RETRIES})")
+        again = measure(quick)
+        for k in failing:                   # a ratio counts as failed only if it fails every time
+            if _closer(bands[k], again[k], values[k]):
+                values[k] = again[k]
+        attempts += 1
+    rows = [dict(ratio=r.name, measured=values[r.name], band=bands[r.name], better=r.better,
+                 verdict="pass" if passes(bands[r.name], values[r.name]) else "FAIL") for r in RATIOS]
+    return all(row["verdict"] == "pass" for row in rows), rows
+
+
+def _closer(band, new, old) -> bool:
+    """True when `new` lies nearer the band than `old` (the better of two noisy measurements)."""
+    def dist(v):
+        return max(band[0] - v, v - band[1], 0.0)
+    return dist(new) < dist(old)

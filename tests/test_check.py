@@ -1,0 +1,45 @@
+"""The ratio gate: bands from a measurement pass; a deliberately slowed kernel fails it."""
+import math
+
+import pytest
+from click.testing import CliRunner
+
+import dembench.search.cells as cells_module
+from dembench.bench import check as gate
+from dembench.cli import main
+
+
+def test_band_direction_and_toml_round_trip(tmp_path):
+    values = {r.name: 2.0 for r in gate.RATIOS}
+    path = tmp_path / "ratios.toml"
+    gate.write_bands(values, path)
+    bands = gate.load_bands(path)
+    for r in gate.RATIOS:
+        lo, hi = bands[r.name]
+        if r.better == "higher":
+            assert lo == pytest.approx(2.0 * (1 - gate.TOLERANCE)) and math.isinf(hi)
+        else:
+            assert lo == 0.0 and hi == pytest.approx(2.0 * (1 + gate.TOLERANCE))
+    res = CliRunner().invoke(main, ["check", "--baseline", str(tmp_path / "none.toml")])
+    assert res.exit_code == 2 and "no baseline" in res.output
+
+
+@pytest.mark.slow
+def test_a_slowed_link_cell_kernel_fails_the_gate(tmp_path, monkeypatch):
+    path = tmp_path / "ratios.toml"
+    gate.write_bands(gate.measure(quick=True), path)
+    res = CliRunner().invoke(main, ["check", "--quick", "--baseline", str(path)])
+    assert res.exit_code == 0, res.output
+
+    fast = cells_module._cell_pairs
+
+    def slowed(x, r, n_owned, out):          # the regression: link cells doing its work four times
+        for _ in range(3):
+            fast(x, r, n_owned, out)
+        return fast(x, r, n_owned, out)
+    monkeypatch.setattr(cells_module, "_cell_pairs", slowed)
+    res = CliRunner().invoke(main, ["check", "--quick", "--baseline", str(path)])
+    assert res.exit_code == 1, res.output
+    line = next(l for l in res.output.splitlines() if l.startswith("neighbor_brute_over_cells_5000"))
+    assert line.endswith("FAIL")
+    assert res.output.count("measuring again") == gate.RETRIES
