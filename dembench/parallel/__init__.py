@@ -1,0 +1,1 @@
+"""Parallel DEM on MPI (issue 8, in progress): the link-block decomposition (`decomposition.py`)."""
