@@ -17,6 +17,28 @@ def _err(msg: str, code: int):
     sys.exit(code)
 
 
+def _world():
+    """MPI.COMM_WORLD when launched by mpiexec on more than one rank, else None (MPI is not initialised
+    for a serial run)."""
+    import os
+
+    if int(os.environ.get("PMI_SIZE", os.environ.get("OMPI_COMM_WORLD_SIZE", "1"))) <= 1:
+        return None
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD if MPI.COMM_WORLD.Get_size() > 1 else None
+
+
+def _abort(comm, exc, code: int):
+    """Print the error once, from the rank it happened on, and end the whole job (no rank left waiting)."""
+    where = f"rank {comm.Get_rank()}: " if comm else ""
+    click.echo(f"dembench: {where}{exc}", err=True)
+    if comm:
+        sys.stderr.flush()
+        comm.Abort(code)
+    sys.exit(code)
+
+
 def _int_list(ctx, param, value):
     try:
         out = [int(v) for v in str(value).split(",") if v.strip()]
@@ -110,25 +132,36 @@ def run(scene, steps, search):
     from .scene import build_particles
     from .simulation import InstabilityError, Simulation
 
+    comm = _world()
+    rank = comm.Get_rank() if comm else 0
     try:
-        sc = scene_from_toml(scene)
+        sc = scene_from_toml(scene)             # every rank reads it: a bad file fails on all alike
         if search:
             sc = replace(sc, search=search)
-        sim = Simulation(sc, build_particles(sc))
     except SceneError as exc:
-        _err(str(exc), 2)
+        _err(str(exc), 2) if rank == 0 else sys.exit(2)
     total = sc.steps if steps is None else steps
     every = max(total // 200, 1)
     try:
-        with _Progress(total, f"{sc.name} ({sim.particles.n} particles, {sc.search})") as bar:
-            sim.run(total, progress=lambda k: bar.update(k), progress_every=every if bar.tty else max(total // 10, 1))
-    except InstabilityError as exc:
-        _err(str(exc), 3)
+        sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
+        n = comm.allreduce(sim.n_owned) if comm else sim.particles.n
+        label = f"{sc.name} ({n} particles, {sc.search}" + (f", {comm.Get_size()} ranks)" if comm else ")")
+        with _Progress(total, label, echo_updates=rank == 0) as bar:
+            sim.run(total, progress=lambda k: bar.update(k) if rank == 0 else None,
+                    progress_every=every if bar.tty else max(total // 10, 1))
+    except (SceneError, InstabilityError) as exc:
+        _abort(comm, exc, 2 if isinstance(exc, SceneError) else 3)
+    except Exception as exc:                  # noqa: BLE001 - one rank's failure must end them all
+        _abort(comm, exc, 1)
     s = sim.summary()
+    if rank != 0:
+        return
     steps_per_s = 1.0 / s["t_step"] if s["t_step"] > 0 else float("inf")
-    click.echo(f"scene        {sc.name}: {sim.particles.n} particles, {s['steps']} steps of {sc.dt:.3g} s "
-               f"(critical {sim.critical.dt:.3g} s), search {sc.search}")
-    click.echo(f"speed        {steps_per_s:.1f} steps/s, {s['t_step'] / max(sim.particles.n, 1) * 1e6:.3f} "
+    ranks = f", {comm.Get_size()} ranks (rank 0's phase times; halo and migration {sim.comm_time / max(s['steps'], 1) * 1e6:.1f} us per step)" \
+        if comm else ""
+    click.echo(f"scene        {sc.name}: {n} particles, {s['steps']} steps of {sc.dt:.3g} s "
+               f"(critical {sim.critical.dt:.3g} s), search {sc.search}{ranks}")
+    click.echo(f"speed        {steps_per_s:.1f} steps/s, {s['t_step'] / max(n, 1) * 1e6:.3f} "
                f"us per particle-step")
     click.echo("phase times  " + ", ".join(f"{k} {s['t_' + k] * 1e6:.1f} us" for k in
                                            ("neighbor", "resolution", "force", "integrate")) + " per step")

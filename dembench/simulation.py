@@ -54,8 +54,8 @@ class Simulation:
 
     def __init__(self, scene: Scene, particles: Particles, comm=None):
         if comm is not None and comm.Get_size() > 1:
-            raise SceneError(f"comm: {comm.Get_size()} ranks given; parallel runs are not implemented yet "
-                             "(allowed: None or a 1-rank communicator)")
+            raise SceneError(f"comm: {comm.Get_size()} ranks given to Simulation; build a parallel run with "
+                             "Simulation.from_dict(data, comm=comm) (or dembench.parallel.ParallelSimulation)")
         kinds = set(np.unique(particles.kind).tolist())
         self.resolver = RESOLVERS[scene.resolver or default_resolver(kinds)]
         if not kinds <= set(self.resolver.kinds):
@@ -67,6 +67,8 @@ class Simulation:
         m = 0 if self.spheres_only else particles.n
         self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
         self.scene, self.particles, self.comm = scene, particles, comm
+        self.n_owned = particles.n          # rows after n_owned are halo copies (MPI); serially none
+        self._keep_both = False             # MPI: springs kept by both own bodies of a contact
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
         self.search = make_strategy(scene.search, scene.skin)
@@ -103,12 +105,20 @@ class Simulation:
     # ---- construction -------------------------------------------------------------------------
     @classmethod
     def from_dict(cls, data: dict, comm=None, name: str = "scene") -> "Simulation":
-        scene = scene_from_dict(data, name=name)
-        return cls(scene, build_particles(scene), comm=comm)
+        """A run of the scene dict; with a communicator of more than one rank, the parallel run (every rank
+        calls this; rank 0 builds the particles and scatters them)."""
+        return cls.from_scene(scene_from_dict(data, name=name), comm)
 
     @classmethod
     def from_toml(cls, path, comm=None) -> "Simulation":
-        scene = scene_from_toml(path)
+        return cls.from_scene(scene_from_toml(path), comm)
+
+    @classmethod
+    def from_scene(cls, scene: Scene, comm=None) -> "Simulation":
+        if comm is not None and comm.Get_size() > 1:
+            from .parallel.simulation import ParallelSimulation
+
+            return ParallelSimulation(scene, build_particles(scene) if comm.Get_rank() == 0 else None, comm)
         return cls(scene, build_particles(scene), comm=comm)
 
     def _critical_step(self):
@@ -130,7 +140,7 @@ class Simulation:
         p, sc, law = self.particles, self.scene, self.law
         t0, c0 = time.perf_counter(), time.process_time()
         builds = self.search.builds
-        pairs = self.search.pairs(p.x, p.r_bound)
+        pairs = self.search.pairs(p.x, p.r_bound, self.n_owned)
         t1, c1 = time.perf_counter(), time.process_time()
         built = self.search.builds - builds
         self.counters["search_builds"] += built
@@ -154,7 +164,7 @@ class Simulation:
         follows = self._walls_follow_search
         if follows and self.wall_list.skin is None:
             self.wall_list.skin = self.search.skin
-        rows, n_rows = self.wall_list.rows(p.x, p.r_bound, p.n, rebuild=built > 0 if follows else None)
+        rows, n_rows = self.wall_list.rows(p.x, p.r_bound, self.n_owned, rebuild=built > 0 if follows else None)
         wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
                                    self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
                                    wcon.radius)
@@ -164,12 +174,13 @@ class Simulation:
         h = self.history
         while True:
             if reset:
-                reset_forces(self.f, self.t, p.mass, self.g, p.n)
+                reset_forces(self.f, self.t, p.mass, self.g, self.n_owned)
             reset = True                   # a retry with more history slots starts from scratch
             nc, npart, nspring, nrad = h.next_buffers
             e_pair, need, worst, worst_c = pair_forces(
-                p.id, p.x, p.v, p.w, p.mass, p.r_bound, p.n, con.i, con.j, con.depth, con.normal, con.point,
+                p.id, p.x, p.v, p.w, p.mass, p.r_bound, self.n_owned, con.i, con.j, con.depth, con.normal, con.point,
                 con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
+                self._keep_both,
                 h.count, h.partner, h.spring, h.radius, nc, npart, nspring, nrad, self.f, self.t, con.fn, con.ft)
             if need <= npart.shape[1]:
                 break
@@ -232,8 +243,8 @@ class Simulation:
     def _step(self):
         p, dt = self.particles, self.scene.dt
         t0, c0 = time.perf_counter(), time.process_time()
-        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt, p.n,
-                         self.scene.local_damping)
+        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt,
+                         self.n_owned, self.scene.local_damping)
         t1, c1 = time.perf_counter(), time.process_time()
         self.step_count += 1
         self.time += dt
@@ -242,7 +253,8 @@ class Simulation:
                                    "position or orientation is not finite (NaN or inf)")
         self._contacts_and_forces(reset=False)
         t2, c2 = time.perf_counter(), time.process_time()
-        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, p.n, self.scene.local_damping)
+        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
+             self.scene.local_damping)
         t3, c3 = time.perf_counter(), time.process_time()
         self.cpu_time += c3 - c0
         self.wall_time += t3 - t0
@@ -301,13 +313,18 @@ class Simulation:
     def energy(self) -> dict:
         """Energies (J): kinetic (translational + rotational), elastic (contact springs at the last force
         evaluation), potential (gravity, relative to the origin) and their total."""
-        p = self.particles
-        trans = 0.5 * float(np.dot(p.mass, (p.v ** 2).sum(axis=1)))
-        w_body = np.einsum("nji,nj->ni", matrices(p.q), p.w)     # R^T w
-        rot = 0.5 * float((p.inertia * w_body ** 2).sum())
-        pot = -float(np.dot(p.mass, p.x @ self.g))
-        return {"kinetic": trans + rot, "translational": trans, "rotational": rot, "elastic": self._elastic,
-                "potential": pot, "total": trans + rot + self._elastic + pot}
+        p, k = self.particles, self.n_owned
+        trans = 0.5 * float(np.dot(p.mass[:k], (p.v[:k] ** 2).sum(axis=1)))
+        w_body = np.einsum("nji,nj->ni", matrices(p.q[:k]), p.w[:k])     # R^T w
+        rot = 0.5 * float((p.inertia[:k] * w_body ** 2).sum())
+        pot = -float(np.dot(p.mass[:k], p.x[:k] @ self.g))
+        trans, rot, pot, elastic = self._sum_over_ranks((trans, rot, pot, self._elastic))
+        return {"kinetic": trans + rot, "translational": trans, "rotational": rot, "elastic": elastic,
+                "potential": pot, "total": trans + rot + elastic + pot}
+
+    def _sum_over_ranks(self, values):
+        """Sums over all ranks of the given floats (serially: the values)."""
+        return values
 
     def gather(self) -> Particles:
         """All particles sorted by id (serial: a sorted copy of `particles`)."""

@@ -83,12 +83,16 @@ def test_too_large_time_step_blows_up_and_is_caught():
         sim.run(5000)
 
 
-def test_parallel_communicator_is_refused_clearly():
+def test_a_many_rank_communicator_given_to_the_serial_class_is_refused_clearly():
+    from dembench.config import scene_from_dict
+    from dembench.scene import build_particles
+
     class TwoRanks:
         def Get_size(self):
             return 2
-    with pytest.raises(ValueError, match="parallel runs are not implemented yet"):
-        Simulation.from_dict(SCENE, comm=TwoRanks())
+    scene = scene_from_dict(SCENE)
+    with pytest.raises(ValueError, match="2 ranks given to Simulation; build a parallel run with"):
+        Simulation(scene, build_particles(scene), comm=TwoRanks())
 
 
 def test_wall_list_gives_the_same_trajectory_as_testing_every_row():

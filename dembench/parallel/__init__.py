@@ -1,1 +1,2 @@
-"""Parallel DEM on MPI (issue 8, in progress): the link-block decomposition (`decomposition.py`)."""
+"""Parallel DEM on MPI (issue 8, in progress): the link-block decomposition (`decomposition.py`) and the
+parallel step (`simulation.py`); see docs/parallel.md."""

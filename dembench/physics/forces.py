@@ -75,14 +75,15 @@ def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
 
 @njit(cache=True)
 def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, point, radius, count,
-                e_star, g_star, gamma, mu, dt, tangential, track,
+                e_star, g_star, gamma, mu, dt, tangential, track, keep_both,
                 h_count, h_partner, h_spring, h_radius, n_count, n_partner, n_spring, n_radius,
                 f, t, fn_out, ft_out):
     """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows.
 
     With `track`, history is read from (h_count, h_partner, h_spring, h_radius) and written to the n_
     arrays (see history.py): a contact that existed last step keeps its R* (radius[c] is overwritten
-    with it) and its spring. Returns (elastic energy J, slots needed, largest overlap / smaller radius,
+    with it) and its spring. keep_both (MPI): the spring is written to both bodies when both are own rows,
+    so whichever of them migrates away, the one that stays still has it. Returns (elastic energy J, slots needed, largest overlap / smaller radius,
     its contact)."""
     slots = n_partner.shape[1]
     for k in range(n_count.shape[0]):
@@ -102,8 +103,12 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
         vy = (v[j, 1] + w[j, 2] * rjx - w[j, 0] * rjz) - (v[i, 1] + w[i, 2] * rix - w[i, 0] * riz)
         vz = (v[j, 2] + w[j, 0] * rjy - w[j, 1] * rjx) - (v[i, 2] + w[i, 0] * riy - w[i, 1] * rix)
         m_star = mass[i] * mass[j] / (mass[i] + mass[j])
-        owner, other = (i, ids[j]) if ids[i] < ids[j] else (j, ids[i])
-        sign = 1.0 if owner == i else -1.0   # springs are stored as j-relative-to-i of the id order
+        low, high = (i, j) if ids[i] < ids[j] else (j, i)
+        sign = 1.0 if low == i else -1.0     # springs are stored as higher-id relative to lower-id
+        # stored with the lower-id body, or with the other when that one is a halo copy (MPI): every rank
+        # keeps the spring of each contact of its own particles
+        owner = low if low < n_owned else high
+        other = ids[high] if owner == low else ids[low]
         xi[0] = xi[1] = xi[2] = 0.0
         if track:
             for s in range(h_count[owner]):
@@ -115,7 +120,7 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
                     break
         fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], m_star, vx, vy, vz, xi,
                                           e_star, g_star, gamma, mu, dt, tangential)
-        energy += e
+        energy += e if (i < n_owned and j < n_owned) else 0.5 * e    # a halo pair is also counted next door
         if track:
             s = n_count[owner]
             n_count[owner] = s + 1
@@ -127,6 +132,18 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
                 n_spring[owner, s, 1] = sign * xi[1]
                 n_spring[owner, s, 2] = sign * xi[2]
                 n_radius[owner, s] = radius[c]
+            second = high if owner == low else low
+            if keep_both and second < n_owned:
+                s = n_count[second]
+                n_count[second] = s + 1
+                if s + 1 > need:
+                    need = s + 1
+                if s < slots:
+                    n_partner[second, s] = ids[owner]
+                    n_spring[second, s, 0] = sign * xi[0]
+                    n_spring[second, s, 1] = sign * xi[1]
+                    n_spring[second, s, 2] = sign * xi[2]
+                    n_radius[second, s] = radius[c]
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx
         ft_out[c, 1] = fy - fn * ny

@@ -59,3 +59,33 @@ class ContactHistory:
         if cur[1].shape[1] != self.partner.shape[1]:
             cur = self._buffers(*self.partner.shape)
         self._next = cur
+
+    # ---- MPI: history travels with its particle -------------------------------------------------
+    def take(self, rows) -> dict:
+        """The stored history of rows (int array): per-row arrays to send with migrating particles."""
+        return {"count": self.count[rows], "partner": self.partner[rows], "spring": self.spring[rows],
+                "radius": self.radius[rows], "wall_spring": self.wall_spring[rows],
+                "wall_radius": self.wall_radius[rows], "wall_step": self.wall_step[rows]}
+
+    def rebuild(self, parts: list[dict], n: int):
+        """The history becomes the rows of `parts` (dicts from take) in order, then empty rows up to n
+        (halo copies keep none); slot counts may differ between parts (grown on another rank)."""
+        slots = max([self.slots] + [p["partner"].shape[1] for p in parts if len(p["count"])])
+        walls = self.wall_spring.shape[1]
+        self.count, self.partner, self.spring, self.radius = self._buffers(n, slots)
+        self._next = self._buffers(n, slots)
+        self.wall_spring = np.zeros((n, walls, 3))
+        self.wall_radius = np.zeros((n, walls))
+        self.wall_step = np.full((n, walls), -2, dtype=np.int64)
+        k = 0
+        for p in parts:
+            m = len(p["count"])
+            s = p["partner"].shape[1]
+            self.count[k:k + m] = p["count"]
+            self.partner[k:k + m, :s] = p["partner"]
+            self.spring[k:k + m, :s] = p["spring"]
+            self.radius[k:k + m, :s] = p["radius"]
+            self.wall_spring[k:k + m] = p["wall_spring"]
+            self.wall_radius[k:k + m] = p["wall_radius"]
+            self.wall_step[k:k + m] = p["wall_step"]
+            k += m

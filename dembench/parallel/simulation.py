@@ -1,0 +1,205 @@
+"""The same DEM step on MPI: each rank owns the particles of its block and keeps halo copies of its
+neighbours' border particles (decomposition.py).
+
+Step on every rank: kick and drift its own particles; every UPDATE_GRID_EVERY steps re-fit the blocks to
+the global bounding box (the paper's step 9); migrate the particles whose centre left the block, with their
+contact history, to the block's owner (one all-to-all); exchange the halo in three forwarded sweeps; find
+and resolve contacts among own + halo rows (pairs of two halo rows are never formed) and apply forces to
+own rows only (an own-halo contact is resolved on both ranks, identically, so no force is communicated);
+kick. Springs are kept by the lower-id body, or by the other when that one is a halo copy here, so each
+rank holds the history of all its particles' contacts and it travels with them. Energies and contact
+counts are reduced over ranks (a contact with a halo copy counts one half on each side).
+The communicator is passed in (`ParallelSimulation(scene, particles, comm)`); rank 0 passes all particles,
+the others None.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import fields, replace
+
+import numpy as np
+
+from ..particles import Particles
+from ..physics.material import critical_time_step
+from ..shapes import default_resolver
+from ..simulation import Simulation
+from .decomposition import BlockGrid, grid_dims
+
+UPDATE_GRID_EVERY = 10
+
+
+def concat(parts: list[Particles]) -> Particles:
+    parts = [p for p in parts if p is not None]
+    return Particles(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Particles)})
+
+
+class ParallelSimulation(Simulation):
+    def __init__(self, scene, particles: Particles | None, comm, dims=None):
+        from mpi4py import MPI
+
+        self.mpi, self._MPI = comm, MPI
+        self.rank, self.size = comm.Get_rank(), comm.Get_size()
+        if self.rank == 0:
+            kinds = set(np.unique(particles.kind).tolist())
+            resolver = scene.resolver or default_resolver(kinds)
+            width = 2.0 * float(particles.r_bound.max())
+            grid = BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width)
+            grid.check_width(width)
+            owner = grid.owner(particles.x)
+            parts = [particles.take(np.nonzero(owner == r)[0]) for r in range(self.size)]
+            shared = (resolver, kinds, width, grid)
+        else:
+            parts, shared = None, None
+        resolver, kinds, self.width, self.grid = comm.bcast(shared, root=0)
+        owned = comm.scatter(parts, root=0)
+        super().__init__(replace(scene, resolver=resolver), owned, comm=None)
+        self.comm = comm
+        self._keep_both = True
+        self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
+        self.comm_time = 0.0
+        self._relayout(owned, [self.history.take(np.arange(owned.n))])
+
+    # ---- decomposition ----------------------------------------------------------------------------
+    def _relayout(self, owned: Particles, history_parts):
+        """Own rows `owned` (with their history), then the halo; every per-row buffer resized."""
+        halo = self._exchange_halo(owned)
+        self.particles = concat([owned, halo])
+        self.n_owned = owned.n
+        n = self.particles.n
+        self.history.rebuild(history_parts, n)
+        self.f, self.t = np.zeros((n, 3)), np.zeros((n, 3))
+        m = 0 if self.spheres_only else n
+        self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
+        self.contacts.reserve(4 * n + 16)
+        self._previous.reserve(4 * n + 16)
+        self._previous.count = 0                  # rows moved: no warm starts this step
+        self.wall_contacts.reserve(max(n * self.walls.count, 1))
+
+    def _exchange_halo(self, owned: Particles) -> Particles | None:
+        MPI = self._MPI
+        held = owned
+        for axis in range(3):
+            incoming = []
+            for step in (-1, 1):
+                to = self.grid.neighbour(self.rank, axis, step)
+                frm = self.grid.neighbour(self.rank, axis, -step)
+                send = held.take(self.grid.border_rows(held.x, self.rank, axis, step, self.width)) \
+                    if to is not None else None
+                got = self.mpi.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
+                                        source=MPI.PROC_NULL if frm is None else frm)
+                if got is not None and got.n:
+                    incoming.append(got)
+            if incoming:
+                held = concat([held] + incoming)
+        return held.take(slice(owned.n, None)) if held.n > owned.n else None
+
+    def _migrate(self):
+        """Own rows whose centre left the block go to its owner with their history; returns the new own
+        particles and their history parts."""
+        p, k = self.particles, self.n_owned
+        if self.step_count % UPDATE_GRID_EVERY == 0:
+            lo, hi = np.empty(3), np.empty(3)
+            self.mpi.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
+            self.mpi.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
+            grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
+            edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
+            if all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
+                self.grid = grid                  # else keep the old blocks: they are still valid
+        owner = self.grid.owner(p.x[:k])
+        out = []
+        for r in range(self.size):
+            rows = np.nonzero(owner == r)[0]
+            out.append(None if r == self.rank else (p.take(rows), self.history.take(rows)))
+        got = self.mpi.alltoall(out)
+        stay = np.nonzero(owner == self.rank)[0]
+        owned = [p.take(stay)] + [g[0] for g in got if g is not None and g[0].n]
+        history = [self.history.take(stay)] + [g[1] for g in got if g is not None and g[0].n]
+        return concat(owned), history
+
+    # ---- the step -----------------------------------------------------------------------------------
+    def _step(self):
+        from ..physics.integrate import kick, kick_drift
+        from ..simulation import ENERGY_CHECK_EVERY, InstabilityError
+
+        p, dt = self.particles, self.scene.dt
+        t0 = time.perf_counter()
+        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt,
+                         self.n_owned, self.scene.local_damping)
+        t1 = time.perf_counter()
+        self.step_count += 1
+        self.time += dt
+        worst = self.mpi.allreduce(int(p.id[bad]) if bad >= 0 else -1, op=self._MPI.MAX)
+        if worst >= 0:
+            raise InstabilityError(self.step_count, worst, "position or orientation is not finite (NaN or inf)")
+        owned, history = self._migrate()
+        self._relayout(owned, history)
+        t2 = time.perf_counter()
+        self._contacts_and_forces(reset=True)
+        t3 = time.perf_counter()
+        p = self.particles
+        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
+             self.scene.local_damping)
+        t4 = time.perf_counter()
+        self.wall_time += t4 - t0
+        self.comm_time += t2 - t1
+        self.timers["integrate"] += (t1 - t0) + (t4 - t3)
+        self.counters["steps"] += 1
+        if self.step_count % ENERGY_CHECK_EVERY == 0:
+            self._check_energy()
+
+    def reset_timers(self):
+        super().reset_timers()
+        self.comm_time = 0.0
+
+    def warm_up(self):
+        """Compile the kernels on a serial copy of this rank's particles (no communication in a JIT run)."""
+        if not self._warm:
+            try:
+                Simulation(replace(self.scene, max_overlap=1.0), self.particles.take(slice(0, self.n_owned))).run(1)
+            except Exception:      # noqa: BLE001 - a throwaway run; the real one reports its own errors
+                pass
+            self._warm = True
+        return self
+
+    # ---- reductions ---------------------------------------------------------------------------------
+    def _sum_over_ranks(self, values):
+        total = np.empty(len(values))
+        self.mpi.Allreduce(np.array(values, dtype=np.float64), total, op=self._MPI.SUM)
+        return tuple(float(v) for v in total)
+
+    def _critical_step(self):
+        p = self.particles if hasattr(self, "particles") else None
+        smallest = p.axes.min(axis=1) if p is not None and p.n else np.array([np.inf])
+        k = int(np.argmin(smallest))
+        local = (float(smallest[k]), float(p.mass[k]) if p is not None and p.n else 0.0)
+        body = min(self.mpi.allgather(local))
+        speed = 2.0 * self.mpi.allreduce(float(np.sqrt((p.v ** 2).sum(axis=1)).max()) if p.n else 0.0,
+                                         op=self._MPI.MAX)
+        box = self.scene.box
+        if box is not None:
+            height = float(np.max(np.abs(np.asarray(box.hi) - np.asarray(box.lo))))
+            speed += float(np.sqrt(2.0 * float(np.linalg.norm(self.g)) * height))
+        return critical_time_step(body[0], body[1], self.scene.material, self.law, speed)
+
+    def _budget(self) -> float:
+        from ..simulation import ENERGY_BLOWUP_FACTOR
+
+        e = self.energy()
+        mass = self.mpi.allreduce(float(self.particles.mass[:self.n_owned].sum()), op=self._MPI.SUM)
+        box = self.scene.box
+        drop = float(np.max(np.asarray(box.hi) - np.asarray(box.lo))) if box is not None else 1.0
+        return ENERGY_BLOWUP_FACTOR * (e["kinetic"] + e["elastic"] + mass * float(np.linalg.norm(self.g)) * drop) \
+            + 1e-300
+
+    def contact_count(self) -> int:
+        """Particle-particle contacts of the whole system at the last force evaluation."""
+        con, k = self.contacts, self.n_owned
+        i, j = con.i[:con.count], con.j[:con.count]
+        both = int(np.count_nonzero((i < k) & (j < k)))
+        half = con.count - both
+        return int(round(self.mpi.allreduce(both + 0.5 * half, op=self._MPI.SUM)))
+
+    def gather(self) -> Particles | None:
+        """All particles sorted by id on rank 0 (None elsewhere)."""
+        parts = self.mpi.gather(self.particles.take(slice(0, self.n_owned)), root=0)
+        return concat(parts).sorted_by_id() if self.rank == 0 else None

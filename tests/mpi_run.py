@@ -1,0 +1,34 @@
+"""Run under mpiexec by the tests: a deposition scene for STEPS steps on however many ranks; rank 0 writes
+the per-step system contact counts, final positions (sorted by id) and energies to an .npz."""
+import sys
+
+import numpy as np
+from mpi4py import MPI
+
+from dembench.simulation import Simulation
+
+SCENE = {"dt": 2e-7, "seed": 5, "gravity": [0.0, 0.0, -9.81],
+         "material": {"restitution": 0.5, "friction": 0.5},
+         "box": {"lo": [0.0, 0.0, 0.0], "hi": [0.016, 0.016, 0.016]},
+         "generate": {"shape": "sphere", "count": 300, "axes": [0.8e-3], "size_spread": 0.0, "speed": 0.5,
+                      "spacing": 1.001}}
+
+
+def main(out: str, steps: int, shape: str):
+    comm = MPI.COMM_WORLD
+    scene = dict(SCENE)
+    if shape != "sphere":
+        scene["generate"] = {**SCENE["generate"], "shape": shape, "axes": [0.8e-3, 0.64e-3, 0.48e-3]}
+    sim = Simulation.from_dict(scene, comm=comm if comm.Get_size() > 1 else None)
+    counts = []
+    for _ in range(steps):
+        sim.run(1)
+        counts.append(sim.contact_count() if comm.Get_size() > 1 else sim.contacts.count)
+    e = sim.energy()
+    p = sim.gather()
+    if comm.Get_rank() == 0:
+        np.savez(out, counts=np.array(counts), x=p.x, id=p.id, total=e["total"], kinetic=e["kinetic"])
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], int(sys.argv[2]), sys.argv[3] if len(sys.argv) > 3 else "sphere")
