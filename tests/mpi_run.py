@@ -14,10 +14,25 @@ SCENE = {"dt": 2e-7, "seed": 5, "gravity": [0.0, 0.0, -9.81],
                       "spacing": 1.001}}
 
 
+R = 0.8e-3
+# a spinning sphere on another, both sliding on the floor at 2 m/s across the middle of the box (the
+# boundary between 2 ranks' blocks, pinned there by two spheres resting at the box's ends)
+SLIDE = {"dt": 4e-7, "seed": 1, "gravity": [0.0, 0.0, -981.0],      # 100 g keeps the pair pressed
+         "material": {"restitution": 0.5, "friction": 0.5},
+         "box": {"lo": [0.0, 0.0, 0.0], "hi": [0.02, 0.004, 0.006]},
+         "particle": [{"axes": [R], "position": [R, 0.002, R]},
+                      {"axes": [R], "position": [0.02 - R, 0.002, R]},
+                      {"axes": [R], "position": [0.0094, 0.002, R - 7e-8], "velocity": [2.0, 0.0, 0.0]},
+                      {"axes": [R], "position": [0.0094, 0.002, 3 * R - 1.8e-7], "velocity": [2.0, 0.0, 0.0],
+                       "angular_velocity": [0.0, 300.0, 0.0]}]}
+
+
 def main(out: str, steps: int, shape: str):
     comm = MPI.COMM_WORLD
     scene = dict(SCENE)
-    if shape != "sphere":
+    if shape == "slide":
+        scene = SLIDE
+    elif shape != "sphere":
         scene["generate"] = {**SCENE["generate"], "shape": shape, "axes": [0.8e-3, 0.64e-3, 0.48e-3]}
     sim = Simulation.from_dict(scene, comm=comm if comm.Get_size() > 1 else None)
     counts = []
@@ -27,7 +42,8 @@ def main(out: str, steps: int, shape: str):
     e = sim.energy()
     p = sim.gather()
     if comm.Get_rank() == 0:
-        np.savez(out, counts=np.array(counts), x=p.x, id=p.id, total=e["total"], kinetic=e["kinetic"])
+        np.savez(out, counts=np.array(counts), x=p.x, v=p.v, w=p.w, id=p.id, total=e["total"],
+                 kinetic=e["kinetic"])
 
 
 if __name__ == "__main__":

@@ -15,8 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 STEPS = 200
 
 
-def _run(ranks, out, timeout=240):
-    cmd = [sys.executable, "-m", "tests.mpi_run", str(out), str(STEPS)]
+def _run(ranks, out, timeout=240, steps=STEPS, scene="sphere"):
+    cmd = [sys.executable, "-m", "tests.mpi_run", str(out), str(steps), scene]
     if ranks > 1:
         cmd = [str(MPIEXEC), "-n", str(ranks)] + cmd
     env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
@@ -52,3 +52,52 @@ def test_parallel_run_reproduces_the_serial_one(serial, tmp_path, ranks):
     scale = np.abs(serial["x"]).max()
     assert np.abs(par["x"] - serial["x"]).max() <= 1e-10 * scale
     assert abs(par["total"] - serial["total"]) <= 1e-12 * abs(serial["total"])
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_a_sliding_contact_keeps_its_history_across_a_block_boundary(tmp_path):
+    """A spinning sphere pressed on another, both sliding on the floor across the boundary between two
+    ranks' blocks: the pair stays in contact throughout, and the spins (set by the tangential springs of
+    the pair and of the floor) match the serial run."""
+    serial = _run(1, tmp_path / "s.npz", steps=1500, scene="slide")
+    par = _run(2, tmp_path / "p.npz", steps=1500, scene="slide")
+    assert np.all(serial["counts"] == 1), "the sliding pair must stay in contact"
+    assert np.all(serial["x"][2:, 0] > 0.0101)          # both started at x = 0.0094: crossed x = 0.01
+    assert abs(serial["w"][3, 1] - 300.0) > 100.0, "friction must have changed the spin"
+    assert np.array_equal(par["counts"], serial["counts"])
+    assert np.abs(par["w"] - serial["w"]).max() <= 1e-10 * np.abs(serial["w"]).max()
+    assert np.abs(par["v"] - serial["v"]).max() <= 1e-10 * np.abs(serial["v"]).max()
+
+
+@pytest.mark.mpi
+def test_a_failing_rank_ends_the_whole_job_with_one_message(tmp_path):
+    """Two spheres placed overlapping at one end of the box: the rank that owns them stops on the overlap
+    while the other waits in a collective; the job must end, not hang, with the error printed once."""
+    scene = tmp_path / "bad.toml"
+    scene.write_text("""dt = 2e-7
+steps = 50
+[box]
+lo = [0.0, 0.0, 0.0]
+hi = [0.02, 0.004, 0.004]
+[[particle]]
+axes = [0.8e-3]
+position = [0.001, 0.002, 0.002]
+[[particle]]
+axes = [0.8e-3]
+position = [0.0012, 0.002, 0.002]
+[[particle]]
+axes = [0.8e-3]
+position = [0.019, 0.002, 0.002]
+""")
+    cmd = [str(MPIEXEC), "-n", "2", str(Path(sys.executable).parent / "dembench"), "run", str(scene)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        out, _ = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(10)
+        raise AssertionError("the job hung after one rank failed")
+    assert proc.returncode != 0
+    assert out.count("dembench: rank") == 1 and "overlap" in out, out[-2000:]
