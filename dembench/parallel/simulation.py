@@ -77,21 +77,22 @@ class ParallelSimulation(Simulation):
 
     def _exchange_halo(self, owned: Particles) -> Particles | None:
         MPI = self._MPI
-        held = owned
+        held = [owned]                        # own rows, then what each sweep brought (never re-copied)
         for axis in range(3):
             incoming = []
             for step in (-1, 1):
                 to = self.grid.neighbour(self.rank, axis, step)
                 frm = self.grid.neighbour(self.rank, axis, -step)
-                send = held.take(self.grid.border_rows(held.x, self.rank, axis, step, self.width)) \
-                    if to is not None else None
+                send = None
+                if to is not None:
+                    parts = [h.take(self.grid.border_rows(h.x, self.rank, axis, step, self.width)) for h in held]
+                    send = concat(parts)
                 got = self.mpi.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
                                         source=MPI.PROC_NULL if frm is None else frm)
                 if got is not None and got.n:
                     incoming.append(got)
-            if incoming:
-                held = concat([held] + incoming)
-        return held.take(slice(owned.n, None)) if held.n > owned.n else None
+            held += incoming
+        return concat(held[1:]) if len(held) > 1 else None
 
     def _migrate(self):
         """Own rows whose centre left the block go to its owner with their history; returns the new own
@@ -112,8 +113,12 @@ class ParallelSimulation(Simulation):
             out.append(None if r == self.rank else (p.take(rows), self.history.take(rows)))
         got = self.mpi.alltoall(out)
         stay = np.nonzero(owner == self.rank)[0]
-        owned = [p.take(stay)] + [g[0] for g in got if g is not None and g[0].n]
-        history = [self.history.take(stay)] + [g[1] for g in got if g is not None and g[0].n]
+        arrived = [g for g in got if g is not None and g[0].n]
+        if len(stay) == k and not arrived:    # nobody left or came: the own rows as they are
+            return Particles(**{f.name: getattr(p, f.name)[:k] for f in fields(Particles)}), \
+                [self.history.take(slice(0, k))]
+        owned = [p.take(stay)] + [g[0] for g in arrived]
+        history = [self.history.take(stay)] + [g[1] for g in arrived]
         return concat(owned), history
 
     # ---- the step -----------------------------------------------------------------------------------
