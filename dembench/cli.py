@@ -177,6 +177,10 @@ def run(scene, steps, search):
               help="shapes, comma-separated [default: sphere]")
 @click.option("--cg", "cgs", callback=_split_ints, default=None,
               help="particles per core (serial: the bed size), comma-separated [default: 50,150,500,2000,5000]")
+@click.option("--n", "ns", callback=_split_ints, default=None,
+              help="bed sizes split over the ranks (strong scaling), instead of --cg")
+@click.option("--ranks", "ranks", callback=_split_ints, default=None,
+              help="MPI ranks per point, comma-separated [default: 1]; > 1 runs the point under mpiexec")
 @click.option("--search", "searches", callback=_split, default=None,
               help="search strategies, comma-separated [default: brute,cells]")
 @click.option("--resolver", "resolvers", callback=_split, default=None, help="paper (the paper's method per shape), fast, or resolver names [default: paper]")
@@ -190,7 +194,8 @@ def run(scene, steps, search):
               help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "
                    "atomically and points already in it are skipped")
 @click.option("--force", is_flag=True, help="remeasure points already in the CSV")
-def sweep(spec_path, shapes, cgs, searches, resolvers, steps, warmup, repeats, seed, experiment, out, force):
+def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
+          force):
     """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
     point; write sweep rows."""
     from .bench.runner import summarize
@@ -202,7 +207,12 @@ def sweep(spec_path, shapes, cgs, searches, resolvers, steps, warmup, repeats, s
         data = load_toml(spec_path) if spec_path else {"shapes": ["sphere"], "cg": [50, 150, 500, 2000, 5000]}
     except SceneError as exc:
         _err(str(exc), 2)
-    flags = {"shapes": shapes, "cg": cgs, "search": searches, "resolver": resolvers, "warmup": warmup,
+    if ns is not None:
+        data.pop("cg", None)
+    if cgs is not None:
+        data.pop("n", None)
+    flags = {"shapes": shapes, "cg": cgs, "n": ns, "ranks": ranks, "search": searches, "resolver": resolvers,
+             "warmup": warmup,
              "repeats": repeats, "seed": seed, "name": experiment, "out": out}
     data = {**data, **{k: v for k, v in flags.items() if v is not None}}
     if steps is not None:

@@ -123,3 +123,14 @@ def test_cli_sweep_writes_rows(cache, tmp_path):
     res = CliRunner().invoke(main, ["sweep", "--spec", str(spec)])
     assert res.output.strip() == "dembench: repeat: unknown key (allowed: cg, name, out, ranks, repeats, " \
                                  "resolver, search, seed, shapes, steps, warmup)"
+
+
+def test_spec_points_for_weak_and_strong_scaling():
+    weak = spec_from_dict({"shapes": ["sphere"], "cg": [100], "ranks": [1, 2, 4], "search": ["cells"]})
+    assert [(p.n, p.cg, p.ranks) for p in weak.points()] == [(100, 100, 1), (200, 100, 2), (400, 100, 4)]
+    strong = spec_from_dict({"shapes": ["ellipsoid"], "n": [20000], "ranks": [1, 2], "search": ["cells"],
+                             "resolver": ["fast"]})
+    assert [(p.n, p.cg, p.ranks, p.resolver) for p in strong.points()] == [(20000, 20000, 1, "support"),
+                                                                          (20000, 10000, 2, "support")]
+    with pytest.raises(Exception, match="cg and n: give one"):
+        spec_from_dict({"shapes": ["sphere"], "cg": [100], "n": [100]})

@@ -101,3 +101,19 @@ position = [0.019, 0.002, 0.002]
         raise AssertionError("the job hung after one rank failed")
     assert proc.returncode != 0
     assert out.count("dembench: rank") == 1 and "overlap" in out, out[-2000:]
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_a_sweep_point_on_two_ranks_runs_under_mpiexec_and_records_its_comm_time(tmp_path, monkeypatch):
+    from dembench.bench.runner import sweep
+    from dembench.bench.spec import spec_from_dict
+
+    spec = spec_from_dict({"shapes": ["sphere"], "cg": [40], "ranks": [1, 2], "search": ["cells"], "steps": 10,
+                           "warmup": 2, "repeats": 1, "out": str(tmp_path / "rows.csv")})
+    rows = sweep(spec)
+    assert list(rows.status) == ["ok", "ok"], rows.reason.tolist()
+    one, two = rows.iloc[0], rows.iloc[1]
+    assert (one.n, one.ranks, two.n, two.ranks, two.cg) == (40, 1, 80, 2, 40)
+    assert one.t_comm == 0.0 and two.t_comm > 0.0 and two.t_comm_mean > 0.0
+    assert two.t_step >= two.t_step_mean > 0.0

@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pandas as pd
 
 from ..config import scene_from_dict
@@ -32,7 +33,9 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
            # search builds, the machine
            "status", "reason", "cpu_step", "cpu_neighbor", "cpu_resolution", "cpu_force", "cpu_integrate",
            "wall_contacts", "dt", "bed_coordination", "bed_packing_fraction", "search_builds", "warmup",
-           "cores", "load_avg", "python", "numpy", "numba"]
+           "cores", "load_avg", "python", "numpy", "numba",
+           # MPI points: the phase times above are the max over ranks; these the mean, and the flag
+           "t_step_mean", "t_comm_mean", "oversubscribed"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
@@ -51,33 +54,69 @@ def paper_resolver(shape: str) -> str:
     return {"sphere": "analytic", "ellipsoid": "yan2010"}.get(shape, "support")
 
 
-def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int) -> dict:
-    """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps."""
-    sim = Simulation(scene_from_dict({**scene, "search": search, "resolver": resolver}), particles.copy())
+def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None) -> dict:
+    """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps.
+    With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run;
+    the phase times returned are the max over ranks, with t_step_mean and t_comm_mean beside."""
+    sc = scene_from_dict({**scene, "search": search, "resolver": resolver})
+    if comm is None:
+        sim = Simulation(sc, particles.copy())
+    else:
+        from ..parallel.simulation import ParallelSimulation
+
+        sim = ParallelSimulation(sc, particles.copy() if particles is not None else None, comm)
     sim.run(warmup)
     sim.reset_timers()
+    if comm is not None:
+        comm.Barrier()
     sim.run(steps)
-    return sim.summary()
+    s = sim.summary()
+    if comm is None:
+        return s
+    from mpi4py import MPI
+
+    keys = [k for k in s if k.startswith("t_") or k.startswith("cpu_")]
+    s["t_comm"] = sim.comm_time / max(s["steps"], 1)
+    mine = np.array([s[k] for k in keys] + [s["t_comm"]])
+    top, total = np.empty_like(mine), np.empty_like(mine)
+    comm.Allreduce(mine, top, op=MPI.MAX)
+    comm.Allreduce(mine, total, op=MPI.SUM)
+    out = dict(s, **dict(zip(keys, top[:-1])), t_comm=float(top[-1]))
+    out["t_step_mean"] = float(total[keys.index("t_step")]) / comm.Get_size()
+    out["t_comm_mean"] = float(total[-1]) / comm.Get_size()
+    for k in ("pairs", "contacts", "wall_contacts"):
+        out[k] = comm.allreduce(s[k], op=MPI.SUM)
+    return out
 
 
 def point_rows(spec: Spec, point: Point, repeats, log=None):
     """Measure `repeats` (repeat indices) of one point in this process; yields one row per repeat."""
     from .beds import settled_bed
 
-    scene, particles, info = settled_bed(point.shape, point.n, spec.seed, log=log)
+    comm = _world()
+    rank = comm.Get_rank() if comm else 0
+    bed = settled_bed(point.shape, point.n, spec.seed, log=log) if rank == 0 else None
+    scene, particles, info = comm.bcast(bed if bed is None else (bed[0], None, bed[2]), root=0) if comm else bed
+    if comm and rank == 0:
+        particles = bed[1]
     steps = spec.steps or auto_steps(point.shape, point.cg)
     for repeat in repeats:
         start = machine()
-        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup)
+        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup, comm)
+        if rank != 0:
+            continue
         denom = s["t_neighbor"] + s["t_resolution"]
         yield dict(_key(spec, point, repeat), t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"],
-                   t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=0.0, t_step=s["t_step"],
+                   t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=s.get("t_comm", 0.0),
+                   t_step=s["t_step"],
                    nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
                    contacts=s["contacts"], **metadata(), status="ok", reason="", cpu_step=s["cpu_step"],
                    cpu_neighbor=s["cpu_neighbor"], cpu_resolution=s["cpu_resolution"], cpu_force=s["cpu_force"],
                    cpu_integrate=s["cpu_integrate"], wall_contacts=s["wall_contacts"], dt=scene["dt"],
                    bed_coordination=info["coordination"], bed_packing_fraction=info["packing_fraction"],
-                   search_builds=s["search_builds"], warmup=spec.warmup, **start)
+                   search_builds=s["search_builds"], warmup=spec.warmup, **start,
+                   t_step_mean=s.get("t_step_mean", s["t_step"]), t_comm_mean=s.get("t_comm_mean", 0.0),
+                   oversubscribed=point.ranks > (start["cores"] or 1))
 
 
 def _key(spec: Spec, point: Point, repeat: int) -> dict:
@@ -87,13 +126,34 @@ def _key(spec: Spec, point: Point, repeat: int) -> dict:
 
 
 def _label(point: Point) -> str:
-    return f"{point.shape} cg={point.cg} {point.search} {point.resolver}"
+    ranks = f" ranks={point.ranks}" if point.ranks > 1 else ""
+    return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}"
+
+
+def _world():
+    """MPI.COMM_WORLD when this process is one of several mpiexec ranks, else None."""
+    import os
+
+    if int(os.environ.get("PMI_SIZE", os.environ.get("OMPI_COMM_WORLD_SIZE", "1"))) <= 1:
+        return None
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD
 
 
 def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
+    """The point's process: this Python, under the venv's mpiexec for more than one rank (bound to cores
+    unless the ranks outnumber them)."""
+    import os
+    from pathlib import Path
+
     payload = {"spec": {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec.__dict__.items()},
                "point": point.__dict__, "repeats": list(repeats)}
-    return [sys.executable, "-m", "dembench.bench.point", json.dumps(payload)]
+    cmd = [sys.executable, "-m", "dembench.bench.point", json.dumps(payload)]
+    if point.ranks > 1:
+        bind = ["-bind-to", "core"] if point.ranks <= (os.cpu_count() or 1) else []
+        cmd = [str(Path(sys.executable).parent / "mpiexec"), "-n", str(point.ranks), *bind] + cmd
+    return cmd
 
 
 def _failed(spec, point, repeats, reason):
@@ -168,4 +228,4 @@ def summarize(rows: pd.DataFrame) -> pd.DataFrame:
     cols = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts"]
     if "status" in rows.columns:
         rows = rows[rows["status"].fillna("ok") == "ok"]
-    return rows.groupby(["shape", "resolver", "cg", "search"])[cols].median().reset_index()
+    return rows.groupby(["shape", "resolver", "cg", "ranks", "search"])[cols].median().reset_index()

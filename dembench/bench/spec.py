@@ -3,11 +3,12 @@
     name = "paper-serial"                  # recorded in every row as `experiment`
     out = "results/paper_serial.csv"       # the result CSV (relative to the working directory)
     shapes = ["sphere", "ellipsoid", "poly-ellipsoid"]
-    cg = [50, 150, 500, 2000, 5000]        # particles per core (serial: the bed size)
+    cg = [50, 150, 500, 2000, 5000]        # particles per rank (weak scaling: the bed has cg x ranks), or
+    # n = [20000]                          # the bed size, split over the ranks (strong scaling)
     search = ["brute", "cells"]
     resolver = ["paper", "fast"]           # "paper" (the paper's method for the shape), "fast" (the default
                                            # resolver), or resolver names; a shape takes those it can use
-    ranks = [1]
+    ranks = [1]                            # > 1: the point runs under the venv's mpiexec
     steps = "auto"                         # timed steps per point, or an integer
     warmup = 20                            # untimed steps before them (after JIT warm-up)
     repeats = 3
@@ -31,14 +32,15 @@ RESOLVER_ALIASES = ("paper", "fast")
 @dataclass(frozen=True)
 class Point:
     shape: str
-    cg: int
+    n: int              # particles in the whole bed
     search: str
     resolver: str
     ranks: int = 1
 
     @property
-    def n(self) -> int:
-        return self.cg * self.ranks
+    def cg(self) -> int:
+        """Particles per rank."""
+        return self.n // self.ranks
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,7 @@ class Spec:
     name: str
     out: str
     shapes: tuple[str, ...]
-    cgs: tuple[int, ...]
+    cgs: tuple[int, ...]                # particles per rank (weak scaling), or () with ns
     searches: tuple[str, ...]
     resolvers: tuple[str, ...] = ("paper",)
     ranks: tuple[int, ...] = (1,)
@@ -54,6 +56,7 @@ class Spec:
     warmup: int = 20
     repeats: int = 3
     seed: int = 1
+    ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
 
     def points(self) -> list[Point]:
         """Every point of the sweep, in order: shape, cg, resolver, search, ranks (aliases resolved per
@@ -65,11 +68,12 @@ class Spec:
                 name = resolver_for(shape, r)
                 if name is not None and name not in resolvers:
                     resolvers.append(name)
-            for cg in self.cgs:
+            sizes = [(n, None) for n in self.ns] if self.ns else [(None, cg) for cg in self.cgs]
+            for n, cg in sizes:
                 for resolver in resolvers:
                     for search in self.searches:
                         for ranks in self.ranks:
-                            out.append(Point(shape, cg, search, resolver, ranks))
+                            out.append(Point(shape, n if n is not None else cg * ranks, search, resolver, ranks))
         return out
 
 
@@ -125,6 +129,8 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
     from ..search import STRATEGIES
     from ..shapes import RESOLVERS
 
+    if "n" in data and "cg" in data:
+        raise SceneError("cg and n: give one (cg: particles per rank, weak scaling; n: the bed, strong scaling)")
     t = _Table(data, "")
     spec_name = str(t.raw("name", name))
     out = t.raw("out", f"results/{spec_name}.csv")
@@ -136,7 +142,8 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
     spec = Spec(
         name=spec_name, out=out,
         shapes=_names(t, "shapes", SHAPES),
-        cgs=_ints(t, "cg", lo=2),
+        cgs=_ints(t, "cg", lo=2) if "n" not in data else (),
+        ns=_ints(t, "n", lo=2) if "n" in data else (),
         searches=_names(t, "search", tuple(STRATEGIES), ["brute", "cells"]),
         resolvers=_names(t, "resolver", RESOLVER_ALIASES + tuple(RESOLVERS), ["paper"]),
         ranks=_ints(t, "ranks", [1]),
@@ -146,8 +153,6 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         seed=t.number("seed", 1, lo=0, integer=True),
     )
     t.finish()
-    if spec.ranks != (1,):
-        raise SceneError(f"ranks = {list(spec.ranks)}: only [1] until the parallel code exists (issue 8)")
     if not spec.points():
         raise SceneError(f"resolver = {list(spec.resolvers)}: none of them resolves "
                          f"{', '.join(spec.shapes)}")
