@@ -1,9 +1,12 @@
 """The same DEM step on MPI: each rank owns the particles of its block and keeps halo copies of its
 neighbours' border particles (decomposition.py).
 
-Step on every rank: kick and drift its own particles; every UPDATE_GRID_EVERY steps re-fit the blocks to
-the global bounding box (the paper's step 9); migrate the particles whose centre left the block, with their
-contact history, to the block's owner (one all-to-all); exchange the halo in three forwarded sweeps; find
+Step on every rank: kick and drift its own particles; then, as a Verlet list does, either refresh the
+halo copies' state along the last exchange's plan (the same rows, only x, v, w, q travel) or, once some
+particle has moved more than half the halo skin since the last relayout, relayout: re-fit the blocks to
+the global bounding box (the paper's step 9), migrate the particles whose centre left the block, with their
+contact history, to the block's owner (one all-to-all) and exchange the halo in three forwarded sweeps,
+the border one largest bounding diameter plus the skin wide. Then find
 and resolve contacts among own + halo rows (pairs of two halo rows are never formed) and apply forces to
 own rows only (an own-halo contact is resolved on both ranks, identically, so no force is communicated);
 kick. Springs are kept by the lower-id body, or by the other when that one is a halo copy here, so each
@@ -25,9 +28,6 @@ from ..shapes import default_resolver
 from ..simulation import Simulation
 from .decomposition import BlockGrid, grid_dims
 
-UPDATE_GRID_EVERY = 10
-
-
 def concat(parts: list[Particles]) -> Particles:
     parts = [p for p in parts if p is not None]
     return Particles(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Particles)})
@@ -42,21 +42,23 @@ class ParallelSimulation(Simulation):
         if self.rank == 0:
             kinds = set(np.unique(particles.kind).tolist())
             resolver = scene.resolver or default_resolver(kinds)
-            width = 2.0 * float(particles.r_bound.max())
+            skin = scene.skin or 0.2 * float(particles.r_bound.max())
+            width = 2.0 * float(particles.r_bound.max()) + skin
             grid = BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width)
             grid.check_width(width)
             owner = grid.owner(particles.x)
             parts = [particles.take(np.nonzero(owner == r)[0]) for r in range(self.size)]
-            shared = (resolver, kinds, width, grid)
+            shared = (resolver, kinds, width, skin, grid)
         else:
             parts, shared = None, None
-        resolver, kinds, self.width, self.grid = comm.bcast(shared, root=0)
+        resolver, kinds, self.width, self.halo_skin, self.grid = comm.bcast(shared, root=0)
         owned = comm.scatter(parts, root=0)
         super().__init__(replace(scene, resolver=resolver), owned, comm=None)
         self.comm = comm
         self._keep_both = True
         self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
         self.comm_time = 0.0
+        self.relayouts = 0
         self._relayout(owned, [self.history.take(np.arange(owned.n))])
 
     # ---- decomposition ----------------------------------------------------------------------------
@@ -74,38 +76,63 @@ class ParallelSimulation(Simulation):
         self._previous.reserve(4 * n + 16)
         self._previous.count = 0                  # rows moved: no warm starts this step
         self.wall_contacts.reserve(max(n * self.walls.count, 1))
+        self._x_ref = self.particles.x[:self.n_owned].copy()
+        self.relayouts += 1
 
     def _exchange_halo(self, owned: Particles) -> Particles | None:
+        """The halo for own rows `owned` by three forwarded sweeps; records the plan (which rows go where
+        and where the answers land) for `_update_halo` to repeat with fresh positions."""
         MPI = self._MPI
-        held = [owned]                        # own rows, then what each sweep brought (never re-copied)
+        held, offsets = [owned], [0]           # own rows, then what each sweep brought (never re-copied)
+        self._plan = []
+        end = owned.n
         for axis in range(3):
             incoming = []
             for step in (-1, 1):
                 to = self.grid.neighbour(self.rank, axis, step)
                 frm = self.grid.neighbour(self.rank, axis, -step)
-                send = None
+                send, rows = None, np.zeros(0, dtype=np.int64)
                 if to is not None:
-                    parts = [h.take(self.grid.border_rows(h.x, self.rank, axis, step, self.width)) for h in held]
-                    send = concat(parts)
+                    local = [self.grid.border_rows(h.x, self.rank, axis, step, self.width) for h in held]
+                    send = concat([h.take(r) for h, r in zip(held, local)])
+                    rows = np.concatenate([off + r for off, r in zip(offsets, local)])
                 got = self.mpi.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
                                         source=MPI.PROC_NULL if frm is None else frm)
-                if got is not None and got.n:
+                count = got.n if got is not None else 0
+                self._plan.append((to, frm, rows, end + sum(g.n for g in incoming), count))
+                if count:
                     incoming.append(got)
-            held += incoming
+            for g in incoming:
+                offsets.append(end)
+                held.append(g)
+                end += g.n
         return concat(held[1:]) if len(held) > 1 else None
 
+    def _update_halo(self):
+        """Refresh the halo rows' state (x, v, w, q) from their owners along the recorded plan."""
+        MPI = self._MPI
+        p = self.particles
+        for to, frm, rows, start, count in self._plan:
+            send = np.concatenate([p.x[rows], p.v[rows], p.w[rows], p.q[rows]], axis=1) if to is not None \
+                else np.zeros((0, 13))
+            recv = np.empty((count, 13))
+            self.mpi.Sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
+                              recvbuf=recv, source=MPI.PROC_NULL if frm is None else frm)
+            if count:
+                sl = slice(start, start + count)
+                p.x[sl], p.v[sl], p.w[sl], p.q[sl] = recv[:, 0:3], recv[:, 3:6], recv[:, 6:9], recv[:, 9:13]
+
     def _migrate(self):
-        """Own rows whose centre left the block go to its owner with their history; returns the new own
-        particles and their history parts."""
+        """Blocks refitted to the particles' bounding box; own rows whose centre left the block go to its
+        owner with their history. Returns the new own particles and their history parts."""
         p, k = self.particles, self.n_owned
-        if self.step_count % UPDATE_GRID_EVERY == 0:
-            lo, hi = np.empty(3), np.empty(3)
-            self.mpi.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
-            self.mpi.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
-            grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
-            edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
-            if all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
-                self.grid = grid                  # else keep the old blocks: they are still valid
+        lo, hi = np.empty(3), np.empty(3)
+        self.mpi.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
+        self.mpi.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
+        grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
+        edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
+        if all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
+            self.grid = grid                      # else keep the old blocks: they are still valid
         owner = self.grid.owner(p.x[:k])
         out = []
         for r in range(self.size):
@@ -136,10 +163,17 @@ class ParallelSimulation(Simulation):
         worst = self.mpi.allreduce(int(p.id[bad]) if bad >= 0 else -1, op=self._MPI.MAX)
         if worst >= 0:
             raise InstabilityError(self.step_count, worst, "position or orientation is not finite (NaN or inf)")
-        owned, history = self._migrate()
-        self._relayout(owned, history)
+        k = self.n_owned
+        moved = float(np.sqrt(((p.x[:k] - self._x_ref) ** 2).sum(axis=1)).max()) if k else 0.0
+        if self.mpi.allreduce(moved, op=self._MPI.MAX) > 0.5 * self.halo_skin:
+            owned, history = self._migrate()
+            self._relayout(owned, history)
+            reset = True
+        else:
+            self._update_halo()                   # the same rows: only their state travels
+            reset = False
         t2 = time.perf_counter()
-        self._contacts_and_forces(reset=True)
+        self._contacts_and_forces(reset=reset)
         t3 = time.perf_counter()
         p = self.particles
         kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
