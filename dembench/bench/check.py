@@ -21,7 +21,6 @@ its band is measured again, up to RETRIES times, before it fails.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,21 +46,6 @@ RATIOS = (
     Ratio("resolution_yan2010_over_support", "higher", "resolution per candidate pair, yan2010 / support"),
     Ratio("step_over_kernels", "lower", "whole step CPU / sum of its four phases' CPU"),
 )
-
-
-def _cpu_min(fn, repeats: int, budget: float) -> float:
-    """Min over repeats of the process CPU seconds of one call, each repeat looping for >= budget s."""
-    best = math.inf
-    for _ in range(repeats):
-        calls, t0 = 0, time.process_time()
-        while True:
-            fn()
-            calls += 1
-            t = time.process_time() - t0
-            if t >= budget:
-                break
-        best = min(best, t / calls)
-    return best
 
 
 def lattice_bodies(shape: str, n: int, seed: int = 0):
@@ -128,6 +112,7 @@ def measure(quick: bool = True) -> dict:
     """{ratio name: value} measured once, interleaved, CPU time, min over >= 7 repeats."""
     from ..bench.search_bench import cloud_input
     from ..search import STRATEGIES
+    from ..search.auto import cpu_seconds_per_call
 
     repeats, budget = (7, 0.02) if quick else (15, 0.05)
     brute, cells = STRATEGIES["brute"].new(), STRATEGIES["cells"].new()
@@ -141,10 +126,10 @@ def measure(quick: bool = True) -> dict:
 
     for _ in range(repeats):                       # interleaved: one repeat of everything per round
         for n, (x, r) in clouds.items():
-            keep(("brute", n), _cpu_min(lambda: brute.pairs(x, r), 1, budget))
-            keep(("cells", n), _cpu_min(lambda: cells.pairs(x, r), 1, budget))
+            keep(("brute", n), cpu_seconds_per_call(lambda: brute.pairs(x, r), budget, 1, warm=False))
+            keep(("cells", n), cpu_seconds_per_call(lambda: cells.pairs(x, r), budget, 1, warm=False))
         for key, (fn, pairs) in timers.items():
-            keep(key, _cpu_min(fn, 1, budget) / pairs)
+            keep(key, cpu_seconds_per_call(fn, budget, 1, warm=False) / pairs)
         sim.reset_timers()
         sim.run(20 if quick else 50)
         keep("step", sim.cpu_time / sum(sim.cpu_timers.values()))

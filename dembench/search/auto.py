@@ -42,9 +42,11 @@ def calibration_cloud(n: int, spread: float, seed: int = 0):
     return rng.uniform(0.0, side, (n, 3)), r
 
 
-def _cpu_time(fn, budget=0.02, repeats=5):
-    """Min over repeats of the CPU time of one call, each repeat looping for at least `budget` s."""
-    fn()
+def cpu_seconds_per_call(fn, budget=0.02, repeats=5, warm=True):
+    """Min over repeats of the process CPU seconds of one call of fn, each repeat looping for at least
+    `budget` s (warm: one untimed call first)."""
+    if warm:
+        fn()
     best = math.inf
     for _ in range(repeats):
         calls, t0 = 0, time.process_time()
@@ -67,7 +69,7 @@ def measure_calibration() -> dict:
         clouds = [calibration_cloud(n, spread) for n in CAL_N]
         for name in CANDIDATES:
             s = STRATEGIES[name].new()
-            seconds[name].append([_cpu_time(lambda: s.pairs(x, r)) for x, r in clouds])
+            seconds[name].append([cpu_seconds_per_call(lambda: s.pairs(x, r)) for x, r in clouds])
     return {"n": list(CAL_N), "spread": list(CAL_SPREAD), "seconds": seconds, "host": socket.gethostname(),
             "version": __version__}
 
