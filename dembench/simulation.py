@@ -199,6 +199,7 @@ class Simulation:
         cm["resolution"] += c2 - c1
         cm["force"] += c3 - c2
         self._elastic = e_pair + e_wall
+        self._pairs = pairs
         self.counters["pairs"] += pairs.shape[0]
         self.counters["contacts"] += con.count
         self.counters["wall_contacts"] += wcon.count

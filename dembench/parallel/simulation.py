@@ -174,6 +174,9 @@ class ParallelSimulation(Simulation):
             reset = False
         t2 = time.perf_counter()
         self._contacts_and_forces(reset=reset)
+        k, con = self.n_owned, self.contacts     # a pair with a halo row is counted on both ranks: half here
+        self.counters["pairs"] -= 0.5 * int(np.count_nonzero(self._pairs[:, 1] >= k))
+        self.counters["contacts"] -= 0.5 * int(np.count_nonzero(con.j[:con.count] >= k))
         t3 = time.perf_counter()
         p = self.particles
         kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
