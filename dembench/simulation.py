@@ -10,7 +10,6 @@ A run that goes unstable raises InstabilityError naming the step, the particle a
 """
 from __future__ import annotations
 
-import copy
 import math
 import time
 from dataclasses import replace
@@ -278,11 +277,15 @@ class Simulation:
                                    f"{self.critical.dt:.3g} s)")
 
     def warm_up(self):
-        """Compile every kernel the step uses by stepping a throwaway copy, so no JIT lands in a timer."""
-        if not self._warm:
-            clone = copy.deepcopy(self)
+        """Compile every kernel the step uses by stepping a throwaway run of a few of the particles (one of
+        each kind at least: the kernels' types, not the sizes, decide what is compiled), so no JIT lands
+        in a timer and no second copy of a large scene is ever made."""
+        if not self._warm and self.n_owned:
+            p = self.particles.take(slice(0, self.n_owned))
+            kinds = np.unique(p.kind, return_index=True)[1]
+            rows = np.unique(np.concatenate([np.arange(min(p.n, 64)), kinds])).astype(np.int64)
+            clone = Simulation(replace(self.scene, max_overlap=1.0, allow_unstable=True), p.take(rows))
             clone._warm = True
-            clone.scene = replace(clone.scene, max_overlap=1.0)
             try:
                 clone.run(1)
             except InstabilityError:

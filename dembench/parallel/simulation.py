@@ -193,16 +193,6 @@ class ParallelSimulation(Simulation):
         super().reset_timers()
         self.comm_time = 0.0
 
-    def warm_up(self):
-        """Compile the kernels on a serial copy of this rank's particles (no communication in a JIT run)."""
-        if not self._warm:
-            try:
-                Simulation(replace(self.scene, max_overlap=1.0), self.particles.take(slice(0, self.n_owned))).run(1)
-            except Exception:      # noqa: BLE001 - a throwaway run; the real one reports its own errors
-                pass
-            self._warm = True
-        return self
-
     # ---- reductions ---------------------------------------------------------------------------------
     def _sum_over_ranks(self, values):
         total = np.empty(len(values))
