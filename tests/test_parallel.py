@@ -117,4 +117,5 @@ def test_a_sweep_point_on_two_ranks_runs_under_mpiexec_and_records_its_comm_time
     assert (one.n, one.ranks, two.n, two.ranks, two.cg) == (40, 1, 80, 2, 40)
     assert one.t_comm == 0.0 and two.t_comm > 0.0 and two.t_comm_mean > 0.0
     assert two.pairs >= two.contacts > 0
+    assert one.peak_mb > 50 and two.peak_mb >= two.peak_mb_mean > 50       # MB per process, per rank
     assert two.t_step >= two.t_step_mean > 0.0

@@ -35,7 +35,9 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
            "wall_contacts", "dt", "bed_coordination", "bed_packing_fraction", "search_builds", "warmup",
            "cores", "load_avg", "python", "numpy", "numba",
            # MPI points: the phase times above are the max over ranks; these the mean, and the flag
-           "t_step_mean", "t_comm_mean", "oversubscribed"]
+           "t_step_mean", "t_comm_mean", "oversubscribed",
+           # peak resident memory of the point's process (MB; MPI: the largest rank's and the mean)
+           "peak_mb", "peak_mb_mean"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
@@ -71,6 +73,7 @@ def measure(scene: dict, particles, search: str, resolver: str, steps: int, warm
         comm.Barrier()
     sim.run(steps)
     s = sim.summary()
+    s["peak_mb"] = _peak_mb()
     if comm is None:
         return s
     from mpi4py import MPI
@@ -86,7 +89,22 @@ def measure(scene: dict, particles, search: str, resolver: str, steps: int, warm
     out["t_comm_mean"] = float(total[-1]) / comm.Get_size()
     for k in ("pairs", "contacts", "wall_contacts"):
         out[k] = comm.allreduce(s[k], op=MPI.SUM)
+    out["peak_mb"] = comm.allreduce(s["peak_mb"], op=MPI.MAX)
+    out["peak_mb_mean"] = comm.allreduce(s["peak_mb"], op=MPI.SUM) / comm.Get_size()
     return out
+
+
+def _peak_mb() -> float:
+    """This process's peak resident set so far (MB; Linux /proc, else ru_maxrss)."""
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def point_rows(spec: Spec, point: Point, repeats, log=None):
@@ -116,7 +134,8 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
                    bed_coordination=info["coordination"], bed_packing_fraction=info["packing_fraction"],
                    search_builds=s["search_builds"], warmup=spec.warmup, **start,
                    t_step_mean=s.get("t_step_mean", s["t_step"]), t_comm_mean=s.get("t_comm_mean", 0.0),
-                   oversubscribed=point.ranks > (start["cores"] or 1))
+                   oversubscribed=point.ranks > (start["cores"] or 1), peak_mb=s["peak_mb"],
+                   peak_mb_mean=s.get("peak_mb_mean", s["peak_mb"]))
 
 
 def _key(spec: Spec, point: Point, repeat: int) -> dict:
