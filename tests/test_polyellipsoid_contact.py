@@ -42,15 +42,29 @@ def _touching(q1, q2, u):
     return -c1 + s1 - s2 + c2
 
 
+def _octant(R, u):
+    v = R.T @ u
+    return int((v[0] < 0) + 2 * (v[1] < 0) + 4 * (v[2] < 0)), float(np.abs(v).min())
+
+
+def _facing(rng, o1, o2):
+    """Random orientations q1, q2 and a unit normal u with body 1 presenting octant o1 along u and body 2
+    octant o2 along -u, u at least 0.15 from every octant plane (so small overlaps keep the octants)."""
+    while True:
+        q1, q2, u = rng.normal(size=4), rng.normal(size=4), rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        (a, ma), (b, mb) = _octant(_R(q1), u), _octant(_R(q2), -u)
+        if (a, b) == (o1, o2) and min(ma, mb) > 0.15:
+            return q1, q2, u
+
+
 @pytest.mark.slow
 def test_poly_support_matches_reference_on_every_octant_pair():
     rng = np.random.default_rng(21)
     seen = set()
     worst = 0.0
     for trial in range(64):
-        q1, q2 = rng.normal(size=4), rng.normal(size=4)
-        u = rng.normal(size=3)
-        u /= np.linalg.norm(u)
+        q1, q2, u = _facing(rng, *divmod(trial, 8))        # every (octant 1, octant 2) pair once
         x_touch = _touching(q1, q2, u)
         w = x_touch / np.linalg.norm(x_touch)
         rel = (1e-2, 1e-4, 1e-6, 1e-8)[trial % 4]
@@ -67,7 +81,7 @@ def test_poly_support_matches_reference_on_every_octant_pair():
         x_apart = x_touch + 1e-8 * POLY.min() / float(np.dot(u, w)) * w
         assert contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x_apart,
                        method="support") is None, f"trial {trial}: spurious contact 1e-8 apart"
-    assert len(seen) >= 20, f"only {len(seen)} octant pairs exercised"
+    assert len(seen) == 64, f"only {len(seen)} octant pairs exercised"
     print(f"worst relative depth error {worst:.1e} over {len(seen)} octant pairs")
 
 
