@@ -6,27 +6,13 @@ from pathlib import Path
 
 import click
 
-from .bench.beds import SHAPE_AXES
 from .config import SceneError
 from .search import STRATEGIES
-from .shapes import RESOLVERS
 
 
 def _err(msg: str, code: int):
     click.echo(f"dembench: {msg}", err=True)
     sys.exit(code)
-
-
-def _world():
-    """MPI.COMM_WORLD when launched by mpiexec on more than one rank, else None (MPI is not initialised
-    for a serial run)."""
-    import os
-
-    if int(os.environ.get("PMI_SIZE", os.environ.get("OMPI_COMM_WORLD_SIZE", "1"))) <= 1:
-        return None
-    from mpi4py import MPI
-
-    return MPI.COMM_WORLD if MPI.COMM_WORLD.Get_size() > 1 else None
 
 
 def _abort(comm, exc, code: int):
@@ -132,7 +118,9 @@ def run(scene, steps, search):
     from .scene import build_particles
     from .simulation import InstabilityError, Simulation
 
-    comm = _world()
+    from .parallel import world
+
+    comm = world()
     rank = comm.Get_rank() if comm else 0
     try:
         sc = scene_from_toml(scene)             # every rank reads it: a bad file fails on all alike

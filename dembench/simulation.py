@@ -52,7 +52,7 @@ class Simulation:
     """
 
     def __init__(self, scene: Scene, particles: Particles, comm=None):
-        if comm is not None and comm.Get_size() > 1:
+        if comm is not None and comm.Get_size() > 1 and type(self) is Simulation:
             raise SceneError(f"comm: {comm.Get_size()} ranks given to Simulation; build a parallel run with "
                              "Simulation.from_dict(data, comm=comm) (or dembench.parallel.ParallelSimulation)")
         kinds = set(np.unique(particles.kind).tolist())
@@ -86,6 +86,7 @@ class Simulation:
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.cpu_timers = dict.fromkeys(PHASES, 0.0)   # process CPU time per phase
         self.wall_time = 0.0          # whole steps, phases and the driver between them
+        self.comm_time = 0.0          # halo exchange and migration (MPI)
         self.cpu_time = 0.0
         self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0,
                          "search_builds": 0}
@@ -198,9 +199,12 @@ class Simulation:
         cm["resolution"] += c2 - c1
         cm["force"] += c3 - c2
         self._elastic = e_pair + e_wall
-        self._pairs = pairs
-        self.counters["pairs"] += pairs.shape[0]
-        self.counters["contacts"] += con.count
+        n_pairs, n_contacts = pairs.shape[0], con.count
+        if self.n_owned < p.n:             # MPI: a pair with a halo row is counted on both ranks, half here
+            n_pairs -= 0.5 * int(np.count_nonzero(pairs[:, 1] >= self.n_owned))
+            n_contacts -= 0.5 * int(np.count_nonzero(con.j[:con.count] >= self.n_owned))
+        self.counters["pairs"] += n_pairs
+        self.counters["contacts"] += n_contacts
         self.counters["wall_contacts"] += wcon.count
         self._check_overlap(worst, worst_c, wworst, wworst_c)
 
@@ -248,21 +252,34 @@ class Simulation:
         t1, c1 = time.perf_counter(), time.process_time()
         self.step_count += 1
         self.time += dt
-        if bad >= 0:
-            raise InstabilityError(self.step_count, int(p.id[bad]),
-                                   "position or orientation is not finite (NaN or inf)")
-        self._contacts_and_forces(reset=False)
-        t2, c2 = time.perf_counter(), time.process_time()
+        self._stop_if_not_finite(bad)
+        reset = self._exchange()
+        t2 = time.perf_counter()
+        self._contacts_and_forces(reset=reset)
+        t3, c3 = time.perf_counter(), time.process_time()
+        p = self.particles                 # an exchange may have laid the rows out anew
         kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
              self.scene.local_damping)
-        t3, c3 = time.perf_counter(), time.process_time()
-        self.cpu_time += c3 - c0
-        self.wall_time += t3 - t0
-        self.timers["integrate"] += (t1 - t0) + (t3 - t2)
-        self.cpu_timers["integrate"] += (c1 - c0) + (c3 - c2)
+        t4, c4 = time.perf_counter(), time.process_time()
+        self.cpu_time += c4 - c0
+        self.wall_time += t4 - t0
+        self.comm_time += t2 - t1
+        self.timers["integrate"] += (t1 - t0) + (t4 - t3)
+        self.cpu_timers["integrate"] += (c1 - c0) + (c4 - c3)
         self.counters["steps"] += 1
         if self.step_count % ENERGY_CHECK_EVERY == 0:
             self._check_energy()
+
+    def _stop_if_not_finite(self, bad: int):
+        """Stop when the motion update left row `bad` (>= 0) with a non-finite state."""
+        if bad >= 0:
+            raise InstabilityError(self.step_count, int(self.particles.id[bad]),
+                                   "position or orientation is not finite (NaN or inf)")
+
+    def _exchange(self) -> bool:
+        """Between the motion update and the forces: halo and migration under MPI (see parallel/);
+        serially nothing. Returns True when the rows were laid out anew (forces must be reset)."""
+        return False
 
     def _check_energy(self):
         e = self.energy()
@@ -297,7 +314,7 @@ class Simulation:
         """Zero the phase timers and counters (e.g. after warm-up steps that should not be measured)."""
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.cpu_timers = dict.fromkeys(PHASES, 0.0)
-        self.wall_time = self.cpu_time = 0.0
+        self.wall_time = self.cpu_time = self.comm_time = 0.0
         for k in self.counters:
             self.counters[k] = 0
 

@@ -1,6 +1,5 @@
 """Sweeps that are interrupted (SIGINT, SIGKILL) finish on rerun with no row lost or duplicated; a point
 that fails is recorded with its reason and the sweep goes on."""
-import os
 import signal
 import subprocess
 import sys

@@ -111,12 +111,15 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
     """Measure `repeats` (repeat indices) of one point in this process; yields one row per repeat."""
     from .beds import settled_bed
 
-    comm = _world()
+    from ..parallel import world
+
+    comm = world()
     rank = comm.Get_rank() if comm else 0
-    bed = settled_bed(point.shape, point.n, spec.seed, log=log) if rank == 0 else None
-    scene, particles, info = comm.bcast(bed if bed is None else (bed[0], None, bed[2]), root=0) if comm else bed
-    if comm and rank == 0:
-        particles = bed[1]
+    scene = particles = info = None
+    if rank == 0:                 # the bed is read (or deposited) once; the particles are scattered later
+        scene, particles, info = settled_bed(point.shape, point.n, spec.seed, log=log)
+    if comm:
+        scene, info = comm.bcast((scene, info), root=0)
     steps = spec.steps or auto_steps(point.shape, point.cg)
     for repeat in repeats:
         start = machine()
@@ -147,17 +150,6 @@ def _key(spec: Spec, point: Point, repeat: int) -> dict:
 def _label(point: Point) -> str:
     ranks = f" ranks={point.ranks}" if point.ranks > 1 else ""
     return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}"
-
-
-def _world():
-    """MPI.COMM_WORLD when this process is one of several mpiexec ranks, else None."""
-    import os
-
-    if int(os.environ.get("PMI_SIZE", os.environ.get("OMPI_COMM_WORLD_SIZE", "1"))) <= 1:
-        return None
-    from mpi4py import MPI
-
-    return MPI.COMM_WORLD
 
 
 def _child_command(spec: Spec, point: Point, repeats) -> list[str]:

@@ -17,7 +17,6 @@ the others None.
 """
 from __future__ import annotations
 
-import time
 from dataclasses import fields, replace
 
 import numpy as np
@@ -37,7 +36,7 @@ class ParallelSimulation(Simulation):
     def __init__(self, scene, particles: Particles | None, comm, dims=None):
         from mpi4py import MPI
 
-        self.mpi, self._MPI = comm, MPI
+        self._MPI = MPI
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
         if self.rank == 0:
             kinds = set(np.unique(particles.kind).tolist())
@@ -53,11 +52,9 @@ class ParallelSimulation(Simulation):
             parts, shared = None, None
         resolver, kinds, self.width, self.halo_skin, self.grid = comm.bcast(shared, root=0)
         owned = comm.scatter(parts, root=0)
-        super().__init__(replace(scene, resolver=resolver), owned, comm=None)
-        self.comm = comm
+        super().__init__(replace(scene, resolver=resolver), owned, comm=comm)
         self._keep_both = True
         self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
-        self.comm_time = 0.0
         self.relayouts = 0
         self._relayout(owned, [self.history.take(np.arange(owned.n))])
 
@@ -96,7 +93,7 @@ class ParallelSimulation(Simulation):
                     local = [self.grid.border_rows(h.x, self.rank, axis, step, self.width) for h in held]
                     send = concat([h.take(r) for h, r in zip(held, local)])
                     rows = np.concatenate([off + r for off, r in zip(offsets, local)])
-                got = self.mpi.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
+                got = self.comm.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
                                         source=MPI.PROC_NULL if frm is None else frm)
                 count = got.n if got is not None else 0
                 self._plan.append((to, frm, rows, end + sum(g.n for g in incoming), count))
@@ -116,7 +113,7 @@ class ParallelSimulation(Simulation):
             send = np.concatenate([p.x[rows], p.v[rows], p.w[rows], p.q[rows]], axis=1) if to is not None \
                 else np.zeros((0, 13))
             recv = np.empty((count, 13))
-            self.mpi.Sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
+            self.comm.Sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
                               recvbuf=recv, source=MPI.PROC_NULL if frm is None else frm)
             if count:
                 sl = slice(start, start + count)
@@ -127,8 +124,8 @@ class ParallelSimulation(Simulation):
         owner with their history. Returns the new own particles and their history parts."""
         p, k = self.particles, self.n_owned
         lo, hi = np.empty(3), np.empty(3)
-        self.mpi.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
-        self.mpi.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
+        self.comm.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
+        self.comm.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
         grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
         edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
         if all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
@@ -138,7 +135,7 @@ class ParallelSimulation(Simulation):
         for r in range(self.size):
             rows = np.nonzero(owner == r)[0]
             out.append(None if r == self.rank else (p.take(rows), self.history.take(rows)))
-        got = self.mpi.alltoall(out)
+        got = self.comm.alltoall(out)
         stay = np.nonzero(owner == self.rank)[0]
         arrived = [g for g in got if g is not None and g[0].n]
         if len(stay) == k and not arrived:    # nobody left or came: the own rows as they are
@@ -148,64 +145,36 @@ class ParallelSimulation(Simulation):
         history = [self.history.take(stay)] + [g[1] for g in arrived]
         return concat(owned), history
 
-    # ---- the step -----------------------------------------------------------------------------------
-    def _step(self):
-        from ..physics.integrate import kick, kick_drift
-        from ..simulation import ENERGY_CHECK_EVERY, InstabilityError
+    # ---- the step's MPI parts ------------------------------------------------------------------------
+    def _stop_if_not_finite(self, bad: int):
+        from ..simulation import InstabilityError
 
-        p, dt = self.particles, self.scene.dt
-        t0 = time.perf_counter()
-        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt,
-                         self.n_owned, self.scene.local_damping)
-        t1 = time.perf_counter()
-        self.step_count += 1
-        self.time += dt
-        worst = self.mpi.allreduce(int(p.id[bad]) if bad >= 0 else -1, op=self._MPI.MAX)
+        worst = self.comm.allreduce(int(self.particles.id[bad]) if bad >= 0 else -1, op=self._MPI.MAX)
         if worst >= 0:
             raise InstabilityError(self.step_count, worst, "position or orientation is not finite (NaN or inf)")
-        k = self.n_owned
-        moved = float(np.sqrt(((p.x[:k] - self._x_ref) ** 2).sum(axis=1)).max()) if k else 0.0
-        if self.mpi.allreduce(moved, op=self._MPI.MAX) > 0.5 * self.halo_skin:
-            owned, history = self._migrate()
-            self._relayout(owned, history)
-            reset = True
-        else:
-            self._update_halo()                   # the same rows: only their state travels
-            reset = False
-        t2 = time.perf_counter()
-        self._contacts_and_forces(reset=reset)
-        k, con = self.n_owned, self.contacts     # a pair with a halo row is counted on both ranks: half here
-        self.counters["pairs"] -= 0.5 * int(np.count_nonzero(self._pairs[:, 1] >= k))
-        self.counters["contacts"] -= 0.5 * int(np.count_nonzero(con.j[:con.count] >= k))
-        t3 = time.perf_counter()
-        p = self.particles
-        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
-             self.scene.local_damping)
-        t4 = time.perf_counter()
-        self.wall_time += t4 - t0
-        self.comm_time += t2 - t1
-        self.timers["integrate"] += (t1 - t0) + (t4 - t3)
-        self.counters["steps"] += 1
-        if self.step_count % ENERGY_CHECK_EVERY == 0:
-            self._check_energy()
 
-    def reset_timers(self):
-        super().reset_timers()
-        self.comm_time = 0.0
+    def _exchange(self) -> bool:
+        p, k = self.particles, self.n_owned
+        moved = float(np.sqrt(((p.x[:k] - self._x_ref) ** 2).sum(axis=1)).max()) if k else 0.0
+        if self.comm.allreduce(moved, op=self._MPI.MAX) > 0.5 * self.halo_skin:
+            self._relayout(*self._migrate())
+            return True
+        self._update_halo()                       # the same rows: only their state travels
+        return False
 
     # ---- reductions ---------------------------------------------------------------------------------
     def _sum_over_ranks(self, values):
         total = np.empty(len(values))
-        self.mpi.Allreduce(np.array(values, dtype=np.float64), total, op=self._MPI.SUM)
+        self.comm.Allreduce(np.array(values, dtype=np.float64), total, op=self._MPI.SUM)
         return tuple(float(v) for v in total)
 
     def _critical_step(self):
-        p = self.particles if hasattr(self, "particles") else None
-        smallest = p.axes.min(axis=1) if p is not None and p.n else np.array([np.inf])
+        p = self.particles
+        smallest = p.axes.min(axis=1) if p.n else np.array([np.inf])
         k = int(np.argmin(smallest))
-        local = (float(smallest[k]), float(p.mass[k]) if p is not None and p.n else 0.0)
-        body = min(self.mpi.allgather(local))
-        speed = 2.0 * self.mpi.allreduce(float(np.sqrt((p.v ** 2).sum(axis=1)).max()) if p.n else 0.0,
+        local = (float(smallest[k]), float(p.mass[k]) if p.n else 0.0)
+        body = min(self.comm.allgather(local))
+        speed = 2.0 * self.comm.allreduce(float(np.sqrt((p.v ** 2).sum(axis=1)).max()) if p.n else 0.0,
                                          op=self._MPI.MAX)
         box = self.scene.box
         if box is not None:
@@ -217,7 +186,7 @@ class ParallelSimulation(Simulation):
         from ..simulation import ENERGY_BLOWUP_FACTOR
 
         e = self.energy()
-        mass = self.mpi.allreduce(float(self.particles.mass[:self.n_owned].sum()), op=self._MPI.SUM)
+        mass = self.comm.allreduce(float(self.particles.mass[:self.n_owned].sum()), op=self._MPI.SUM)
         box = self.scene.box
         drop = float(np.max(np.asarray(box.hi) - np.asarray(box.lo))) if box is not None else 1.0
         return ENERGY_BLOWUP_FACTOR * (e["kinetic"] + e["elastic"] + mass * float(np.linalg.norm(self.g)) * drop) \
@@ -229,9 +198,9 @@ class ParallelSimulation(Simulation):
         i, j = con.i[:con.count], con.j[:con.count]
         both = int(np.count_nonzero((i < k) & (j < k)))
         half = con.count - both
-        return int(round(self.mpi.allreduce(both + 0.5 * half, op=self._MPI.SUM)))
+        return int(round(self.comm.allreduce(both + 0.5 * half, op=self._MPI.SUM)))
 
     def gather(self) -> Particles | None:
         """All particles sorted by id on rank 0 (None elsewhere)."""
-        parts = self.mpi.gather(self.particles.take(slice(0, self.n_owned)), root=0)
+        parts = self.comm.gather(self.particles.take(slice(0, self.n_owned)), root=0)
         return concat(parts).sorted_by_id() if self.rank == 0 else None

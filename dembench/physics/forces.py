@@ -122,28 +122,19 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
                                           e_star, g_star, gamma, mu, dt, tangential)
         energy += e if (i < n_owned and j < n_owned) else 0.5 * e    # a halo pair is also counted next door
         if track:
-            s = n_count[owner]
-            n_count[owner] = s + 1
-            if s + 1 > need:
-                need = s + 1
-            if s < slots:
-                n_partner[owner, s] = other
-                n_spring[owner, s, 0] = sign * xi[0]
-                n_spring[owner, s, 1] = sign * xi[1]
-                n_spring[owner, s, 2] = sign * xi[2]
-                n_radius[owner, s] = radius[c]
             second = high if owner == low else low
-            if keep_both and second < n_owned:
-                s = n_count[second]
-                n_count[second] = s + 1
+            for body in range(2 if keep_both and second < n_owned else 1):
+                row, partner = (owner, other) if body == 0 else (second, ids[owner])
+                s = n_count[row]
+                n_count[row] = s + 1
                 if s + 1 > need:
                     need = s + 1
                 if s < slots:
-                    n_partner[second, s] = ids[owner]
-                    n_spring[second, s, 0] = sign * xi[0]
-                    n_spring[second, s, 1] = sign * xi[1]
-                    n_spring[second, s, 2] = sign * xi[2]
-                    n_radius[second, s] = radius[c]
+                    n_partner[row, s] = partner
+                    n_spring[row, s, 0] = sign * xi[0]
+                    n_spring[row, s, 1] = sign * xi[1]
+                    n_spring[row, s, 2] = sign * xi[2]
+                    n_radius[row, s] = radius[c]
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx
         ft_out[c, 1] = fy - fn * ny
