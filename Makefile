@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables bench-search peer peer-ellipsoid resolver-cost clean
+.PHONY: install test check-update tables parallel bench-search peer peer-ellipsoid resolver-cost clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -27,6 +27,14 @@ check-update:
 tables:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_serial.toml
 	for k in 1 2 3 4 5; do $(VENV)/bin/dembench table $$k --from results/paper_serial.csv > /dev/null; done
+
+# Strong and weak scaling on 1 and 2 ranks (issue 8): the sweeps of experiments/parallel_strong.toml and
+# parallel_weak.toml (they resume) and Tables 6 and 7 under results/tables/.
+parallel:
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong.toml
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak.toml
+	$(VENV)/bin/dembench table 6 --from results/parallel_strong.csv > /dev/null
+	$(VENV)/bin/dembench table 7 --from results/parallel_weak.csv > /dev/null
 
 # Every neighbor search and the peer libraries (install them: pip install -e '.[peers]') on the same inputs
 # (issue 5); results/search_bench.csv and .md. Resumes: delete the CSV to remeasure everything.

@@ -110,15 +110,19 @@ def main():
 @click.argument("scene", type=click.Path(dir_okay=False))
 @click.option("--steps", type=click.IntRange(min=0), default=None, help="steps to run (default: the scene's)")
 @click.option("--search", type=click.Choice(list(STRATEGIES)), default=None, help="override the scene's search")
-def run(scene, steps, search):
+@click.option("--output", type=click.Path(dir_okay=False), default=None,
+              help="HDF5 file the particles' state is written to (atomically replaced) every --every steps "
+                   "and at the end; under MPI gathered to rank 0 only then")
+@click.option("--every", type=click.IntRange(min=1), default=None, help="steps between writes of --output "
+              "[default: only at the end]")
+def run(scene, steps, search, output, every):
     """Run a scene file (TOML) and print a summary."""
     from dataclasses import replace
 
     from .config import scene_from_toml
     from .scene import build_particles
-    from .simulation import InstabilityError, Simulation
-
     from .parallel import world
+    from .simulation import COMM_PHASES, InstabilityError, Simulation
 
     comm = world()
     rank = comm.Get_rank() if comm else 0
@@ -129,14 +133,25 @@ def run(scene, steps, search):
     except SceneError as exc:
         _err(str(exc), 2) if rank == 0 else sys.exit(2)
     total = sc.steps if steps is None else steps
-    every = max(total // 200, 1)
+    between = every or max(total, 1)
+    written = 0
     try:
         sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
         n = comm.allreduce(sim.n_owned) if comm else sim.particles.n
         label = f"{sc.name} ({n} particles, {sc.search}" + (f", {comm.Get_size()} ranks)" if comm else ")")
         with _Progress(total, label, echo_updates=rank == 0) as bar:
-            sim.run(total, progress=lambda k: bar.update(k) if rank == 0 else None,
-                    progress_every=every if bar.tty else max(total // 10, 1))
+            done = 0
+            while done < total:
+                chunk = min(between - done % between, total - done)
+                sim.run(chunk, progress=lambda k, d=done: bar.update(d + k) if rank == 0 else None,
+                        progress_every=max(total // 200, 1) if bar.tty else max(total // 10, 1))
+                done += chunk
+                if output and (done % between == 0 or done == total):
+                    _write_state(sim, output, sc.name, rank)
+                    written += 1
+            if output and total == 0:
+                _write_state(sim, output, sc.name, rank)
+                written += 1
     except (SceneError, InstabilityError) as exc:
         _abort(comm, exc, 2 if isinstance(exc, SceneError) else 3)
     except Exception as exc:                  # noqa: BLE001 - one rank's failure must end them all
@@ -145,17 +160,31 @@ def run(scene, steps, search):
     if rank != 0:
         return
     steps_per_s = 1.0 / s["t_step"] if s["t_step"] > 0 else float("inf")
-    ranks = f", {comm.Get_size()} ranks (rank 0's phase times; halo and migration {sim.comm_time / max(s['steps'], 1) * 1e6:.1f} us per step)" \
-        if comm else ""
+    ranks = f", {comm.Get_size()} ranks (rank 0's times)" if comm else ""
     click.echo(f"scene        {sc.name}: {n} particles, {s['steps']} steps of {sc.dt:.3g} s "
                f"(critical {sim.critical.dt:.3g} s), search {sc.search}{ranks}")
     click.echo(f"speed        {steps_per_s:.1f} steps/s, {s['t_step'] / max(n, 1) * 1e6:.3f} "
                f"us per particle-step")
     click.echo("phase times  " + ", ".join(f"{k} {s['t_' + k] * 1e6:.1f} us" for k in
                                            ("neighbor", "resolution", "force", "integrate")) + " per step")
+    if comm:
+        click.echo("communication " + ", ".join(f"{k} {s['t_' + k] * 1e6:.1f} us" for k in COMM_PHASES)
+                   + " per step")
     click.echo(f"contacts     {s['contacts']:.1f} particle-particle and {s['wall_contacts']:.1f} wall per step "
                f"(candidate pairs {s['pairs']:.1f})")
     click.echo(f"energy       kinetic {s['kinetic']:.4g} J; max overlap {s['max_overlap']:.3g} of the smaller radius")
+    if output:
+        click.echo(f"output       {written} writes of the state to {output}")
+
+
+def _write_state(sim, path: str, name: str, rank: int):
+    """The whole state, gathered to rank 0 (a collective under MPI), written atomically to `path`."""
+    from .io.hdf5 import write_particles
+    from .io.meta import metadata
+
+    state = sim.gather()
+    if rank == 0:
+        write_particles(path, state, {"scene": name, "step": sim.step_count, "time": sim.time, **metadata()})
 
 
 @main.command()
@@ -185,7 +214,32 @@ def run(scene, steps, search):
 def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
           force):
     """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
-    point; write sweep rows."""
+    point; write sweep rows. Under mpiexec, rank 0 drives the sweep and the other ranks sleep until it
+    ends (each point is still a job of its own, with its own ranks)."""
+    from .parallel import wait_for_all, world
+
+    comm = world()
+    if comm is not None and comm.Get_rank() != 0:
+        wait_for_all(comm)
+        return
+    try:
+        _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment,
+               out, force)
+    except SystemExit as exc:
+        if comm is not None and exc.code:
+            sys.stderr.flush()
+            comm.Abort(int(exc.code))
+        raise
+    except Exception as exc:              # noqa: BLE001 - the sleeping ranks must not be left waiting
+        if comm is None:
+            raise
+        _abort(comm, exc, 1)
+    if comm is not None:
+        wait_for_all(comm)
+
+
+def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
+           force):
     from .bench.runner import summarize
     from .bench.runner import sweep as run_sweep
     from .bench.spec import spec_from_dict
@@ -229,32 +283,42 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
     click.echo(f"rows in {spec.out}", err=True)
 
 
-def _latest_sweep_csv() -> Path | None:
-    """The most recently written CSV under results/ with sweep rows (experiment and t_step columns)."""
+def _latest_sweep_csv(number: int) -> Path | None:
+    """The most recently written CSV under results/ with sweep rows (experiment and t_step columns) fit for
+    Table `number`: one-rank rows for 1-5, strong- (6) or weak-scaling (7) rows with several ranks."""
+    from .io.store import read_rows
+
     found = []
     for path in Path("results").glob("*.csv"):
         with open(path) as fh:
             head = fh.readline().strip().split(",")
-        if "experiment" in head and "t_step" in head:
-            found.append((path.stat().st_mtime, path))
+        if "experiment" not in head or "t_step" not in head:
+            continue
+        if number in (6, 7):
+            rows = read_rows(path)
+            mode = "strong" if number == 6 else "weak"
+            if "scaling" not in rows.columns or not ((rows["scaling"] == mode) & (rows["ranks"] > 1)).any():
+                continue
+        found.append((path.stat().st_mtime, path))
     return max(found)[1] if found else None
 
 
 @main.command("table")
-@click.argument("number", type=click.IntRange(1, 5))
+@click.argument("number", type=click.IntRange(1, 7))
 @click.option("--from", "sources", multiple=True, type=click.Path(exists=True, dir_okay=False),
               help="sweep CSVs (repeatable) [default: the most recently written one under results/]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/tables", show_default=True,
               help="where tableN.md is written")
 def table_cmd(number, sources, out_dir):
-    """Print the paper's Table NUMBER (1-5) rebuilt from sweep rows, the paper's values beside ours."""
+    """Print Table NUMBER rebuilt from sweep rows: the paper's 1-5 (serial) and 6 (strong scaling) with the
+    paper's values beside ours, and 7 (weak scaling)."""
     import pandas as pd
 
     from .io.store import atomic_write_text, read_rows
     from .report import table
 
     if not sources:
-        latest = _latest_sweep_csv()
+        latest = _latest_sweep_csv(number)
         if latest is None:
             _err("no sweep CSV under results/: run `dembench sweep` first or give --from", 2)
         sources = (latest,)

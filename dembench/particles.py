@@ -212,5 +212,11 @@ class Particles:
         """A new Particles holding rows `index` (int array or slice), copied."""
         return Particles(**{f.name: getattr(self, f.name)[index].copy() for f in fields(self)})
 
+    @classmethod
+    def concat(cls, parts) -> "Particles":
+        """One Particles holding the rows of `parts` in order (None entries skipped)."""
+        parts = [p for p in parts if p is not None]
+        return cls(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(cls)})
+
     def sorted_by_id(self) -> "Particles":
         return self.take(np.argsort(self.id, kind="stable"))

@@ -1,12 +1,16 @@
-"""The paper's serial Tables 1-5 rebuilt from sweep rows, the paper's numbers beside ours.
+"""The paper's Tables 1-6 rebuilt from sweep rows, the paper's numbers beside ours, and a weak-scaling
+Table 7 (the paper shows weak scaling only as Figs. 17-18).
 
     Table 1  NSF = T_neighbor / (T_neighbor + T_resolution), %
     Table 2  overall serial time per step, and the O(n^2) / O(n) ratio brute / cells
     Table 3  neighbor-estimate time per step, and brute / cells
     Table 4  contact-resolution time per step
     Table 5  overall computation time per step, with the shape ratios poly / ellipsoid, ellipsoid / sphere
+    Table 6  strong scaling: wall time per step, speedup, efficiency, overhead % of brute and cells by ranks,
+             brute / cells, beside the paper's 1M-ellipsoid table
+    Table 7  weak scaling: time per step, efficiency, overhead % and per-rank throughput at fixed CG
 
-Medians over repeats of the rows with status ok; each cell shows ours, then the paper's in brackets where
+Tables 1-5 use the one-rank rows. Medians over repeats of the rows with status ok; each cell shows ours, then the paper's in brackets where
 it has one (dembench/paper.py; the paper times a 2010 Xeon X5690 with its own resolvers, ours this
 machine). The spread column is (max - min) / median of the whole step over repeats, the worst over CG.
 """
@@ -16,7 +20,9 @@ import pandas as pd
 
 from . import paper
 
-TITLES = {1: "Table 1: neighbor search fraction NSF (%)",
+TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, parallel overhead %)",
+          7: "Table 7: weak scaling at fixed CG (ms per step, efficiency, overhead %, throughput per rank)",
+          1: "Table 1: neighbor search fraction NSF (%)",
           2: "Table 2: overall serial time (ms per step) and the ratio brute / cells",
           3: "Table 3: neighbor-estimate time (ms per step) and the ratio brute / cells",
           4: "Table 4: contact-resolution time (ms per step)",
@@ -25,10 +31,16 @@ VALUE = {1: "nsf", 2: "t_step", 3: "t_neighbor", 4: "t_resolution", 5: "t_step"}
 SHAPE_ORDER = {"sphere": 0, "ellipsoid": 1, "poly-ellipsoid": 2}
 
 
+def _ok(rows: pd.DataFrame) -> pd.DataFrame:
+    return rows[rows["status"].fillna("ok") == "ok"] if "status" in rows.columns else rows
+
+
 def medians(rows: pd.DataFrame) -> pd.DataFrame:
-    """Per (shape, resolver, search, cg): median phase times, NSF, and the whole-step spread over repeats."""
-    if "status" in rows.columns:
-        rows = rows[rows["status"].fillna("ok") == "ok"]
+    """Per (shape, resolver, search, cg) of the one-rank rows: median phase times, NSF, and the whole-step
+    spread over repeats."""
+    rows = _ok(rows)
+    if "ranks" in rows.columns:
+        rows = rows[rows["ranks"] == 1]
     g = rows.groupby(["shape", "resolver", "search", "cg"])
     med = g[["t_step", "t_neighbor", "t_resolution", "nsf", "pairs", "contacts"]].median()
     med["spread"] = g["t_step"].agg(lambda s: (s.max() - s.min()) / s.median() if len(s) > 1 else 0.0)
@@ -62,9 +74,11 @@ def _cell(ours, theirs, fmt) -> str:
 
 
 def table(k: int, rows: pd.DataFrame) -> str:
-    """Table k (1-5) as Markdown from sweep rows."""
+    """Table k (1-7) as Markdown from sweep rows."""
     if k not in TITLES:
-        raise ValueError(f"table = {k}: allowed: 1, 2, 3, 4, 5 (Table 6 needs the parallel runs)")
+        raise ValueError(f"table = {k}: allowed: {', '.join(map(str, sorted(TITLES)))}")
+    if k in (6, 7):
+        return scaling_table(k, rows)
     med = medians(rows)
     if med.empty:
         raise ValueError("no finished sweep rows to build the table from")
@@ -125,3 +139,91 @@ def _paper_resolver_rows(get, shape, search):
 
     res = paper_resolver(shape)
     return {c: r for (s, rv, se, c), r in get.items() if s == shape and rv == res and se == search}
+
+
+def _footer(rows: pd.DataFrame, extra: str = "") -> str:
+    meta = rows.iloc[0]
+    return (f"Measured on {meta['host']} / {meta['cpu']} ({meta.get('cores', '?')} cores), dembench "
+            f"{meta['version']} @ {meta['git']}; medians over repeats, each point in its own process (one "
+            "rank: plain Python; more: the venv's mpiexec, bound to cores)." + extra)
+
+
+def scaling_table(k: int, rows: pd.DataFrame) -> str:
+    """Table 6 (strong scaling, the `scaling = strong` rows) or 7 (weak) as Markdown."""
+    from .bench.scaling import size_column, with_scaling
+
+    mode = "strong" if k == 6 else "weak"
+    rows = _ok(rows)
+    if "ranks" in rows.columns and (rows["ranks"] > 1).any():
+        rows = with_scaling(rows)
+        rows = rows[rows["scaling"] == mode]
+    if "ranks" not in rows.columns or not (rows["ranks"] > 1).any():
+        raise ValueError(f"table = {k}: no {mode}-scaling rows (run `dembench sweep "
+                         + ("--n 20000" if k == 6 else "--cg 2500") + " --ranks 1,2` first)")
+    size = size_column(mode)
+    cols = ["t_step", "t_neighbor", "speedup", "efficiency", "overhead_pct", "halo_mean", "t_comm"]
+    med = rows.groupby(["shape", "resolver", size, "ranks", "search"])[cols].median()
+    reps = int(rows.groupby(["shape", "resolver", size, "ranks", "search"]).size().max())
+    over = rows.groupby(["shape", "resolver", size, "ranks"])["oversubscribed"].any() \
+        if "oversubscribed" in rows.columns else None
+    lines = [f"**{TITLES[k]}**", ""]
+    if k == 6:
+        lines += ["| shape | resolver | n | ranks | CG | brute ms | cells ms | speedup brute | speedup cells | "
+                  "efficiency brute | efficiency cells | overhead % brute | overhead % cells | brute / cells | "
+                  "brute neighbor speedup (n²/p argument) |",
+                  "|---|---|---:|---:|---:|" + "---:|" * 10]
+    else:
+        lines += ["| shape | resolver | CG | ranks | n | brute ms | cells ms | efficiency brute | "
+                  "efficiency cells | overhead % brute | overhead % cells | brute / cells | "
+                  "throughput brute (particle-steps/s/rank) | throughput cells |",
+                  "|---|---|---:|---:|---:|" + "---:|" * 9]
+    get = med.to_dict("index")
+    f3 = (lambda v: "–" if v is None or v != v else f"{v:.3g}")
+    f1 = (lambda v: "–" if v is None or v != v else f"{v:.1f}")
+    groups = sorted({(s, r, z) for s, r, z, _, _ in get}, key=lambda g: (SHAPE_ORDER[g[0]], g[1], g[2]))
+    for shape, resolver, z in groups:
+        ranks = sorted({p for s, r, zz, p, _ in get if (s, r, zz) == (shape, resolver, z)})
+        one_b = get.get((shape, resolver, z, 1, "brute"))
+        for p in ranks:
+            b, c = get.get((shape, resolver, z, p, "brute"), {}), get.get((shape, resolver, z, p, "cells"), {})
+            tb, tc = b.get("t_step"), c.get("t_step")
+            ratio = f3(_ratio(tb, tc))
+            flag = " (oversubscribed)" if over is not None and over.get((shape, resolver, z, p), False) else ""
+            n = z if k == 6 else z * p
+            cg = z // p if k == 6 else z
+            ms = [f3(1e3 * t) if t is not None else "–" for t in (tb, tc)]
+            if k == 6:
+                argument = "–"
+                if one_b and b and p > 1:
+                    measured = one_b["t_neighbor"] / b["t_neighbor"]
+                    own, halo = n / p, b["halo_mean"]
+                    expected = n * (n - 1) / 2 / (own * (own - 1) / 2 + own * halo)
+                    argument = f"{measured:.2f} ({expected:.2f})"
+                lines.append(f"| {shape} | {resolver} | {n:,} | {p}{flag} | {cg:,} | {ms[0]} | {ms[1]} | "
+                             f"{f3(b.get('speedup'))} | {f3(c.get('speedup'))} | {f3(b.get('efficiency'))} | "
+                             f"{f3(c.get('efficiency'))} | {f1(b.get('overhead_pct'))} | "
+                             f"{f1(c.get('overhead_pct'))} | {ratio} | {argument} |")
+            else:
+                thr = [f"{cg / t:,.0f}" if t else "–" for t in (tb, tc)]
+                lines.append(f"| {shape} | {resolver} | {cg:,} | {p}{flag} | {n:,} | {ms[0]} | {ms[1]} | "
+                             f"{f3(b.get('efficiency'))} | {f3(c.get('efficiency'))} | {f1(b.get('overhead_pct'))} | "
+                             f"{f1(c.get('overhead_pct'))} | {ratio} | {thr[0]} | {thr[1]} |")
+    if k == 6:
+        note = (" Speedup = T(1) / T(p), efficiency = speedup / p, overhead % = 100 T_comm / T_step (halo "
+                "refresh, migration and the waiting inside them, mean over ranks). The last column: brute's "
+                "neighbor-estimate speedup, measured, and in brackets the pair-count argument "
+                "n(n-1)/2 / (k(k-1)/2 + k h) with k = n/p own and h halo rows per rank.")
+        lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note), "",
+                  "The paper's Table 6 (1,000,000 ellipsoids, 16 ranks per node; wall seconds of the whole run; "
+                  "speedup and efficiency relative to one node, as the paper gives them):",
+                  "", "| nodes | ranks | CG | brute s | cells s | speedup brute | speedup cells | efficiency brute | "
+                  "efficiency cells | brute / cells |", "|---:|---:|---:|" + "---:|" * 7]
+        for r in paper.table(6).itertuples():
+            lines.append(f"| {r.nodes} | {r.ranks:,} | {1_000_000 // r.ranks:,} | {r.wall_brute:,.1f} | "
+                         f"{r.wall_cells:,.1f} | {r.speedup_brute:g} | {r.speedup_cells:g} | "
+                         f"{r.efficiency_brute:g} | {r.efficiency_cells:g} | {r.wall_brute / r.wall_cells:.2f} |")
+    else:
+        note = (" Efficiency = T(CG, 1) / T(CG p, p); throughput = CG / T (particle-steps per second per "
+                "rank); constant time per step means perfect weak scaling (the paper's Figs. 17-18).")
+        lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note)]
+    return "\n".join(lines)

@@ -29,6 +29,9 @@ from .shapes import (RESOLVERS, Contacts, WallList, body_frames_into, default_re
                      resolve_spheres, resolve_walls, shape_frames_into)
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
+# MPI communication, timed apart from the phases: halo refresh and exchange, migration (with the relayout's
+# buffers), the per-step reduction of the displacement, and gathers to rank 0 (output; outside the step)
+COMM_PHASES = ("halo", "migration", "reduction", "gather")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
 ENERGY_BLOWUP_FACTOR = 10.0   # a run whose energy exceeds this multiple of its energy budget is unstable
 
@@ -86,7 +89,8 @@ class Simulation:
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.cpu_timers = dict.fromkeys(PHASES, 0.0)   # process CPU time per phase
         self.wall_time = 0.0          # whole steps, phases and the driver between them
-        self.comm_time = 0.0          # halo exchange and migration (MPI)
+        self.comm_time = 0.0          # MPI: the step's communication (comm_timers' step parts)
+        self.comm_timers = dict.fromkeys(COMM_PHASES, 0.0)
         self.cpu_time = 0.0
         self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0,
                          "search_builds": 0}
@@ -315,6 +319,7 @@ class Simulation:
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.cpu_timers = dict.fromkeys(PHASES, 0.0)
         self.wall_time = self.cpu_time = self.comm_time = 0.0
+        self.comm_timers = dict.fromkeys(COMM_PHASES, 0.0)
         for k in self.counters:
             self.counters[k] = 0
 
@@ -357,6 +362,7 @@ class Simulation:
         e = self.energy()
         out = {f"t_{k}": v / s for k, v in self.timers.items()}
         out.update({f"cpu_{k}": v / s for k, v in self.cpu_timers.items()})
+        out.update({f"t_{k}": v / s for k, v in self.comm_timers.items()})
         out.update(steps=self.counters["steps"], t_step=self.wall_time / s,
                    cpu_step=self.cpu_time / s, pairs=self.counters["pairs"] / s,
                    contacts=self.counters["contacts"] / s, wall_contacts=self.counters["wall_contacts"] / s,

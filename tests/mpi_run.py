@@ -32,8 +32,8 @@ def main(out: str, steps: int, shape: str):
     scene = dict(SCENE)
     if shape == "slide":
         scene = SLIDE
-    elif shape != "sphere":
-        scene["generate"] = {**SCENE["generate"], "shape": shape, "axes": [0.8e-3, 0.64e-3, 0.48e-3]}
+    elif shape != "sphere":           # faster, so the non-spheres (smaller than their spacing) collide
+        scene["generate"] = {**SCENE["generate"], "shape": shape, "axes": [0.8e-3, 0.64e-3, 0.48e-3], "speed": 3.0}
     sim = Simulation.from_dict(scene, comm=comm if comm.Get_size() > 1 else None)
     counts = []
     for _ in range(steps):

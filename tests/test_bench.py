@@ -40,6 +40,45 @@ def test_bed_is_settled_packed_and_cached(cache, monkeypatch):
     assert np.array_equal(again.x, particles.x)
 
 
+def test_mirrored_bodies_are_the_mirror_images():
+    from dembench.particles import Particles
+    from dembench.quaternion import random_unit
+    from dembench.shapes import body_frames, shape_frames
+
+    rng = np.random.default_rng(3)
+    n = 6
+    axes = rng.uniform(0.5e-3, 1.5e-3, (n, 6))
+    p = Particles.build(np.arange(n), axes, rng.normal(size=(n, 3)) * 1e-2, 2650.0, v=rng.normal(size=(n, 3)),
+                        w=rng.normal(size=(n, 3)), q=random_unit(rng, n))
+    for axis in range(3):
+        m = beds.mirrored(p, axis, 2650.0)
+        P = np.ones(3)
+        P[axis] = -1.0
+        M, o = shape_frames(p.x, body_frames(p.q, p.axes)[0], p.shape_q, p.shape_offset)
+        Mm, om = shape_frames(m.x, body_frames(m.q, m.axes)[0], m.shape_q, m.shape_offset)
+        s = rng.normal(size=(n, 3)) * 1e-3                   # points in each body's shape frame
+        assert np.allclose((o + np.einsum("nij,nj->ni", M, s)) * P,
+                           om + np.einsum("nij,nj->ni", Mm, s * [-1, 1, 1]), atol=1e-15, rtol=0)
+        assert np.allclose(m.mass, p.mass) and np.allclose(m.inertia, p.inertia)
+        assert np.allclose(m.v, p.v * P) and np.allclose(m.w, -p.w * P)
+
+
+def test_large_bed_is_tiled_from_a_settled_smaller_one(cache, monkeypatch):
+    monkeypatch.setattr(beds, "TILE_MAX", 40)
+    scene, particles, info = beds.settled_bed("sphere", 150, seed=1)     # 2 x 2 copies of the 38 bed
+    tile_scene, _, _ = beds.settled_bed("sphere", 38, seed=1)
+    assert info["tiles"] == [2, 2] and info["tile_n"] == 38
+    assert particles.n == 150 and np.array_equal(particles.id, np.arange(150))
+    width = np.asarray(scene["box"]["hi"]) - np.asarray(scene["box"]["lo"])
+    tile_width = np.asarray(tile_scene["box"]["hi"]) - np.asarray(tile_scene["box"]["lo"])
+    assert np.allclose(width, tile_width * [2, 2, 1])
+    assert np.all(particles.x[:, :2] > 0) and np.all(particles.x[:, :2] < width[:2])
+    halves = [np.count_nonzero((particles.x[:, 0] < width[0] / 2) == side) for side in (True, False)]
+    assert min(halves) >= 70, halves                       # both columns of copies are there
+    assert np.all(np.sqrt((particles.v ** 2).sum(axis=1)) < 0.05)
+    assert info["coordination"] > 2.0, info
+
+
 def _spec(out, **kw):
     return spec_from_dict({"shapes": ["sphere"], "cg": [40], "search": ["brute", "cells"], "steps": 5,
                            "warmup": 2, "repeats": 1, "out": str(out), **kw})

@@ -56,6 +56,18 @@ def test_parallel_run_reproduces_the_serial_one(serial, tmp_path, ranks):
 
 @pytest.mark.slow
 @pytest.mark.mpi
+def test_colliding_ellipsoids_on_three_ranks_match_the_serial_run(tmp_path):
+    """Ellipsoids resolved by `support` from warm starts, which a relayout carries over to the new rows."""
+    serial = _run(1, tmp_path / "s.npz", steps=1000, scene="ellipsoid")
+    par = _run(3, tmp_path / "p.npz", steps=1000, scene="ellipsoid")
+    assert serial["counts"].max() >= 8, "the scene must have contacts"
+    assert np.array_equal(par["counts"], serial["counts"])
+    assert np.abs(par["x"] - serial["x"]).max() <= 1e-10 * np.abs(serial["x"]).max()
+    assert abs(par["total"] - serial["total"]) <= 1e-12 * abs(serial["total"])
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
 def test_a_sliding_contact_keeps_its_history_across_a_block_boundary(tmp_path):
     """A spinning sphere pressed on another, both sliding on the floor across the boundary between two
     ranks' blocks: the pair stays in contact throughout, and the spins (set by the tangential springs of
@@ -119,3 +131,57 @@ def test_a_sweep_point_on_two_ranks_runs_under_mpiexec_and_records_its_comm_time
     assert two.pairs >= two.contacts > 0
     assert one.peak_mb > 50 and two.peak_mb >= two.peak_mb_mean > 50       # MB per process, per rank
     assert two.t_step >= two.t_step_mean > 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_a_sweep_launched_under_mpiexec_runs_its_points_once_with_their_own_ranks(tmp_path):
+    """`mpiexec -n 2 dembench sweep ... --ranks 1,2`: rank 0 drives, each point is a job of its own (the
+    outer job's variables stripped), the rows and the scaling columns are written once; then Table 6."""
+    out = tmp_path / "rows.csv"
+    env = {**os.environ, "DEMBENCH_CACHE": str(tmp_path / "cache")}
+    cmd = [str(MPIEXEC), "-n", "2", str(Path(sys.executable).parent / "dembench"), "sweep", "--shape", "sphere",
+           "--n", "40", "--ranks", "1,2", "--search", "brute,cells", "--steps", "5", "--warmup", "2",
+           "--repeats", "1", "--out", str(out)]
+    proc = subprocess.run(cmd, cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    import pandas as pd
+
+    rows = pd.read_csv(out)
+    assert len(rows) == 4 and (rows.status == "ok").all(), rows.reason.tolist()
+    assert sorted(rows.ranks) == [1, 1, 2, 2] and (rows.n == 40).all() and (rows.scaling == "strong").all()
+    two = rows[rows.ranks == 2]
+    assert (two.speedup > 0).all() and np.allclose(two.efficiency, two.speedup / 2)
+    assert (two.overhead_pct > 0).all() and (two.halo_mean > 0).all()
+    table = subprocess.run([str(Path(sys.executable).parent / "dembench"), "table", "6", "--from", str(out),
+                            "--out", str(tmp_path)], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert table.returncode == 0, table.stderr
+    assert "| sphere | analytic | 40 | 2 | 20 |" in table.stdout
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_a_parallel_run_gathers_its_state_only_every_m_steps(tmp_path):
+    from dembench.io.hdf5 import read_particles
+
+    scene = tmp_path / "gas.toml"
+    scene.write_text("""dt = 2e-7
+steps = 40
+[box]
+lo = [0.0, 0.0, 0.0]
+hi = [0.02, 0.01, 0.01]
+[generate]
+shape = "sphere"
+count = 120
+axes = [0.8e-3]
+speed = 0.5
+""")
+    out = tmp_path / "state.h5"
+    cmd = [str(MPIEXEC), "-n", "2", str(Path(sys.executable).parent / "dembench"), "run", str(scene),
+           "--output", str(out), "--every", "15"]
+    proc = subprocess.run(cmd, cwd=ROOT, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "3 writes of the state" in proc.stdout and "communication" in proc.stdout, proc.stdout  # 15, 30, 40
+    particles, attrs = read_particles(out)
+    assert particles.n == 120 and np.array_equal(particles.id, np.arange(120)) and attrs["step"] == 40

@@ -1,4 +1,5 @@
 """Tables 1-5 from sweep rows: medians, ratios and the paper's values in the right cells."""
+import numpy as np
 import pandas as pd
 import pytest
 from click.testing import CliRunner
@@ -53,9 +54,55 @@ def test_table_command_reads_a_csv_and_writes_markdown(tmp_path):
     assert res.exit_code == 0, res.output
     assert "Table 3" in res.output and (tmp_path / "tables" / "table3.md").exists()
     res = CliRunner().invoke(main, ["table", "7", "--from", str(src)])
-    assert res.exit_code == 2
+    assert res.exit_code == 2 and "no weak-scaling rows" in res.output
 
 
 def test_unknown_table_is_refused():
-    with pytest.raises(ValueError, match="table = 6"):
+    with pytest.raises(ValueError, match="table = 8: allowed: 1, 2, 3, 4, 5, 6, 7"):
+        table(8, _rows())
+    with pytest.raises(ValueError, match="table = 6: no strong-scaling rows"):
         table(6, _rows())
+
+
+def _scaling_rows(mode):
+    """brute and cells on 1, 2 and 4 ranks; one rank 8 (brute) and 4 (cells) ms per step, 3 repeats."""
+    rows = []
+    for search, t1 in (("brute", 8e-3), ("cells", 4e-3)):
+        for p, speedup in ((1, 1.0), (2, 1.6), (4, 2.0)):
+            for repeat, jitter in enumerate((1.0, 1.1, 0.9) if p == 1 else (1.0, 1.0, 1.0)):
+                n = 20000 if mode == "strong" else 5000 * p
+                t = t1 * jitter / speedup if mode == "strong" else t1 * jitter * speedup
+                rows.append(dict(experiment="x", scaling=mode, shape="ellipsoid", resolver="support",
+                                 search=search, n=n, ranks=p, cg=n // p, repeat=repeat, t_step=t, t_step_mean=t,
+                                 t_neighbor=0.5 * t, t_comm=0.1 * t, t_comm_mean=0.25 * t if p > 1 else 0.0,
+                                 halo_mean=1000.0 * (p > 1), status="ok", oversubscribed=p > 2, host="h",
+                                 cpu="c", version="v", git="g", cores=2))
+    return pd.DataFrame(rows)
+
+
+def test_scaling_columns_follow_the_definitions():
+    from dembench.bench.scaling import with_scaling
+
+    strong = with_scaling(_scaling_rows("strong"))
+    two = strong[(strong.ranks == 2) & (strong.search == "cells")].iloc[0]
+    assert two.speedup == pytest.approx(1.6) and two.efficiency == pytest.approx(0.8)
+    assert two.overhead_pct == pytest.approx(25.0)
+    one = strong[(strong.ranks == 1)]
+    assert one.overhead_pct.eq(0.0).all() and np.allclose(one.speedup, [1.0, 1 / 1.1, 1 / 0.9] * 2)
+    weak = with_scaling(_scaling_rows("weak"))          # time per step grows 1.6x at 2 ranks
+    two = weak[(weak.ranks == 2) & (weak.search == "brute")].iloc[0]
+    assert two.efficiency == pytest.approx(1 / 1.6) and two.speedup == pytest.approx(2 / 1.6)
+
+
+def test_table6_has_speedups_efficiencies_the_pair_argument_and_the_papers_table():
+    text = table(6, _scaling_rows("strong"))
+    line = next(l for l in text.splitlines() if l.startswith("| ellipsoid | support | 20,000 | 2 |"))
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    assert cells[4:14] == ["10,000", "5", "2.5", "1.6", "1.6", "0.8", "0.8", "25.0", "25.0", "2"], cells
+    own, halo = 10000, 1000.0
+    assert cells[14] == f"1.60 ({20000 * 19999 / 2 / (own * (own - 1) / 2 + own * halo):.2f})"
+    assert "| 4 (oversubscribed) |" in text
+    assert "| 64 | 1,024 | 976 | 134.3 | 171.9 |" in text        # the paper's 1M-ellipsoid table below
+    weak = table(7, _scaling_rows("weak"))
+    line = next(l for l in weak.splitlines() if l.startswith("| ellipsoid | support | 5,000 | 2 |"))
+    assert "| 10,000 | 12.8 | 6.4 | 0.625 | 0.625 |" in line

@@ -12,6 +12,15 @@ The paper times steps on a packed bed (≈ 3-4 contacts per particle). Protocol 
    unbalanced force (mean net force / mean contact force) is below UNBALANCED_BOUND: static equilibrium.
    (A single jump from soft to stiff would release the soft overlaps' energy times the stiffening
    factor and blow the bed apart.)
+3. Beds of more than TILE_MAX particles are not deposited whole (a 20,000-ellipsoid column takes hours on
+   one core): the settled bed of ceil(n / k^2) particles is laid out k x k times side by side (k the
+   smallest with n / k^2 <= TILE_MAX), every other copy mirrored so each seam is a plane of symmetry where
+   a wall was (a plain translated copy would leave the particles that leaned on a wall with nothing to lean
+   on, and they creep down the seam), the highest particles beyond n taken off the top, and the whole settled
+   again through the last two STAGES, to the kinetic energy bound and an unbalanced force below
+   TILED_UNBALANCED_BOUND: the seams' last relaxation from 0.05 to 0.01 takes ~10^5 steps, and is undone
+   anyway each time a bed is loaded (the tangential springs are not stored, so every bed, tiled or not,
+   starts a timing run near 0.5 and relaxes by micro-slips while it is timed).
 Beds are keyed by (shape, n, seed, protocol) and stored with their provenance (steps, time, coordination
 number, packing fraction, host, version).
 """
@@ -28,6 +37,7 @@ from ..io.cache import cache_root
 from ..io.hdf5 import read_particles, write_particles
 from ..io.meta import metadata
 from ..particles import Particles
+from ..quaternion import from_matrix, matrices, multiply
 from ..search import STRATEGIES
 from ..shapes import body_frames, shape_frames
 from ..simulation import Simulation
@@ -37,7 +47,9 @@ STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # 
 DT_FRACTION = 0.2
 KE_BOUND = 1e-3
 UNBALANCED_BOUND = 0.01
+TILED_UNBALANCED_BOUND = 0.05
 MAX_STEPS = 400_000
+TILE_MAX = 5000
 PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
                   "restitution": 0.5}
 # nominal semi-axes; sizes spread +-1/6: radius or major semi-axis 1.0-1.4 mm; ellipsoids b/a = 0.8,
@@ -89,9 +101,9 @@ def unbalanced_force(sim: Simulation) -> float:
     return float(np.sqrt((sim.f ** 2).sum(axis=1)).mean() / fn.mean())
 
 
-def _settle(sim: Simulation, log, label: str) -> int:
+def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANCED_BOUND) -> int:
     """Run until the mean kinetic energy per particle is below KE_BOUND m g r and the unbalanced force is
-    below UNBALANCED_BOUND; returns the steps taken."""
+    below `unbalanced_bound`; returns the steps taken."""
     p = sim.particles
     g = float(np.linalg.norm(sim.g))
     bound = KE_BOUND * float(p.mass.mean()) * g * float(p.r_bound.mean()) * p.n
@@ -105,8 +117,8 @@ def _settle(sim: Simulation, log, label: str) -> int:
         unbalanced = unbalanced_force(sim)
         if log and steps % (20 * chunk) == 0:
             log(f"  {label}: step {steps}, kinetic {ke:.3g} J (bound {bound:.3g}), unbalanced force "
-                f"{unbalanced:.3g} (bound {UNBALANCED_BOUND:g}), {time.perf_counter() - t0:.0f} s")
-        if ke < bound and unbalanced < UNBALANCED_BOUND and steps >= 2 * chunk:
+                f"{unbalanced:.3g} (bound {unbalanced_bound:g}), {time.perf_counter() - t0:.0f} s")
+        if ke < bound and unbalanced < unbalanced_bound and steps >= 2 * chunk:
             return steps
     raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
 
@@ -157,6 +169,56 @@ def deposit(shape: str, n: int, seed: int, log=None) -> tuple[dict, Particles, d
     return scene, sim.gather(), info
 
 
+def mirrored(p: Particles, axis: int, density: float) -> Particles:
+    """The mirror images of bodies p in the plane x[axis] = 0: centres, velocities and spins reflected,
+    each body's shape frame M -> P M F (P the world reflection, F the shape frame's x reflection, so M stays a
+    rotation) with its x half-axes a+, a- swapped (the mirror of a poly-ellipsoid's octants)."""
+    P = np.ones(3)
+    P[axis] = -1.0
+    M = matrices(multiply(p.q, p.shape_q)) * P[None, :, None] * np.array([-1.0, 1.0, 1.0])[None, None, :]
+    q = np.array([from_matrix(m) for m in M])
+    axes = p.axes[:, [1, 0, 2, 3, 4, 5]]
+    return Particles.build(p.id, axes, p.x * P, density, v=p.v * P, w=-(p.w * P), q=q)
+
+
+def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None) -> tuple[dict, Particles, dict]:
+    """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3)."""
+    t0 = time.perf_counter()
+    k = math.ceil(math.sqrt(n / TILE_MAX))
+    base = math.ceil(n / (k * k))
+    scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache)
+    lo, hi = np.asarray(scene["box"]["lo"]), np.asarray(scene["box"]["hi"])
+    width = hi - lo
+    density = scene["material"]["density"]
+    copies = []
+    for a in range(k):
+        for b in range(k):
+            c = tile.copy()
+            for axis, flip in ((0, a % 2), (1, b % 2)):
+                if flip:
+                    c.x[:, axis] -= lo[axis] + width[axis]
+                    c = mirrored(c, axis, density)
+                    c.x[:, axis] += lo[axis]
+            c.x += np.array([a * width[0], b * width[1], 0.0])
+            copies.append(c)
+    whole = Particles.concat(copies)
+    keep = np.sort(np.argsort(whole.x[:, 2] + whole.r_bound, kind="stable")[:n])    # the top ones taken off
+    particles = whole.take(keep)
+    particles.id = np.arange(n, dtype=np.int64)
+    scene = dict(scene, box={"lo": lo.tolist(), "hi": (lo + width * np.array([k, k, 1.0])).tolist()},
+                 generate=dict(scene["generate"], count=n))
+    steps = []
+    for softening, damping in STAGES[-2:]:
+        sim = Simulation(scene_from_dict(dict(scene, local_damping=damping)), particles)
+        steps.append(_settle(sim, log, f"{k}x{k} tiles of {base}, local damping {damping:g}", TILED_UNBALANCED_BOUND))
+        particles = sim.particles
+    info = {"shape": shape, "n": n, "seed": seed, "protocol": BED_PROTOCOL, "tiles": [k, k], "tile_n": base,
+            "unbalanced_bound": TILED_UNBALANCED_BOUND,
+            "stages": STAGES[-2:], "stage_steps": steps, "dt": scene["dt"],
+            "build_seconds": time.perf_counter() - t0, **bed_statistics(sim), **metadata()}
+    return scene, sim.gather(), info
+
+
 def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None):
     """(scene dict, Particles, info) of the settled bed, from the cache or deposited now and cached."""
     path = (cache or cache_dir()) / f"{shape}-n{n}-seed{seed}-p{BED_PROTOCOL}.h5"
@@ -168,6 +230,6 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
         return attrs["scene"], particles, attrs["info"]
     if log:
         log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}")
-    scene, particles, info = deposit(shape, n, seed, log)
+    scene, particles, info = deposit(shape, n, seed, log) if n <= TILE_MAX else tiled(shape, n, seed, log, cache)
     write_particles(path, particles, {"scene": scene, "info": info})
     return scene, particles, info

@@ -10,10 +10,13 @@ Each ratio encodes something dembench must keep true:
     resolution_poly_over_ellipsoid   a poly-ellipsoid pair per ellipsoid pair (support)      (lower is better)
     resolution_yan2010_over_support  the fast resolver's speed-up over the paper's           (higher is better)
     step_over_kernels                whole step / its four phases: the driver's overhead     (lower is better)
+    parallel_speedup_2_ranks         one rank's step time / two ranks' (MPI, bound to cores)  (higher is better)
 
 Inputs are synthetic and need no settled bed (a fresh CI machine has none): random polydisperse clouds
 (bench-search's) for the searches, jittered lattices of randomly oriented bodies, overlapping their
-neighbours, for the resolvers, and a lattice of spheres settling in a box for the step. Bands live in
+neighbours, for the resolvers, a lattice of spheres settling in a box for the step, and a lattice gas of
+ellipsoids for the MPI ratio (the one ratio measured in one mpiexec job of two ranks, bench/parallel_ratio.py,
+rather than in this process; skipped, not failed, on a machine with one core). Bands live in
 results/baseline/ratios.toml with the machine they were measured on; `update` rewrites them from a fresh
 measurement: a band is the measured value widened by TOLERANCE in the failing direction. A ratio outside
 its band is measured again, up to RETRIES times, before it fails.
@@ -45,6 +48,7 @@ RATIOS = (
     Ratio("resolution_poly_over_ellipsoid", "lower", "resolution per candidate pair, poly / ellipsoid"),
     Ratio("resolution_yan2010_over_support", "higher", "resolution per candidate pair, yan2010 / support"),
     Ratio("step_over_kernels", "lower", "whole step CPU / sum of its four phases' CPU"),
+    Ratio("parallel_speedup_2_ranks", "higher", "step wall time, 1 rank / 2 ranks, ellipsoid lattice gas"),
 )
 
 
@@ -108,8 +112,19 @@ def _step_sim(n: int):
     return sim
 
 
-def measure(quick: bool = True) -> dict:
-    """{ratio name: value} measured once, interleaved, CPU time, min over >= 7 repeats."""
+def measure(quick: bool = True, names=None) -> dict:
+    """{ratio name: value} of the ratios `names` (default all) measured once: the in-process ones
+    interleaved, CPU time, min over >= 7 repeats; the MPI one by its own job."""
+    names = set(names or (r.name for r in RATIOS))
+    out = {}
+    if "parallel_speedup_2_ranks" in names:
+        out["parallel_speedup_2_ranks"] = parallel_speedup(quick)
+    if names - {"parallel_speedup_2_ranks"}:
+        out.update({k: v for k, v in _in_process(quick).items() if k in names})
+    return out
+
+
+def _in_process(quick: bool) -> dict:
     from ..bench.search_bench import cloud_input
     from ..search import STRATEGIES
     from ..search.auto import cpu_seconds_per_call
@@ -141,6 +156,29 @@ def measure(quick: bool = True) -> dict:
             "step_over_kernels": best["step"]}
 
 
+def parallel_speedup(quick: bool = True) -> float:
+    """Serial / 2-rank wall time per step of the ellipsoid lattice gas, from one mpiexec job (NaN when this
+    machine has fewer than two cores: the ratio is then skipped)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from ..parallel import job_free_environment
+
+    if (os.cpu_count() or 1) < 2:
+        return math.nan
+    n, steps, rounds = (8000, 20, 7) if quick else (20000, 20, 9)
+    mpiexec = Path(sys.executable).parent / "mpiexec"
+    cmd = [str(mpiexec), "-n", "2", "-bind-to", "core", sys.executable, "-m", "dembench.bench.parallel_ratio",
+           str(n), str(steps), str(rounds)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=job_free_environment())
+    if proc.returncode != 0:
+        raise RuntimeError(f"parallel ratio: {' '.join(cmd)} failed: {proc.stderr.strip()[-500:]}")
+    best = json.loads(proc.stdout.strip().splitlines()[-1])
+    return best["serial"] / best["parallel"]
+
+
 def band_for(ratio: Ratio, value: float) -> tuple[float, float]:
     """(lo, hi) of a freshly measured ratio: widened by TOLERANCE on the failing side, open on the other."""
     if ratio.better == "higher":
@@ -149,7 +187,8 @@ def band_for(ratio: Ratio, value: float) -> tuple[float, float]:
 
 
 def passes(band, value) -> bool:
-    return band[0] <= value <= band[1]
+    """Inside the band, or not measurable on this machine (NaN: skipped)."""
+    return math.isnan(value) or band[0] <= value <= band[1]
 
 
 def load_bands(path=BASELINE) -> dict:
@@ -195,14 +234,15 @@ def run(quick: bool = True, bands: dict | None = None, log=print) -> tuple[bool,
     while attempts <= RETRIES and not all(passes(bands[k], v) for k, v in values.items()):
         failing = [k for k, v in values.items() if not passes(bands[k], v)]
         log(f"outside the band: {', '.join(failing)}; measuring again ({attempts}/{RETRIES})")
-        again = measure(quick)
+        again = measure(quick, failing)
         for k in failing:                   # a ratio counts as failed only if it fails every time
             if _closer(bands[k], again[k], values[k]):
                 values[k] = again[k]
         attempts += 1
     rows = [dict(ratio=r.name, measured=values[r.name], band=bands[r.name], better=r.better,
-                 verdict="pass" if passes(bands[r.name], values[r.name]) else "FAIL") for r in RATIOS]
-    return all(row["verdict"] == "pass" for row in rows), rows
+                 verdict="skipped" if math.isnan(values[r.name]) else
+                 "pass" if passes(bands[r.name], values[r.name]) else "FAIL") for r in RATIOS]
+    return all(row["verdict"] != "FAIL" for row in rows), rows
 
 
 def _closer(band, new, old) -> bool:

@@ -22,8 +22,10 @@ import pandas as pd
 
 from ..config import scene_from_dict
 from ..io.meta import machine, metadata
-from ..io.store import append_rows, read_rows
+from ..io.store import append_rows, atomic_write_text, read_rows
+from ..parallel import job_free_environment
 from ..simulation import Simulation
+from .scaling import with_scaling
 from .spec import Point, Spec
 
 COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps", "t_neighbor",
@@ -37,7 +39,12 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
            # MPI points: the phase times above are the max over ranks; these the mean, and the flag
            "t_step_mean", "t_comm_mean", "oversubscribed",
            # peak resident memory of the point's process (MB; MPI: the largest rank's and the mean)
-           "peak_mb", "peak_mb_mean"]
+           "peak_mb", "peak_mb_mean",
+           # scaling (bench/scaling.py): strong (n fixed) or weak (cg fixed), halo rows per rank (mean),
+           # against the same point on one rank
+           "scaling", "halo_mean", "speedup", "efficiency", "overhead_pct",
+           # t_comm's parts (max over ranks): halo refresh and exchange, migration, displacement reduction
+           "t_halo", "t_migration", "t_reduction"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
@@ -89,6 +96,7 @@ def measure(scene: dict, particles, search: str, resolver: str, steps: int, warm
     out["t_comm_mean"] = float(total[-1]) / comm.Get_size()
     for k in ("pairs", "contacts", "wall_contacts"):
         out[k] = comm.allreduce(s[k], op=MPI.SUM)
+    out["halo_mean"] = comm.allreduce(sim.particles.n - sim.n_owned, op=MPI.SUM) / comm.Get_size()
     out["peak_mb"] = comm.allreduce(s["peak_mb"], op=MPI.MAX)
     out["peak_mb_mean"] = comm.allreduce(s["peak_mb"], op=MPI.SUM) / comm.Get_size()
     return out
@@ -138,7 +146,13 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
                    search_builds=s["search_builds"], warmup=spec.warmup, **start,
                    t_step_mean=s.get("t_step_mean", s["t_step"]), t_comm_mean=s.get("t_comm_mean", 0.0),
                    oversubscribed=point.ranks > (start["cores"] or 1), peak_mb=s["peak_mb"],
-                   peak_mb_mean=s.get("peak_mb_mean", s["peak_mb"]))
+                   peak_mb_mean=s.get("peak_mb_mean", s["peak_mb"]), scaling=_scaling(spec),
+                   halo_mean=s.get("halo_mean", 0.0), t_halo=s["t_halo"], t_migration=s["t_migration"],
+                   t_reduction=s["t_reduction"])
+
+
+def _scaling(spec: Spec) -> str:
+    return "strong" if spec.ns else "weak"
 
 
 def _key(spec: Spec, point: Point, repeat: int) -> dict:
@@ -168,8 +182,8 @@ def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
 
 
 def _failed(spec, point, repeats, reason):
-    return [dict(_key(spec, point, r), status="failed", reason=reason, t_comm=0.0, **metadata(), **machine())
-            for r in repeats]
+    return [dict(_key(spec, point, r), status="failed", reason=reason, t_comm=0.0, scaling=_scaling(spec),
+                 **metadata(), **machine()) for r in repeats]
 
 
 def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFrame:
@@ -189,17 +203,36 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFr
             if log:
                 log(f"{label}: already measured, skipped")
         else:
-            rows += _run_point(spec, point, todo, log)
+            _run_point(spec, point, todo, log)
+            _fill_scaling(spec.out)
+            rows += _refreshed(spec.out, spec, point, todo)
         if progress:
             progress(k, len(points), label)
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def _run_point(spec: Spec, point: Point, todo, log) -> list[dict]:
+def _fill_scaling(path):
+    """Speedup, efficiency and overhead of every row of the CSV, now that another point is in it."""
+    stored = read_rows(path)
+    if len(stored):
+        atomic_write_text(path, with_scaling(stored).to_csv(index=False))
+
+
+def _refreshed(path, spec: Spec, point: Point, repeats) -> list[dict]:
+    """The point's rows as stored (with the scaling columns filled in)."""
+    stored = read_rows(path)
+    keys = {tuple(str(v) for v in _key(spec, point, r).values()) for r in repeats}
+    mine = [k in keys for k in map(tuple, stored[KEY].astype(str).values.tolist())]
+    return stored[mine].to_dict("records")
+
+
+def _run_point(spec: Spec, point: Point, todo, log):
+    """Run the point's child process, appending each row it prints; repeats it did not finish are stored
+    as failed."""
     t0 = time.perf_counter()
     got, tail = [], []
     child = subprocess.Popen(_child_command(spec, point, todo), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             text=True)           # one stream: no pipe can fill while the other is read
+                             text=True, env=job_free_environment())   # one stream: no pipe fills unread
     try:
         for line in child.stdout:
             if line.startswith("FAIL: "):
@@ -231,12 +264,14 @@ def _run_point(spec: Spec, point: Point, todo, log) -> list[dict]:
             log(f"{_label(point)}: FAILED ({reason})")
     elif log:
         log(f"{_label(point)}: {len(got)} repeats in {time.perf_counter() - t0:.1f} s")
-    return got
 
 
 def summarize(rows: pd.DataFrame) -> pd.DataFrame:
-    """Median over repeats per (shape, resolver, cg, search): phase times (s/step), NSF, pairs, contacts."""
+    """Median over repeats per (shape, resolver, cg, ranks, search): phase times (s/step), NSF, pairs,
+    contacts, and with several ranks, speedup, efficiency and overhead %."""
     cols = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts"]
+    if "ranks" in rows.columns and (rows["ranks"] > 1).any():
+        cols += ["t_comm", "speedup", "efficiency", "overhead_pct"]
     if "status" in rows.columns:
         rows = rows[rows["status"].fillna("ok") == "ok"]
     return rows.groupby(["shape", "resolver", "cg", "ranks", "search"])[cols].median().reset_index()

@@ -17,6 +17,7 @@ the others None.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import fields, replace
 
 import numpy as np
@@ -26,10 +27,6 @@ from ..physics.material import critical_time_step
 from ..shapes import default_resolver
 from ..simulation import Simulation
 from .decomposition import BlockGrid, grid_dims
-
-def concat(parts: list[Particles]) -> Particles:
-    parts = [p for p in parts if p is not None]
-    return Particles(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Particles)})
 
 
 class ParallelSimulation(Simulation):
@@ -61,20 +58,46 @@ class ParallelSimulation(Simulation):
     # ---- decomposition ----------------------------------------------------------------------------
     def _relayout(self, owned: Particles, history_parts):
         """Own rows `owned` (with their history), then the halo; every per-row buffer resized."""
+        t0 = time.perf_counter()
         halo = self._exchange_halo(owned)
-        self.particles = concat([owned, halo])
+        self.comm_timers["halo"] += time.perf_counter() - t0
+        old_ids = self.particles.id
+        self.particles = Particles.concat([owned, halo])
         self.n_owned = owned.n
         n = self.particles.n
         self.history.rebuild(history_parts, n)
         self.f, self.t = np.zeros((n, 3)), np.zeros((n, 3))
         m = 0 if self.spheres_only else n
         self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
-        self.contacts.reserve(4 * n + 16)
+        self._carry_warm_starts(old_ids, 4 * n + 16)
         self._previous.reserve(4 * n + 16)
-        self._previous.count = 0                  # rows moved: no warm starts this step
         self.wall_contacts.reserve(max(n * self.walls.count, 1))
         self._x_ref = self.particles.x[:self.n_owned].copy()
         self.relayouts += 1
+
+    def _carry_warm_starts(self, old_ids, capacity: int):
+        """Last step's contacts (the resolver's warm starts) renumbered from the old rows (ids `old_ids`) to
+        the new layout, re-sorted by (i, j); contacts with a body no longer here are dropped."""
+        con = self.contacts
+        c = con.count if not self.spheres_only else 0
+        a, b, nrm = old_ids[con.i[:c]], old_ids[con.j[:c]], con.normal[:c].copy()
+        con.reserve(capacity)
+        ids = self.particles.id
+        order = np.argsort(ids, kind="stable")
+        rows = []
+        for q in (a, b):
+            at = np.minimum(np.searchsorted(ids[order], q), len(ids) - 1)
+            rows.append(np.where(ids[order][at] == q, order[at], -1) if len(ids) else np.full(len(q), -1))
+        i, j = rows
+        keep = (i >= 0) & (j >= 0)
+        i, j, nrm = i[keep], j[keep], nrm[keep]
+        flip = i > j
+        i, j = np.where(flip, j, i), np.where(flip, i, j)
+        nrm[flip] *= -1.0
+        s = np.lexsort((j, i))
+        m = len(s)
+        con.i[:m], con.j[:m], con.normal[:m] = i[s], j[s], nrm[s]
+        con.count = m
 
     def _exchange_halo(self, owned: Particles) -> Particles | None:
         """The halo for own rows `owned` by three forwarded sweeps; records the plan (which rows go where
@@ -91,7 +114,7 @@ class ParallelSimulation(Simulation):
                 send, rows = None, np.zeros(0, dtype=np.int64)
                 if to is not None:
                     local = [self.grid.border_rows(h.x, self.rank, axis, step, self.width) for h in held]
-                    send = concat([h.take(r) for h, r in zip(held, local)])
+                    send = Particles.concat([h.take(r) for h, r in zip(held, local)])
                     rows = np.concatenate([off + r for off, r in zip(offsets, local)])
                 got = self.comm.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
                                         source=MPI.PROC_NULL if frm is None else frm)
@@ -103,10 +126,11 @@ class ParallelSimulation(Simulation):
                 offsets.append(end)
                 held.append(g)
                 end += g.n
-        return concat(held[1:]) if len(held) > 1 else None
+        return Particles.concat(held[1:]) if len(held) > 1 else None
 
     def _update_halo(self):
         """Refresh the halo rows' state (x, v, w, q) from their owners along the recorded plan."""
+        t0 = time.perf_counter()
         MPI = self._MPI
         p = self.particles
         for to, frm, rows, start, count in self._plan:
@@ -118,10 +142,18 @@ class ParallelSimulation(Simulation):
             if count:
                 sl = slice(start, start + count)
                 p.x[sl], p.v[sl], p.w[sl], p.q[sl] = recv[:, 0:3], recv[:, 3:6], recv[:, 6:9], recv[:, 9:13]
+        self.comm_timers["halo"] += time.perf_counter() - t0
 
     def _migrate(self):
         """Blocks refitted to the particles' bounding box; own rows whose centre left the block go to its
         owner with their history. Returns the new own particles and their history parts."""
+        t0 = time.perf_counter()
+        try:
+            return self._migrated()
+        finally:
+            self.comm_timers["migration"] += time.perf_counter() - t0
+
+    def _migrated(self):
         p, k = self.particles, self.n_owned
         lo, hi = np.empty(3), np.empty(3)
         self.comm.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
@@ -143,7 +175,7 @@ class ParallelSimulation(Simulation):
                 [self.history.take(slice(0, k))]
         owned = [p.take(stay)] + [g[0] for g in arrived]
         history = [self.history.take(stay)] + [g[1] for g in arrived]
-        return concat(owned), history
+        return Particles.concat(owned), history
 
     # ---- the step's MPI parts ------------------------------------------------------------------------
     def _stop_if_not_finite(self, bad: int):
@@ -155,12 +187,16 @@ class ParallelSimulation(Simulation):
 
     def _exchange(self) -> bool:
         p, k = self.particles, self.n_owned
+        t0 = time.perf_counter()
         moved = float(np.sqrt(((p.x[:k] - self._x_ref) ** 2).sum(axis=1)).max()) if k else 0.0
-        if self.comm.allreduce(moved, op=self._MPI.MAX) > 0.5 * self.halo_skin:
-            self._relayout(*self._migrate())
-            return True
-        self._update_halo()                       # the same rows: only their state travels
-        return False
+        relayout = self.comm.allreduce(moved, op=self._MPI.MAX) > 0.5 * self.halo_skin
+        t1 = time.perf_counter()
+        self.comm_timers["reduction"] += t1 - t0
+        if relayout:
+            self._relayout(*self._migrate())     # the halo exchange inside times itself
+        else:
+            self._update_halo()                   # the same rows: only their state travels
+        return relayout
 
     # ---- reductions ---------------------------------------------------------------------------------
     def _sum_over_ranks(self, values):
@@ -202,5 +238,8 @@ class ParallelSimulation(Simulation):
 
     def gather(self) -> Particles | None:
         """All particles sorted by id on rank 0 (None elsewhere)."""
+        t0 = time.perf_counter()
         parts = self.comm.gather(self.particles.take(slice(0, self.n_owned)), root=0)
-        return concat(parts).sorted_by_id() if self.rank == 0 else None
+        out = Particles.concat(parts).sorted_by_id() if self.rank == 0 else None
+        self.comm_timers["gather"] += time.perf_counter() - t0
+        return out
