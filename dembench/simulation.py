@@ -30,7 +30,8 @@ from .shapes import (RESOLVERS, Contacts, WallList, body_frames_into, default_re
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
 # MPI communication, timed apart from the phases: halo refresh and exchange, migration (with the relayout's
-# buffers), the per-step reduction of the displacement, and gathers to rank 0 (output; outside the step)
+# buffers), the step's one reduction (largest displacement and the finite check; the wait for the slowest
+# rank lands here), and gathers to rank 0 (output; outside the step)
 COMM_PHASES = ("halo", "migration", "reduction", "gather")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
 ENERGY_BLOWUP_FACTOR = 10.0   # a run whose energy exceeds this multiple of its energy budget is unstable
@@ -70,7 +71,6 @@ class Simulation:
         self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
         self.scene, self.particles, self.comm = scene, particles, comm
         self.n_owned = particles.n          # rows after n_owned are halo copies (MPI); serially none
-        self._keep_both = False             # MPI: springs kept by both own bodies of a contact
         self.law = ContactLaw.from_material(scene.material)
         self.walls = walls_of(scene)
         self.search = make_strategy(scene.search, scene.skin)
@@ -184,7 +184,6 @@ class Simulation:
             e_pair, need, worst, worst_c = pair_forces(
                 p.id, p.x, p.v, p.w, p.mass, p.r_bound, self.n_owned, con.i, con.j, con.depth, con.normal, con.point,
                 con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
-                self._keep_both,
                 h.count, h.partner, h.spring, h.radius, nc, npart, nspring, nrad, self.f, self.t, con.fn, con.ft)
             if need <= npart.shape[1]:
                 break

@@ -10,7 +10,8 @@ the border one largest bounding diameter plus the skin wide. Then find
 and resolve contacts among own + halo rows (pairs of two halo rows are never formed) and apply forces to
 own rows only (an own-halo contact is resolved on both ranks, identically, so no force is communicated);
 kick. Springs are kept by the lower-id body, or by the other when that one is a halo copy here, so each
-rank holds the history of all its particles' contacts and it travels with them. Energies and contact
+rank holds the history of all its particles' contacts; before a migration both bodies of an own-own
+contact get a copy, so it travels with whichever leaves. Energies and contact
 counts are reduced over ranks (a contact with a halo copy counts one half on each side).
 The communicator is passed in (`ParallelSimulation(scene, particles, comm)`); rank 0 passes all particles,
 the others None.
@@ -25,8 +26,10 @@ import numpy as np
 from ..particles import Particles
 from ..physics.material import critical_time_step
 from ..shapes import default_resolver
+from ..shapes.planes import max_displacement
 from ..simulation import Simulation
 from .decomposition import BlockGrid, grid_dims
+from .pack import pack_state, unpack_state
 
 
 class ParallelSimulation(Simulation):
@@ -50,9 +53,10 @@ class ParallelSimulation(Simulation):
         resolver, kinds, self.width, self.halo_skin, self.grid = comm.bcast(shared, root=0)
         owned = comm.scatter(parts, root=0)
         super().__init__(replace(scene, resolver=resolver), owned, comm=comm)
-        self._keep_both = True
         self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
         self.relayouts = 0
+        self._moved = np.zeros(4)      # (largest displacement, non-finite particle id or -1): this rank's, all's
+        self._bad = -1
         self._relayout(owned, [self.history.take(np.arange(owned.n))])
 
     # ---- decomposition ----------------------------------------------------------------------------
@@ -119,7 +123,11 @@ class ParallelSimulation(Simulation):
                 got = self.comm.sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
                                         source=MPI.PROC_NULL if frm is None else frm)
                 count = got.n if got is not None else 0
-                self._plan.append((to, frm, rows, end + sum(g.n for g in incoming), count))
+                if to is not None or frm is not None:
+                    # (destination, source, rows sent, first row of the answer, send and receive buffers)
+                    self._plan.append((MPI.PROC_NULL if to is None else to, MPI.PROC_NULL if frm is None else frm,
+                                       rows, end + sum(g.n for g in incoming), np.empty((len(rows), 13)),
+                                       np.empty((count, 13))))
                 if count:
                     incoming.append(got)
             for g in incoming:
@@ -131,17 +139,11 @@ class ParallelSimulation(Simulation):
     def _update_halo(self):
         """Refresh the halo rows' state (x, v, w, q) from their owners along the recorded plan."""
         t0 = time.perf_counter()
-        MPI = self._MPI
         p = self.particles
-        for to, frm, rows, start, count in self._plan:
-            send = np.concatenate([p.x[rows], p.v[rows], p.w[rows], p.q[rows]], axis=1) if to is not None \
-                else np.zeros((0, 13))
-            recv = np.empty((count, 13))
-            self.comm.Sendrecv(send, dest=MPI.PROC_NULL if to is None else to,
-                              recvbuf=recv, source=MPI.PROC_NULL if frm is None else frm)
-            if count:
-                sl = slice(start, start + count)
-                p.x[sl], p.v[sl], p.w[sl], p.q[sl] = recv[:, 0:3], recv[:, 3:6], recv[:, 6:9], recv[:, 9:13]
+        for to, frm, rows, start, send, recv in self._plan:
+            pack_state(p.x, p.v, p.w, p.q, rows, send)
+            self.comm.Sendrecv(send, dest=to, recvbuf=recv, source=frm)
+            unpack_state(recv, start, p.x, p.v, p.w, p.q)
         self.comm_timers["halo"] += time.perf_counter() - t0
 
     def _migrate(self):
@@ -155,6 +157,7 @@ class ParallelSimulation(Simulation):
 
     def _migrated(self):
         p, k = self.particles, self.n_owned
+        self.history.share_own_pairs(p.id, k)
         lo, hi = np.empty(3), np.empty(3)
         self.comm.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
         self.comm.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
@@ -177,21 +180,34 @@ class ParallelSimulation(Simulation):
         history = [self.history.take(stay)] + [g[1] for g in arrived]
         return Particles.concat(owned), history
 
+    def warm_up(self):
+        """The serial kernels (Simulation.warm_up), then the MPI step's own, on empty arrays."""
+        if not self._warm:
+            p = self.particles
+            buf, none = np.empty((0, 13)), np.zeros(0, dtype=np.int64)
+            pack_state(p.x, p.v, p.w, p.q, none, buf)
+            unpack_state(buf, 0, p.x, p.v, p.w, p.q)
+            max_displacement(p.x[:0], self._x_ref[:0])
+        return super().warm_up()
+
     # ---- the step's MPI parts ------------------------------------------------------------------------
     def _stop_if_not_finite(self, bad: int):
-        from ..simulation import InstabilityError
-
-        worst = self.comm.allreduce(int(self.particles.id[bad]) if bad >= 0 else -1, op=self._MPI.MAX)
-        if worst >= 0:
-            raise InstabilityError(self.step_count, worst, "position or orientation is not finite (NaN or inf)")
+        """Noted here, checked by all ranks together in `_exchange`'s one reduction."""
+        self._bad = int(self.particles.id[bad]) if bad >= 0 else -1
 
     def _exchange(self) -> bool:
         p, k = self.particles, self.n_owned
         t0 = time.perf_counter()
-        moved = float(np.sqrt(((p.x[:k] - self._x_ref) ** 2).sum(axis=1)).max()) if k else 0.0
-        relayout = self.comm.allreduce(moved, op=self._MPI.MAX) > 0.5 * self.halo_skin
+        mine, every = self._moved[:2], self._moved[2:]
+        mine[0], mine[1] = max_displacement(p.x[:k], self._x_ref), self._bad
+        self.comm.Allreduce(mine, every, op=self._MPI.MAX)     # the step's one collective: ranks wait here
         t1 = time.perf_counter()
         self.comm_timers["reduction"] += t1 - t0
+        if every[1] >= 0:
+            from ..simulation import InstabilityError
+
+            raise InstabilityError(self.step_count, int(every[1]), "position or orientation is not finite (NaN or inf)")
+        relayout = every[0] > 0.5 * self.halo_skin
         if relayout:
             self._relayout(*self._migrate())     # the halo exchange inside times itself
         else:

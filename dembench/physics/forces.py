@@ -75,15 +75,14 @@ def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
 
 @njit(cache=True)
 def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, point, radius, count,
-                e_star, g_star, gamma, mu, dt, tangential, track, keep_both,
+                e_star, g_star, gamma, mu, dt, tangential, track,
                 h_count, h_partner, h_spring, h_radius, n_count, n_partner, n_spring, n_radius,
                 f, t, fn_out, ft_out):
     """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows.
 
     With `track`, history is read from (h_count, h_partner, h_spring, h_radius) and written to the n_
     arrays (see history.py): a contact that existed last step keeps its R* (radius[c] is overwritten
-    with it) and its spring. keep_both (MPI): the spring is written to both bodies when both are own rows,
-    so whichever of them migrates away, the one that stays still has it. Returns (elastic energy J, slots needed, largest overlap / smaller radius,
+    with it) and its spring. Returns (elastic energy J, slots needed, largest overlap / smaller radius,
     its contact)."""
     slots = n_partner.shape[1]
     for k in range(n_count.shape[0]):
@@ -122,19 +121,16 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
                                           e_star, g_star, gamma, mu, dt, tangential)
         energy += e if (i < n_owned and j < n_owned) else 0.5 * e    # a halo pair is also counted next door
         if track:
-            second = high if owner == low else low
-            for body in range(2 if keep_both and second < n_owned else 1):
-                row, partner = (owner, other) if body == 0 else (second, ids[owner])
-                s = n_count[row]
-                n_count[row] = s + 1
-                if s + 1 > need:
-                    need = s + 1
-                if s < slots:
-                    n_partner[row, s] = partner
-                    n_spring[row, s, 0] = sign * xi[0]
-                    n_spring[row, s, 1] = sign * xi[1]
-                    n_spring[row, s, 2] = sign * xi[2]
-                    n_radius[row, s] = radius[c]
+            s = n_count[owner]
+            n_count[owner] = s + 1
+            if s + 1 > need:
+                need = s + 1
+            if s < slots:
+                n_partner[owner, s] = other
+                n_spring[owner, s, 0] = sign * xi[0]
+                n_spring[owner, s, 1] = sign * xi[1]
+                n_spring[owner, s, 2] = sign * xi[2]
+                n_radius[owner, s] = radius[c]
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx
         ft_out[c, 1] = fy - fn * ny

@@ -1,8 +1,9 @@
 """Tangential contact history: the Mindlin spring of every contact, carried from step to step.
 
-A pair's spring is stored with the body of lower global id, in per-particle slots keyed by the partner's
-global id, so it follows the particle wherever its row goes (reordering, MPI migration) and never
-depends on which order a search returned the pair in. Wall springs are per (particle, wall), valid
+A pair's spring is stored with the body of lower global id (under MPI: the other body when that one is
+a halo copy), in per-particle slots keyed by the partner's global id, so it follows the particle
+wherever its row goes (reordering, MPI migration, where `share_own_pairs` first gives the other body a
+copy) and never depends on which order a search returned the pair in. Wall springs are per (particle, wall), valid
 only if that contact existed on the previous step.
 
     count    (n,)       int64    slots in use
@@ -61,6 +62,45 @@ class ContactHistory:
         self._next = cur
 
     # ---- MPI: history travels with its particle -------------------------------------------------
+    def share_own_pairs(self, ids: np.ndarray, n_owned: int):
+        """Before a migration: every spring of a contact between two own rows copied to the other body too
+        (same partner key, the spring as stored: its sign follows the ids, not the row), so whichever of
+        the two leaves, each rank still finds the spring where the storage rule looks for it (the lower-id
+        body if it is own there, else the other). The next force phase keeps one copy again."""
+        k = n_owned
+        rows, slots = np.nonzero(np.arange(self.slots)[None, :] < self.count[:k, None])
+        if not len(rows):
+            return
+        own = ids[:k]
+        order = np.argsort(own, kind="stable")
+        partner = self.partner[rows, slots]
+        at = np.minimum(np.searchsorted(own[order], partner), k - 1)
+        found = own[order][at] == partner
+        rows, slots, to = rows[found], slots[found], order[at][found]
+        if not len(rows):
+            return
+        extra = np.bincount(to, minlength=k)
+        need = int((self.count[:k] + extra).max())
+        if need > self.slots:
+            self._widen(need)
+        by = np.argsort(to, kind="stable")
+        rows, slots, to = rows[by], slots[by], to[by]
+        first = np.searchsorted(to, to)                     # rank of each copy among those to the same row
+        dest = self.count[to] + np.arange(len(to)) - first
+        self.partner[to, dest] = ids[rows]
+        self.spring[to, dest] = self.spring[rows, slots]
+        self.radius[to, dest] = self.radius[rows, slots]
+        self.count[:k] += extra
+
+    def _widen(self, slots: int):
+        """Room for `slots` per particle on the read side, contents kept."""
+        count, partner, spring, radius = self._buffers(self.count.shape[0], slots)
+        s = self.slots
+        count[:] = self.count
+        partner[:, :s], spring[:, :s], radius[:, :s] = self.partner, self.spring, self.radius
+        self.count, self.partner, self.spring, self.radius = count, partner, spring, radius
+        self._next = self._buffers(self.count.shape[0], slots)
+
     def take(self, rows) -> dict:
         """The stored history of rows (int array): per-row arrays to send with migrating particles."""
         return {"count": self.count[rows], "partner": self.partner[rows], "spring": self.spring[rows],
