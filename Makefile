@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel bench-search peer peer-ellipsoid resolver-cost clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -35,6 +35,10 @@ parallel:
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak.toml
 	$(VENV)/bin/dembench table 6 --from results/parallel_strong.csv > /dev/null
 	$(VENV)/bin/dembench table 7 --from results/parallel_weak.csv > /dev/null
+
+# Every figure (the paper's, redrawn, and ours) from the committed CSVs under results/; no simulation runs.
+figures:
+	$(VENV)/bin/dembench figures --from results --out results/figures
 
 # Every neighbor search and the peer libraries (install them: pip install -e '.[peers]') on the same inputs
 # (issue 5); results/search_bench.csv and .md. Resumes: delete the CSV to remeasure everything.

@@ -366,6 +366,18 @@ def check(quick, update, baseline):
              f"{gate.RETRIES} times)", 1)
 
 
+@main.command()
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
+              help="directory of the result CSVs")
+@click.option("--out", type=click.Path(file_okay=False), default="results/figures", show_default=True)
+def figures(src, out):
+    """Draw the paper's figures (and ours) from the result CSVs alone; no simulation is run."""
+    from .figures import render_all
+
+    written = render_all(Path(src), Path(out), log=lambda m: click.echo(m, err=True))
+    click.echo(f"{len(written)} figures in {out}")
+
+
 @main.command("bench-search")
 @click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
               help="settled (tiled) sphere beds and/or random polydisperse clouds")

@@ -1,0 +1,452 @@
+"""The paper's figures redrawn from measured tables, and the ones it lacked: each figure a pure function of
+the result CSVs (no simulation is run), written as PNG deterministically (Agg, fixed fonts and sizes, no
+timestamps in the file): the same CSVs give the same bytes.
+
+    fig06_nsf                NSF vs CG, three shapes, brute and cells (the paper's Figs. 6 and 8)
+    fig07_phase_shares       phase time shares at CG 2,000 per shape and search (Fig. 7)
+    fig09_neighbor_time      neighbor-estimate time vs CG, ellipsoids and poly-ellipsoids (Fig. 9)
+    fig10_resolution_time    contact-resolution time vs CG (Fig. 10)
+    fig11_wall_vs_ranks      wall time per step vs ranks, log and log-log (Figs. 11-12)
+    fig13_overhead           parallel overhead % vs ranks, by shape and by search (Figs. 13-14)
+    fig15_speedup            speedup and efficiency vs ranks, with the ideal line (Figs. 15-16)
+    fig17_weak_scaling       weak scaling: time per step and per-rank throughput vs ranks (Figs. 17-18)
+    speed_accuracy           cost per candidate pair against energy error, per resolver (ours)
+
+Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
+max around the median). The performance model (issue 11) adds its curves to Figs. 11 and 15 by writing
+`model.csv` beside the sweep CSVs (columns shape, resolver, search, ranks, t_step, speedup, efficiency);
+until then they show the measured points only. Inputs named "?file" are optional.
+"""
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import paper
+
+SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
+COLOR = {"sphere": "#1f77b4", "ellipsoid": "#d62728", "poly-ellipsoid": "#2ca02c"}
+SHORT = {"sphere": "sphere", "ellipsoid": "ellipsoid", "poly-ellipsoid": "poly"}
+STYLE = {"brute": "-", "cells": "--"}
+MARK = {"brute": "o", "cells": "s"}
+PHASES = ("neighbor", "resolution", "force", "integrate")
+RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e"}      # the fast resolver beside the paper's (red)
+PAPER_RESOLVER = {"sphere": "analytic", "ellipsoid": "yan2010", "poly-ellipsoid": "support"}
+RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
+      "legend.fontsize": 8, "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.dpi": 100,
+      "savefig.dpi": 120, "axes.grid": True, "grid.alpha": 0.3, "path.simplify": False}
+
+
+def _ok(rows: pd.DataFrame) -> pd.DataFrame:
+    return rows[rows["status"].fillna("ok") == "ok"] if "status" in rows.columns else rows
+
+
+def stats(rows: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
+    """Median, min and max of `value` over repeats per `keys`, and the repeat count."""
+    g = _ok(rows).groupby(keys)[value]
+    return pd.DataFrame({"median": g.median(), "lo": g.min(), "hi": g.max(), "repeats": g.size()}).reset_index()
+
+
+def _footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool = True):
+    r = rows.iloc[0]
+    cores = f", {int(r['cores'])} cores" if "cores" in rows.columns and pd.notna(r["cores"]) else ""
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}{cores}), dembench {r['version']} @ {r['git']}\n"
+             f"median of {repeats} repeats{', bars: min-max' if bars else ''}{extra}", fontsize=7, color="0.35", ha="left", va="bottom")
+
+
+def _color(shape: str, resolver: str) -> str:
+    return RESOLVER_COLOR.get((shape, resolver), COLOR[shape])
+
+
+def _errorbar(ax, x, s: pd.DataFrame, **kw):
+    med = s["median"].to_numpy()
+    err = np.vstack([med - s["lo"].to_numpy(), s["hi"].to_numpy() - med])
+    ax.errorbar(x, med, yerr=err, capsize=2, lw=1.3, ms=4, **kw)
+
+
+def _serial(rows: pd.DataFrame) -> pd.DataFrame:
+    """One-rank rows with each shape's paper resolver."""
+    rows = _ok(rows)
+    if "ranks" in rows.columns:
+        rows = rows[rows["ranks"] == 1]
+    return rows[rows["resolver"] == rows["shape"].map(PAPER_RESOLVER)]
+
+
+# ---- serial: Figs. 6-10 ---------------------------------------------------------------------------------
+def fig06_nsf(rows: pd.DataFrame):
+    import matplotlib.pyplot as plt
+
+    rows = _serial(rows)
+    fig, ax = plt.subplots(figsize=(8.4, 4.4))
+    s = stats(rows, ["shape", "search", "cg"], "nsf")
+    for shape in SHAPES:
+        for search in ("brute", "cells"):
+            d = s[(s["shape"] == shape) & (s["search"] == search)]
+            if d.empty:
+                continue
+            d = d.assign(median=100 * d["median"], lo=100 * d["lo"], hi=100 * d["hi"])
+            _errorbar(ax, d["cg"], d, color=COLOR[shape], ls=STYLE[search], marker=MARK[search],
+                      label=f"{shape}, {search}")
+    t1 = paper.table(1)
+    for (shape, search), d in t1.groupby(["shape", "search"]):
+        ax.plot(d["cg"], 100 * d["nsf"], ls="none", marker=MARK[search], mfc="none", mec=COLOR[shape], ms=7,
+                mew=1.0, label=f"paper: {shape}, {search}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("CG (particles per core)")
+    ax.set_ylabel("NSF = T_neighbor / (T_neighbor + T_resolution)  (%)")
+    ax.set_title("Neighbor search fraction vs granularity (paper Figs. 6, 8)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
+    _footer(fig, rows, int(s["repeats"].max()), "; hollow: the paper's Table 1 (its own resolvers)")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    return fig
+
+
+def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
+    import matplotlib.pyplot as plt
+
+    rows = _serial(rows)
+    rows = rows[rows["cg"] == cg]
+    fig, axes = plt.subplots(2, 3, figsize=(7.6, 5.4))
+    colors = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#bbbbbb"]
+    reps = 1
+    for col, shape in enumerate(SHAPES):
+        for row, search in enumerate(("brute", "cells")):
+            ax = axes[row, col]
+            ax.grid(False)
+            d = rows[(rows["shape"] == shape) & (rows["search"] == search)]
+            if d.empty:
+                ax.set_axis_off()
+                continue
+            reps = max(reps, len(d))
+            med = d[[f"t_{p}" for p in PHASES] + ["t_step"]].median()
+            parts = [med[f"t_{p}"] for p in PHASES]
+            parts.append(max(med["t_step"] - sum(parts), 0.0))
+            ax.pie(parts, colors=colors, startangle=90, counterclock=False,
+                   autopct=lambda v: f"{v:.0f}%" if v >= 4 else "", pctdistance=0.72, textprops={"fontsize": 7})
+            ax.set_title(f"{shape} ({PAPER_RESOLVER[shape]}), {search}\n{1e3 * med['t_step']:.3g} ms per step",
+                         fontsize=8)
+    fig.legend(list(PHASES) + ["driver"], loc="upper center", ncol=5, frameon=False)
+    fig.suptitle(f"Phase time shares at CG {cg:,} (paper Fig. 7)", y=0.93, fontsize=10)
+    _footer(fig, rows, reps, "; shares of the median step", bars=False)
+    fig.subplots_adjust(top=0.82, bottom=0.08, wspace=0.1, hspace=0.3)
+    return fig
+
+
+def _time_vs_cg(rows: pd.DataFrame, value: str, k: int, title: str, ylabel: str):
+    import matplotlib.pyplot as plt
+
+    rows = _serial(rows)
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.8), sharey=True)
+    t = paper.table(k)
+    reps = 1
+    for ax, shape in zip(axes, ("ellipsoid", "poly-ellipsoid")):
+        s = stats(rows[rows["shape"] == shape], ["search", "cg"], value)
+        for search in ("brute", "cells"):
+            d = s[s["search"] == search]
+            if not d.empty:
+                reps = max(reps, int(d["repeats"].max()))
+                _errorbar(ax, d["cg"], d.assign(median=1e3 * d["median"], lo=1e3 * d["lo"], hi=1e3 * d["hi"]),
+                          color=COLOR[shape], ls=STYLE[search], marker=MARK[search], label=f"{search} (here)")
+            p = t[(t["shape"] == shape) & (t["search"] == search)]
+            if not p.empty:
+                ax.plot(p["cg"], 1e3 * p[value], ls=STYLE[search], color="0.5", marker=MARK[search], mfc="none",
+                        ms=6, lw=0.9, label=f"{search} (paper)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("CG (particles per core)")
+        ax.set_title(shape)
+        ax.legend(loc="upper left")
+    axes[0].set_ylabel(ylabel)
+    fig.suptitle(title, fontsize=10)
+    _footer(fig, rows, reps, "; grey: the paper's (Xeon X5690, its own resolvers)")
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    return fig
+
+
+def fig09_neighbor_time(rows: pd.DataFrame):
+    return _time_vs_cg(rows, "t_neighbor", 3, "Neighbor-estimate time vs granularity (paper Fig. 9)",
+                       "neighbor estimate (ms per step)")
+
+
+def fig10_resolution_time(rows: pd.DataFrame):
+    return _time_vs_cg(rows, "t_resolution", 4, "Contact-resolution time vs granularity (paper Fig. 10)",
+                       "contact resolution (ms per step)")
+
+
+# ---- parallel: Figs. 11-18 ------------------------------------------------------------------------------
+def _parallel(rows: pd.DataFrame) -> pd.DataFrame:
+    from .bench.scaling import with_scaling
+
+    return with_scaling(_ok(rows))
+
+
+def _groups(rows: pd.DataFrame):
+    """(shape, resolver) pairs present, shapes in order."""
+    pairs = sorted({(s, r) for s, r in zip(rows["shape"], rows["resolver"])},
+                   key=lambda g: (SHAPES.index(g[0]), g[1]))
+    return pairs
+
+
+def _model(model: pd.DataFrame | None, shape: str, resolver: str, search: str, column: str):
+    """The performance model's curve (ranks, value) for one series, or None (issue 11 supplies model.csv)."""
+    if model is None or model.empty:
+        return None
+    m = model[(model["shape"] == shape) & (model["resolver"] == resolver) & (model["search"] == search)]
+    return None if m.empty or column not in m.columns else (m["ranks"].to_numpy(), m[column].to_numpy())
+
+
+def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
+    import matplotlib.pyplot as plt
+
+    rows = _parallel(rows)
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
+    reps = 1
+    for shape, resolver in _groups(rows):
+        for search in ("brute", "cells"):
+            d = stats(rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["search"] == search)],
+                      ["ranks"], "t_step")
+            if d.empty:
+                continue
+            reps = max(reps, int(d["repeats"].max()))
+            for ax in axes:
+                _errorbar(ax, d["ranks"], d.assign(median=1e3 * d["median"], lo=1e3 * d["lo"], hi=1e3 * d["hi"]),
+                          color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search],
+                          label=f"{shape} ({resolver}), {search}" if ax is axes[0] else None)
+                curve = _model(model, shape, resolver, search, "t_step")
+                if curve is not None:
+                    ax.plot(curve[0], 1e3 * curve[1], color=_color(shape, resolver), lw=0.8, alpha=0.6)
+    ranks = sorted(rows["ranks"].unique())
+    for ax, loglog in zip(axes, (False, True)):
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(ranks, [str(r) for r in ranks])
+        if loglog:
+            ax.set_yscale("log")
+        ax.set_xlabel("MPI ranks")
+        ax.set_ylabel("wall time (ms per step)")
+        ax.set_title("log-log" if loglog else "log ranks")
+    n = int(rows["n"].iloc[0])
+    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=4, frameon=False, fontsize=7)
+    fig.suptitle(f"Strong scaling, {n:,} particles: wall time vs ranks (paper Figs. 11-12)", y=0.99, fontsize=10)
+    _footer(fig, rows, reps)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.80))
+    return fig
+
+
+def fig13_overhead(rows: pd.DataFrame):
+    import matplotlib.pyplot as plt
+
+    rows = _parallel(rows)
+    rows = rows[rows["ranks"] > 1]
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.6))
+    reps = 1
+    labels, values, colors = [], [], []
+    for shape, resolver in _groups(rows):
+        d = rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["search"] == "cells")]
+        if not d.empty:
+            reps = max(reps, len(d))
+            labels.append(f"{shape}\n({resolver})")
+            values.append(d["overhead_pct"].agg(["median", "min", "max"]).to_numpy())
+            colors.append(_color(shape, resolver))
+    _bars(axes[0], labels, values, colors)
+    axes[0].set_title("by shape (cells)")
+    labels, values, colors = [], [], []
+    for shape, resolver in _groups(rows):
+        for search in ("brute", "cells"):
+            d = rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["search"] == search)]
+            if not d.empty:
+                labels.append(f"{SHORT[shape]}\n{resolver}\n{search}")
+                values.append(d["overhead_pct"].agg(["median", "min", "max"]).to_numpy())
+                colors.append(_color(shape, resolver) if search == "brute" else "0.6")
+    _bars(axes[1], labels, values, colors, fontsize=6)
+    axes[1].set_title("by search (grey: cells)")
+    for ax in axes:
+        ax.set_ylabel("overhead % (100 T_comm / T_step)")
+    ranks = sorted(rows["ranks"].unique())
+    fig.suptitle(f"Parallel overhead on {', '.join(map(str, ranks))} ranks, {int(rows['n'].iloc[0]):,} particles "
+                 "(paper Figs. 13-14)", fontsize=10)
+    _footer(fig, rows, reps)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
+    return fig
+
+
+def _bars(ax, labels, values, colors, fontsize=7):
+    x = np.arange(len(labels))
+    v = np.array(values).reshape(-1, 3) if values else np.zeros((0, 3))
+    ax.bar(x, v[:, 0], color=colors, yerr=np.vstack([v[:, 0] - v[:, 1], v[:, 2] - v[:, 0]]), capsize=2)
+    ax.set_xticks(x, labels, fontsize=fontsize)
+    ax.grid(axis="x", visible=False)
+
+
+def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
+    import matplotlib.pyplot as plt
+
+    rows = _parallel(rows)
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
+    ranks = sorted(rows["ranks"].unique())
+    reps = 1
+    for shape, resolver in _groups(rows):
+        for search in ("brute", "cells"):
+            d = rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["search"] == search)]
+            if d.empty:
+                continue
+            for ax, col in zip(axes, ("speedup", "efficiency")):
+                s = stats(d, ["ranks"], col)
+                reps = max(reps, int(s["repeats"].max()))
+                _errorbar(ax, s["ranks"], s, color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search],
+                          label=f"{shape} ({resolver}), {search}" if col == "speedup" else None)
+                curve = _model(model, shape, resolver, search, col)
+                if curve is not None:
+                    ax.plot(*curve, color=_color(shape, resolver), lw=0.8, alpha=0.6)
+    axes[0].plot(ranks, ranks, color="k", lw=0.8, label="ideal")
+    axes[1].axhline(1.0, color="k", lw=0.8)
+    for ax, name in zip(axes, ("speedup T(1) / T(p)", "efficiency speedup / p")):
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(ranks, [str(r) for r in ranks])
+        ax.set_xlabel("MPI ranks")
+        ax.set_ylabel(name)
+    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=4, frameon=False, fontsize=7)
+    fig.suptitle(f"Strong scaling, {int(rows['n'].iloc[0]):,} particles: speedup and efficiency "
+                 "(paper Figs. 15-16)", y=0.99, fontsize=10)
+    _footer(fig, rows, reps)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.80))
+    return fig
+
+
+def fig17_weak_scaling(rows: pd.DataFrame):
+    import matplotlib.pyplot as plt
+
+    rows = _ok(rows)
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
+    ranks = sorted(rows["ranks"].unique())
+    reps = 1
+    series = sorted({(s, c, se) for s, c, se in zip(rows["shape"], rows["cg"], rows["search"])},
+                    key=lambda g: (SHAPES.index(g[0]), g[1], g[2]))
+    for shape, cg, search in series:
+        d = rows[(rows["shape"] == shape) & (rows["cg"] == cg) & (rows["search"] == search)]
+        s = stats(d, ["ranks"], "t_step")
+        reps = max(reps, int(s["repeats"].max()))
+        ls = STYLE[search]
+        mfc = COLOR[shape] if cg == rows["cg"].max() else "white"
+        label = f"{shape}, CG {cg:,}, {search}"
+        _errorbar(axes[0], s["ranks"], s.assign(median=1e3 * s["median"], lo=1e3 * s["lo"], hi=1e3 * s["hi"]),
+                  color=COLOR[shape], ls=ls, marker=MARK[search], mfc=mfc, label=label)
+        thr = s.assign(median=cg / s["median"], lo=cg / s["hi"], hi=cg / s["lo"])
+        _errorbar(axes[1], s["ranks"], thr, color=COLOR[shape], ls=ls, marker=MARK[search], mfc=mfc)
+    for ax, name in zip(axes, ("time per step (ms)", "throughput per rank (particle-steps / s)")):
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xticks(ranks, [str(r) for r in ranks])
+        ax.set_xlabel("MPI ranks (bed = CG x ranks)")
+        ax.set_ylabel(name)
+    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=4, frameon=False, fontsize=7)
+    fig.suptitle("Weak scaling at fixed CG (paper Figs. 17-18): flat lines are perfect scaling", y=0.99,
+                 fontsize=10)
+    _footer(fig, rows, reps, "; filled: the coarse CG")
+    fig.tight_layout(rect=(0, 0.07, 1, 0.80))
+    return fig
+
+
+# ---- ours: speed against accuracy -------------------------------------------------------------------------
+def speed_accuracy(cost: pd.DataFrame, drift: pd.DataFrame):
+    """µs per candidate pair (resolver_cost.csv, the largest CG) against the relative energy change of an
+    elastic ellipsoid gas (energy_drift.csv), per resolver: the accuracy axis issue 10 widens."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    cg = cost["cg"].max()
+    c = cost[(cost["cg"] == cg) & (cost["shape"] == "ellipsoid")]
+    c = c[c["start"].isin(["warm", "cold"]) & ~((c["resolver"] == "support") & (c["start"] == "cold"))]
+    gas = drift[drift["scene"].str.contains("gas")]
+    for _, r in c.iterrows():
+        d = gas[gas["resolver"] == r["resolver"]]
+        if d.empty:
+            continue
+        err = abs(float(d["relative_energy_change"].iloc[0]))
+        ax.plot(r["us_per_pair"], err, "o", color=COLOR["ellipsoid"] if r["resolver"] == "support" else "0.3",
+                ms=8)
+        ax.annotate(f"{r['resolver']} ({r['start']} start)\n{r['us_per_pair']:.2f} µs, {err:.1e}",
+                    (r["us_per_pair"], err), textcoords="offset points", xytext=(8, -4), fontsize=8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(0.1, 30)
+    ax.set_ylim(1e-7, 1)
+    ax.set_xlabel("cost per candidate pair (µs), settled ellipsoid bed")
+    ax.set_ylabel("|relative energy change|, elastic ellipsoid gas")
+    ax.set_title("Speed against accuracy, ellipsoid resolvers (lower left is better)")
+    steps = int(gas["steps"].iloc[0]) if len(gas) else 0
+    _footer(fig, pd.concat([cost.iloc[:1], drift.iloc[:1]]).ffill(), int(c["repeats"].max()) if len(c) else 1,
+            f"; energy over {steps:,} steps of a frictionless elastic gas", bars=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    return fig
+
+
+# ---- the registry and the writer ----------------------------------------------------------------------------
+FIGURES = (
+    ("fig06_nsf", ("paper_serial.csv",), fig06_nsf),
+    ("fig07_phase_shares", ("paper_serial.csv",), fig07_phase_shares),
+    ("fig09_neighbor_time", ("paper_serial.csv",), fig09_neighbor_time),
+    ("fig10_resolution_time", ("paper_serial.csv",), fig10_resolution_time),
+    ("fig11_wall_vs_ranks", ("parallel_strong.csv", "?model.csv"), fig11_wall_vs_ranks),
+    ("fig13_overhead", ("parallel_strong.csv",), fig13_overhead),
+    ("fig15_speedup", ("parallel_strong.csv", "?model.csv"), fig15_speedup),
+    ("fig17_weak_scaling", ("parallel_weak.csv",), fig17_weak_scaling),
+    ("speed_accuracy", ("resolver_cost.csv", "energy_drift.csv"), speed_accuracy),
+)
+
+
+def png_bytes(fig) -> bytes:
+    """The figure as PNG with no metadata that changes between runs (software version, dates)."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def render_all(src: Path, out: Path, log=None) -> list[Path]:
+    """Every figure whose CSVs are in `src`, written to `out` (atomically); returns the paths written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io.store import read_rows
+
+    src, out = Path(src), Path(out)
+    written = []
+    with plt.rc_context(RC):
+        for name, inputs, draw in FIGURES:
+            paths = [(src / f.lstrip("?"), f.startswith("?")) for f in inputs]
+            missing = [p.name for p, optional in paths if not optional and not p.exists()]
+            if missing:
+                if log:
+                    log(f"{name}: skipped (no {', '.join(missing)} in {src})")
+                continue
+            fig = draw(*[read_rows(p) if p.exists() else None for p, _ in paths])
+            path = out / f"{name}.png"
+            _atomic_write_bytes(path, png_bytes(fig))
+            written.append(path)
+            if log:
+                log(f"{name}: {path}")
+    return written
+
+
+def _atomic_write_bytes(path: Path, data: bytes):
+    import os
+    import tempfile
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
