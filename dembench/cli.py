@@ -378,6 +378,19 @@ def figures(src, out):
     click.echo(f"{len(written)} figures in {out}")
 
 
+@main.command()
+@click.argument("snapshot", type=click.Path(exists=True, dir_okay=False))
+@click.option("-o", "--out", type=click.Path(dir_okay=False), required=True, help="the PNG to write")
+@click.option("--color-by", type=click.Choice(["contacts", "speed"]), default="contacts", show_default=True)
+@click.option("--max", "max_particles", type=click.IntRange(min=1), default=3000, show_default=True,
+              help="draw at most this many bodies (the highest ones)")
+def render(snapshot, out, color_by, max_particles):
+    """Draw the particles of an HDF5 snapshot (a settled bed, or `run --output`) as shaded surfaces."""
+    from .render import render as draw
+
+    click.echo(draw(snapshot, out, color_by=color_by, max_particles=max_particles))
+
+
 @main.command("bench-search")
 @click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
               help="settled (tiled) sphere beds and/or random polydisperse clouds")

@@ -11,6 +11,7 @@ timestamps in the file): the same CSVs give the same bytes.
     fig15_speedup            speedup and efficiency vs ranks, with the ideal line (Figs. 15-16)
     fig17_weak_scaling       weak scaling: time per step and per-rank throughput vs ranks (Figs. 17-18)
     speed_accuracy           cost per candidate pair against energy error, per resolver (ours)
+    bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
 max around the median). The performance model (issue 11) adds its curves to Figs. 11 and 15 by writing
@@ -158,7 +159,7 @@ def _time_vs_cg(rows: pd.DataFrame, value: str, k: int, title: str, ylabel: str)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("CG (particles per core)")
-        ax.set_title(shape)
+        ax.set_title(f"{shape} ({PAPER_RESOLVER[shape]})")
         ax.legend(loc="upper left")
     axes[0].set_ylabel(ylabel)
     fig.suptitle(title, fontsize=10)
@@ -433,6 +434,13 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
             written.append(path)
             if log:
                 log(f"{name}: {path}")
+    from .render import render
+
+    for snap in sorted((src / "snapshots").glob("*.h5")):     # pictures of the committed snapshots
+        path = render(snap, out / f"bed_{snap.stem}.png")
+        written.append(path)
+        if log:
+            log(f"{snap.name}: {path}")
     return written
 
 

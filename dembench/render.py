@@ -1,0 +1,116 @@
+"""A picture of particles from a snapshot (an HDF5 file of `dembench.io.hdf5`: a settled bed, or the state
+`dembench run --output` writes): every body drawn as its surface (spheres, ellipsoids, the octants of
+poly-ellipsoids), shaded by a fixed light, coloured by its contact count or its speed.
+
+Surfaces are meshes of the unit sphere mapped octant by octant onto each body's semi-axes (a+ where the
+shape-frame coordinate is >= 0, a- where it is negative: continuous across the octant planes), placed by
+the body's shape frame; all faces go into one collection, depth-sorted by matplotlib.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+COLOR_BY = ("contacts", "speed")
+
+
+def unit_mesh(nu: int = 12, nv: int = 7) -> np.ndarray:
+    """Points (nv+1, nu+1, 3) of the unit sphere on a latitude-longitude grid (poles included, the seam
+    repeated so every quad closes)."""
+    theta = np.linspace(0.0, np.pi, nv + 1)[:, None]
+    phi = np.linspace(0.0, 2.0 * np.pi, nu + 1)[None, :]
+    return np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi),
+                     np.cos(theta) * np.ones_like(phi)], axis=-1)
+
+
+def surface_quads(particles, nu: int = 12, nv: int = 7) -> np.ndarray:
+    """World-frame quads (n * nv * nu, 4, 3) in m of every body's surface, body by body."""
+    from .shapes import body_frames, shape_frames
+
+    p = particles
+    R = body_frames(p.q, p.axes)[0]
+    M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
+    u = unit_mesh(nu, nv)                                                   # (V, U, 3)
+    plus, minus = p.axes[:, 0::2], p.axes[:, 1::2]                          # (n, 3)
+    s = u[None] * np.where(u[None] >= 0.0, plus[:, None, None, :], minus[:, None, None, :])
+    w = o[:, None, None, :] + np.einsum("nij,nvuj->nvui", M, s)              # (n, V, U, 3)
+    quads = np.stack([w[:, :-1, :-1], w[:, :-1, 1:], w[:, 1:, 1:], w[:, 1:, :-1]], axis=3)
+    return quads.reshape(-1, 4, 3)
+
+
+def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
+    """Particle-particle contacts of each body (n,), resolved at the snapshot's positions."""
+    from .config import scene_from_dict
+    from .simulation import Simulation
+
+    data = {"dt": 1e-9, "steps": 0, "allow_unstable": True,     # the placeholder body is never built:
+            "particle": [{"axes": [1e-3], "position": [0.0, 0.0, 0.0]}]}  # the snapshot's bodies are given
+    if scene:
+        data.update({k: scene[k] for k in ("material", "resolver") if k in scene})
+    sim = Simulation(scene_from_dict(data), particles.copy())
+    sim.run(0)
+    con = sim.contacts
+    n = particles.n
+    return (np.bincount(con.i[:con.count], minlength=n) + np.bincount(con.j[:con.count], minlength=n)).astype(float)
+
+
+def render(path, out, color_by: str = "contacts", max_particles: int = 3000, title: str | None = None):
+    """Draw the snapshot at `path` to the PNG `out` (deterministic: same file, same bytes)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .figures import RC, _atomic_write_bytes, png_bytes
+    from .io.hdf5 import read_particles
+    from .particles import KIND_NAMES
+
+    if color_by not in COLOR_BY:
+        raise ValueError(f"color_by = {color_by!r}: allowed: {', '.join(COLOR_BY)}")
+    particles, attrs = read_particles(path)
+    if particles.n > max_particles:         # the top layers: what a camera above the bed sees
+        keep = np.sort(np.argsort(-particles.x[:, 2], kind="stable")[:max_particles])
+        shown = particles.take(keep)
+    else:
+        keep, shown = np.arange(particles.n), particles
+    scene = attrs.get("scene") if isinstance(attrs.get("scene"), dict) else None
+    if color_by == "contacts":
+        value, label = contact_counts(particles, scene)[keep], "particle-particle contacts"
+    else:
+        value, label = np.sqrt((shown.v ** 2).sum(axis=1)), "speed (m/s)"
+    nu, nv = 12, 7
+    quads = surface_quads(shown, nu, nv)
+    per_body = nu * nv
+    cmap = plt.get_cmap("viridis")
+    vmax = max(float(value.max()), 1e-300) if len(value) else 1.0
+    norm = matplotlib.colors.Normalize(vmin=0.0, vmax=vmax)
+    rgb = cmap(norm(np.repeat(value, per_body)))
+    normal = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
+    normal /= np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
+    light = np.array([-0.4, -0.5, 0.77])
+    light /= np.linalg.norm(light)
+    shade = 0.45 + 0.55 * np.clip(np.abs(normal @ light), 0.0, 1.0)
+    rgb[:, :3] *= shade[:, None]
+    with plt.rc_context(RC):
+        fig = plt.figure(figsize=(7.0, 5.6))
+        ax = fig.add_subplot(projection="3d")
+        ax.add_collection3d(Poly3DCollection(quads * 1e3, facecolors=rgb, edgecolors="none", linewidths=0))
+        lo, hi = quads.reshape(-1, 3).min(axis=0) * 1e3, quads.reshape(-1, 3).max(axis=0) * 1e3
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_zlim(lo[2], hi[2])
+        ax.set_box_aspect(hi - lo, zoom=1.1)
+        ax.view_init(elev=24, azim=-58)
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel("y (mm)")
+        ax.set_zlabel("z (mm)")
+        sm = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
+        fig.colorbar(sm, ax=ax, shrink=0.45, pad=0.08, aspect=30, orientation="horizontal", label=label)
+        kinds = ", ".join(KIND_NAMES[k] for k in np.unique(particles.kind))
+        shown_note = f" (top {shown.n:,} shown)" if shown.n < particles.n else ""
+        ax.set_title(title or f"{Path(path).stem}: {particles.n:,} particles ({kinds}){shown_note}", fontsize=9)
+        data = png_bytes(fig)
+    _atomic_write_bytes(Path(out), data)
+    return Path(out)

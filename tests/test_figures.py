@@ -1,0 +1,68 @@
+"""`dembench figures` and `dembench render`: every figure from small fixture tables (subsets of the
+committed result CSVs), byte-identical on a second run; a snapshot picture likewise."""
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from click.testing import CliRunner
+
+from dembench.cli import main
+from dembench.figures import FIGURES
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
+
+def _fixture(tmp_path: Path) -> Path:
+    src = tmp_path / "results"
+    src.mkdir()
+    serial = pd.read_csv(RESULTS / "paper_serial.csv")
+    serial[serial["cg"].isin([150, 2000])].to_csv(src / "paper_serial.csv", index=False)
+    for name in ("parallel_strong.csv", "parallel_weak.csv", "resolver_cost.csv", "energy_drift.csv"):
+        shutil.copy(RESULTS / name, src / name)
+    weak = pd.read_csv(src / "parallel_weak.csv")
+    weak[weak["shape"] == "sphere"].to_csv(src / "parallel_weak.csv", index=False)
+    (src / "snapshots").mkdir()
+    from dembench.io.hdf5 import read_particles, write_particles
+
+    bed, attrs = read_particles(RESULTS / "snapshots" / "ellipsoid-bed-500.h5")
+    write_particles(src / "snapshots" / "small.h5", bed.take(np.arange(60)), attrs)
+    return src
+
+
+def test_figures_are_drawn_from_the_tables_alone_and_repeat_byte_for_byte(tmp_path):
+    src = _fixture(tmp_path)
+    out = tmp_path / "figures"
+    res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    names = sorted(p.name for p in out.glob("*.png"))
+    assert names == sorted([f"{name}.png" for name, _, _ in FIGURES] + ["bed_small.png"])
+    first = {n: (out / n).read_bytes() for n in names}
+    assert all(len(b) > 10_000 and b[:8] == b"\x89PNG\r\n\x1a\n" for b in first.values())
+    res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert all((out / n).read_bytes() == first[n] for n in names), "a second run changed a figure"
+
+
+def test_a_missing_table_skips_its_figures_and_says_so(tmp_path):
+    src = _fixture(tmp_path)
+    (src / "parallel_weak.csv").unlink()
+    res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(tmp_path / "f")])
+    assert res.exit_code == 0 and "fig17_weak_scaling: skipped (no parallel_weak.csv" in res.output
+    assert not (tmp_path / "f" / "fig17_weak_scaling.png").exists()
+
+
+def test_render_colours_by_contacts_or_speed_and_refuses_other_fields(tmp_path):
+    from dembench.render import contact_counts, render
+    from dembench.io.hdf5 import read_particles
+
+    src = _fixture(tmp_path)
+    snap = src / "snapshots" / "small.h5"
+    particles, _ = read_particles(snap)
+    counts = contact_counts(particles)
+    assert counts.shape == (60,) and counts.sum() % 2 == 0 and counts.max() > 0   # each contact twice
+    a = render(snap, tmp_path / "a.png", color_by="speed").read_bytes()
+    b = render(snap, tmp_path / "b.png", color_by="speed").read_bytes()
+    assert a == b
+    res = CliRunner().invoke(main, ["render", str(snap), "-o", str(tmp_path / "c.png"), "--color-by", "mass"])
+    assert res.exit_code == 2 and "mass" in res.output
