@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -49,7 +49,12 @@ bench-search:
 resolver-cost:
 	rm -f results/resolver_cost.csv
 	$(PY) experiments/resolver_cost.py --cg 500 --poly --out results/resolver_cost.csv
-	$(PY) experiments/resolver_cost.py --cg 2000 --out results/resolver_cost.csv
+	$(PY) experiments/resolver_cost.py --cg 2000 --variants --out results/resolver_cost.csv
+
+# Accuracy of every ellipsoid resolver and its weaker variants against 50-digit references (issue 10).
+resolver-accuracy:
+	rm -f results/resolver_accuracy.csv
+	$(PY) experiments/resolver_accuracy.py --out results/resolver_accuracy.csv
 
 # dembench on the peer ellipsoid scene (LIGGGHTS' superquadric figures are in the peer README).
 peer-ellipsoid:

@@ -11,6 +11,8 @@ timestamps in the file): the same CSVs give the same bytes.
     fig15_speedup            speedup and efficiency vs ranks, with the ideal line (Figs. 15-16)
     fig17_weak_scaling       weak scaling: time per step and per-rank throughput vs ranks (Figs. 17-18)
     speed_accuracy           cost per candidate pair against energy error, per resolver (ours)
+    resolver_pareto          cost against force error, and depth error against overlap, for every resolver
+                             and its weaker variants (issue 10)
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -385,6 +387,60 @@ def speed_accuracy(cost: pd.DataFrame, drift: pd.DataFrame):
     return fig
 
 
+VARIANT_STYLE = {"yan2010": ("#d62728", "o"), "yan2010+paper-thresholds": ("#8c564b", "v"),
+                 "yan2010-f32": ("#e377c2", "X"), "support": ("#ff7f0e", "s"), "support-few": ("#bcbd22", "^"),
+                 "support-plain": ("#17becf", "D")}
+
+
+def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1e-2)):
+    """Left: cost per candidate pair (the settled ellipsoid bed, resolver_cost.csv, largest CG) against the
+    worst normal-force error over the poses of resolver_accuracy.csv with overlaps in `resting` (of the
+    smallest semi-axis; a missed contact counts 1). Right: the worst depth error of each resolver against
+    the overlap, where each one fails."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.2))
+    cg = cost["cg"].max()
+    c = cost[(cost["shape"] == "ellipsoid") & (cost["cg"] == cg)]
+    c = c[~((c["resolver"] == "support") & (c["start"] == "cold"))].set_index("resolver")["us_per_pair"]
+    band = accuracy[(accuracy["overlap"] >= resting[0]) & (accuracy["overlap"] <= resting[1])]
+    worst = band.groupby("resolver")["force_error"].max()
+    ax = axes[0]
+    for name, (color, marker) in VARIANT_STYLE.items():
+        if name in c.index and name in worst.index:
+            ax.plot(c[name], max(worst[name], 1e-16), marker=marker, color=color, ms=9, ls="none", label=name)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(0.2, 20)
+    ax.set_xlabel(f"cost per candidate pair (µs), settled bed of {cg:,} ellipsoids")
+    ax.set_ylabel(f"worst normal-force error, overlaps {resting[0]:g}-{resting[1]:g}")
+    ax.set_title("Speed against accuracy (lower left is better)")
+    ax.legend(loc="center left", fontsize=7)
+    ax = axes[1]
+    curve = accuracy.groupby(["resolver", "overlap"])["depth_error"].max().reset_index()
+    for name, (color, marker) in VARIANT_STYLE.items():
+        d = curve[curve["resolver"] == name]
+        if not d.empty:
+            ax.plot(d["overlap"], np.maximum(d["depth_error"], 1e-16), marker=marker, color=color, ms=5, lw=1.2,
+                    label=name)
+    ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax.text(2e-4, 1.6, "missed or 100% off", fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("overlap / smallest semi-axis of the pair")
+    ax.set_ylabel("worst relative depth error")
+    ax.set_title("Where each resolver fails")
+    n_pairs = accuracy.groupby(["pair", "seed"]).ngroups
+    r = accuracy.iloc[0]
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
+             f"accuracy: {n_pairs} poses (1:0.8:0.6, disks 1:1:0.1, needles 1:0.1:0.1, needle-disk) x "
+             f"{accuracy['overlap'].nunique()} overlaps against 50-digit references; cost: min of "
+             f"{int(cost['repeats'].max())} repeats; support-few measured from cold starts",
+             fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    return fig
+
+
 # ---- the registry and the writer ----------------------------------------------------------------------------
 FIGURES = (
     ("fig06_nsf", ("paper_serial.csv",), fig06_nsf),
@@ -396,6 +452,7 @@ FIGURES = (
     ("fig15_speedup", ("parallel_strong.csv", "?model.csv"), fig15_speedup),
     ("fig17_weak_scaling", ("parallel_weak.csv",), fig17_weak_scaling),
     ("speed_accuracy", ("resolver_cost.csv", "energy_drift.csv"), speed_accuracy),
+    ("resolver_pareto", ("resolver_accuracy.csv", "resolver_cost.csv"), resolver_pareto),
 )
 
 

@@ -1,6 +1,6 @@
 """Contact resolution cost per candidate pair: spheres, and every ellipsoid resolver, on settled beds.
 
-usage: python experiments/resolver_cost.py [--cg 500,2000] [--out results/resolver_cost.csv]
+usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants] [--out results/resolver_cost.csv]
 For each bed size: the sphere bed and the ellipsoid bed of that size (cached settled beds), candidate
 pairs from `cells`; each resolver's kernel is timed on the bed's pairs, interleaved, process CPU time,
 min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
@@ -56,6 +56,7 @@ def main():
     ap.add_argument("--cg", default="500,2000")
     ap.add_argument("--out", default="results/resolver_cost.csv")
     ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support resolver)")
+    ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
     a = ap.parse_args()
     for n in [int(v) for v in a.cg.split(",")]:
         rows = []
@@ -73,9 +74,9 @@ def main():
         M, o = shape_frames(ep.x, R, ep.shape_q, ep.shape_offset)
         prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
 
-        def resolve(name, warm):
+        def resolve(name, warm, paper=False):
             src = prev if warm else Contacts(1)
-            return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code, False,
+            return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code, paper,
                                  src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j, cur.depth,
                                  cur.normal, cur.point, cur.radius)[0]
 
@@ -86,6 +87,14 @@ def main():
             t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
             rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
                              pairs=len(pairs), contacts=resolve(name, warm), us_per_pair=t / len(pairs) * 1e6))
+        if a.variants:          # the weaker variants of resolver_accuracy.py, labelled as there
+            for label, name, warm, paper in (("yan2010-f32", "yan2010-f32", False, False),
+                                             ("yan2010+paper-thresholds", "yan2010", False, True),
+                                             ("support-few", "support-few", True, False),
+                                             ("support-plain", "support-plain", True, False)):
+                t = _best(lambda: resolve(name, warm, paper), repeats=3 if name.startswith("yan") else 7)
+                rows.append(dict(shape="ellipsoid", cg=n, resolver=label, start="warm" if warm else "cold",
+                                 pairs=len(pairs), contacts=resolve(name, warm, paper), us_per_pair=t / len(pairs) * 1e6))
         if a.poly:
             rows.append(_poly_row(n))
         for r in rows:
@@ -96,7 +105,7 @@ def main():
         sph = rows[0]["us_per_pair"]
         yan, warm, cold = (r["us_per_pair"] for r in rows[1:4])
         if a.poly:
-            poly = rows[4]["us_per_pair"]
+            poly = rows[-1]["us_per_pair"]
             print(f"cg {n}: poly-ellipsoid/ellipsoid (support, warm) {poly / warm:.2f}x, poly/sphere {poly / sph:.0f}x")
         print(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
               f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")

@@ -253,3 +253,24 @@ def poly_support_reference(axes1, q1, x1, axes2, q2, x2, n_samples=20000, starts
         s1 = o1 + Q1 * u / mp.sqrt((u.T * Q1 * u)[0])
         s2 = o2 - Q2 * u / mp.sqrt((u.T * Q2 * u)[0])
         return (val, np.array([float(v) for v in u]), np.array([float(v) for v in (s1 + s2) / 2]), (c1, c2))
+
+
+def touching_pose(seed, ax1, ax2):
+    """Random orientations and a random common normal u; body 2 placed so that its support point in -u
+    meets body 1's in +u: the two convex bodies then touch exactly, with normal u. Returns the
+    orientations, the unit centre line w, the touching distance t0 along it and u."""
+    rng = np.random.default_rng(seed)
+    q1, q2 = rng.normal(size=4), rng.normal(size=4)
+    q1, q2 = q1 / np.linalg.norm(q1), q2 / np.linalg.norm(q2)
+    u = rng.normal(size=3)
+    u /= np.linalg.norm(u)
+    c2 = np.zeros(3)
+    for q, ax in ((q1, ax1), (q2, ax2)):
+        w, x, y, z = q
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        Q = R @ np.diag(np.square(ax)) @ R.T
+        c2 += Q @ u / np.sqrt(u @ Q @ u)
+    t0 = np.linalg.norm(c2)
+    return q1, q2, c2 / t0, t0, u

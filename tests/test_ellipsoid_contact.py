@@ -9,7 +9,7 @@ import pytest
 
 from dembench.shapes import contact, sphere_pair
 
-from .reference_contact import support_reference, yan_reference
+from .reference_contact import support_reference, touching_pose, yan_reference
 
 SHAPES = {
     "sphere": (1e-3, 1e-3, 1e-3),
@@ -28,33 +28,13 @@ def _unit(q):
     return q / np.linalg.norm(q)
 
 
-def _pose(seed, ax1, ax2):
-    """Random orientations and a random common normal u; body 2 placed so that its support point in -u
-    meets body 1's in +u: the two convex bodies then touch exactly, with normal u. Returns the
-    orientations, the unit centre line w, the touching distance t0 along it and u."""
-    rng = np.random.default_rng(seed)
-    q1, q2 = _unit(rng.normal(size=4)), _unit(rng.normal(size=4))
-    u = rng.normal(size=3)
-    u /= np.linalg.norm(u)
-    c2 = np.zeros(3)
-    for q, ax in ((q1, ax1), (q2, ax2)):
-        w, x, y, z = q
-        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-        Q = R @ np.diag(np.square(ax)) @ R.T
-        c2 += Q @ u / np.sqrt(u @ Q @ u)
-    t0 = np.linalg.norm(c2)
-    return q1, q2, c2 / t0, t0, u
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("pair", PAIRS, ids=[f"{a}|{b}" for a, b in PAIRS])
 @pytest.mark.parametrize("seed", [11, 12])
 def test_resolvers_match_high_precision_reference(pair, seed):
     ax1, ax2 = SHAPES[pair[0]], SHAPES[pair[1]]
     smallest = min(min(ax1), min(ax2))
-    q1, q2, w, t0, u0 = _pose(seed, ax1, ax2)
+    q1, q2, w, t0, u0 = touching_pose(seed, ax1, ax2)
     for rel in OVERLAPS:
         x2 = (t0 - rel * smallest / float(np.dot(u0, w))) * w
         refs = {"support": support_reference(ax1, q1, [0, 0, 0], ax2, q2, x2, hint=u0),
@@ -116,3 +96,44 @@ def test_paper_thresholds_quantise_and_drop_tiny_overlaps():
             assert paper is None
         else:
             assert paper.depth == pytest.approx(expect, rel=1e-9), "overlap not quantised to 1e-8 m"
+
+
+def test_the_low_precision_root_finder_fails_at_small_overlaps_where_the_robust_one_does_not():
+    """The paper's warning (its section 2.3): a conventional low-precision polynomial solver cannot resolve
+    the overlaps of sand grains. yan2010-f32 (the sextic rounded to float32, no polish) on disk pairs
+    1e-8 of the thickness into contact misses or misjudges them; yan2010 and support stay within 1e-6."""
+    ax = SHAPES["disk 1:1:0.1"]
+    smallest = min(ax)
+    weak_failures = 0
+    for seed in range(100, 104):
+        q1, q2, w, t0, u0 = touching_pose(seed, ax, ax)
+        x2 = (t0 - 1e-8 * smallest / float(np.dot(u0, w))) * w
+        refs = {"yan2010": yan_reference(ax, q1, [0, 0, 0], ax, q2, x2),
+                "support": support_reference(ax, q1, [0, 0, 0], ax, q2, x2, hint=u0)}
+        for method, ref in refs.items():
+            got = contact(1, ax, q1, [0, 0, 0], 1, ax, q2, x2, method=method)
+            assert got is not None and abs(got.depth / float(ref[0]) - 1) <= 1e-6, method
+        weak = contact(1, ax, q1, [0, 0, 0], 1, ax, q2, x2, method="yan2010-f32")
+        weak_failures += weak is None or abs(weak.depth / float(refs["yan2010"][0]) - 1) > 0.5
+    assert weak_failures >= 3, f"yan2010-f32 failed on only {weak_failures} of 4 disk pairs"
+
+
+@pytest.mark.parametrize("method", ["yan2010-f32", "support-cold", "support-few", "support-plain"])
+def test_weaker_variants_resolve_a_plain_contact_and_run_in_a_scene(method):
+    from dembench.simulation import Simulation
+
+    ax = SHAPES["1:0.8:0.6"]
+    q1, q2, w, t0, u0 = touching_pose(7, ax, ax)
+    x2 = (t0 - 1e-3 * min(ax) / float(np.dot(u0, w))) * w
+    ref = yan_reference(ax, q1, [0, 0, 0], ax, q2, x2) if method.startswith("yan") else \
+        support_reference(ax, q1, [0, 0, 0], ax, q2, x2, hint=u0)      # each against its own definition
+    got = contact(1, ax, q1, [0, 0, 0], 1, ax, q2, x2, method=method)
+    assert got is not None and got.depth > 0
+    if method != "support-few":                     # 3 Newton steps from a cold start: not near it
+        limit = 1e-3 if method == "yan2010-f32" else 1e-6
+        assert abs(got.depth / float(ref[0]) - 1) < limit, (method, got.depth, float(ref[0]))
+    sim = Simulation.from_dict({"dt": 1e-7, "steps": 20, "resolver": method, "seed": 1,
+                                "box": {"lo": [0, 0, 0], "hi": [0.01, 0.01, 0.01]},
+                                "generate": {"shape": "ellipsoid", "count": 30, "axes": list(ax), "speed": 0.5}})
+    sim.run()
+    assert sim.counters["steps"] == 20

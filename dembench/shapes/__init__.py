@@ -19,7 +19,7 @@ from .support import support_pair
 from .yan2010 import yan2010_pair
 from .planes import WallList, Walls
 from .polyellipsoid import poly_plane_support, poly_support_pair
-from .resolve import (SUPPORT, YAN2010, body_frames, body_frames_into, resolve_pairs, resolve_walls,
+from .resolve import (SUPPORT, SUPPORT_COLD, SUPPORT_FEW, SUPPORT_PLAIN, YAN2010, YAN2010_F32, body_frames, body_frames_into, resolve_pairs, resolve_walls,
                       shape_frames, shape_frames_into)
 from .sphere import resolve_spheres, sphere_pair
 
@@ -38,7 +38,17 @@ RESOLVERS = {r.name: r for r in (
              "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
     Resolver("support", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
              "penetration depth along the common normal: Newton on the support functions' overlap"),
+    # weaker variants, for the accuracy and stability studies (a scene may name them, to see what they do)
+    Resolver("yan2010-f32", (SPHERE, ELLIPSOID), YAN2010_F32,
+             "yan2010 with the sextic rounded to float32, solved in float32, no Newton polish"),
+    Resolver("support-cold", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT_COLD,
+             "support without warm starts (every pair from the centre line and the axes)"),
+    Resolver("support-few", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT_FEW,
+             "support with 3 Newton steps per start, the last iterate taken as converged"),
+    Resolver("support-plain", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT_PLAIN,
+             "support without the compensated recomputation of tiny overlaps"),
 )}
+VARIANTS = ("yan2010-f32", "support-cold", "support-few", "support-plain")
 
 
 def default_resolver(kinds) -> str:
@@ -104,14 +114,18 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
         rots.append(R)
     scale = float(max(ea.max(), eb.max()))
     ws = make_workspace()
-    if res.code == SUPPORT:
+    if res.code in (SUPPORT, SUPPORT_COLD, SUPPORT_FEW, SUPPORT_PLAIN):     # one pair: never a warm start
         frames = [body_frames(np.asarray(q, float)[None, :] / np.linalg.norm(q), e[None, :])
                   for q, e in ((q_a, ea), (q_b, eb))]
         (Ra, Aa, Qa), (Rb, Ab, Qb) = frames
         out = support_pair(xa, Ra[0], ea[::2].copy(), Qa[0], Aa[0], xb, Rb[0], eb[::2].copy(), Qb[0], Ab[0], scale,
-                           np.zeros(3), np.empty(3), ws)
+                           np.zeros(3), np.empty(3), ws, 3 if res.code == SUPPORT_FEW else 30,
+                           res.code != SUPPORT_PLAIN)
+        if not out[8]:
+            return None
     else:
-        out = yan2010_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, ws, paper_thresholds)
+        out = yan2010_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, ws, paper_thresholds,
+                           res.code == YAN2010_F32)
     if out[0] <= 0.0:
         return None
     return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])

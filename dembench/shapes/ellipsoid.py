@@ -62,11 +62,14 @@ def make_workspace():
     """Scratch arrays for ellipsoid kernels, allocated once per kernel call (never per pair):
     (coef, adj, D, G, roots, work, wr, wi, J, r, step, yt,   -- deepest_point
      P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, support_pair
-     s1, s2, A1, A2)                                          -- yan2010_pair, support_pair"""
+     s1, s2, A1, A2,                                          -- yan2010_pair, support_pair
+     coef, roots, work, wr, wi in float32)                    -- deepest_point, low_precision"""
+    f4 = np.float32
     return (np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6), np.empty((6, 6)),
             np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4), np.empty(3),
             np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
-            np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)))
+            np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)),
+            np.empty(7, f4), np.empty(6, f4), np.empty((6, 6), f4), np.empty(6, f4), np.empty(6, f4))
 
 
 @njit(cache=True, inline="always")

@@ -1,7 +1,8 @@
 """Contact resolution over candidate pairs and walls for scenes with non-spherical bodies.
 
 Sphere-sphere pairs take the analytic path; a pair with a poly-ellipsoid the poly-ellipsoid support path;
-any other pair with an ellipsoid the resolver given by `method` (1: yan2010, 2: support). Frames and
+any other pair with an ellipsoid the resolver given by `method` (1: yan2010, 2: support, 3-6: the
+weaker study variants below). Frames and
 quadrics are built once per call per body, the scratch space once per call.
 """
 import math
@@ -18,6 +19,11 @@ from .sphere import sphere_gap
 
 YAN2010 = 1
 SUPPORT = 2
+# weaker variants a user might be tempted by, for the accuracy and stability studies (issue 10)
+YAN2010_F32 = 3       # the sextic in float32, no polish: a conventional low-precision root finder
+SUPPORT_COLD = 4      # no warm start from last step's normal
+SUPPORT_FEW = 5       # 3 Newton steps per start, the last iterate taken unconverged
+SUPPORT_PLAIN = 6     # no compensated recomputation of tiny overlaps
 
 
 @njit(cache=True)
@@ -108,13 +114,15 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                 continue
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
-        elif method == SUPPORT:
-            p = _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm)
+        elif method == SUPPORT or method >= SUPPORT_COLD:
+            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if method != SUPPORT_COLD else 0, p, i, j, warm)
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
             dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2, Q[j],
-                                                               A[j], scale, warm, u, ws)
+                                                               A[j], scale, warm, u, ws,
+                                                               3 if method == SUPPORT_FEW else 30,
+                                                               method != SUPPORT_PLAIN)
             if not ok:
                 fallbacks += 1
                 dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws, False)
@@ -125,7 +133,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
             dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
-                                                           paper_thresholds)
+                                                           paper_thresholds, method == YAN2010_F32)
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         ci[c] = i

@@ -15,6 +15,8 @@ from numba import njit
 
 from .ellipsoid import _add_curvature, _pow2_scale, _two_prod, _two_sum, contact_radius
 
+MAX_NEWTON = 30          # Newton steps per start of the support resolver
+
 
 @njit(cache=True, inline="always")
 def _support_dd(R, ax, u):
@@ -224,6 +226,7 @@ def least_overlap(Q1, Q2, d, u, u_out, warm, poly, M1, ax1, M2, ax2, inv2, max_i
             val, conv, sep = min_overlap_poly(Q1, Q2, d, u, max_iter, M1, ax1, M2, ax2, inv2)
         else:
             val, conv, sep = min_overlap(Q1, Q2, d, u, max_iter)
+        conv = conv or max_iter < MAX_NEWTON      # a capped variant takes its last iterate as it is
         if sep:
             return val, False, True
         if conv and val < best:
@@ -236,12 +239,16 @@ def least_overlap(Q1, Q2, d, u, u_out, warm, poly, M1, ax1, M2, ax2, inv2, max_i
 
 
 @njit(cache=True, inline="always")
-def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_out, ws):
+def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_out, ws, max_iter=MAX_NEWTON,
+                 compensated=True):
     """Resolve bodies 1, 2 by the least overlap of their support functions: centres x (3,), orientations
     R (3,3), semi-axes ax (3,) (m), Q = R diag(ax^2) R^T (m^2) and A = Q^-1 (m^-2) of each; `scale` (m)
     the pair's size. warm (3,): a unit normal to start from (zeros: none); then the centre line, then
     the bodies' six axes. Writes the normal to u_out.
-    Returns (depth m, nx, ny, nz, px, py, pz, R* m, ok); depth <= 0 when apart (ok False: no start converged)."""
+    Returns (depth m, nx, ny, nz, px, py, pz, R* m, ok); depth <= 0 when apart (ok False: no start converged).
+    max_iter (Newton steps per start; below MAX_NEWTON the last iterate is accepted unconverged) and
+    compensated (the tiny-overlap recomputation) exist to measure weaker variants; the defaults are the
+    resolver."""
     Q1, Q2, d, dm, y1, y2, u, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
     A1, A2 = ws[22], ws[23]
     scale = _pow2_scale(scale)
@@ -270,7 +277,8 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
             col = (k % 6) // 2
             sg = 1.0 if k % 2 == 0 else -1.0
             u[0], u[1], u[2] = sg * Rk[0, col], sg * Rk[1, col], sg * Rk[2, col]
-        val, conv, sep = min_overlap(Q1, Q2, d, u, 30)
+        val, conv, sep = min_overlap(Q1, Q2, d, u, max_iter)
+        conv = conv or max_iter < MAX_NEWTON      # a capped variant takes its last iterate as it is
         if sep:
             return val * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
         if conv and val < best:
@@ -282,7 +290,7 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
     if not ok:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     nx, ny, nz = u_out[0], u_out[1], u_out[2]
-    if best < 1e-5:
+    if best < 1e-5 and compensated:
         # tiny overlap: the plain sum h1 + h2 - u.d cancels to it; recompute it compensated
         for k in range(3):
             dm[k] = ax1[k] / scale

@@ -166,13 +166,23 @@ def lagrange_newton(P, Q, d, Rq, sq, y, lam, iters, J, r, step):
 
 
 @njit(cache=True, inline="always")
-def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds):
+def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
     """Point y (3,) on {(y-d)^T Q (y-d) = 1} with the least y^T P y - 1 among the sextic's stationary
     points, in a scaled frame centred on body 1. Returns (f1 at y, lam, found); found is False when no
-    stationary point lies inside body 1 (f1 < 0). ws: `make_workspace()`."""
+    stationary point lies inside body 1 (f1 < 0). ws: `make_workspace()`. low_precision: the sextic
+    rounded to float32 and solved in float32, no polish (the "conventional low-precision solver" the paper
+    warns against; a study variant)."""
     coef, adj, D, G, roots, work, wr, wi, J, r, step, yt = ws[:12]
     sextic(P, Q, d, coef, adj, D, G)
-    count = real_roots(coef, roots, work, wr, wi)
+    if low_precision:
+        c32, roots32, work32, wr32, wi32 = ws[24], ws[25], ws[26], ws[27], ws[28]
+        for k in range(7):
+            c32[k] = coef[k]
+        count = real_roots(c32, roots32, work32, wr32, wi32)
+        for k in range(count):
+            roots[k] = roots32[k]
+    else:
+        count = real_roots(coef, roots, work, wr, wi)
     best, best_lam, found = 0.0, 0.0, False
     dscale = abs(D[0]) + abs(D[1]) + abs(D[2]) + abs(D[3])
     for k in range(count):
@@ -194,7 +204,7 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds):
         if f1 < best:
             best, best_lam, found = f1, lam, True
             y[0], y[1], y[2] = yt[0], yt[1], yt[2]
-    if found and not paper_thresholds:
+    if found and not paper_thresholds and not low_precision:
         lam, _, ok = lagrange_newton(P, Q, d, Rq, sq, y, best_lam, 4, J, r, step)
         best_lam = lam
         best = (y[0] * (P[0, 0] * y[0] + P[0, 1] * y[1] + P[0, 2] * y[2])
@@ -205,7 +215,7 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds):
 
 
 @njit(cache=True, inline="always")
-def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds):
+def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, low_precision=False):
     """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,), m); scale (m): the
     pair's largest semi-axis. Returns (depth m, nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
@@ -220,10 +230,10 @@ def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds):
     for i in range(3):
         d[i] = (x2[i] - x1[i]) / scale
         dm[i] = -d[i]
-    _, _, ok2 = deepest_point(P, Q, d, R2, s2, y2, ws, paper_thresholds)
+    _, _, ok2 = deepest_point(P, Q, d, R2, s2, y2, ws, paper_thresholds, low_precision)
     if not ok2:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    _, _, ok1 = deepest_point(Q, P, dm, R1, s1, y1, ws, paper_thresholds)
+    _, _, ok1 = deepest_point(Q, P, dm, R1, s1, y1, ws, paper_thresholds, low_precision)
     if not ok1:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     # p1 - p2 in the frame of body 1: (d + y1) - y2, all O(1): no cancellation of large coordinates
