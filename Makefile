@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -50,6 +50,11 @@ resolver-cost:
 	rm -f results/resolver_cost.csv
 	$(PY) experiments/resolver_cost.py --cg 500 --poly --out results/resolver_cost.csv
 	$(PY) experiments/resolver_cost.py --cg 2000 --variants --out results/resolver_cost.csv
+
+# Energy error and cost against the time step, elastic gases of ellipsoids and disks (issue 10).
+timestep:
+	rm -f results/timestep.csv
+	$(PY) experiments/timestep_study.py --out results/timestep.csv
 
 # Accuracy of every ellipsoid resolver and its weaker variants against 50-digit references (issue 10).
 resolver-accuracy:

@@ -13,6 +13,7 @@ timestamps in the file): the same CSVs give the same bytes.
     speed_accuracy           cost per candidate pair against energy error, per resolver (ours)
     resolver_pareto          cost against force error, and depth error against overlap, for every resolver
                              and its weaker variants (issue 10)
+    timestep_accuracy        energy error against dt / dt_crit and against cost (issue 10)
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -441,6 +442,44 @@ def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1
     return fig
 
 
+def timestep_accuracy(rows: pd.DataFrame):
+    """Energy error of the elastic gas (timestep.csv) against dt / dt_crit, and against the wall time per
+    simulated second: the time step's speed-accuracy trade; runs stopped by a guard are marked at the top."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.2))
+    colors = {"ellipsoid 1:0.8:0.6": COLOR["ellipsoid"], "disk 1:1:0.2": "#9467bd"}
+    styles = {"support": ("-", "s"), "yan2010": ("--", "o")}
+    top = 1.0
+    for (shape, resolver), d in rows.groupby(["shape", "resolver"], sort=True):
+        d = d.sort_values("dt_fraction")
+        ok = d[d["status"] == "ok"]
+        bad = d[d["status"] != "ok"]
+        ls, marker = styles.get(resolver, (":", "^"))
+        color = colors.get(shape, "0.3")
+        err = np.maximum(ok["relative_energy_change"].abs(), 1e-12)
+        axes[0].plot(ok["dt_fraction"], err, ls=ls, marker=marker, color=color, ms=4, label=f"{shape}, {resolver}")
+        axes[1].plot(ok["wall_per_sim_second"], err, ls=ls, marker=marker, color=color, ms=4)
+        if len(bad):
+            axes[0].plot(bad["dt_fraction"], [top] * len(bad), ls="none", marker="x", color=color, ms=9, mew=2)
+    axes[0].axvline(1.0, color="k", lw=0.6, ls=":")
+    axes[0].set_xlabel("dt / dt_crit (dotted: the engine's critical step)")
+    axes[1].set_xlabel("wall seconds per simulated second (200 bodies, one core)")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylabel("|relative energy change| over 2 ms")
+    axes[0].set_title("Energy error against the time step (x: stopped by a guard)")
+    axes[1].set_title("... against its cost")
+    axes[0].legend(loc="lower right", fontsize=7)
+    r = rows.iloc[0]
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
+             "elastic, frictionless gas of 200 bodies, 1 m/s, no gravity; one run per point",
+             fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    return fig
+
+
 # ---- the registry and the writer ----------------------------------------------------------------------------
 FIGURES = (
     ("fig06_nsf", ("paper_serial.csv",), fig06_nsf),
@@ -453,6 +492,7 @@ FIGURES = (
     ("fig17_weak_scaling", ("parallel_weak.csv",), fig17_weak_scaling),
     ("speed_accuracy", ("resolver_cost.csv", "energy_drift.csv"), speed_accuracy),
     ("resolver_pareto", ("resolver_accuracy.csv", "resolver_cost.csv"), resolver_pareto),
+    ("timestep_accuracy", ("timestep.csv",), timestep_accuracy),
 )
 
 

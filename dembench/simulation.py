@@ -34,7 +34,10 @@ PHASES = ("neighbor", "resolution", "force", "integrate")
 # rank lands here), and gathers to rank 0 (output; outside the step)
 COMM_PHASES = ("halo", "migration", "reduction", "gather")
 ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
-ENERGY_BLOWUP_FACTOR = 10.0   # a run whose energy exceeds this multiple of its energy budget is unstable
+# a run whose kinetic + elastic energy exceeds this multiple of its budget (the energy it starts with plus
+# all the gravity potential its box can release: more than a run without energy sources can ever hold) is
+# unstable; 10 let a disk gas at 4 dt_crit gain 3.7x its energy unnoticed (results/timestep.csv)
+ENERGY_BLOWUP_FACTOR = 2.0
 
 
 class InstabilityError(RuntimeError):

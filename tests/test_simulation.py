@@ -83,6 +83,22 @@ def test_too_large_time_step_blows_up_and_is_caught():
         sim.run(5000)
 
 
+@pytest.mark.slow
+def test_an_energy_gain_below_a_blow_up_is_caught_by_the_energy_guard():
+    """Found by experiments/timestep_study.py: an elastic disk gas at 4 dt_crit gains 3.7x its energy
+    without any overlap past max_overlap; the energy guard (2x the budget) stops it, naming the reason."""
+    crit_scene = {"dt": 1e-9, "gravity": [0, 0, 0], "seed": 3,
+                  "material": {"restitution": 1.0, "friction": 0.0}, "max_overlap": 0.2,
+                  "box": {"lo": [0, 0, 0], "hi": [0.016, 0.016, 0.016]},
+                  "generate": {"shape": "ellipsoid", "count": 200, "axes": [1e-3, 1e-3, 0.2e-3],
+                               "size_spread": 0.1, "speed": 1.0, "spacing": 1.2}}
+    crit = Simulation.from_dict(crit_scene).critical.dt
+    sim = Simulation.from_dict({**crit_scene, "dt": 4 * crit, "allow_unstable": True})
+    steps = int(2e-3 / (4 * crit))
+    with pytest.raises(InstabilityError, match=r"energy .* exceeds 2x the run's budget \(energy blow-up"):
+        sim.run(steps)
+
+
 def test_a_many_rank_communicator_given_to_the_serial_class_is_refused_clearly():
     from dembench.config import scene_from_dict
     from dembench.scene import build_particles
