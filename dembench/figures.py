@@ -14,6 +14,7 @@ timestamps in the file): the same CSVs give the same bytes.
     resolver_pareto          cost against force error, and depth error against overlap, for every resolver
                              and its weaker variants (issue 10)
     timestep_accuracy        energy error against dt / dt_crit and against cost (issue 10)
+    skin_rule                Verlet skin and rebuild rule against cost and missed contacts (issue 10)
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -480,6 +481,48 @@ def timestep_accuracy(rows: pd.DataFrame):
     return fig
 
 
+def skin_rule(rows: pd.DataFrame):
+    """Verlet skin and rebuild rule (skin.csv): time per step against the skin for each rule beside link
+    cells without a list, and the contacts each missed (runs a missed contact ended are marked x)."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.0))
+    cells = rows[rows["search"] == "cells"]
+    v = rows[rows["search"] == "verlet"]
+    rules = list(dict.fromkeys(v["rule"]))
+    palette = ["#ff7f0e", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b"]
+    for color, rule in zip(palette, rules):
+        d = v[v["rule"] == rule].sort_values("skin_fraction")
+        label = "displacement rule (dembench)" if rule == "displacement" else f"rebuild {rule} steps"
+        axes[0].plot(d["skin_fraction"], 1e6 * d["t_step"], marker="o", color=color, label=label)
+        bad = d[d["status"] != "ok"]
+        axes[0].plot(bad["skin_fraction"], 1e6 * bad["t_step"], ls="none", marker="x", color="k", ms=9, mew=2)
+        per = 1000.0 * d["missed"] / d["steps"].clip(lower=1)
+        axes[1].plot(d["skin_fraction"], np.maximum(per, 1e-2), marker="o", color=color, label=label)
+    if len(cells):
+        axes[0].axhline(1e6 * cells["t_step"].iloc[0], color="0.4", ls="--", lw=1, label="cells, no list")
+    axes[0].set_ylabel("time per step (µs)")
+    axes[0].set_title("Cost (x: stopped by the overlap guard)")
+    axes[1].set_ylabel("missed contacts per 1,000 steps")
+    axes[1].set_yscale("log")
+    axes[1].set_ylim(5e-3, 1e3)
+    axes[1].text(0.05, 1.3e-2, "none missed", fontsize=7, color="0.3")
+    axes[1].set_title("Contacts the list did not return")
+    skins = sorted(v["skin_fraction"].unique())
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xticks(skins, [f"{k:g}" for k in skins])
+        ax.minorticks_off()
+        ax.set_xlabel("skin / largest radius")
+    axes[0].legend(fontsize=7, loc="upper right")
+    r = rows.iloc[0]
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
+             f"{int(r['n']):,} spheres in a rapid flow (5 m/s), {int(rows['steps'].max()):,} steps at 0.2 dt_crit; "
+             "one run per point", fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    return fig
+
+
 # ---- the registry and the writer ----------------------------------------------------------------------------
 FIGURES = (
     ("fig06_nsf", ("paper_serial.csv",), fig06_nsf),
@@ -493,6 +536,7 @@ FIGURES = (
     ("speed_accuracy", ("resolver_cost.csv", "energy_drift.csv"), speed_accuracy),
     ("resolver_pareto", ("resolver_accuracy.csv", "resolver_cost.csv"), resolver_pareto),
     ("timestep_accuracy", ("timestep.csv",), timestep_accuracy),
+    ("skin_rule", ("skin.csv",), skin_rule),
 )
 
 

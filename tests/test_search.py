@@ -178,3 +178,26 @@ def test_bad_input_names_the_argument():
 def test_sort_pairs_orders_by_i_then_j():
     p = np.array([[3, 7], [0, 5], [3, 4], [0, 2], [1, 9]], dtype=np.int64)
     assert sort_pairs(p, 10).tolist() == [[0, 2], [0, 5], [1, 9], [3, 4], [3, 7]]
+
+
+def test_a_fixed_interval_verlet_rule_rebuilds_on_schedule_and_can_miss_pairs():
+    """`every`: the rule some codes offer, kept to measure it. It rebuilds every N calls whatever moved,
+    so a pair that closes in between is missed; the displacement rule never misses it."""
+    import pytest
+
+    from dembench.search import STRATEGIES
+    from dembench.search.verlet import VerletList
+
+    x = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    r = np.array([1.0, 1.0])
+    fixed, safe = VerletList(skin=0.2, every=3), VerletList(skin=0.2)
+    for step in range(6):
+        x[1, 0] = 3.0 - 0.5 * step                  # closes 0.5 per call, faster than the skin
+        exact = STRATEGIES["brute"].pairs(x, r)
+        assert np.array_equal(safe.pairs(x, r), exact)
+        got = fixed.pairs(x, r)
+        if step == 2:                                  # listed at step 0 (gap 1.0 > skin): missed now
+            assert len(exact) == 1 and len(got) == 0
+    assert fixed.builds == 2 and fixed.calls == 6      # calls 0 and 3
+    with pytest.raises(ValueError, match="verlet every = 0: must be an integer >= 1"):
+        VerletList(every=0)

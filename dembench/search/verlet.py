@@ -63,12 +63,14 @@ def filter_pairs(candidates, x, r):
 
 class VerletList(SearchStrategy):
     """Verlet list over `base` (a strategy name) with a skin (m; None: SKIN_FRACTION of the largest
-    bounding radius at the first build). `builds` counts list builds, `calls` calls."""
+    bounding radius at the first build). `builds` counts list builds, `calls` calls. `every` (steps)
+    replaces the displacement rule by a rebuild every that many calls, the fixed interval some codes offer:
+    unsafe (a pair that closes faster than the skin in that time is missed), kept to measure it."""
 
     name = "verlet"
     complexity = "O(n) per build, O(n + list) per reuse"
 
-    def __init__(self, base: str = "cells", skin: float | None = None):
+    def __init__(self, base: str = "cells", skin: float | None = None, every: int | None = None):
         super().__init__()
         from . import STRATEGIES
 
@@ -77,21 +79,27 @@ class VerletList(SearchStrategy):
                              f"{', '.join(k for k in STRATEGIES if k not in ('verlet', 'auto'))}")
         if skin is not None and not skin > 0:
             raise ValueError(f"verlet skin = {skin!r}: must be > 0 (m)")
-        self.base_name, self.skin = base, skin
+        if every is not None and not (isinstance(every, int) and every >= 1):
+            raise ValueError(f"verlet every = {every!r}: must be an integer >= 1 (steps)")
+        self.base_name, self.skin, self.every = base, skin, every
         self.base = STRATEGIES[base].new()
         self._list = None
+        self._since = 0
 
     def new(self) -> "VerletList":
-        return type(self)(self.base_name, self.skin)
+        return type(self)(self.base_name, self.skin, self.every)
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
         x, r, n_owned = checked(x, r_bound, n_owned)
         self.calls += 1
         if self.skin is None:
             self.skin = SKIN_FRACTION * float(r.max()) if r.size else 1.0
-        if (self._list is None or x.shape[0] != self._x.shape[0] or n_owned != self._n_owned
-                or closing_bound(x, r, self._x, self._r) > self.skin):
+        self._since += 1
+        stale = (self._since >= self.every if self.every is not None
+                 else self._list is not None and closing_bound(x, r, self._x, self._r) > self.skin)
+        if self._list is None or x.shape[0] != self._x.shape[0] or n_owned != self._n_owned or stale:
             self._list = self.base.pairs(x, r + 0.5 * self.skin, n_owned)
             self._x, self._r, self._n_owned = x.copy(), r.copy(), n_owned
             self.builds += 1
+            self._since = 0
         return filter_pairs(self._list, x, r)
