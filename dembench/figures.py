@@ -15,6 +15,7 @@ timestamps in the file): the same CSVs give the same bytes.
                              and its weaker variants (issue 10)
     timestep_accuracy        energy error against dt / dt_crit and against cost (issue 10)
     skin_rule                Verlet skin and rebuild rule against cost and missed contacts (issue 10)
+    stability_map            outcome by shape, resolver and dt / dt_crit: what exists of issue 10's map
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -481,6 +482,42 @@ def timestep_accuracy(rows: pd.DataFrame):
     return fig
 
 
+def stability_map(rows: pd.DataFrame):
+    """What exists of the stability map (timestep.csv): for each shape x resolver (rows) and dt / dt_crit
+    (columns), the energy error of an elastic gas as a colour, and the runs a guard stopped marked with the
+    guard's reason. Issue 10's resting-bed, aspect-ratio and overlap-scale axes join it when measured."""
+    import matplotlib.pyplot as plt
+
+    keys = sorted({(sh, r) for sh, r in zip(rows["shape"], rows["resolver"])})
+    fracs = sorted(rows["dt_fraction"].unique())
+    grid = np.full((len(keys), len(fracs)), np.nan)
+    fig, ax = plt.subplots(figsize=(8.4, 0.6 * len(keys) + 2.2))
+    for a, (shape, resolver) in enumerate(keys):
+        for b, f in enumerate(fracs):
+            d = rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["dt_fraction"] == f)]
+            if d.empty:
+                continue
+            r = d.iloc[0]
+            if r["status"] == "ok":
+                grid[a, b] = np.log10(max(abs(r["relative_energy_change"]), 1e-12))
+            else:
+                why = "energy" if "energy" in r["reason"] else "overlap" if "overlap" in r["reason"] else "NaN"
+                ax.text(b, a, f"x\n{why}", ha="center", va="center", fontsize=7, color="k")
+    im = ax.imshow(grid, cmap="viridis", vmin=-9, vmax=0, aspect="auto")
+    ax.set_xticks(range(len(fracs)), [f"{f:g}" for f in fracs])
+    ax.set_yticks(range(len(keys)), [f"{sh}, {r}" for sh, r in keys])
+    ax.set_xlabel("dt / dt_crit")
+    ax.grid(False)
+    fig.colorbar(im, ax=ax, label="log10 |relative energy change| over 2 ms", shrink=0.9)
+    ax.set_title("Stability map, elastic gases (x: stopped by the named guard)")
+    r = rows.iloc[0]
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
+             "200 bodies, 1 m/s, restitution 1, friction 0; one run per cell", fontsize=7, color="0.35",
+             ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig
+
+
 def skin_rule(rows: pd.DataFrame):
     """Verlet skin and rebuild rule (skin.csv): time per step against the skin for each rule beside link
     cells without a list, and the contacts each missed (runs a missed contact ended are marked x)."""
@@ -537,6 +574,7 @@ FIGURES = (
     ("resolver_pareto", ("resolver_accuracy.csv", "resolver_cost.csv"), resolver_pareto),
     ("timestep_accuracy", ("timestep.csv",), timestep_accuracy),
     ("skin_rule", ("skin.csv",), skin_rule),
+    ("stability_map", ("timestep.csv",), stability_map),
 )
 
 
