@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -55,6 +55,11 @@ resolver-cost:
 timestep:
 	rm -f results/timestep.csv
 	$(PY) experiments/timestep_study.py --out results/timestep.csv
+
+# Does a resting contact stay at rest? By resolver, grain size and aspect ratio (issue 10).
+resting:
+	rm -f results/resting.csv
+	$(PY) experiments/resting_study.py --out results/resting.csv
 
 # Verlet skin and rebuild rule against cost and missed contacts, a rapid sphere flow (issue 10).
 skin:
