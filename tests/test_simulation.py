@@ -132,3 +132,24 @@ def test_wall_list_gives_the_same_trajectory_as_testing_every_row():
     assert follow._walls_follow_search and follow.counters["wall_contacts"] == contacts
     assert follow.wall_list.builds == follow.search.builds
     assert np.array_equal(follow.gather().x, a.x)
+
+
+def test_near_spherical_ellipsoids_are_told_so_and_others_are_not(tmp_path):
+    from click.testing import CliRunner
+
+    from dembench.cli import main
+    from dembench.config import scene_from_dict
+    from dembench.scene import build_particles
+    from dembench.simulation import near_sphere_notice
+
+    def particles(axes):
+        return build_particles(scene_from_dict({"dt": 1e-7, "box": {"lo": [0, 0, 0], "hi": [0.01] * 3},
+                                                "generate": {"shape": "ellipsoid", "count": 8, "axes": axes}}))
+    notice = near_sphere_notice(particles([1e-3, 0.997e-3, 0.995e-3]))
+    assert notice is not None and "within 0.5% of spherical" in notice and "~50x cheaper" in notice
+    assert near_sphere_notice(particles([1e-3, 0.8e-3, 0.6e-3])) is None
+    scene = tmp_path / "round.toml"
+    scene.write_text('dt = 1e-7\nsteps = 2\n[box]\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.01, 0.01]\n'
+                     '[generate]\nshape = "ellipsoid"\ncount = 8\naxes = [1e-3, 0.997e-3, 0.995e-3]\n')
+    res = CliRunner().invoke(main, ["run", str(scene)])
+    assert res.exit_code == 0 and "notice: all 8 ellipsoids are within 0.5% of spherical" in res.output
