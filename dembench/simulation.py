@@ -113,7 +113,6 @@ class Simulation:
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.cpu_timers = dict.fromkeys(PHASES, 0.0)   # process CPU time per phase
         self.wall_time = 0.0          # whole steps, phases and the driver between them
-        self.comm_time = 0.0          # MPI: the step's communication (comm_timers' step parts)
         self.comm_timers = dict.fromkeys(COMM_PHASES, 0.0)
         self.cpu_time = 0.0
         self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0,
@@ -280,8 +279,7 @@ class Simulation:
         self.step_count += 1
         self.time += dt
         self._stop_if_not_finite(bad)
-        reset = self._exchange()
-        t2 = time.perf_counter()
+        reset = self._exchange()                # times itself into comm_timers
         self._contacts_and_forces(reset=reset)
         t3, c3 = time.perf_counter(), time.process_time()
         p = self.particles                 # an exchange may have laid the rows out anew
@@ -290,12 +288,16 @@ class Simulation:
         t4, c4 = time.perf_counter(), time.process_time()
         self.cpu_time += c4 - c0
         self.wall_time += t4 - t0
-        self.comm_time += t2 - t1
         self.timers["integrate"] += (t1 - t0) + (t4 - t3)
         self.cpu_timers["integrate"] += (c1 - c0) + (c4 - c3)
         self.counters["steps"] += 1
         if self.step_count % ENERGY_CHECK_EVERY == 0:
             self._check_energy()
+
+    @property
+    def comm_time(self) -> float:
+        """Seconds of the steps' communication (MPI): halo, migration and the step's reduction, no gathers."""
+        return sum(self.comm_timers[k] for k in COMM_PHASES if k != "gather")
 
     def _stop_if_not_finite(self, bad: int):
         """Stop when the motion update left row `bad` (>= 0) with a non-finite state."""
@@ -341,7 +343,7 @@ class Simulation:
         """Zero the phase timers and counters (e.g. after warm-up steps that should not be measured)."""
         self.timers = dict.fromkeys(PHASES, 0.0)
         self.cpu_timers = dict.fromkeys(PHASES, 0.0)
-        self.wall_time = self.cpu_time = self.comm_time = 0.0
+        self.wall_time = self.cpu_time = 0.0
         self.comm_timers = dict.fromkeys(COMM_PHASES, 0.0)
         for k in self.counters:
             self.counters[k] = 0

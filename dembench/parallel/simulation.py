@@ -27,7 +27,7 @@ from ..particles import Particles
 from ..physics.material import critical_time_step
 from ..shapes import default_resolver
 from ..shapes.planes import max_displacement
-from ..simulation import Simulation
+from ..simulation import InstabilityError, Simulation
 from .decomposition import BlockGrid, grid_dims
 from .pack import pack_state, unpack_state
 
@@ -149,13 +149,6 @@ class ParallelSimulation(Simulation):
     def _migrate(self):
         """Blocks refitted to the particles' bounding box; own rows whose centre left the block go to its
         owner with their history. Returns the new own particles and their history parts."""
-        t0 = time.perf_counter()
-        try:
-            return self._migrated()
-        finally:
-            self.comm_timers["migration"] += time.perf_counter() - t0
-
-    def _migrated(self):
         p, k = self.particles, self.n_owned
         self.history.share_own_pairs(p.id, k)
         lo, hi = np.empty(3), np.empty(3)
@@ -204,12 +197,12 @@ class ParallelSimulation(Simulation):
         t1 = time.perf_counter()
         self.comm_timers["reduction"] += t1 - t0
         if every[1] >= 0:
-            from ..simulation import InstabilityError
-
             raise InstabilityError(self.step_count, int(every[1]), "position or orientation is not finite (NaN or inf)")
         relayout = every[0] > 0.5 * self.halo_skin
-        if relayout:
-            self._relayout(*self._migrate())     # the halo exchange inside times itself
+        if relayout:                              # migration and the new buffers; the halo part apart
+            halo = self.comm_timers["halo"]
+            self._relayout(*self._migrate())
+            self.comm_timers["migration"] += time.perf_counter() - t1 - (self.comm_timers["halo"] - halo)
         else:
             self._update_halo()                   # the same rows: only their state travels
         return relayout
