@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -56,10 +56,15 @@ timestep:
 	rm -f results/timestep.csv
 	$(PY) experiments/timestep_study.py --out results/timestep.csv
 
-# Does a resting contact stay at rest? By resolver, grain size and aspect ratio (issue 10).
+# Does a resting contact stay at rest? By resolver, grain size, aspect ratio and place (issue 10).
 resting:
 	rm -f results/resting.csv
 	$(PY) experiments/resting_study.py --out results/resting.csv
+
+# Does a settled bed stay settled, at the origin and 10 cm from it? (the paper's explosion, issue 10)
+bed-stability:
+	rm -f results/bed_stability.csv
+	$(PY) experiments/bed_stability.py --out results/bed_stability.csv
 
 # Verlet skin and rebuild rule against cost and missed contacts, a rapid sphere flow (issue 10).
 skin:

@@ -482,23 +482,34 @@ def timestep_accuracy(rows: pd.DataFrame):
     return fig
 
 
-OUTCOME_COLOR = {"at rest": "#2ca02c", "slides": "#ff7f0e", "chatter": "#ff7f0e", "contact lost": "#d62728",
-                 "falls through": "#7f0000", "stopped": "#7f0000"}
+OUTCOME_COLOR = {"at rest": "#2ca02c", "settled": "#2ca02c", "slides": "#ff7f0e", "chatter": "#ff7f0e",
+                 "boils": "#ff7f0e", "contact lost": "#d62728", "falls through": "#7f0000", "explodes": "#7f0000",
+                 "stopped": "#7f0000"}
 
 
-def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None):
+def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None, beds: pd.DataFrame | None = None):
     """The stability map as far as measured. Top: for each shape x resolver and dt / dt_crit, the energy
     error of an elastic gas (timestep.csv) as a colour, the runs a guard stopped marked with its reason.
-    Bottom (resting.csv, when present): whether a body resting on another stays at rest, by shape and grain
-    size (the overlap scale) and resolver."""
+    Bottom (resting.csv and bed_stability.csv, when present): whether a body resting on another, and a
+    settled bed, stay at rest, by shape, grain size (the overlap scale), distance from the origin and
+    resolver."""
     import matplotlib.pyplot as plt
 
     keys = sorted({(sh, r) for sh, r in zip(rows["shape"], rows["resolver"])})
     fracs = sorted(rows["dt_fraction"].unique())
     grid = np.full((len(keys), len(fracs)), np.nan)
+    cases = []          # bottom rows: (label, {resolver: (outcome, overlap or nan)})
     if resting is not None and len(resting):
-        fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8.4, 0.6 * len(keys) + 6.6),
-                                      gridspec_kw={"height_ratios": [len(keys), 9]})
+        for (shape, size, off), d in resting.groupby(["shape", "size", "offset"], sort=False):
+            cases.append((f"{shape}, {1e3 * size:g} mm, {100 * off:g} cm off",
+                          {r["resolver"]: (r["outcome"], r["overlap"]) for _, r in d.iterrows()}))
+    if beds is not None and len(beds):
+        for (shape, n, off), d in beds.groupby(["shape", "n", "offset"], sort=False):
+            cases.append((f"bed of {n} {shape}s, {100 * off:g} cm off",
+                          {r["resolver"]: (r["outcome"], np.nan) for _, r in d.iterrows()}))
+    if cases:
+        fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8.4, 0.6 * len(keys) + 0.32 * len(cases) + 3.2),
+                                      gridspec_kw={"height_ratios": [len(keys) + 1, 0.5 * len(cases) + 1]})
     else:
         fig, ax = plt.subplots(figsize=(8.4, 0.6 * len(keys) + 2.2))
         ax2 = None
@@ -521,24 +532,22 @@ def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None):
     fig.colorbar(im, ax=ax, label="log10 |relative energy change| over 2 ms", shrink=0.9)
     ax.set_title("Elastic gases, 200 bodies at 1 m/s: energy error (x: stopped by the named guard)")
     if ax2 is not None:
-        cases = sorted({(sh, z) for sh, z in zip(resting["shape"], resting["size"])}, key=lambda k: (k[0], -k[1]))
-        resolvers = list(dict.fromkeys(resting["resolver"]))
-        for a, (shape, size) in enumerate(cases):
+        resolvers = list(dict.fromkeys(r for _, cells in cases for r in cells))
+        for a, (_, cells) in enumerate(cases):
             for b, res in enumerate(resolvers):
-                d = resting[(resting["shape"] == shape) & (resting["size"] == size) & (resting["resolver"] == res)]
-                if d.empty:
+                if res not in cells:
                     continue
-                out = d.iloc[0]["outcome"]
+                out, overlap = cells[res]
                 ax2.add_patch(plt.Rectangle((b - 0.5, a - 0.5), 1, 1, color=OUTCOME_COLOR.get(out, "0.7")))
-                overlap = d.iloc[0]["overlap"]
-                note = f"\n{overlap:.0e}" if out == "at rest" and overlap == overlap else ""
-                ax2.text(b, a, out + note, ha="center", va="center", fontsize=6.5, color="w")
+                note = f" {overlap:.0e}" if out == "at rest" and overlap == overlap else ""
+                ax2.text(b, a, out + note, ha="center", va="center", fontsize=6, color="w")
         ax2.set_xlim(-0.5, len(resolvers) - 0.5)
         ax2.set_ylim(len(cases) - 0.5, -0.5)
         ax2.set_xticks(range(len(resolvers)), resolvers, fontsize=7)
-        ax2.set_yticks(range(len(cases)), [f"{sh}, {1e3 * z:g} mm" for sh, z in cases], fontsize=7)
+        ax2.set_yticks(range(len(cases)), [label for label, _ in cases], fontsize=6)
         ax2.grid(False)
-        ax2.set_title("A body resting on another (overlap at rest / smallest semi-axis)")
+        ax2.set_title("At rest? A body on another (overlap at rest / smallest semi-axis), and settled beds",
+                      fontsize=9)
     r = rows.iloc[0]
     fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
              "restitution 1, friction 0 (gases), 0.5 and 0.5 (resting); one run per cell", fontsize=7,
@@ -603,7 +612,7 @@ FIGURES = (
     ("resolver_pareto", ("resolver_accuracy.csv", "resolver_cost.csv"), resolver_pareto),
     ("timestep_accuracy", ("timestep.csv",), timestep_accuracy),
     ("skin_rule", ("skin.csv",), skin_rule),
-    ("stability_map", ("timestep.csv", "?resting.csv"), stability_map),
+    ("stability_map", ("timestep.csv", "?resting.csv", "?bed_stability.csv"), stability_map),
 )
 
 

@@ -33,11 +33,14 @@ PHASES = ("neighbor", "resolution", "force", "integrate")
 # buffers), the step's one reduction (largest displacement and the finite check; the wait for the slowest
 # rank lands here), and gathers to rank 0 (output; outside the step)
 COMM_PHASES = ("halo", "migration", "reduction", "gather")
-ENERGY_CHECK_EVERY = 100      # steps between energy blow-up checks
-# a run whose kinetic + elastic energy exceeds this multiple of its budget (the energy it starts with plus
-# all the gravity potential its box can release: more than a run without energy sources can ever hold) is
-# unstable; 10 let a disk gas at 4 dt_crit gain 3.7x its energy unnoticed (results/timestep.csv)
-ENERGY_BLOWUP_FACTOR = 2.0
+ENERGY_CHECK_EVERY = 100      # steps between energy checks
+# Nothing in a scene (fixed walls, gravity, dissipative contacts) adds energy, so a run whose total
+# energy (kinetic + elastic + gravity) grows by more than this fraction of its energy scale (the kinetic
+# and elastic energy it starts with plus the gravity drop of all its mass across the box) is unstable.
+# An elastic gas's time-step error is 1e-4 of it at dt_crit (results/timestep.csv); the bounds this
+# replaced (kinetic + elastic over 10x, then 2x the scale) let a disk gas at 4 dt_crit gain 3.7x its
+# energy, and a bed 10 cm from the origin boil under yan2010-f32-world (results/RESULTS.md).
+ENERGY_GAIN_FRACTION = 0.01
 
 
 NEAR_SPHERE = 0.01   # ellipsoids whose axes all lie within this fraction of each other get a notice
@@ -127,7 +130,7 @@ class Simulation:
             raise SceneError(f"dt = {scene.dt:.4g}: above the critical time step {c.dt:.4g} s (Rayleigh "
                              f"{c.rayleigh:.4g} s, Hertz limit {c.hertz:.4g} s at {c.speed:.3g} m/s); use "
                              f"dt <= {c.dt:.4g} (0.1-0.3 of it is typical) or set allow_unstable = true")
-        self._energy_budget = None
+        self._energy_start = self._energy_scale = None
 
     # ---- construction -------------------------------------------------------------------------
     @classmethod
@@ -256,11 +259,13 @@ class Simulation:
         self.step_count = 0
         self._contacts_and_forces()
         self.reset_timers()
-        self._energy_budget = self._budget()
+        self._energy_start = self.energy()["total"]
+        self._energy_scale = self.energy_scale()
         self._primed = True
 
-    def _budget(self) -> float:
-        """Energy a stable run can never exceed: kinetic + elastic + the gravity drop across the box."""
+    def energy_scale(self) -> float:
+        """J: kinetic + elastic energy now plus the gravity drop of all mass across the box (its largest
+        side), the scale against which the energy check measures a gain."""
         e = self.energy()
         p = self.particles
         g = float(np.linalg.norm(self.g))
@@ -268,7 +273,7 @@ class Simulation:
             drop = float(np.max(np.asarray(self.scene.box.hi) - np.asarray(self.scene.box.lo)))
         else:
             drop = float(np.ptp(p.x, axis=0).max() if p.n else 0.0) + 1.0
-        return ENERGY_BLOWUP_FACTOR * (e["kinetic"] + e["elastic"] + float(p.mass.sum()) * g * drop) + 1e-300
+        return e["kinetic"] + e["elastic"] + float(p.mass.sum()) * g * drop + 1e-300
 
     def _step(self):
         p, dt = self.particles, self.scene.dt
@@ -311,16 +316,17 @@ class Simulation:
         return False
 
     def _check_energy(self):
-        e = self.energy()
-        total = e["kinetic"] + e["elastic"]
-        if not math.isfinite(total) or total > self._energy_budget:
+        total = self.energy()["total"]
+        gain = total - self._energy_start
+        if not math.isfinite(total) or gain > ENERGY_GAIN_FRACTION * self._energy_scale:
             p = self.particles
             ke = 0.5 * p.mass * (p.v ** 2).sum(axis=1)
             k = int(np.nanargmax(np.where(np.isfinite(ke), ke, np.inf)))
             raise InstabilityError(self.step_count, int(p.id[k]),
-                                   f"energy {total:.3g} J exceeds {ENERGY_BLOWUP_FACTOR:g}x the run's budget "
-                                   f"(energy blow-up: dt = {self.scene.dt:.3g} s, critical "
-                                   f"{self.critical.dt:.3g} s)")
+                                   f"energy grew by {gain:.3g} J, {gain / self._energy_scale:.2g} of the run's "
+                                   f"energy scale {self._energy_scale:.3g} J, with no energy source (spurious "
+                                   f"energy: from the contact geometry, or dt = {self.scene.dt:.3g} s against "
+                                   f"the critical {self.critical.dt:.3g} s)")
 
     def warm_up(self):
         """Compile every kernel the step uses by stepping a throwaway run of a few of the particles (one of

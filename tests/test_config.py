@@ -36,7 +36,7 @@ def _with(path, value):
     ("generate.shape", "cube", r"^generate.shape = 'cube': allowed: sphere, ellipsoid, poly-ellipsoid$"),
     ("generate.shape", "poly-ellipsoid", r"^generate.axes = \[0.001\]: must be a list of 6 numbers$"),
     ("generate.orientation", "up", r'^generate.orientation = .up.: allowed: "random" or a non-zero quaternion'),
-    ("resolver", "newton", r"^resolver = 'newton': allowed: analytic, yan2010, support, yan2010-f32, support-cold, support-few, support-plain$"),
+    ("resolver", "newton", r"^resolver = 'newton': allowed: analytic, yan2010, support, yan2010-f32, yan2010-f32-world, support-cold, support-few, support-plain$"),
     ("generate.count", 10 ** 6, r"^generate.count = 1000000: only \d+ lattice sites fit"),
     ("generate.size_spread", 1.5, r"^generate.size_spread = 1.5: must be in \[0.0, 1.0\)$"),
     ("gravity", [0, 0], r"^gravity = \[0, 0\]: must be a list of 3 numbers$"),

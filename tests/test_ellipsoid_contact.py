@@ -118,7 +118,7 @@ def test_the_low_precision_root_finder_fails_at_small_overlaps_where_the_robust_
     assert weak_failures >= 3, f"yan2010-f32 failed on only {weak_failures} of 4 disk pairs"
 
 
-@pytest.mark.parametrize("method", ["yan2010-f32", "support-cold", "support-few", "support-plain"])
+@pytest.mark.parametrize("method", ["yan2010-f32", "yan2010-f32-world", "support-cold", "support-few", "support-plain"])
 def test_weaker_variants_resolve_a_plain_contact_and_run_in_a_scene(method):
     from dembench.simulation import Simulation
 
@@ -130,7 +130,7 @@ def test_weaker_variants_resolve_a_plain_contact_and_run_in_a_scene(method):
     got = contact(1, ax, q1, [0, 0, 0], 1, ax, q2, x2, method=method)
     assert got is not None and got.depth > 0
     if method != "support-few":                     # 3 Newton steps from a cold start: not near it
-        limit = 1e-3 if method == "yan2010-f32" else 1e-6
+        limit = 1e-3 if method.startswith("yan2010-f32") else 1e-6
         assert abs(got.depth / float(ref[0]) - 1) < limit, (method, got.depth, float(ref[0]))
     sim = Simulation.from_dict({"dt": 1e-7, "steps": 20, "resolver": method, "seed": 1,
                                 "box": {"lo": [0, 0, 0], "hi": [0.01, 0.01, 0.01]},

@@ -86,7 +86,8 @@ def test_too_large_time_step_blows_up_and_is_caught():
 @pytest.mark.slow
 def test_an_energy_gain_below_a_blow_up_is_caught_by_the_energy_guard():
     """Found by experiments/timestep_study.py: an elastic disk gas at 4 dt_crit gains 3.7x its energy
-    without any overlap past max_overlap; the energy guard (2x the budget) stops it, naming the reason."""
+    without any overlap past max_overlap; the energy guard (a gain of 1% of the run's energy scale)
+    stops it, naming the reason."""
     crit_scene = {"dt": 1e-9, "gravity": [0, 0, 0], "seed": 3,
                   "material": {"restitution": 1.0, "friction": 0.0}, "max_overlap": 0.2,
                   "box": {"lo": [0, 0, 0], "hi": [0.016, 0.016, 0.016]},
@@ -95,7 +96,8 @@ def test_an_energy_gain_below_a_blow_up_is_caught_by_the_energy_guard():
     crit = Simulation.from_dict(crit_scene).critical.dt
     sim = Simulation.from_dict({**crit_scene, "dt": 4 * crit, "allow_unstable": True})
     steps = int(2e-3 / (4 * crit))
-    with pytest.raises(InstabilityError, match=r"energy .* exceeds 2x the run's budget \(energy blow-up"):
+    with pytest.raises(InstabilityError, match=r"energy grew by .* J, .* of the run's energy scale .* J, with no "
+                                               r"energy source"):
         sim.run(steps)
 
 

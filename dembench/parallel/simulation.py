@@ -227,15 +227,12 @@ class ParallelSimulation(Simulation):
             speed += float(np.sqrt(2.0 * float(np.linalg.norm(self.g)) * height))
         return critical_time_step(body[0], body[1], self.scene.material, self.law, speed)
 
-    def _budget(self) -> float:
-        from ..simulation import ENERGY_BLOWUP_FACTOR
-
+    def energy_scale(self) -> float:
         e = self.energy()
         mass = self.comm.allreduce(float(self.particles.mass[:self.n_owned].sum()), op=self._MPI.SUM)
         box = self.scene.box
         drop = float(np.max(np.asarray(box.hi) - np.asarray(box.lo))) if box is not None else 1.0
-        return ENERGY_BLOWUP_FACTOR * (e["kinetic"] + e["elastic"] + mass * float(np.linalg.norm(self.g)) * drop) \
-            + 1e-300
+        return e["kinetic"] + e["elastic"] + mass * float(np.linalg.norm(self.g)) * drop + 1e-300
 
     def contact_count(self) -> int:
         """Particle-particle contacts of the whole system at the last force evaluation."""

@@ -19,7 +19,8 @@ from .support import support_pair
 from .yan2010 import yan2010_pair
 from .planes import WallList, Walls
 from .polyellipsoid import poly_plane_support, poly_support_pair
-from .resolve import (SUPPORT, SUPPORT_COLD, SUPPORT_FEW, SUPPORT_PLAIN, YAN2010, YAN2010_F32, body_frames, body_frames_into, resolve_pairs, resolve_walls,
+from .resolve import (SUPPORT, SUPPORT_COLD, SUPPORT_FEW, SUPPORT_PLAIN, YAN2010, YAN2010_F32, YAN2010_F32_WORLD, _precision,
+                      body_frames, body_frames_into, resolve_pairs, resolve_walls,
                       shape_frames, shape_frames_into)
 from .sphere import resolve_spheres, sphere_pair
 
@@ -41,6 +42,8 @@ RESOLVERS = {r.name: r for r in (
     # weaker variants, for the accuracy and stability studies (a scene may name them, to see what they do)
     Resolver("yan2010-f32", (SPHERE, ELLIPSOID), YAN2010_F32,
              "yan2010 with the sextic rounded to float32, solved in float32, no Newton polish"),
+    Resolver("yan2010-f32-world", (SPHERE, ELLIPSOID), YAN2010_F32_WORLD,
+             "yan2010-f32 seeing the bodies through float32 quadric coefficients in world coordinates"),
     Resolver("support-cold", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT_COLD,
              "support without warm starts (every pair from the centre line and the axes)"),
     Resolver("support-few", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT_FEW,
@@ -48,7 +51,7 @@ RESOLVERS = {r.name: r for r in (
     Resolver("support-plain", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT_PLAIN,
              "support without the compensated recomputation of tiny overlaps"),
 )}
-VARIANTS = ("yan2010-f32", "support-cold", "support-few", "support-plain")
+VARIANTS = ("yan2010-f32", "yan2010-f32-world", "support-cold", "support-few", "support-plain")
 
 
 def default_resolver(kinds) -> str:
@@ -125,7 +128,7 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
             return None
     else:
         out = yan2010_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, ws, paper_thresholds,
-                           res.code == YAN2010_F32)
+                           _precision(res.code))
     if out[0] <= 0.0:
         return None
     return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])

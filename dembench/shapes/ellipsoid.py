@@ -63,13 +63,15 @@ def make_workspace():
     (coef, adj, D, G, roots, work, wr, wi, J, r, step, yt,   -- deepest_point
      P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, support_pair
      s1, s2, A1, A2,                                          -- yan2010_pair, support_pair
-     coef, roots, work, wr, wi in float32)                    -- deepest_point, low_precision"""
+     coef, roots, work, wr, wi in float32,                    -- deepest_point, low_precision
+     x1, x2, ax1, ax2 as a world-frame float32 code sees them) -- yan2010_pair, F32_WORLD"""
     f4 = np.float32
     return (np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6), np.empty((6, 6)),
             np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4), np.empty(3),
             np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
             np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)),
-            np.empty(7, f4), np.empty(6, f4), np.empty((6, 6), f4), np.empty(6, f4), np.empty(6, f4))
+            np.empty(7, f4), np.empty(6, f4), np.empty((6, 6), f4), np.empty(6, f4), np.empty(6, f4),
+            np.empty(3), np.empty(3), np.empty(3), np.empty(3))
 
 
 @njit(cache=True, inline="always")

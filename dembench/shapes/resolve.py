@@ -14,7 +14,7 @@ from ..quaternion import to_matrix
 from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
 from .support import support_pair
-from .yan2010 import yan2010_pair
+from .yan2010 import DOUBLE, F32, F32_WORLD, yan2010_pair
 from .sphere import sphere_gap
 
 YAN2010 = 1
@@ -24,6 +24,13 @@ YAN2010_F32 = 3       # the sextic in float32, no polish: a conventional low-pre
 SUPPORT_COLD = 4      # no warm start from last step's normal
 SUPPORT_FEW = 5       # 3 Newton steps per start, the last iterate taken unconverged
 SUPPORT_PLAIN = 6     # no compensated recomputation of tiny overlaps
+YAN2010_F32_WORLD = 7  # that, with the bodies as a float32 code in world coordinates (the paper's frame) sees them
+
+
+@njit(cache=True, inline="always")
+def _precision(method):
+    """The yan2010 precision mode of a resolver code."""
+    return F32 if method == YAN2010_F32 else F32_WORLD if method == YAN2010_F32_WORLD else DOUBLE
 
 
 @njit(cache=True)
@@ -114,7 +121,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                 continue
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
-        elif method == SUPPORT or method >= SUPPORT_COLD:
+        elif method == SUPPORT or SUPPORT_COLD <= method <= SUPPORT_PLAIN:
             p = _warm_normal(prev_i, prev_j, prev_n, prev_count if method != SUPPORT_COLD else 0, p, i, j, warm)
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
@@ -133,7 +140,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
             dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
-                                                           paper_thresholds, method == YAN2010_F32)
+                                                           paper_thresholds, _precision(method))
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         ci[c] = i

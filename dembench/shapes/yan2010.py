@@ -12,9 +12,15 @@ two at the pair's size (exact), with relative tolerances, and each point is poli
 the Lagrange system whose surface residual is evaluated in compensated arithmetic in the body frame,
 so points are exact to ~1e-16 of the size even for disks and needles. Cost: two sextics, ~5 us per
 candidate pair. `paper_thresholds` restores the paper code's absolute tests and overlap quantum.
+
+Precision modes (study variants): DOUBLE; F32, the sextic rounded to float32 and solved in float32 without
+polish; F32_WORLD, that with each body first seen as a float32 solver working in world coordinates (the
+paper code's frame: metres from the scene's origin) sees it, through its quadric's coefficients rounded
+to float32 (`world_f32_body`).
 """
 import math
 
+import numpy as np
 from numba import njit
 
 from .ellipsoid import _add_curvature, _pow2_scale, _two_prod, _two_sum, contact_radius, quadric
@@ -23,6 +29,40 @@ from .polyroots import real_roots
 PAPER_F_TOL = 1e-12          # the paper code's absolute |f2| < EPS test (paper_thresholds option only)
 PAPER_MIN_REL_OVERLAP = 1e-6
 PAPER_OVERLAP_QUANTUM = 1e-8  # m
+DOUBLE, F32, F32_WORLD = 0, 1, 2
+
+
+@njit(cache=True)
+def world_f32_body(x, R, ax):
+    """The body a float32 code working in world coordinates sees: the quadric x^T A x + g.x + k <= 0 of
+    the body at centre x (3,) m with axes R (3,3) and semi-axes ax (3,) m, its 10 coefficients rounded to
+    float32, read back as an ellipsoid. Returns (cx, cy, cz, s): its centre (m) and the factor on its
+    semi-axes. The constant k = x^T A x - 1 is ~(|x|/a)^2, so its rounding moves the surface by
+    ~eps32 (|x|/a)^2 a / 2 (~3e-8 m for 1 mm grains 3 cm from the origin, 10x their resting overlap), and
+    that of g the centre by ~eps32 |x|; s <= 0: the body vanished.
+    The rounding of A's own entries (an eps32 tilt) is left out: it is (|x|/a)^2 smaller."""
+    f4 = np.float32
+    i0, i1, i2 = 1.0 / (ax[0] * ax[0]), 1.0 / (ax[1] * ax[1]), 1.0 / (ax[2] * ax[2])
+    a00 = R[0, 0] * R[0, 0] * i0 + R[0, 1] * R[0, 1] * i1 + R[0, 2] * R[0, 2] * i2
+    a11 = R[1, 0] * R[1, 0] * i0 + R[1, 1] * R[1, 1] * i1 + R[1, 2] * R[1, 2] * i2
+    a22 = R[2, 0] * R[2, 0] * i0 + R[2, 1] * R[2, 1] * i1 + R[2, 2] * R[2, 2] * i2
+    a01 = R[0, 0] * R[1, 0] * i0 + R[0, 1] * R[1, 1] * i1 + R[0, 2] * R[1, 2] * i2
+    a02 = R[0, 0] * R[2, 0] * i0 + R[0, 1] * R[2, 1] * i1 + R[0, 2] * R[2, 2] * i2
+    a12 = R[1, 0] * R[2, 0] * i0 + R[1, 1] * R[2, 1] * i1 + R[1, 2] * R[2, 2] * i2
+    h0 = a00 * x[0] + a01 * x[1] + a02 * x[2]      # A x = -g / 2
+    h1 = a01 * x[0] + a11 * x[1] + a12 * x[2]
+    h2 = a02 * x[0] + a12 * x[1] + a22 * x[2]
+    k = float(f4(x[0] * h0 + x[1] * h1 + x[2] * h2 - 1.0))
+    h0, h1, h2 = float(f4(-2.0 * h0)) / -2.0, float(f4(-2.0 * h1)) / -2.0, float(f4(-2.0 * h2)) / -2.0
+    # the centre c: A c = h, by the adjugate of the symmetric A
+    b00, b11, b22 = a11 * a22 - a12 * a12, a00 * a22 - a02 * a02, a00 * a11 - a01 * a01
+    b01, b02, b12 = a02 * a12 - a01 * a22, a01 * a12 - a02 * a11, a01 * a02 - a00 * a12
+    det = a00 * b00 + a01 * b01 + a02 * b02
+    cx = (b00 * h0 + b01 * h1 + b02 * h2) / det
+    cy = (b01 * h0 + b11 * h1 + b12 * h2) / det
+    cz = (b02 * h0 + b12 * h1 + b22 * h2) / det
+    level = cx * h0 + cy * h1 + cz * h2 - k          # c^T A c - k, exactly 1 before rounding
+    return cx, cy, cz, math.sqrt(level) if level > 0.0 else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -215,10 +255,22 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
 
 
 @njit(cache=True, inline="always")
-def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, low_precision=False):
+def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precision=DOUBLE):
     """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,), m); scale (m): the
-    pair's largest semi-axis. Returns (depth m, nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
+    pair's largest semi-axis; precision: DOUBLE, F32 or F32_WORLD (module docstring). Returns (depth m,
+    nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
+    if precision == F32_WORLD:
+        w1, w2, wa1, wa2 = ws[29], ws[30], ws[31], ws[32]
+        w1[0], w1[1], w1[2], f1 = world_f32_body(x1, R1, ax1)
+        w2[0], w2[1], w2[2], f2 = world_f32_body(x2, R2, ax2)
+        if f1 == 0.0 or f2 == 0.0:
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for k in range(3):
+            wa1[k] = ax1[k] * f1
+            wa2[k] = ax2[k] * f2
+        x1, x2, ax1, ax2 = w1, w2, wa1, wa2
+    low_precision = precision != DOUBLE
     P, Q, d, dm, y1, y2, p1, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
     s1, s2 = ws[20], ws[21]
     scale = _pow2_scale(scale)
