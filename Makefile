@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -60,6 +60,11 @@ timestep:
 resting:
 	rm -f results/resting.csv
 	$(PY) experiments/resting_study.py --out results/resting.csv
+
+# Do elastic impacts keep their energy? By resolver, shape, pose, grain size and speed (issue 10).
+impact:
+	rm -f results/impact.csv
+	$(PY) experiments/impact_study.py --out results/impact.csv
 
 # Does a settled bed stay settled, at the origin and 10 cm from it? (the paper's explosion, issue 10)
 bed-stability:

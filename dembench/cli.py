@@ -122,7 +122,8 @@ def run(scene, steps, search, output, every):
     from .config import scene_from_toml
     from .scene import build_particles
     from .parallel import world
-    from .simulation import COMM_PHASES, InstabilityError, Simulation, near_sphere_notice
+    from .notices import run_notices
+    from .simulation import COMM_PHASES, InstabilityError, Simulation
 
     comm = world()
     rank = comm.Get_rank() if comm else 0
@@ -138,8 +139,7 @@ def run(scene, steps, search, output, every):
     try:
         sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
         n = comm.allreduce(sim.n_owned) if comm else sim.particles.n
-        notice = near_sphere_notice(sim.particles) if rank == 0 else None
-        if notice:
+        for notice in run_notices(sim) if rank == 0 else ():
             click.echo(notice, err=True)
         label = f"{sc.name} ({n} particles, {sc.search}" + (f", {comm.Get_size()} ranks)" if comm else ")")
         with _Progress(total, label, echo_updates=rank == 0) as bar:

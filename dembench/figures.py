@@ -15,7 +15,8 @@ timestamps in the file): the same CSVs give the same bytes.
                              and its weaker variants (issue 10)
     timestep_accuracy        energy error against dt / dt_crit and against cost (issue 10)
     skin_rule                Verlet skin and rebuild rule against cost and missed contacts (issue 10)
-    stability_map            outcome by shape, resolver and dt / dt_crit: what exists of issue 10's map
+    stability_map            outcome by shape, resolver and dt / dt_crit; resting pairs and beds by resolver
+    impact_energy            energy change of elastic impacts by resolver, shape, pose and grain size
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -556,6 +557,50 @@ def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None, beds:
     return fig
 
 
+def impact_energy(rows: pd.DataFrame):
+    """Elastic frictionless impacts (impact.csv): the energy change of each impact by resolver, coloured by
+    shape, marker by pose (random / near-parallel), hollow for the 10 um grains; impacts a guard stopped
+    are drawn at the top, missed ones at the bottom."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9.6, 4.6))
+    resolvers = list(dict.fromkeys(rows["resolver"]))
+    shapes = list(dict.fromkeys(rows["shape"]))
+    palette = [COLOR["ellipsoid"], "#9467bd", "#8c564b", "#17becf"]
+    markers = {"random": "o", "parallel": "s"}
+    top, floor = 1e3, 1e-9
+    for b, res in enumerate(resolvers):
+        for k, shape in enumerate(shapes):
+            for pose, marker in markers.items():
+                d = rows[(rows["resolver"] == res) & (rows["shape"] == shape) & (rows["pose"] == pose)]
+                if d.empty:
+                    continue
+                x = b + 0.16 * (k - (len(shapes) - 1) / 2) + (0.04 if pose == "parallel" else -0.04)
+                y = np.where(d["outcome"] == "stopped", top,
+                             np.where(d["outcome"] == "missed", floor,
+                                      np.clip(d["energy_change"].abs().fillna(top), floor, top)))
+                small = d["size"] < 1e-4
+                color = palette[k % len(palette)]
+                ax.scatter(np.full(int((~small).sum()), x), y[~small.to_numpy()], marker=marker, color=color, s=18,
+                           label=f"{shape}, {pose}" if b == 0 else None)
+                ax.scatter(np.full(int(small.sum()), x), y[small.to_numpy()], marker=marker, facecolors="none",
+                           edgecolors=color, s=18)
+    ax.axhline(1e-3, color="k", lw=0.6, ls=":")
+    ax.set_yscale("log")
+    ax.set_ylim(floor / 3, top * 3)
+    ax.set_xticks(range(len(resolvers)), resolvers, fontsize=8)
+    ax.set_ylabel("|kinetic energy change| over the impact")
+    ax.set_title("Elastic impacts: energy kept? (dotted: 1e-3; top row: stopped by the energy guard; "
+                 "hollow: 10 um grains)", fontsize=9)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    r = rows.iloc[0]
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
+             "two bodies, 1 m/s and 1 cm/s, restitution 1, friction 0, 0.2 dt_crit; one impact per point",
+             fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return fig
+
+
 def skin_rule(rows: pd.DataFrame):
     """Verlet skin and rebuild rule (skin.csv): time per step against the skin for each rule beside link
     cells without a list, and the contacts each missed (runs a missed contact ended are marked x)."""
@@ -613,6 +658,7 @@ FIGURES = (
     ("timestep_accuracy", ("timestep.csv",), timestep_accuracy),
     ("skin_rule", ("skin.csv",), skin_rule),
     ("stability_map", ("timestep.csv", "?resting.csv", "?bed_stability.csv"), stability_map),
+    ("impact_energy", ("impact.csv",), impact_energy),
 )
 
 

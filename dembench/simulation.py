@@ -43,27 +43,6 @@ ENERGY_CHECK_EVERY = 100      # steps between energy checks
 ENERGY_GAIN_FRACTION = 0.01
 
 
-NEAR_SPHERE = 0.01   # ellipsoids whose axes all lie within this fraction of each other get a notice
-
-
-def near_sphere_notice(particles: Particles) -> str | None:
-    """A one-line notice when every non-sphere of `particles` is an ellipsoid within NEAR_SPHERE of a
-    sphere: spheres resolve ~50x cheaper per candidate pair (results/RESULTS.md, dembench check's
-    resolution_ellipsoid_over_sphere) at a surface error below that fraction of the radius. None otherwise."""
-    from .particles import ELLIPSOID, POLY_ELLIPSOID
-
-    kinds = set(np.unique(particles.kind).tolist())
-    if ELLIPSOID not in kinds or POLY_ELLIPSOID in kinds:
-        return None
-    ax = particles.axes[particles.kind == ELLIPSOID][:, 0::2]
-    spread = float((ax.max(axis=1) / ax.min(axis=1)).max()) - 1.0
-    if spread >= NEAR_SPHERE:
-        return None
-    return (f"notice: all {len(ax)} ellipsoids are within {100 * spread:.2g}% of spherical (largest axis ratio "
-            f"{1 + spread:.4g}): as spheres (generate.shape = \"sphere\", the volume-equivalent radius) they "
-            f"would resolve ~50x cheaper per pair, with surfaces off by at most {100 * spread:.2g}% of the radius")
-
-
 class InstabilityError(RuntimeError):
     """The run went unstable: `step`, `particle` (global id) and `reason` say where and why."""
 

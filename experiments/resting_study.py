@@ -3,7 +3,7 @@
 stability map).
 
 usage: python experiments/resting_study.py [--out results/resting.csv]
-Scene: two equal bodies (1:0.8:0.6 ellipsoids, 1:1:0.2 disks, 1:0.2:0.2 needles; major semi-axis 1 mm,
+Scene: two equal bodies (1:0.8:0.6 ellipsoids, 1:1:0.1 disks, 1:0.1:0.1 needles; major semi-axis 1 mm,
 0.1 mm or 10 um), both lying flat (shortest axis vertical, aligned: by symmetry the true normal is
 vertical, so a sideways drift is the resolver's), the top one on the bottom one, released
 touching, gravity, restitution 0.5, friction 0.5, dt = 0.2 dt_crit, 40 contact periods of simulated time;
@@ -28,7 +28,7 @@ from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.simulation import InstabilityError, Simulation
 
-SHAPES = {"ellipsoid 1:0.8:0.6": (1.0, 0.8, 0.6), "disk 1:1:0.2": (1.0, 1.0, 0.2), "needle 1:0.2:0.2": (1.0, 0.2, 0.2)}
+SHAPES = {"ellipsoid 1:0.8:0.6": (1.0, 0.8, 0.6), "disk 1:1:0.1": (1.0, 1.0, 0.1), "needle 1:0.1:0.1": (1.0, 0.1, 0.1)}
 SIZES = (1e-3, 1e-4, 1e-5)
 OFFSETS = (0.0, 0.1)
 VARIANTS = (("support", "support", False), ("yan2010", "yan2010", False), ("yan2010-f32", "yan2010-f32", False),

@@ -142,7 +142,7 @@ def test_near_spherical_ellipsoids_are_told_so_and_others_are_not(tmp_path):
     from dembench.cli import main
     from dembench.config import scene_from_dict
     from dembench.scene import build_particles
-    from dembench.simulation import near_sphere_notice
+    from dembench.notices import near_sphere_notice
 
     def particles(axes):
         return build_particles(scene_from_dict({"dt": 1e-7, "box": {"lo": [0, 0, 0], "hi": [0.01] * 3},

@@ -10,11 +10,11 @@ from dembench.simulation import Simulation
 AXES = [1e-3, 0.8e-3, 0.6e-3]
 
 
-def resting_pair(resolver: str, offset: float) -> Simulation:
+def resting_pair(resolver: str, offset: float, paper: bool = False) -> Simulation:
     """A 1 x 0.8 x 0.6 mm ellipsoid lying flat on another on the floor, released touching, the scene
-    `offset` m from the world origin along x and y; dt = 0.2 dt_crit."""
+    `offset` m from the world origin along x and y; dt = 0.2 dt_crit; paper: the paper code's thresholds."""
     c, o = AXES[2], offset
-    data = {"dt": 1e-12, "gravity": [0, 0, -9.81], "resolver": resolver,
+    data = {"dt": 1e-12, "gravity": [0, 0, -9.81], "resolver": resolver, "paper_thresholds": paper,
             "material": {"restitution": 0.5, "friction": 0.5},
             "box": {"lo": [o, o, 0], "hi": [o + 6e-3, o + 6e-3, 6e-3]},
             "particle": [{"axes": AXES, "position": [o + 3e-3, o + 3e-3, c]},
@@ -54,3 +54,22 @@ def test_the_same_resting_pair_near_the_origin_does_not_explode_with_world_float
     assert highest_rise(weak, 3000) < 1e-4
     exact.run(3000)
     assert weak.contacts.depth[0] == pytest.approx(exact.contacts.depth[0], rel=0.2)
+
+
+def test_run_time_notices_name_the_measured_limits_of_the_chosen_resolver():
+    """yan2010 on non-spherical ellipsoids, the float32 study variants and the paper's thresholds on
+    grains whose self-weight overlap is below its 1e-8 m quantum each get a one-line notice; support on
+    the same scene gets none."""
+    from dembench.notices import run_notices
+
+    def notices(resolver, paper=False):
+        return run_notices(resting_pair(resolver, 0.1, paper))
+
+    assert notices("support") == []
+    (yan,) = notices("yan2010")
+    assert "not the common normal" in yan and "'support' conserves energy" in yan
+    world = notices("yan2010-f32-world")
+    assert any("misplaces surfaces by ~" in n and "0.103 m from the origin" in n for n in world)
+    assert any("below ~1e-7" in n for n in notices("yan2010-f32"))
+    assert any("rounds overlaps to 1e-08 m, above the self-weight overlap" in n for n in notices("yan2010", paper=True))
+
