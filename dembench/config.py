@@ -10,8 +10,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .shapes.clump import MAX_MEMBERS
+
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")  # shapes the engine can run
+SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid", "clump")  # shapes the engine can run
 
 
 class SceneError(ValueError):
@@ -41,6 +43,7 @@ class ParticleSpec:
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     orientation: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)   # unit quaternion (w, x, y, z)
     angular_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    members: int = 0                             # > 0: a clump of this many spheres fitted in the ellipsoid axes
 
 
 @dataclass(frozen=True)
@@ -54,6 +57,7 @@ class Generate:
     lo: tuple[float, float, float] | None = None   # region filled by the lattice (default: the box)
     hi: tuple[float, float, float] | None = None
     orientation: tuple[float, float, float, float] | None = None   # None: uniformly random
+    members: int = 0                 # shape "clump": spheres per clump, fitted in the ellipsoid `axes`
 
 
 @dataclass(frozen=True)
@@ -213,20 +217,26 @@ def _particle(data, k) -> ParticleSpec:
     norm = math.sqrt(sum(c * c for c in q))
     if norm == 0:
         raise SceneError(f"{where}.orientation = {list(q)}: must be a non-zero quaternion (w, x, y, z)")
+    members = t.number("members", 0, lo=0, hi=MAX_MEMBERS, integer=True)
+    if members and len(axes) != 3:
+        raise SceneError(f"{where}.members = {members}: a clump is fitted in an ellipsoid: give 3 axes "
+                         f"(got {len(axes)})")
     p = ParticleSpec(axes=axes, position=t.vector("position", 3),
                      velocity=t.vector("velocity", 3, ParticleSpec.velocity),
                      orientation=tuple(c / norm for c in q),
-                     angular_velocity=t.vector("angular_velocity", 3, ParticleSpec.angular_velocity))
+                     angular_velocity=t.vector("angular_velocity", 3, ParticleSpec.angular_velocity),
+                     members=members)
     t.finish()
     return p
 
 
 def _generate(data, box: Box | None) -> Generate:
     t = _Table(data, "generate")
-    shape = t.choice("shape", ("sphere", "ellipsoid", "poly-ellipsoid"))
+    shape = t.choice("shape", SHAPES)
     _check_shape_supported(shape, "generate.shape", shape)
-    sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,)}[shape]
-    if shape == "ellipsoid" and t.has("ratios"):
+    sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,), "clump": (3,)}[shape]
+    members = t.number("members", None, lo=1, hi=MAX_MEMBERS, integer=True) if shape == "clump" else 0
+    if shape in ("ellipsoid", "clump") and t.has("ratios"):
         a = t.vector("axes", 1, positive=True)
         ratios = t.vector("ratios", 2, positive=True)
         if not all(0 < r <= 1 for r in ratios):
@@ -255,6 +265,7 @@ def _generate(data, box: Box | None) -> Generate:
         lo=t.vector("lo", 3) if t.has("lo") else None,
         hi=t.vector("hi", 3) if t.has("hi") else None,
         orientation=orientation,
+        members=members,
     )
     t.finish()
     if (g.lo is None or g.hi is None) and box is None:

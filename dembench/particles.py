@@ -5,9 +5,10 @@ the engine's (it may change, e.g. on MPI migration); `id` is the stable global i
 
 Fields (n particles):
     id       (n,)   int64    global id, stable over a run
-    kind     (n,)   int64    0 sphere, 1 ellipsoid, 2 poly-ellipsoid
+    kind     (n,)   int64    0 sphere, 1 ellipsoid, 2 poly-ellipsoid, 3 clump
     axes     (n,6)  float64  body-frame semi-axes (a+, a-, b+, b-, c+, c-) in m; a sphere has six
-                             equal values, an ellipsoid pairs them
+                             equal values, an ellipsoid pairs them; a clump: the ellipsoid its members
+                             were fitted in (shapes/clump.py; its members sit in the principal frame)
     x, v, w  (n,3)  float64  position (m), velocity (m/s), angular velocity (rad/s), world frame
     q        (n,4)  float64  unit quaternion body -> world, (w, x, y, z)
     mass     (n,)   float64  kg
@@ -16,6 +17,7 @@ Fields (n particles):
     shape_offset (n,3) float64  where the shape's own frame (a poly-ellipsoid's octant frame) has its
                              origin, in the body frame (m); zero for spheres and ellipsoids
     shape_q  (n,4)  float64  rotation shape frame -> body frame (w, x, y, z); identity unless poly
+    members  (n,)   int64    a clump's number of member spheres; 0 for every other kind
 
 The body frame is the principal frame with its origin at the centre of mass: x and q are the centre of
 mass and the principal axes. A poly-ellipsoid's centre of mass is not its octants' common origin and its
@@ -27,8 +29,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-SPHERE, ELLIPSOID, POLY_ELLIPSOID = 0, 1, 2
-KIND_NAMES = {SPHERE: "sphere", ELLIPSOID: "ellipsoid", POLY_ELLIPSOID: "poly-ellipsoid"}
+SPHERE, ELLIPSOID, POLY_ELLIPSOID, CLUMP = 0, 1, 2, 3
+KIND_NAMES = {SPHERE: "sphere", ELLIPSOID: "ellipsoid", POLY_ELLIPSOID: "poly-ellipsoid", CLUMP: "clump"}
 
 
 def expand_axes(axes) -> np.ndarray:
@@ -105,12 +107,18 @@ def poly_bounding_radius(axes6: np.ndarray, centre: np.ndarray, samples: int = 2
     return min(best * (1.0 + 1e-3), float(np.linalg.norm(centre) + axes6.max()))
 
 
-def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float):
+def clump_ratios(axes6: np.ndarray) -> tuple:
+    """(b/a, c/a) of the ellipsoid a clump was fitted in, rounded so bodies alike up to scale share one
+    template."""
+    return (round(float(axes6[2] / axes6[0]), 12), round(float(axes6[4] / axes6[0]), 12))
+
+
+def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float, members=None):
     """Mass (n,) kg, principal inertia (n,3) kg m^2, bounding radius about the centre of mass (n,) m,
     shape offset (n,3) m and shape rotation (n,4) (see the module docstring) of solid bodies of uniform
     density (kg/m^3). Spheres and ellipsoids are closed form (I = m/5 (b^2+c^2, a^2+c^2, a^2+b^2));
     poly-ellipsoids from their octant moments: I_cm = rho (tr M 1 - M) - m (|d|^2 1 - d d^T),
-    diagonalised."""
+    diagonalised; clumps (members (n,): their sphere counts) from their template (shapes/clump.py)."""
     from .quaternion import from_matrix
 
     kind = np.asarray(kind)
@@ -137,6 +145,15 @@ def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float):
         r_bound[i] = r * scale
         offset[i] = off * scale            # x_body = P^T (x_octant - d)
         shape_q[i] = q
+    if np.any(kind == CLUMP):
+        from .shapes.clump import clump_template
+
+        for i in np.nonzero(kind == CLUMP)[0]:
+            t = clump_template(clump_ratios(axes[i]), int(members[i]))
+            a = float(axes[i, 0])
+            mass[i] = density * t.volume * a ** 3
+            inertia[i] = density * t.inertia * a ** 5
+            r_bound[i] = t.r_bound * a
     return mass, inertia, r_bound, offset, shape_q
 
 
@@ -156,6 +173,7 @@ class Particles:
     r_bound: np.ndarray
     shape_offset: np.ndarray = None
     shape_q: np.ndarray = None
+    members: np.ndarray = None
 
     def __post_init__(self):
         n = self.id.shape[0]
@@ -163,12 +181,14 @@ class Particles:
             self.shape_offset = np.zeros((n, 3))
         if self.shape_q is None:
             self.shape_q = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+        if self.members is None:
+            self.members = np.zeros(n, dtype=np.int64)
         expect = {"id": (n,), "kind": (n,), "axes": (n, 6), "x": (n, 3), "v": (n, 3), "w": (n, 3),
                   "q": (n, 4), "mass": (n,), "inertia": (n, 3), "r_bound": (n,), "shape_offset": (n, 3),
-                  "shape_q": (n, 4)}
+                  "shape_q": (n, 4), "members": (n,)}
         for name, shape in expect.items():
             arr = getattr(self, name)
-            dtype = np.int64 if name in ("id", "kind") else np.float64
+            dtype = np.int64 if name in ("id", "kind", "members") else np.float64
             arr = np.ascontiguousarray(arr, dtype=dtype)
             if arr.shape != shape:
                 raise ValueError(f"Particles.{name}: shape {arr.shape}, expected {shape}")
@@ -182,16 +202,18 @@ class Particles:
         return self.n
 
     @classmethod
-    def build(cls, ids, axes, x, density, v=None, w=None, q=None) -> "Particles":
+    def build(cls, ids, axes, x, density, v=None, w=None, q=None, members=None) -> "Particles":
         """Particles from ids (n,), semi-axes (n,6), centres of mass (n,3) and a density (kg/m^3); q (n,4):
         orientations of the shape frames (a poly-ellipsoid's octant frame), turned into the principal
-        body frame's. The kind of each body is the simplest one its axes allow (equal axes make a sphere).
+        body frame's (a clump's q orients its principal frame). The kind of each body is the simplest one
+        its axes allow (equal axes make a sphere), or a clump where members (n,) is above 0.
         """
         ids = np.asarray(ids, dtype=np.int64)
         n = ids.shape[0]
         axes = np.asarray(axes, dtype=np.float64).reshape(n, 6)
-        kind = np.array([kind_of_axes(a) for a in axes], dtype=np.int64)
-        mass, inertia, r_bound, offset, shape_q = mass_properties(kind, axes, density)
+        members = np.zeros(n, dtype=np.int64) if members is None else np.asarray(members, dtype=np.int64)
+        kind = np.array([CLUMP if k > 0 else kind_of_axes(a) for a, k in zip(axes, members)], dtype=np.int64)
+        mass, inertia, r_bound, offset, shape_q = mass_properties(kind, axes, density, members)
         zeros = np.zeros((n, 3))
         if q is None:
             q = np.zeros((n, 4))
@@ -203,7 +225,7 @@ class Particles:
             q[poly] = multiply(q[poly], conjugate(shape_q[poly]))     # R_body = R_shape S^T
         return cls(id=ids, kind=kind, axes=axes, x=x, v=zeros.copy() if v is None else v,
                    w=zeros.copy() if w is None else w, q=q, mass=mass, inertia=inertia, r_bound=r_bound,
-                   shape_offset=offset, shape_q=shape_q)
+                   shape_offset=offset, shape_q=shape_q, members=members)
 
     def copy(self) -> "Particles":
         return Particles(**{f.name: getattr(self, f.name).copy() for f in fields(self)})

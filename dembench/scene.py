@@ -29,8 +29,9 @@ def lattice_sites(lo, hi, spacing: float) -> np.ndarray:
 def build_particles(scene: Scene) -> Particles:
     """Explicit [[particle]] entries (ids 0..k-1, in order) followed by the [generate] lattice."""
     rng = np.random.default_rng(scene.seed)
-    axes, x, v, w, q = [], [], [], [], []
+    axes, x, v, w, q, members = [], [], [], [], [], []
     for p in scene.particles:
+        members.append(p.members)
         axes.append(expand_axes(p.axes))
         x.append(p.position)
         v.append(p.velocity)
@@ -52,6 +53,7 @@ def build_particles(scene: Scene) -> Particles:
         gap = spacing - 2.0 * gen_axes.max(axis=1)
         pos = pos + rng.uniform(-0.25, 0.25, pos.shape) * gap[:, None]
         axes.extend(gen_axes)
+        members.extend([g.members] * g.count)
         x.extend(pos)
         v.extend(rng.uniform(-g.speed, g.speed, (g.count, 3)))
         w.extend(np.zeros((g.count, 3)))
@@ -62,4 +64,5 @@ def build_particles(scene: Scene) -> Particles:
     n = len(axes)
     return Particles.build(np.arange(n), np.array(axes).reshape(n, 6), np.array(x, float).reshape(n, 3),
                            scene.material.density, v=np.array(v, float).reshape(n, 3),
-                           w=np.array(w, float).reshape(n, 3), q=np.array(q, float).reshape(n, 4))
+                           w=np.array(w, float).reshape(n, 3), q=np.array(q, float).reshape(n, 4),
+                           members=np.array(members, dtype=np.int64))

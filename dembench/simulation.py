@@ -17,7 +17,7 @@ from dataclasses import replace
 import numpy as np
 
 from .config import Scene, SceneError, scene_from_dict, scene_from_toml
-from .particles import KIND_NAMES, Particles
+from .particles import CLUMP, KIND_NAMES, SPHERE, Particles, clump_ratios
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import pair_forces, wall_forces
@@ -27,6 +27,24 @@ from .search import make_strategy
 from .search.verlet import VerletList
 from .shapes import (RESOLVERS, Contacts, WallList, body_frames_into, default_resolver, resolve_pairs,
                      resolve_spheres, resolve_walls, shape_frames_into)
+from .shapes.clump import clump_template, resolve_clump_pairs, resolve_clump_walls
+
+
+def clump_key(particles: Particles):
+    """(ellipsoid ratios, members) of the scene's clumps, or None without clumps. All clumps of a scene
+    share one template (shapes/clump.py); clumps mix with spheres only."""
+    rows = np.nonzero(particles.kind == CLUMP)[0]
+    if not len(rows):
+        return None
+    keys = {(clump_ratios(particles.axes[i]), int(particles.members[i])) for i in rows}
+    if len(keys) > 1:
+        raise SceneError(f"clumps: {len(keys)} shapes in one scene ({sorted(keys)[:2]} ...); allowed: one "
+                         "(the same axis ratios and members; sizes may differ)")
+    others = set(np.unique(particles.kind).tolist()) - {SPHERE, CLUMP}
+    if others:
+        raise SceneError(f"clumps: mixed with {', '.join(KIND_NAMES[k] for k in sorted(others))}; allowed: "
+                         "clumps with spheres only")
+    return keys.pop()
 
 PHASES = ("neighbor", "resolution", "force", "integrate")
 # MPI communication, timed apart from the phases: halo refresh and exchange, migration (with the relayout's
@@ -61,11 +79,15 @@ class Simulation:
     structure builds (search_builds: every step, except where a verlet list was reused).
     """
 
-    def __init__(self, scene: Scene, particles: Particles, comm=None):
+    def __init__(self, scene: Scene, particles: Particles, comm=None, clumps=False):
         if comm is not None and comm.Get_size() > 1 and type(self) is Simulation:
             raise SceneError(f"comm: {comm.Get_size()} ranks given to Simulation; build a parallel run with "
                              "Simulation.from_dict(data, comm=comm) (or dembench.parallel.ParallelSimulation)")
         kinds = set(np.unique(particles.kind).tolist())
+        # the clump template (clumps: its key, given by a parallel run for every rank alike)
+        key = clump_key(particles) if clumps is False else clumps
+        self.clump = clump_template(*key) if key else None
+        self.members = self.clump.k if self.clump else 1     # contact slots per body and wall
         self.resolver = RESOLVERS[scene.resolver or default_resolver(kinds)]
         if not kinds <= set(self.resolver.kinds):
             shapes = ", ".join(KIND_NAMES[k] for k in sorted(kinds - set(self.resolver.kinds)))
@@ -86,7 +108,7 @@ class Simulation:
         self.contacts = Contacts(4 * n + 16)
         self._previous = Contacts(4 * n + 16)     # last step's contacts: warm starts for the resolver
         self.wall_contacts = Contacts(max(n * self.walls.count, 1))
-        self.history = ContactHistory(n, self.walls.count)
+        self.history = ContactHistory(n, self.walls.count * self.members)
         self.f = np.zeros((n, 3))
         self.t = np.zeros((n, 3))
         self.g = np.asarray(scene.gravity, dtype=np.float64)
@@ -131,9 +153,9 @@ class Simulation:
         return cls(scene, build_particles(scene), comm=comm)
 
     def _critical_step(self):
-        """Critical step of the smallest body: its smallest semi-axis and its mass (see physics.material)."""
+        """Critical step of the smallest body: its smallest contact radius and its mass (physics.material)."""
         p = self.particles
-        smallest = p.axes.min(axis=1)
+        smallest = self._smallest_radii()
         k = int(np.argmin(smallest))
         speed = 2.0 * float(np.sqrt((p.v ** 2).sum(axis=1)).max()) if p.n else 0.0
         box = self.scene.box
@@ -141,6 +163,14 @@ class Simulation:
             height = float(np.max(np.abs(np.asarray(box.hi) - np.asarray(box.lo))))
             speed += math.sqrt(2.0 * float(np.linalg.norm(self.g)) * height)
         return critical_time_step(float(smallest[k]), float(p.mass[k]), self.scene.material, self.law, speed)
+
+    def _smallest_radii(self) -> np.ndarray:
+        """(n,) m: each body's smallest semi-axis, a clump's its smallest member's radius."""
+        p = self.particles
+        smallest = p.axes.min(axis=1)
+        if self.clump is not None:
+            smallest = np.where(p.kind == CLUMP, float(self.clump.r.min()) * p.axes[:, 0], smallest)
+        return smallest
 
     # ---- the step -------------------------------------------------------------------------------
     def _contacts_and_forces(self, reset: bool = True):
@@ -160,6 +190,17 @@ class Simulation:
             con.reserve(pairs.shape[0])
             con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
                                         con.radius)
+        elif self.clump is not None:
+            con, tpl = self.contacts, self.clump
+            body_frames_into(p.q, p.axes, R, A, Q)
+            scale = np.where(p.kind == CLUMP, p.axes[:, 0], p.r_bound)
+            con.reserve(pairs.shape[0])
+            while True:
+                con.count = resolve_clump_pairs(p.x, p.kind, scale, R, tpl.pos, tpl.r, pairs, con.i, con.j,
+                                                con.sub, con.depth, con.normal, con.point, con.radius)
+                if con.count <= con.capacity:
+                    break
+                con.reserve(con.count)
         else:
             prev, con = self.contacts, self._previous
             self.contacts, self._previous = con, prev
@@ -174,9 +215,18 @@ class Simulation:
         if follows and self.wall_list.skin is None:
             self.wall_list.skin = self.search.skin
         rows, n_rows = self.wall_list.rows(p.x, p.r_bound, self.n_owned, rebuild=built > 0 if follows else None)
-        wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
-                                   self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
-                                   wcon.radius)
+        if self.clump is None:
+            wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
+                                       self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
+                                       wcon.radius)
+        else:
+            while True:
+                wcon.count = resolve_clump_walls(p.x, p.kind, scale, R, tpl.pos, tpl.r, rows, n_rows,
+                                                 self.walls.normals, self.walls.offsets, wcon.i, wcon.j, wcon.sub,
+                                                 wcon.depth, wcon.normal, wcon.point, wcon.radius)
+                if wcon.count <= wcon.capacity:
+                    break
+                wcon.reserve(wcon.count)
         t2, c2 = time.perf_counter(), time.process_time()
         tangential = law.friction > 0.0
         track = tangential or not self.spheres_only     # springs, or R* held over a contact's life
@@ -187,16 +237,16 @@ class Simulation:
             reset = True                   # a retry with more history slots starts from scratch
             nc, npart, nspring, nrad = h.next_buffers
             e_pair, need, worst, worst_c = pair_forces(
-                p.id, p.x, p.v, p.w, p.mass, p.r_bound, self.n_owned, con.i, con.j, con.depth, con.normal, con.point,
-                con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
+                p.id, p.x, p.v, p.w, p.mass, p.r_bound, self.n_owned, con.i, con.j, con.sub, con.depth, con.normal,
+                con.point, con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
                 h.count, h.partner, h.spring, h.radius, nc, npart, nspring, nrad, self.f, self.t, con.fn, con.ft)
             if need <= npart.shape[1]:
                 break
             h.grow(2 * need)
         h.swap()
         e_wall, wworst, wworst_c = wall_forces(
-            p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
-            wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
+            p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.sub, self.members, wcon.depth, wcon.normal,
+            wcon.point, wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
             self.step_count, h.wall_spring, h.wall_radius, h.wall_step, self.f, self.t, wcon.fn, wcon.ft)
         t3, c3 = time.perf_counter(), time.process_time()
         tm, cm = self.timers, self.cpu_timers

@@ -34,6 +34,8 @@ def main(out: str, steps: int, shape: str):
         scene = SLIDE
     elif shape != "sphere":           # faster, so the non-spheres (smaller than their spacing) collide
         scene["generate"] = {**SCENE["generate"], "shape": shape, "axes": [0.8e-3, 0.64e-3, 0.48e-3], "speed": 3.0}
+        if shape == "clump":
+            scene["generate"]["members"] = 4
     sim = Simulation.from_dict(scene, comm=comm if comm.Get_size() > 1 else None)
     counts = []
     for _ in range(steps):

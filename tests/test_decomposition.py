@@ -51,15 +51,18 @@ def test_grid_dims_balance_the_ranks_or_take_the_given_grid():
 
 
 def test_before_a_migration_own_pairs_springs_are_copied_to_the_other_body():
+    """Keys are partner id * SUB_STRIDE + the clump member pair; a copy keeps the pair, names the other id."""
     from dembench.physics import ContactHistory
+    from dembench.physics.history import SUB_STRIDE as S
 
     h = ContactHistory(4, 0, slots=2)
     ids = np.array([5, 2, 9, 7])              # rows 0-2 own, row 3 a halo copy
     h.count[:] = [2, 1, 0, 0]
-    h.partner[0, :2], h.spring[0, :2], h.radius[0, :2] = [9, 7], [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], [0.1, 0.2]
-    h.partner[1, 0], h.spring[1, 0], h.radius[1, 0] = 5, [7.0, 8.0, 9.0], 0.3
+    h.partner[0, :2], h.spring[0, :2], h.radius[0, :2] = [9 * S + 65, 7 * S], [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], \
+        [0.1, 0.2]
+    h.partner[1, 0], h.spring[1, 0], h.radius[1, 0] = 5 * S + 3, [7.0, 8.0, 9.0], 0.3
     h.share_own_pairs(ids, 3)
     assert list(h.count) == [3, 1, 1, 0] and h.slots >= 3          # row 0 grew past its 2 slots
-    assert h.partner[2, 0] == 5 and np.array_equal(h.spring[2, 0], [1.0, 2.0, 3.0]) and h.radius[2, 0] == 0.1
-    assert h.partner[0, 2] == 2 and np.array_equal(h.spring[0, 2], [7.0, 8.0, 9.0]) and h.radius[0, 2] == 0.3
-    assert list(h.partner[0, :2]) == [9, 7]                       # the originals stay; no copy to the halo row
+    assert h.partner[2, 0] == 5 * S + 65 and np.array_equal(h.spring[2, 0], [1.0, 2.0, 3.0]) and h.radius[2, 0] == 0.1
+    assert h.partner[0, 2] == 2 * S + 3 and np.array_equal(h.spring[0, 2], [7.0, 8.0, 9.0]) and h.radius[0, 2] == 0.3
+    assert list(h.partner[0, :2]) == [9 * S + 65, 7 * S]          # the originals stay; no copy to the halo row

@@ -68,6 +68,18 @@ def test_colliding_ellipsoids_on_three_ranks_match_the_serial_run(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.mpi
+def test_colliding_clumps_on_two_ranks_match_the_serial_run(tmp_path):
+    """4-sphere clumps: member contacts keep their own springs (keys carry the member pair) across ranks."""
+    serial = _run(1, tmp_path / "s.npz", steps=1000, scene="clump")
+    par = _run(2, tmp_path / "p.npz", steps=1000, scene="clump")
+    assert serial["counts"].max() >= 8, "the scene must have contacts"
+    assert np.array_equal(par["counts"], serial["counts"])
+    assert np.abs(par["x"] - serial["x"]).max() <= 1e-10 * np.abs(serial["x"]).max()
+    assert abs(par["total"] - serial["total"]) <= 1e-12 * abs(serial["total"])
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
 def test_a_sliding_contact_keeps_its_history_across_a_block_boundary(tmp_path):
     """A spinning sphere pressed on another, both sliding on the floor across the boundary between two
     ranks' blocks: the pair stays in contact throughout, and the spins (set by the tangential springs of

@@ -27,7 +27,7 @@ from ..particles import Particles
 from ..physics.material import critical_time_step
 from ..shapes import default_resolver
 from ..shapes.planes import max_displacement
-from ..simulation import InstabilityError, Simulation
+from ..simulation import InstabilityError, Simulation, clump_key
 from .decomposition import BlockGrid, grid_dims
 from .pack import pack_state, unpack_state
 
@@ -47,12 +47,12 @@ class ParallelSimulation(Simulation):
             grid.check_width(width)
             owner = grid.owner(particles.x)
             parts = [particles.take(np.nonzero(owner == r)[0]) for r in range(self.size)]
-            shared = (resolver, kinds, width, skin, grid)
+            shared = (resolver, kinds, width, skin, grid, clump_key(particles))
         else:
             parts, shared = None, None
-        resolver, kinds, self.width, self.halo_skin, self.grid = comm.bcast(shared, root=0)
+        resolver, kinds, self.width, self.halo_skin, self.grid, clumps = comm.bcast(shared, root=0)
         owned = comm.scatter(parts, root=0)
-        super().__init__(replace(scene, resolver=resolver), owned, comm=comm)
+        super().__init__(replace(scene, resolver=resolver), owned, comm=comm, clumps=clumps)
         self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
         self.relayouts = 0
         self._moved = np.zeros(4)      # (largest displacement, non-finite particle id or -1): this rank's, all's
@@ -215,7 +215,7 @@ class ParallelSimulation(Simulation):
 
     def _critical_step(self):
         p = self.particles
-        smallest = p.axes.min(axis=1) if p.n else np.array([np.inf])
+        smallest = self._smallest_radii() if p.n else np.array([np.inf])
         k = int(np.argmin(smallest))
         local = (float(smallest[k]), float(p.mass[k]) if p.n else 0.0)
         body = min(self.comm.allgather(local))

@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .history import SUB_STRIDE
+
 
 @njit(cache=True, inline="always")
 def contact_force(depth, nx, ny, nz, r_star, m_star, vx, vy, vz, xi, e_star, g_star, gamma, mu, dt,
@@ -74,11 +76,12 @@ def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
 
 
 @njit(cache=True)
-def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, point, radius, count,
+def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal, point, radius, count,
                 e_star, g_star, gamma, mu, dt, tangential, track,
                 h_count, h_partner, h_spring, h_radius, n_count, n_partner, n_spring, n_radius,
                 f, t, fn_out, ft_out):
-    """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows.
+    """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows;
+    sub: the touching members of clumps (contacts.py), part of the history key.
 
     With `track`, history is read from (h_count, h_partner, h_spring, h_radius) and written to the n_
     arrays (see history.py): a contact that existed last step keeps its R* (radius[c] is overwritten
@@ -107,7 +110,8 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
         # stored with the lower-id body, or with the other when that one is a halo copy (MPI): every rank
         # keeps the spring of each contact of its own particles
         owner = low if low < n_owned else high
-        other = ids[high] if owner == low else ids[low]
+        pair = sub[c] if low == i else (sub[c] % 64) * 64 + sub[c] // 64    # members in (low, high) order
+        other = (ids[high] if owner == low else ids[low]) * SUB_STRIDE + pair
         xi[0] = xi[1] = xi[2] = 0.0
         if track:
             for s in range(h_count[owner]):
@@ -146,17 +150,18 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, depth, normal, poi
 
 
 @njit(cache=True)
-def wall_forces(x, v, w, mass, r_bound, ci, cj, depth, normal, point, radius, count,
+def wall_forces(x, v, w, mass, r_bound, ci, cj, sub, members, depth, normal, point, radius, count,
                 e_star, g_star, gamma, mu, dt, tangential, step, wall_spring, wall_radius, wall_step,
                 f, t, fn_out, ft_out):
-    """Accumulate the forces of `count` particle-wall contacts (cj = wall index) into f, t.
+    """Accumulate the forces of `count` particle-wall contacts (cj = wall index, sub = a clump's member)
+    into f, t; history slot wall * members + sub (members: the most a body has, 1 without clumps).
     The wall is body j, at rest; a contact that existed last step keeps its spring and R*.
     Returns (elastic energy J, largest overlap / radius, its contact)."""
     energy = 0.0
     worst, worst_k = 0.0, -1
     xi = np.zeros(3)
     for c in range(count):
-        i, wall = ci[c], cj[c]
+        i, wall = ci[c], cj[c] * members + sub[c]
         nx, ny, nz = normal[c, 0], normal[c, 1], normal[c, 2]
         px, py, pz = point[c, 0], point[c, 1], point[c, 2]
         rx, ry, rz = px - x[i, 0], py - x[i, 1], pz - x[i, 2]

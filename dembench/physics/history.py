@@ -1,18 +1,20 @@
 """Tangential contact history: the Mindlin spring of every contact, carried from step to step.
 
 A pair's spring is stored with the body of lower global id (under MPI: the other body when that one is
-a halo copy), in per-particle slots keyed by the partner's global id, so it follows the particle
+a halo copy), in per-particle slots keyed by the partner's global id times SUB_STRIDE plus the member
+pair (clumps touch at several members: m_low * 64 + m_high; 0 for other bodies), so it follows the particle
 wherever its row goes (reordering, MPI migration, where `share_own_pairs` first gives the other body a
 copy) and never depends on which order a search returned the pair in. Wall springs are per (particle, wall), valid
 only if that contact existed on the previous step.
 
     count    (n,)       int64    slots in use
-    partner  (n, K)     int64    partner global id per slot
+    partner  (n, K)     int64    partner key per slot: global id * SUB_STRIDE + member pair
     spring   (n, K, 3)  float64  tangential displacement xi (m), world frame, of the higher-id body
                                  relative to the lower-id one
     radius   (n, K)     float64  the contact's Hertz radius R* (m), fixed when the contact began
     wall_spring (n, W, 3), wall_radius (n, W) float64, wall_step (n, W) int64: the same for walls, and the
-                                 step a wall contact was last active
+                                 step a wall contact was last active; W = walls x members (slot
+                                 wall * members + member)
 
 Slots start at 4 per particle (a particle holds only its contacts with higher-id partners: 2-3 in a dense
 bed) and double when a step needs more; with 8 the arrays fall out of cache and the force phase costs 14%
@@ -25,6 +27,8 @@ the curvature at a moving contact point an elastic ellipsoid gas drifts ~1e-4 in
 from __future__ import annotations
 
 import numpy as np
+
+SUB_STRIDE = 4096      # partner keys: id * SUB_STRIDE + member pair (< 64 * 64)
 
 
 class ContactHistory:
@@ -73,10 +77,11 @@ class ContactHistory:
             return
         own = ids[:k]
         order = np.argsort(own, kind="stable")
-        partner = self.partner[rows, slots]
+        key = self.partner[rows, slots]
+        partner = key // SUB_STRIDE
         at = np.minimum(np.searchsorted(own[order], partner), k - 1)
         found = own[order][at] == partner
-        rows, slots, to = rows[found], slots[found], order[at][found]
+        rows, slots, to, members = rows[found], slots[found], order[at][found], (key % SUB_STRIDE)[found]
         if not len(rows):
             return
         extra = np.bincount(to, minlength=k)
@@ -84,10 +89,10 @@ class ContactHistory:
         if need > self.slots:
             self._widen(need)
         by = np.argsort(to, kind="stable")
-        rows, slots, to = rows[by], slots[by], to[by]
+        rows, slots, to, members = rows[by], slots[by], to[by], members[by]
         first = np.searchsorted(to, to)                     # rank of each copy among those to the same row
         dest = self.count[to] + np.arange(len(to)) - first
-        self.partner[to, dest] = ids[rows]
+        self.partner[to, dest] = ids[rows] * SUB_STRIDE + members
         self.spring[to, dest] = self.spring[rows, slots]
         self.radius[to, dest] = self.radius[rows, slots]
         self.count[:k] += extra

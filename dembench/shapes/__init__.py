@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..particles import ELLIPSOID, KIND_NAMES, POLY_ELLIPSOID, SPHERE
+from ..particles import CLUMP, ELLIPSOID, KIND_NAMES, POLY_ELLIPSOID, SPHERE
 from ..quaternion import to_matrix
 from .contacts import Contacts
 from .ellipsoid import make_workspace
@@ -34,7 +34,7 @@ class Resolver:
 
 
 RESOLVERS = {r.name: r for r in (
-    Resolver("analytic", (SPHERE,), 0, "spheres: closed form"),
+    Resolver("analytic", (SPHERE, CLUMP), 0, "spheres and clumps of spheres: closed form, member by member"),
     Resolver("yan2010", (SPHERE, ELLIPSOID), YAN2010,
              "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
     Resolver("support", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
@@ -59,7 +59,7 @@ def default_resolver(kinds) -> str:
     accurate as yan2010 against the 50-digit references, for tiny overlaps, disks and needles, ~10x
     cheaper, and energy-conserving; tests/test_ellipsoid_contact.py, test_ellipsoid_physics.py).
     Paper-style sweeps name `yan2010` themselves."""
-    return "analytic" if set(kinds) <= {SPHERE} else "support"
+    return "analytic" if set(kinds) <= {SPHERE, CLUMP} else "support"
 
 
 @dataclass(frozen=True)
