@@ -394,6 +394,37 @@ def render(snapshot, out, color_by, max_particles):
     click.echo(draw(snapshot, out, color_by=color_by, max_particles=max_particles))
 
 
+@main.command()
+@click.argument("scene", type=click.Path(exists=True, dir_okay=False))
+@click.option("--tolerance", "tolerances", multiple=True, metavar="NAME=VALUE",
+              help="force=0.01 (per-contact force error), energy=1e-4 (elastic energy error over 2 ms), "
+                   "bulk=0.05 (packing, coordination, deposit angle); repeatable")
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
+              help="the measured tables")
+def advise(scene, tolerances, src):
+    """The cheapest representation, resolver, time step and search that meet SCENE's stated accuracy,
+    with the expected cost, from the measured tables."""
+    from dataclasses import replace
+
+    from .advise import Tolerance, advise as advise_scene, load_tables
+    from .config import scene_from_toml
+    from .scene import build_particles
+    from .simulation import Simulation
+
+    try:
+        tol = Tolerance.parse(tolerances)
+        sc = scene_from_toml(scene)
+        particles = build_particles(sc)
+        critical = Simulation(replace(sc, allow_unstable=True), particles).critical.dt
+    except (ValueError, SceneError) as exc:
+        _err(str(exc), 2)
+    advice = advise_scene(sc, particles, load_tables(Path(src)), tol, critical)
+    click.echo(f"# {sc.name}: {particles.n} bodies; tolerances force {tol.force:g}, energy {tol.energy:g}, "
+               f"bulk {tol.bulk:g}")
+    for line in advice.lines():
+        click.echo(line)
+
+
 @main.command("bench-search")
 @click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
               help="settled (tiled) sphere beds and/or random polydisperse clouds")

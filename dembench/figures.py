@@ -17,6 +17,7 @@ timestamps in the file): the same CSVs give the same bytes.
     skin_rule                Verlet skin and rebuild rule against cost and missed contacts (issue 10)
     stability_map            outcome by shape, resolver and dt / dt_crit; resting pairs and beds by resolver
     impact_energy            energy change of elastic impacts by resolver, shape, pose and grain size
+    representation_ladder    sphere / clumps / ellipsoid: contact error, and bulk error against cost
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -601,6 +602,57 @@ def impact_energy(rows: pd.DataFrame):
     return fig
 
 
+def representation_ladder(rows: pd.DataFrame):
+    """The shape representation ladder (representation.csv): left, contact force and torque error at a
+    matched overlap against the ellipsoid, by representation; right, each bulk outcome's error against
+    the ellipsoid's (packing fraction, coordination number, angle of repose) against the cost per step
+    per grain of the representation's settled bed."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10.4, 4.4))
+    order = list(dict.fromkeys(rows["representation"]))
+    con = rows[(rows["part"] == "contacts") & rows["overlap"].astype(str).str.startswith("matched")]
+    con = con.set_index("representation").reindex([r for r in order if r in set(con["representation"])])
+    xs = np.arange(len(con))
+    for col, label, color in (("force_error", "force", "#1f77b4"), ("torque_error", "torque", "#d62728")):
+        med, p90 = con[f"{col}_median"].to_numpy(float), con[f"{col}_p90"].to_numpy(float)
+        axes[0].bar(xs + (-0.2 if label == "force" else 0.2), med, width=0.38, color=color, alpha=0.8,
+                    label=f"{label}: median (bar), 90th percentile (tick)")
+        axes[0].plot(xs + (-0.2 if label == "force" else 0.2), p90, ls="none", marker="_", ms=14, color="k")
+    axes[0].set_xticks(xs, con.index, rotation=30, ha="right", fontsize=8)
+    axes[0].set_ylabel("error against the ellipsoid, same contacts, matched overlap")
+    axes[0].set_title("Per contact", fontsize=10)
+    axes[0].legend(fontsize=7)
+    bed = rows[rows["part"] == "bed"].set_index("representation")
+    heap = rows[rows["part"] == "heap"].set_index("representation")
+    if "ellipsoid" in bed.index:
+        ref = bed.loc["ellipsoid"]
+        markers = {"packing_fraction": ("o", "packing fraction"), "coordination": ("s", "coordination number")}
+        for col, (marker, label) in markers.items():
+            err = (bed[col] / ref[col] - 1.0).abs()
+            axes[1].plot(1e6 * bed["t_step_per_grain"], np.maximum(err, 1e-4), ls="none", marker=marker, ms=6,
+                         label=label)
+        if "ellipsoid" in heap.index and heap["angle_of_repose"].notna().any():
+            err = (heap["angle_of_repose"] / heap.loc["ellipsoid", "angle_of_repose"] - 1.0).abs()
+            cost = 1e6 * bed["t_step_per_grain"].reindex(err.index)
+            axes[1].plot(cost, np.maximum(err, 1e-4), ls="none", marker="^", ms=6, label="angle of repose")
+        for rep, r in bed.iterrows():
+            axes[1].annotate(rep, (1e6 * r["t_step_per_grain"], 1e-4), fontsize=6, rotation=90, va="bottom",
+                             ha="center", color="0.4")
+        axes[1].set_xscale("log")
+        axes[1].set_yscale("log")
+        axes[1].set_xlabel("cost: wall us per step per grain, settled bed of 500 (one core)")
+        axes[1].set_ylabel("|relative error| against the ellipsoid (floor 1e-4)")
+        axes[1].set_title("Bulk outcome against cost", fontsize=10)
+        axes[1].legend(fontsize=7)
+    r = rows.iloc[0]
+    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
+             "grains 1.2 x 0.96 x 0.72 mm +- 1/6; clumps of k spheres fitted inside; one run per point",
+             fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return fig
+
+
 def skin_rule(rows: pd.DataFrame):
     """Verlet skin and rebuild rule (skin.csv): time per step against the skin for each rule beside link
     cells without a list, and the contacts each missed (runs a missed contact ended are marked x)."""
@@ -659,6 +711,7 @@ FIGURES = (
     ("skin_rule", ("skin.csv",), skin_rule),
     ("stability_map", ("timestep.csv", "?resting.csv", "?bed_stability.csv"), stability_map),
     ("impact_energy", ("impact.csv",), impact_energy),
+    ("representation_ladder", ("representation.csv",), representation_ladder),
 )
 
 

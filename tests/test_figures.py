@@ -19,7 +19,7 @@ def _fixture(tmp_path: Path) -> Path:
     serial = pd.read_csv(RESULTS / "paper_serial.csv")
     serial[serial["cg"].isin([150, 2000])].to_csv(src / "paper_serial.csv", index=False)
     for name in ("parallel_strong.csv", "parallel_weak.csv", "resolver_cost.csv", "energy_drift.csv",
-                 "resolver_accuracy.csv", "timestep.csv", "skin.csv", "resting.csv", "bed_stability.csv", "impact.csv"):
+                 "resolver_accuracy.csv", "timestep.csv", "skin.csv", "resting.csv", "bed_stability.csv", "impact.csv", "representation.csv"):
         shutil.copy(RESULTS / name, src / name)
     weak = pd.read_csv(src / "parallel_weak.csv")
     weak[weak["shape"] == "sphere"].to_csv(src / "parallel_weak.csv", index=False)
