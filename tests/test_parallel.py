@@ -56,22 +56,12 @@ def test_parallel_run_reproduces_the_serial_one(serial, tmp_path, ranks):
 
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_colliding_ellipsoids_on_three_ranks_match_the_serial_run(tmp_path):
-    """Ellipsoids resolved by `support` from warm starts, which a relayout carries over to the new rows."""
-    serial = _run(1, tmp_path / "s.npz", steps=1000, scene="ellipsoid")
-    par = _run(3, tmp_path / "p.npz", steps=1000, scene="ellipsoid")
-    assert serial["counts"].max() >= 8, "the scene must have contacts"
-    assert np.array_equal(par["counts"], serial["counts"])
-    assert np.abs(par["x"] - serial["x"]).max() <= 1e-10 * np.abs(serial["x"]).max()
-    assert abs(par["total"] - serial["total"]) <= 1e-12 * abs(serial["total"])
-
-
-@pytest.mark.slow
-@pytest.mark.mpi
-def test_colliding_clumps_on_two_ranks_match_the_serial_run(tmp_path):
-    """4-sphere clumps: member contacts keep their own springs (keys carry the member pair) across ranks."""
-    serial = _run(1, tmp_path / "s.npz", steps=1000, scene="clump")
-    par = _run(2, tmp_path / "p.npz", steps=1000, scene="clump")
+@pytest.mark.parametrize("scene, ranks", [("ellipsoid", 3), ("clump", 2)])
+def test_colliding_non_spheres_match_the_serial_run(tmp_path, scene, ranks):
+    """Ellipsoids resolved by `support` from warm starts, which a relayout carries over to the new rows;
+    4-sphere clumps, whose member contacts keep their own springs (keys carry the member pair)."""
+    serial = _run(1, tmp_path / "s.npz", steps=1000, scene=scene)
+    par = _run(ranks, tmp_path / "p.npz", steps=1000, scene=scene)
     assert serial["counts"].max() >= 8, "the scene must have contacts"
     assert np.array_equal(par["counts"], serial["counts"])
     assert np.abs(par["x"] - serial["x"]).max() <= 1e-10 * np.abs(serial["x"]).max()
