@@ -49,7 +49,7 @@ bench-search:
 resolver-cost:
 	rm -f results/resolver_cost.csv
 	$(PY) experiments/resolver_cost.py --cg 500 --poly --out results/resolver_cost.csv
-	$(PY) experiments/resolver_cost.py --cg 2000 --variants --out results/resolver_cost.csv
+	$(PY) experiments/resolver_cost.py --cg 2000 --variants --poly --out results/resolver_cost.csv
 
 # Energy error and cost against the time step, elastic gases of ellipsoids and disks (issue 10).
 timestep:

@@ -398,49 +398,55 @@ VARIANT_STYLE = {"yan2010": ("#d62728", "o"), "yan2010+paper-thresholds": ("#8c5
 
 
 def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1e-2)):
-    """Left: cost per candidate pair (the settled ellipsoid bed, resolver_cost.csv, largest CG) against the
-    worst normal-force error over the poses of resolver_accuracy.csv with overlaps in `resting` (of the
-    smallest semi-axis; a missed contact counts 1). Right: the worst depth error of each resolver against
-    the overlap, where each one fails."""
+    """One Pareto chart per shape: cost per candidate pair (the settled bed of that shape,
+    resolver_cost.csv, largest CG) against the worst normal-force error over the poses of
+    resolver_accuracy.csv with overlaps in `resting` (of the smallest semi-axis; a missed contact counts
+    1): ellipsoids (every resolver) and poly-ellipsoids (the support family). Right: the worst depth
+    error of each resolver against the overlap (solid: ellipsoid poses, dashed: poly-ellipsoid poses)."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(13.2, 4.3))
     cg = cost["cg"].max()
-    c = cost[(cost["shape"] == "ellipsoid") & (cost["cg"] == cg)]
-    c = c[~((c["resolver"] == "support") & (c["start"] == "cold"))].set_index("resolver")["us_per_pair"]
-    band = accuracy[(accuracy["overlap"] >= resting[0]) & (accuracy["overlap"] <= resting[1])]
-    worst = band.groupby("resolver")["force_error"].max()
-    ax = axes[0]
-    for name, (color, marker) in VARIANT_STYLE.items():
-        if name in c.index and name in worst.index:
-            ax.plot(c[name], max(worst[name], 1e-16), marker=marker, color=color, ms=9, ls="none", label=name)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlim(0.2, 20)
-    ax.set_xlabel(f"cost per candidate pair (µs), settled bed of {cg:,} ellipsoids")
-    ax.set_ylabel(f"worst normal-force error, overlaps {resting[0]:g}-{resting[1]:g}")
-    ax.set_title("Speed against accuracy (lower left is better)")
-    ax.legend(loc="center left", fontsize=7)
-    ax = axes[1]
-    curve = accuracy.groupby(["resolver", "overlap"])["depth_error"].max().reset_index()
-    for name, (color, marker) in VARIANT_STYLE.items():
-        d = curve[curve["resolver"] == name]
-        if not d.empty:
-            ax.plot(d["overlap"], np.maximum(d["depth_error"], 1e-16), marker=marker, color=color, ms=5, lw=1.2,
-                    label=name)
+    poly_pose = accuracy["pair"].astype(str).str.startswith("poly")
+    band = (accuracy["overlap"] >= resting[0]) & (accuracy["overlap"] <= resting[1])
+    for ax, shape, poses, title in ((axes[0], "ellipsoid", ~poly_pose, "Ellipsoids"),
+                                    (axes[1], "poly-ellipsoid", poly_pose, "Poly-ellipsoids")):
+        c = cost[(cost["shape"] == shape) & (cost["cg"] == cg)]
+        c = c[~((c["resolver"] == "support") & (c["start"] == "cold"))].set_index("resolver")["us_per_pair"]
+        worst = accuracy[band & poses].groupby("resolver")["force_error"].max()
+        for name, (color, marker) in VARIANT_STYLE.items():
+            if name in c.index and name in worst.index:
+                ax.plot(c[name], max(worst[name], 1e-16), marker=marker, color=color, ms=9, ls="none", label=name)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(0.2, 20)
+        ax.set_xlabel(f"cost per candidate pair (µs), settled bed of {cg:,}")
+        ax.set_ylabel(f"worst normal-force error, overlaps {resting[0]:g}-{resting[1]:g}")
+        ax.set_title(f"{title}: speed against accuracy", fontsize=10)
+        ax.legend(loc="center left", fontsize=7)
+    ax = axes[2]
+    for poses, ls in ((~poly_pose, "-"), (poly_pose, "--")):
+        curve = accuracy[poses].groupby(["resolver", "overlap"])["depth_error"].max().reset_index()
+        for name, (color, marker) in VARIANT_STYLE.items():
+            d = curve[curve["resolver"] == name]
+            if not d.empty:
+                ax.plot(d["overlap"], np.maximum(d["depth_error"], 1e-16), marker=marker, color=color, ms=4, lw=1.1,
+                        ls=ls, label=name if ls == "-" else None)
     ax.axhline(1.0, color="k", lw=0.6, ls=":")
     ax.text(2e-4, 1.6, "missed or 100% off", fontsize=7)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("overlap / smallest semi-axis of the pair")
     ax.set_ylabel("worst relative depth error")
-    ax.set_title("Where each resolver fails")
-    n_pairs = accuracy.groupby(["pair", "seed"]).ngroups
+    ax.set_title("Where each resolver fails (dashed: poly)", fontsize=10)
+    ax.legend(fontsize=6)
+    n_pairs = accuracy[~poly_pose].groupby(["pair", "seed"]).ngroups
+    n_poly = accuracy[poly_pose].groupby(["pair", "seed"]).ngroups
     r = accuracy.iloc[0]
     fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
-             f"accuracy: {n_pairs} poses (1:0.8:0.6, disks 1:1:0.1, needles 1:0.1:0.1, needle-disk) x "
-             f"{accuracy['overlap'].nunique()} overlaps against 50-digit references; cost: min of "
-             f"{int(cost['repeats'].max())} repeats; support-few measured from cold starts",
+             f"accuracy: {n_pairs} ellipsoid poses (1:0.8:0.6, disks 1:1:0.1, needles 1:0.1:0.1, needle-disk) and "
+             f"{n_poly} poly-ellipsoid poses x {accuracy['overlap'].nunique()} overlaps against 50-digit references; "
+             f"cost: min of {int(cost['repeats'].max())} repeats; support-few measured from cold starts",
              fontsize=7, color="0.35", ha="left", va="bottom")
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return fig

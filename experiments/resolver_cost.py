@@ -32,23 +32,28 @@ def _best(fn, repeats=7):
     return best
 
 
-def _poly_row(n):
-    """support on the settled poly-ellipsoid bed of size n, warm-started (steady state)."""
+def _poly_rows(n, variants):
+    """support on the settled poly-ellipsoid bed of size n, warm-started (steady state); with `variants`
+    also support-few and support-plain (warm) and support-cold."""
     _, pp, _ = settled_bed("poly-ellipsoid", n, 1)
     pairs = STRATEGIES["cells"].pairs(pp.x, pp.r_bound)
     R, A, Q = body_frames(pp.q, pp.axes)
     M, o = shape_frames(pp.x, R, pp.shape_q, pp.shape_offset)
     prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
-    code = RESOLVERS["support"].code
 
-    def resolve(src, count, dst):
-        return resolve_pairs(pp.x, pp.kind, pp.axes, pp.r_bound, R, A, Q, M, o, pairs, code, False, src.i, src.j,
-                             src.normal, count, dst.i, dst.j, dst.depth, dst.normal, dst.point, dst.radius)[0]
+    def resolve(name, src, count, dst):
+        return resolve_pairs(pp.x, pp.kind, pp.axes, pp.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code, False,
+                             src.i, src.j, src.normal, count, dst.i, dst.j, dst.depth, dst.normal, dst.point,
+                             dst.radius)[0]
 
-    prev.count = resolve(cur, 0, prev)
-    t = _best(lambda: resolve(prev, prev.count, cur))
-    return dict(shape="poly-ellipsoid", cg=n, resolver="support", start="warm", pairs=len(pairs),
-                contacts=resolve(prev, prev.count, cur), us_per_pair=t / len(pairs) * 1e6)
+    prev.count = resolve("support", cur, 0, prev)
+    names = ["support"] + (["support-few", "support-plain", "support-cold"] if variants else [])
+    rows = []
+    for name in names:
+        t = _best(lambda: resolve(name, prev, prev.count, cur))
+        rows.append(dict(shape="poly-ellipsoid", cg=n, resolver=name, start="cold" if name == "support-cold" else "warm",
+                         pairs=len(pairs), contacts=resolve(name, prev, prev.count, cur), us_per_pair=t / len(pairs) * 1e6))
+    return rows
 
 
 def main():
@@ -96,7 +101,8 @@ def main():
                 rows.append(dict(shape="ellipsoid", cg=n, resolver=label, start="warm" if warm else "cold",
                                  pairs=len(pairs), contacts=resolve(name, warm, paper), us_per_pair=t / len(pairs) * 1e6))
         if a.poly:
-            rows.append(_poly_row(n))
+            poly_rows = _poly_rows(n, a.variants)
+            rows.extend(poly_rows)
         for r in rows:
             r.update(repeats=7, **metadata())
             print(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per candidate "
@@ -105,7 +111,7 @@ def main():
         sph = rows[0]["us_per_pair"]
         yan, warm, cold = (r["us_per_pair"] for r in rows[1:4])
         if a.poly:
-            poly = rows[-1]["us_per_pair"]
+            poly = poly_rows[0]["us_per_pair"]
             print(f"cg {n}: poly-ellipsoid/ellipsoid (support, warm) {poly / warm:.2f}x, poly/sphere {poly / sph:.0f}x")
         print(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
               f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")

@@ -274,3 +274,32 @@ def touching_pose(seed, ax1, ax2):
         c2 += Q @ u / np.sqrt(u @ Q @ u)
     t0 = np.linalg.norm(c2)
     return q1, q2, c2 / t0, t0, u
+
+
+def poly_touching(q1, ax1, q2, ax2, u):
+    """Centre of mass of poly-ellipsoid 2 (six semi-axes ax2, octant frame q2) touching poly-ellipsoid 1
+    (ax1, q1, centre of mass at the origin) with common normal u from 1 to 2: their octants' support
+    points in +u and -u meet."""
+    from dembench.particles import poly_moments
+
+    pts = []
+    for q, ax, sign in ((q1, ax1, 1.0), (q2, ax2, -1.0)):
+        R = _rot(q)
+        R = np.array([[float(R[i, j]) for j in range(3)] for i in range(3)])
+        v = R.T @ (sign * np.asarray(u, float))
+        a = np.where(v >= 0, np.asarray(ax)[0::2], np.asarray(ax)[1::2])
+        support = R @ (a ** 2 * v) / np.sqrt(((a * v) ** 2).sum())      # from the octant origin
+        pts.append((support, R @ poly_moments(np.asarray(ax, float))[1]))
+    (s1, c1), (s2, c2) = pts
+    return -c1 + s1 - s2 + c2          # o1 = -c1 (body 1's centre of mass at 0); o2 = o1 + s1 - s2
+
+
+def poly_touching_pose(seed, ax1, ax2):
+    """Random orientations and common normal u for two poly-ellipsoids, body 2 touching body 1 (its
+    centre of mass at the origin). Returns q1, q2, the unit centre line w, the touching distance t0 and u."""
+    rng = np.random.default_rng(seed)
+    q1, q2, u = rng.normal(size=4), rng.normal(size=4), rng.normal(size=3)
+    q1, q2, u = q1 / np.linalg.norm(q1), q2 / np.linalg.norm(q2), u / np.linalg.norm(u)
+    x = poly_touching(q1, ax1, q2, ax2, u)
+    t0 = float(np.linalg.norm(x))
+    return q1, q2, x / t0, t0, u

@@ -11,7 +11,7 @@ from dembench.shapes import contact
 from dembench.simulation import Simulation
 
 from .reference import hertz_elliptic_overlap, quadrant_profile_approach
-from .reference_contact import poly_support_reference
+from .reference_contact import poly_support_reference, poly_touching
 
 POLY = np.array([1.2, 0.7, 0.9, 0.6, 0.8, 0.5]) * 1e-3
 OTHER = np.array([1.0, 0.8, 0.7, 0.5, 0.6, 0.45]) * 1e-3
@@ -28,18 +28,8 @@ def _R(q):
 
 
 def _touching(q1, q2, u):
-    """Centre of body 2 such that the poly-ellipsoids touch with common normal u (support points meet)."""
-    pts = []
-    for q, ax, sign in ((q1, POLY, 1.0), (q2, OTHER, -1.0)):
-        R = _R(q)
-        v = R.T @ (sign * u)
-        a = np.where(v >= 0, ax[0::2], ax[1::2])
-        support = R @ (a ** 2 * v) / np.sqrt(((a * v) ** 2).sum())      # from the octant origin
-        centroid = R @ poly_moments(ax)[1]
-        pts.append((support, centroid))
-    (s1, c1), (s2, c2) = pts
-    # o1 = -c1 (body 1's centre of mass at 0); o2 = o1 + s1 - s2; x2 = o2 + c2
-    return -c1 + s1 - s2 + c2
+    """Centre of body 2 such that POLY (q1) and OTHER (q2) touch with common normal u."""
+    return poly_touching(q1, POLY, q2, OTHER, u)
 
 
 def _octant(R, u):
@@ -182,3 +172,20 @@ def test_hertz_radius_is_continuous_across_an_octant_plane():
     jumps = np.abs(np.diff(radii)) / radii[:-1]
     assert jumps.max() < 0.01, f"R* jumps by {jumps.max():.3f} between neighbouring tilts"
     assert abs(radii[0] / radii[-1] - 1) > 0.1        # the two sides do differ
+
+
+def test_the_weaker_support_variants_take_effect_on_poly_ellipsoids():
+    """support-few (3 Newton steps) is off somewhere from cold starts; support-plain differs from support
+    only below 1e-5 overlap (its compensated recomputation), so matches it at 1e-4."""
+    from .reference_contact import poly_touching_pose
+
+    few_off = 0
+    for seed in range(100, 104):
+        q1, q2, w, t0, u = poly_touching_pose(seed, POLY, OTHER)
+        x2 = (t0 - 1e-4 * OTHER.min() / float(np.dot(u, w))) * w
+        ref = contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x2, method="support")
+        plain = contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x2, method="support-plain")
+        few = contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x2, method="support-few")
+        assert plain.depth == pytest.approx(ref.depth, rel=1e-6)
+        few_off += few is None or abs(few.depth / ref.depth - 1) > 1e-6
+    assert few_off >= 1

@@ -105,7 +105,8 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
             frames.append((x - R @ centroid, R))
         (oa, Ma), (ob, Mb) = frames
         out = poly_support_pair(oa, Ma, ea, ob, Mb, eb, float(max(ea.max(), eb.max())), np.zeros(3), np.empty(3),
-                                make_workspace())
+                                make_workspace(), res.code == SUPPORT_FEW,
+                                res.code != SUPPORT_PLAIN)
         if out[0] <= 0.0:
             return None
         return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7],

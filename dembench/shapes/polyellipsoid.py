@@ -25,6 +25,8 @@ from numba import njit
 from .ellipsoid import _add_curvature, _pow2_scale, contact_radius, quadric
 from .support import least_overlap, octant_quadric, support_overlap_compensated
 
+POLY_NEWTON = 40     # Newton steps per start (the octant quadrics change between iterates)
+
 
 @njit(cache=True, inline="always")
 def octant_semi_axes(ax6, code, out):
@@ -35,10 +37,13 @@ def octant_semi_axes(ax6, code, out):
 
 
 @njit(cache=True)
-def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws):
+def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws, few=False, compensated=True):
     """Resolve two bodies given by octant origins o (3,) (m), octant frames M (3,3) (world <- octant) and
     six semi-axes ax (6,) (m) each (an ellipsoid has equal pairs, a sphere six equal values); scale (m):
     the pair's size. warm (3,): a unit normal to start from (zeros: none). Writes the normal to u_out.
+    few (3 Newton steps per start, the last iterate accepted) and compensated as support_pair's max_iter
+    and compensated (weaker variants for the studies); the step count stays a compile-time constant in each
+    branch (passed as a variable, the inlined Newton loop measured 1.6x slower per pair).
     Returns (depth m, nx, ny, nz, px, py, pz, R* m, octant 1, octant 2, ok); depth <= 0 when apart."""
     Q1, Q2, d, s1, y1, y2, u, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
     s2, A1, A2 = ws[20], ws[22], ws[23]
@@ -46,7 +51,10 @@ def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws):
     inv2 = 1.0 / (scale * scale)
     for i in range(3):
         d[i] = (o2[i] - o1[i]) / scale
-    best, ok, sep = least_overlap(Q1, Q2, d, u, u_out, warm, True, M1, ax1, M2, ax2, inv2, 40)
+    if few:
+        best, ok, sep = least_overlap(Q1, Q2, d, u, u_out, warm, True, M1, ax1, M2, ax2, inv2, 3)
+    else:
+        best, ok, sep = least_overlap(Q1, Q2, d, u, u_out, warm, True, M1, ax1, M2, ax2, inv2, POLY_NEWTON)
     if sep:
         return best * scale, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1, -1, True
     if not ok:
@@ -56,7 +64,7 @@ def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws):
     oct2 = octant_quadric(M2, ax2, nx, ny, nz, -1.0, inv2, Q2)
     octant_semi_axes(ax1, oct1, s1)
     octant_semi_axes(ax2, oct2, s2)
-    if best < 1e-5:
+    if best < 1e-5 and compensated:
         for k in range(3):
             s1[k] /= scale
             s2[k] /= scale

@@ -112,9 +112,9 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
         elif kind[i] == 2 or kind[j] == 2:
-            p = _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm)
+            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if method != SUPPORT_COLD else 0, p, i, j, warm)
             out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], max(r_bound[i], r_bound[j]), warm,
-                                    u, ws)
+                                    u, ws, method == SUPPORT_FEW, method != SUPPORT_PLAIN)
             dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[10]
             if not ok:
                 fallbacks += 1
