@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -60,6 +60,11 @@ timestep:
 resting:
 	rm -f results/resting.csv
 	$(PY) experiments/resting_study.py --out results/resting.csv
+
+# The shape representation ladder: sphere, clumps of 1-16 spheres, the ellipsoid (issue 10; ~25 min)
+representation:
+	rm -f results/representation.csv
+	$(PY) experiments/representation_study.py --out results/representation.csv
 
 # Do elastic impacts keep their energy? By resolver, shape, pose, grain size and speed (issue 10).
 impact:
