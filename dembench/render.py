@@ -1,6 +1,7 @@
 """A picture of particles from a snapshot (an HDF5 file of `dembench.io.hdf5`: a settled bed, or the state
 `dembench run --output` writes): every body drawn as its surface (spheres, ellipsoids, the octants of
-poly-ellipsoids), shaded by a fixed light, coloured by its contact count or its speed.
+poly-ellipsoids, a clump's member spheres), shaded by a fixed light, coloured by its contact count or its
+speed.
 
 Surfaces are meshes of the unit sphere mapped octant by octant onto each body's semi-axes (a+ where the
 shape-frame coordinate is >= 0, a- where it is negative: continuous across the octant planes), placed by
@@ -24,19 +25,38 @@ def unit_mesh(nu: int = 12, nv: int = 7) -> np.ndarray:
                      np.cos(theta) * np.ones_like(phi)], axis=-1)
 
 
-def surface_quads(particles, nu: int = 12, nv: int = 7) -> np.ndarray:
-    """World-frame quads (n * nv * nu, 4, 3) in m of every body's surface, body by body."""
+def surface_quads(particles, nu: int = 12, nv: int = 7):
+    """World-frame quads (q, 4, 3) in m of every body's surface, and the body (q,) each belongs to; a
+    clump is drawn as its member spheres (its template from its axes and members, shapes/clump.py)."""
+    from .particles import CLUMP, clump_ratios
+    from .quaternion import matrices
     from .shapes import body_frames, shape_frames
+    from .shapes.clump import clump_template
 
     p = particles
     R = body_frames(p.q, p.axes)[0]
     M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
-    u = unit_mesh(nu, nv)                                                   # (V, U, 3)
     plus, minus = p.axes[:, 0::2], p.axes[:, 1::2]                          # (n, 3)
+    owner = np.arange(p.n)
+    clumps = np.nonzero(p.kind == CLUMP)[0]
+    if len(clumps):                     # each member a sphere body of its own, drawn for its clump
+        keep = np.nonzero(p.kind != CLUMP)[0]
+        Rc = matrices(p.q[clumps])
+        centres, radii, owners = [o[keep]], [plus[keep]], [keep]
+        for n, i in enumerate(clumps):
+            t = clump_template(clump_ratios(p.axes[i]), int(p.members[i]))
+            a = p.axes[i, 0]
+            centres.append(p.x[i] + a * t.pos @ Rc[n].T)
+            radii.append(np.repeat(a * t.r[:, None], 3, axis=1))
+            owners.append(np.full(t.k, i))
+        o, owner = np.concatenate(centres), np.concatenate(owners)
+        plus = minus = np.concatenate(radii)
+        M = np.concatenate([M[keep], np.tile(np.eye(3), (len(o) - len(keep), 1, 1))])
+    u = unit_mesh(nu, nv)                                                   # (V, U, 3)
     s = u[None] * np.where(u[None] >= 0.0, plus[:, None, None, :], minus[:, None, None, :])
-    w = o[:, None, None, :] + np.einsum("nij,nvuj->nvui", M, s)              # (n, V, U, 3)
+    w = o[:, None, None, :] + np.einsum("nij,nvuj->nvui", M, s)              # (m, V, U, 3)
     quads = np.stack([w[:, :-1, :-1], w[:, :-1, 1:], w[:, 1:, 1:], w[:, 1:, :-1]], axis=3)
-    return quads.reshape(-1, 4, 3)
+    return quads.reshape(-1, 4, 3), np.repeat(owner, nu * nv)
 
 
 def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
@@ -52,7 +72,8 @@ def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
     sim.run(0)
     con = sim.contacts
     n = particles.n
-    return (np.bincount(con.i[:con.count], minlength=n) + np.bincount(con.j[:con.count], minlength=n)).astype(float)
+    pairs = np.unique(np.stack([con.i[:con.count], con.j[:con.count]], axis=1), axis=0).reshape(-1, 2)
+    return (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).astype(float)
 
 
 def render(path, out, color_by: str = "contacts", max_particles: int = 3000, title: str | None = None):
@@ -81,12 +102,11 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
     else:
         value, label = np.sqrt((shown.v ** 2).sum(axis=1)), "speed (m/s)"
     nu, nv = 12, 7
-    quads = surface_quads(shown, nu, nv)
-    per_body = nu * nv
+    quads, owner = surface_quads(shown, nu, nv)
     cmap = plt.get_cmap("viridis")
     vmax = max(float(value.max()), 1e-300) if len(value) else 1.0
     norm = matplotlib.colors.Normalize(vmin=0.0, vmax=vmax)
-    rgb = cmap(norm(np.repeat(value, per_body)))
+    rgb = cmap(norm(value[owner]))
     normal = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
     normal /= np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
     light = np.array([-0.4, -0.5, 0.77])

@@ -1,6 +1,7 @@
 """Multi-sphere clumps (issue 10, part 2): the fitted template, its mass properties against closed forms,
 and the rigid clump in the engine (impacts, energy, resting, scene errors)."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -146,3 +147,22 @@ def test_a_clump_lying_on_the_floor_rests_on_two_members_with_their_own_springs(
 def test_clump_scenes_that_cannot_run_are_refused_in_one_line(particles, message):
     with pytest.raises(SceneError, match=message):
         Simulation.from_dict({"dt": 1e-9, "gravity": [0, 0, 0], "particle": particles})
+
+
+def test_a_clump_snapshot_renders_its_member_spheres_and_counts_bodies_in_contact(tmp_path):
+    from dembench.io.hdf5 import write_particles
+    from dembench.render import contact_counts, render, surface_quads
+
+    data = {"dt": 1e-9, "gravity": [0, 0, 0],
+            "particle": [{"axes": AXES, "members": 4, "position": [0, 0, 0]},
+                         {"axes": AXES, "members": 4, "position": [0, 0, 1.19e-3]},       # stacked, touching
+                         {"axes": [0.5e-3], "position": [0.01, 0, 0]}]}
+    p = Simulation.from_dict(data).particles
+    quads, owner = surface_quads(p, 12, 7)
+    assert np.bincount(owner).tolist() == [4 * 84, 4 * 84, 84]           # members drawn as spheres
+    counts = contact_counts(p)
+    assert counts.tolist()[:2] == [1.0, 1.0] and counts[2] == 0.0         # bodies, not member contacts
+    path = tmp_path / "clumps.h5"
+    write_particles(path, p, {})
+    out = render(path, tmp_path / "clumps.png")
+    assert Path(out).stat().st_size > 1000
