@@ -1,0 +1,74 @@
+"""Measure the communication model's constants on this machine: run under `mpiexec -n 2`.
+
+    .venv/bin/mpiexec -n 2 -bind-to core .venv/bin/python -m dembench.model.calibrate [--out results/comm.csv]
+
+Ping-pong of float64 messages from 8 bytes to 1 MiB (one-way time = half the round trip, min over
+repeats), fitted as t = latency + bytes / bandwidth by least squares over all sizes; and the allreduce of
+4 float64 (the step's reduction), median over repeats. Rank 0 appends one row to --out."""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+SIZES = [1, 8, 64, 512, 4096, 32768, 131072]          # float64 per message
+REPEATS = 200
+
+
+def ping_pong(comm, count: int, repeats: int) -> float:
+    """Seconds one way for a message of `count` float64 between ranks 0 and 1 (min over repeats)."""
+    buf = np.zeros(count)
+    best = float("inf")
+    for _ in range(repeats):
+        comm.Barrier()
+        t = time.perf_counter()
+        if comm.Get_rank() == 0:
+            comm.Send(buf, dest=1)
+            comm.Recv(buf, source=1)
+        else:
+            comm.Recv(buf, source=0)
+            comm.Send(buf, dest=0)
+        best = min(best, (time.perf_counter() - t) / 2)
+    return best
+
+
+def allreduce_time(comm, repeats: int) -> float:
+    from mpi4py import MPI
+
+    send, recv = np.zeros(4), np.zeros(4)
+    times = []
+    for _ in range(repeats):
+        comm.Barrier()
+        t = time.perf_counter()
+        comm.Allreduce(send, recv, op=MPI.MAX)
+        times.append(time.perf_counter() - t)
+    return float(np.median(times))
+
+
+def main():
+    from mpi4py import MPI
+
+    from ..io.meta import metadata
+    from ..io.store import append_rows
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/comm.csv")
+    a = ap.parse_args()
+    comm = MPI.COMM_WORLD
+    if comm.Get_size() != 2:
+        raise SystemExit(f"calibrate: run on 2 ranks (mpiexec -n 2), not {comm.Get_size()}")
+    times = [ping_pong(comm, n, REPEATS if n < 32768 else 40) for n in SIZES]
+    reduce = allreduce_time(comm, REPEATS)
+    if comm.Get_rank() == 0:
+        nbytes = np.array(SIZES, float) * 8
+        slope, latency = np.polyfit(nbytes, times, 1)
+        row = dict(latency=float(max(latency, times[0] * 0.5)), bandwidth=float(1.0 / slope), allreduce=reduce,
+                   ping_8B=times[1], ping_1MiB=times[-1], **metadata())
+        append_rows(a.out, [row], list(row))
+        print(f"latency {row['latency'] * 1e6:.2f} us, bandwidth {row['bandwidth'] / 1e9:.2f} GB/s, "
+              f"allreduce {reduce * 1e6:.2f} us (8 B one way {times[1] * 1e6:.2f} us, 1 MiB {times[-1] * 1e6:.1f} us)")
+
+
+if __name__ == "__main__":
+    main()

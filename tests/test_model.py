@@ -1,0 +1,68 @@
+"""The performance model (issue 11) on synthetic inputs with known answers."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dembench.model.comm import ROW_BYTES, CommModel
+from dembench.model.compute import ComputeTable
+from dembench.model.halo import halo_rows, halo_volume, messages_per_step
+from dembench.model.predict import balanced_dims, predict
+
+
+def test_the_halo_of_a_box_split_in_two_is_one_slab_of_border_width_per_rank():
+    sides = (2.0, 1.0, 1.0)
+    assert halo_volume(sides, (1, 1, 1), 0.1) == 0.0
+    assert halo_volume(sides, (2, 1, 1), 0.1) == pytest.approx(0.1 * 1.0 * 1.0)   # one face neighboured
+    assert halo_rows(1000, sides, (2, 1, 1), 0.1) == pytest.approx(1000 / 2.0 * 0.1)
+    assert messages_per_step((2, 1, 1)) == 1.0 and messages_per_step((1, 1, 1)) == 0.0
+
+
+def test_an_interior_rank_grows_its_block_by_the_border_on_every_neighboured_side():
+    # 3 x 3 x 3 blocks of side 1: the middle rank's halo is the shell (1 + 2w)^3 - 1
+    w = 0.1
+    assert halo_volume((3.0, 3.0, 3.0), (3, 3, 3), w, interior=True) == pytest.approx((1 + 2 * w) ** 3 - 1)
+    # averaged over ranks: along each axis of 3 blocks, 4 neighboured faces among the 3 ranks' 6
+    assert halo_volume((3.0, 3.0, 3.0), (3, 3, 3), w) == pytest.approx((1 + 4 / 3 * w) ** 3 - 1)
+    assert messages_per_step((3, 3, 3)) == pytest.approx(3 * 4 / 3)
+
+
+def _table():
+    rows = pd.DataFrame([dict(shape="s", search="brute", resolver="r", cg=cg, t_step=1e-9 * cg ** 2, ranks=1,
+                              status="ok") for cg in (100, 1000, 10000)]
+                        + [dict(shape="s", search="cells", resolver="r", cg=cg, t_step=t, ranks=1, status="ok")
+                           for cg, t in ((100, 1e-4), (1000, 2e-3), (10000, 1e-2))])
+    return ComputeTable.from_rows(rows)
+
+
+def test_compute_is_exact_at_the_measured_points_and_a_power_law_between_and_beyond():
+    t = _table()
+    assert t(("s", "brute", "r"), 1000) == pytest.approx(1e-3)
+    assert t(("s", "brute", "r"), 3000) == pytest.approx(1e-9 * 3000 ** 2)        # the n^2 law recovered
+    assert t(("s", "brute", "r"), 1e5) == pytest.approx(1e-9 * 1e10)               # and extrapolated
+    assert t.exponent(("s", "cells", "r"), 3000) == pytest.approx(math.log10(5))   # the last segment's
+    with pytest.raises(KeyError, match="no measured compute"):
+        t(("x", "brute", "r"), 10)
+
+
+def test_communication_is_latency_per_message_plus_bytes_over_bandwidth_and_log_p_reductions():
+    c = CommModel(latency=2e-6, bandwidth=1e9, allreduce=3e-6)
+    assert c.halo(1000, 2) == pytest.approx(2 * 2e-6 + 1000 * ROW_BYTES / 1e9)
+    assert c.halo(1000, 0) == 0.0
+    assert c.reduction(1) == 0.0 and c.reduction(2) == pytest.approx(3e-6) and c.reduction(1024) == pytest.approx(3e-5)
+
+
+def test_balanced_dims_factor_like_mpi():
+    assert balanced_dims(1) == (1, 1, 1) and balanced_dims(2) == (2, 1, 1) and balanced_dims(8) == (2, 2, 2)
+    assert balanced_dims(12) == (3, 2, 2) and np.prod(balanced_dims(1024)) == 1024
+
+
+def test_a_prediction_adds_the_halo_to_the_rank_load_and_shows_brute_superlinear():
+    t, c = _table(), CommModel(1e-6, 1e10, 1e-6)
+    one = predict(t, c, ("s", "brute", "r"), 10000, 1, (1.0, 1.0, 1.0), 0.01)
+    two = predict(t, c, ("s", "brute", "r"), 10000, 2, (1.0, 1.0, 1.0), 0.01)
+    assert one.halo == 0.0 and one.comm == 0.0 and one.t_step == pytest.approx(0.1)
+    assert two.cg == 5000 and two.halo == pytest.approx(10000 * 0.01)
+    assert two.compute == pytest.approx(1e-9 * 5100 ** 2)
+    assert one.t_step / two.t_step > 2.0                                # superlinear: n^2 per rank
