@@ -51,6 +51,8 @@ def test_communication_is_latency_per_message_plus_bytes_over_bandwidth_and_log_
     assert c.halo(1000, 2) == pytest.approx(2 * 2e-6 + 1000 * ROW_BYTES / 1e9)
     assert c.halo(1000, 0) == 0.0
     assert c.reduction(1) == 0.0 and c.reduction(2) == pytest.approx(3e-6) and c.reduction(1024) == pytest.approx(3e-5)
+    slow = CommModel.from_row({"latency": 2e-6, "bandwidth": 1e10, "allreduce": 3e-6, "halo_per_row": 2e-8})
+    assert slow.halo(1000, 1) == pytest.approx(2e-6 + 1000 * 2e-8)      # packing dominates the wire's 1e-8
 
 
 def test_balanced_dims_factor_like_mpi():

@@ -3,8 +3,11 @@
     .venv/bin/mpiexec -n 2 -bind-to core .venv/bin/python -m dembench.model.calibrate [--out results/comm.csv]
 
 Ping-pong of float64 messages from 8 bytes to 1 MiB (one-way time = half the round trip, min over
-repeats), fitted as t = latency + bytes / bandwidth by least squares over all sizes; and the allreduce of
-4 float64 (the step's reduction), median over repeats. Rank 0 appends one row to --out."""
+repeats), fitted as t = latency + bytes / bandwidth by least squares over all sizes; the allreduce of
+4 float64 (the step's reduction), median over repeats; and the halo refresh as the engine does it (pack
+`rows` rows of state, Sendrecv with the other rank, unpack; parallel/simulation.py), median over repeats
+for 10 to 10,000 rows, fitted as t = per message + rows x per row (the software's share: numba packing,
+mpi4py's call, the copy). Rank 0 appends one row to --out."""
 from __future__ import annotations
 
 import argparse
@@ -46,6 +49,30 @@ def allreduce_time(comm, repeats: int) -> float:
     return float(np.median(times))
 
 
+HALO_ROWS = [10, 100, 1000, 3000, 10000]
+
+
+def halo_refresh(comm, rows: int, repeats: int) -> float:
+    """Seconds for one halo refresh of `rows` rows with the other rank, as the engine's (median)."""
+    from ..parallel.pack import pack_state, unpack_state
+
+    n = rows * 2
+    rng = np.random.default_rng(0)
+    x, v, w, q = rng.random((n, 3)), rng.random((n, 3)), rng.random((n, 3)), rng.random((n, 4))
+    which = np.arange(rows, dtype=np.int64)
+    send, recv = np.empty((rows, 13)), np.empty((rows, 13))
+    other = 1 - comm.Get_rank()
+    times = []
+    for _ in range(repeats):
+        comm.Barrier()
+        t = time.perf_counter()
+        pack_state(x, v, w, q, which, send)
+        comm.Sendrecv(send, dest=other, recvbuf=recv, source=other)
+        unpack_state(recv, rows, x, v, w, q)
+        times.append(time.perf_counter() - t)
+    return float(np.median(times))
+
+
 def main():
     from mpi4py import MPI
 
@@ -60,14 +87,20 @@ def main():
         raise SystemExit(f"calibrate: run on 2 ranks (mpiexec -n 2), not {comm.Get_size()}")
     times = [ping_pong(comm, n, REPEATS if n < 32768 else 40) for n in SIZES]
     reduce = allreduce_time(comm, REPEATS)
+    halo_refresh(comm, 1, 3)                   # compile the packing kernels before timing
+    refresh = [halo_refresh(comm, r, REPEATS if r < 3000 else 50) for r in HALO_ROWS]
     if comm.Get_rank() == 0:
         nbytes = np.array(SIZES, float) * 8
         slope, latency = np.polyfit(nbytes, times, 1)
+        per_row, per_message = np.polyfit(np.array(HALO_ROWS, float), refresh, 1)
         row = dict(latency=float(max(latency, times[0] * 0.5)), bandwidth=float(1.0 / slope), allreduce=reduce,
+                   halo_per_message=float(per_message), halo_per_row=float(per_row),
                    ping_8B=times[1], ping_1MiB=times[-1], **metadata())
         append_rows(a.out, [row], list(row))
         print(f"latency {row['latency'] * 1e6:.2f} us, bandwidth {row['bandwidth'] / 1e9:.2f} GB/s, "
-              f"allreduce {reduce * 1e6:.2f} us (8 B one way {times[1] * 1e6:.2f} us, 1 MiB {times[-1] * 1e6:.1f} us)")
+              f"allreduce {reduce * 1e6:.2f} us (8 B one way {times[1] * 1e6:.2f} us, 1 MiB {times[-1] * 1e6:.1f} us); "
+              f"halo refresh {per_message * 1e6:.2f} us per message + {per_row * 1e9:.1f} ns per row "
+              f"({', '.join(f'{r}: {t * 1e6:.1f} us' for r, t in zip(HALO_ROWS, refresh))})")
 
 
 if __name__ == "__main__":
