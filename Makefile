@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation clean
+.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -60,6 +60,11 @@ timestep:
 resting:
 	rm -f results/resting.csv
 	$(PY) experiments/resting_study.py --out results/resting.csv
+
+# The performance model: calibrate communication on 2 ranks, then predict (issue 11)
+model:
+	$(VENV)/bin/mpiexec -n 2 -bind-to core $(PY) -m dembench.model.calibrate --out results/comm.csv
+	$(VENV)/bin/dembench model
 
 # The shape representation ladder: sphere, clumps of 1-16 spheres, the ellipsoid (issue 10; ~25 min)
 representation:

@@ -425,6 +425,57 @@ def advise(scene, tolerances, src):
         click.echo(line)
 
 
+@main.command()
+@click.option("--spec", "spec_path", type=click.Path(exists=True, dir_okay=False), default="experiments/model.toml",
+              show_default=True)
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
+              help="the measured tables (paper_serial, parallel_strong, parallel_weak, comm)")
+@click.option("--out", type=click.Path(dir_okay=False), default="results/model.csv", show_default=True)
+@click.option("--validation", type=click.Path(dir_okay=False), default="results/model_validation.csv",
+              show_default=True)
+def model(spec_path, src, out, validation):
+    """The performance model: predictions at the spec's scales, and beside every measured point."""
+    import tomllib
+
+    import pandas as pd
+
+    from .io.meta import metadata
+    from .io.store import atomic_write_text
+    from .model.comm import CommModel
+    from .model.compute import ComputeTable
+    from .model.scales import MODEL_COLUMNS, bed_geometry, crossovers, scale_rows, validation_rows
+
+    src = Path(src)
+    try:
+        spec = tomllib.loads(Path(spec_path).read_text())
+        measured = pd.concat([pd.read_csv(src / f"{name}.csv") for name in
+                              ("paper_serial", "parallel_strong", "parallel_weak")], ignore_index=True)
+        comm = CommModel.from_row(pd.read_csv(src / "comm.csv").iloc[-1])
+    except (OSError, tomllib.TOMLDecodeError, KeyError) as exc:
+        _err(f"model: {exc} (run `mpiexec -n 2 python -m dembench.model.calibrate` for comm.csv)", 2)
+    table = ComputeTable.from_rows(measured)
+    meta = metadata()
+    rows = []
+    per_node = int(spec["ranks_per_node"])
+    ranks = [per_node * k for k in spec["nodes"]]
+    for shape, resolver in spec["series"]:
+        geometry = bed_geometry(shape)
+        for search in spec["searches"]:
+            rows += scale_rows(table, comm, shape, resolver, search, spec["n"], ranks, per_node, geometry)
+            rows += scale_rows(table, comm, shape, resolver, search, [spec["measured_n"]], spec["measured_ranks"],
+                               per_node, geometry)
+    frame = pd.DataFrame(rows, columns=MODEL_COLUMNS).assign(**meta)
+    atomic_write_text(out, frame.to_csv(index=False))
+    check = pd.DataFrame(validation_rows(table, comm, measured)).assign(**meta)
+    atomic_write_text(validation, check.to_csv(index=False))
+    click.echo(f"{len(frame)} predictions -> {out}; {len(check)} measured points beside the model -> {validation} "
+               f"(largest error {100 * check['error'].abs().max():.1f}%)")
+    for _, c in crossovers(frame).iterrows():
+        where = (f"brute faster from {int(c['ranks'])} ranks ({c['ranks'] / per_node:g} nodes, CG {c['cg']:.0f})"
+                 if c["ranks"] == c["ranks"] else "cells faster at every rank count")
+        click.echo(f"  {c['shape']} ({c['resolver']}), n = {int(c['n']):,}: {where}")
+
+
 @main.command("bench-search")
 @click.option("--input", "inputs", callback=_name_list(["bed", "cloud"]), default="bed,cloud", show_default=True,
               help="settled (tiled) sphere beds and/or random polydisperse clouds")

@@ -199,12 +199,24 @@ def _groups(rows: pd.DataFrame):
     return pairs
 
 
-def _model(model: pd.DataFrame | None, shape: str, resolver: str, search: str, column: str):
-    """The performance model's curve (ranks, value) for one series, or None (issue 11 supplies model.csv)."""
+def _model(model: pd.DataFrame | None, shape: str, resolver: str, search: str, column: str, n: int | None = None):
+    """The performance model's curve (ranks, value) for one series at n particles, or None (model.csv of
+    `dembench model`; its valid points)."""
     if model is None or model.empty:
         return None
     m = model[(model["shape"] == shape) & (model["resolver"] == resolver) & (model["search"] == search)]
+    if n is not None and "n" in m.columns:
+        m = m[m["n"] == n]
+    if "status" in m.columns:
+        m = m[m["status"] == "ok"]
     return None if m.empty or column not in m.columns else (m["ranks"].to_numpy(), m[column].to_numpy())
+
+
+def _model_ranks(model: pd.DataFrame | None, n: int) -> set:
+    """The rank counts the model predicts at n particles (for the axes' ticks)."""
+    if model is None or model.empty or "n" not in model.columns:
+        return set()
+    return set(model[(model["n"] == n) & (model.get("status", "ok") == "ok")]["ranks"].astype(int))
 
 
 def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
@@ -224,10 +236,10 @@ def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
                 _errorbar(ax, d["ranks"], d.assign(median=1e3 * d["median"], lo=1e3 * d["lo"], hi=1e3 * d["hi"]),
                           color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search],
                           label=f"{shape} ({resolver}), {search}" if ax is axes[0] else None)
-                curve = _model(model, shape, resolver, search, "t_step")
+                curve = _model(model, shape, resolver, search, "t_step", int(rows["n"].iloc[0]))
                 if curve is not None:
                     ax.plot(curve[0], 1e3 * curve[1], color=_color(shape, resolver), lw=0.8, alpha=0.6)
-    ranks = sorted(rows["ranks"].unique())
+    ranks = sorted(set(rows["ranks"].unique()) | _model_ranks(model, int(rows["n"].iloc[0])))
     for ax, loglog in zip(axes, (False, True)):
         ax.set_xscale("log", base=2)
         ax.set_xticks(ranks, [str(r) for r in ranks])
@@ -294,7 +306,7 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
 
     rows = _parallel(rows)
     fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
-    ranks = sorted(rows["ranks"].unique())
+    ranks = sorted(set(rows["ranks"].unique()) | _model_ranks(model, int(rows["n"].iloc[0])))
     reps = 1
     for shape, resolver in _groups(rows):
         for search in ("brute", "cells"):
@@ -306,7 +318,7 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
                 reps = max(reps, int(s["repeats"].max()))
                 _errorbar(ax, s["ranks"], s, color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search],
                           label=f"{shape} ({resolver}), {search}" if col == "speedup" else None)
-                curve = _model(model, shape, resolver, search, col)
+                curve = _model(model, shape, resolver, search, col, int(rows["n"].iloc[0]))
                 if curve is not None:
                     ax.plot(*curve, color=_color(shape, resolver), lw=0.8, alpha=0.6)
     axes[0].plot(ranks, ranks, color="k", lw=0.8, label="ideal")

@@ -8,7 +8,7 @@ import pytest
 from dembench.model.comm import ROW_BYTES, CommModel
 from dembench.model.compute import ComputeTable
 from dembench.model.halo import halo_rows, halo_volume, messages_per_step
-from dembench.model.predict import balanced_dims, predict
+from dembench.model.predict import balanced_dims, best_dims, predict
 
 
 def test_the_halo_of_a_box_split_in_two_is_one_slab_of_border_width_per_rank():
@@ -68,3 +68,12 @@ def test_a_prediction_adds_the_halo_to_the_rank_load_and_shows_brute_superlinear
     assert two.cg == 5000 and two.halo == pytest.approx(10000 * 0.01)
     assert two.compute == pytest.approx(1e-9 * 5100 ** 2)
     assert one.t_step / two.t_step > 2.0                                # superlinear: n^2 per rank
+
+
+def test_the_best_grid_splits_a_flat_bed_along_its_long_sides_and_refuses_blocks_thinner_than_the_border():
+    sides = (1.0, 1.0, 0.1)
+    assert best_dims(4, sides, 0.01) == (2, 2, 1)                        # not across the thin side
+    assert best_dims(8, (1.0, 1.0, 1.0), 0.01) == (2, 2, 2)
+    assert best_dims(64, sides, 0.2) is None                             # 1/8 = 0.125 < 0.2 along x or y
+    with pytest.raises(ValueError, match="thinner than the border"):
+        predict(_table(), CommModel(1e-6, 1e10, 1e-6), ("s", "cells", "r"), 1000, 64, sides, 0.2)

@@ -1,12 +1,15 @@
 """T(n, p): a rank's time per step = compute(CG + halo rows) + halo refresh + the step's reduction.
 
-compute (compute.py) is the measured one-rank time at the particles the rank searches and resolves: its
-own CG = n / p and the halo copies (halo.py: rows within one border width of its block's neighboured
-faces, from the box's geometry); communication (comm.py) from the measured constants. The step's time is
+compute (compute.py) is the measured one-rank time, phase by phase, at what the rank searches and
+resolves: its own CG = n / p rows and the halo copies (halo.py: rows within one border width of its
+block's neighboured faces, from the box's geometry); communication (comm.py) from the measured constants. The step's time is
 the slowest rank's; with a balanced decomposition every rank is the mean one, so T is that."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from .comm import CommModel
 from .compute import ComputeTable
@@ -46,16 +49,56 @@ def balanced_dims(ranks: int) -> tuple[int, int, int]:
     return tuple(sorted(dims, reverse=True))
 
 
+def best_dims(ranks: int, sides, width: float):
+    """The block grid (3,) per axis of the box with sides (3,) m that gives `ranks` ranks the least halo,
+    among those whose blocks are no thinner than the border `width` m (the engine's one-hop halo; a user
+    passes it as the run's grid); None when every grid is too thin."""
+    from .halo import halo_volume
+
+    best, best_v = None, math.inf
+    for a in range(1, ranks + 1):
+        if ranks % a:
+            continue
+        for b in range(1, ranks // a + 1):
+            if (ranks // a) % b:
+                continue
+            dims = (a, b, ranks // (a * b))
+            if any(d > 1 and side / d < width for side, d in zip(sides, dims)):
+                continue
+            v = halo_volume(sides, dims, width)
+            if v < best_v:
+                best, best_v = dims, v
+    return best
+
+
 def predict(compute: ComputeTable, comm: CommModel, key, n: int, ranks: int, sides, width: float,
             dims=None) -> Prediction:
-    """The step of n particles in a box with sides (3,) m on `ranks` ranks in a block grid `dims`
-    (default balanced; sides are matched largest to largest), halo border `width` m."""
-    dims = tuple(dims) if dims is not None else balanced_dims(ranks)
-    order = sorted(range(3), key=lambda k: -sides[k])
-    grid = [1, 1, 1]
-    for axis, d in zip(order, sorted(dims, reverse=True)):
-        grid[axis] = d
+    """The step of n particles in a box with sides (3,) m on `ranks` ranks in the block grid `dims` (per
+    axis; default: best_dims), halo border `width` m."""
+    grid = list(dims) if dims is not None else best_dims(ranks, sides, width)
+    if grid is None:
+        raise ValueError(f"ranks = {ranks}: every block grid of the box {list(sides)} m is thinner than the "
+                         f"border {width:.3g} m")
     cg = n / ranks
     halo = halo_rows(n, sides, grid, width) if ranks > 1 else 0.0
-    return Prediction(cg=cg, halo=halo, compute=compute(key, cg + halo),
+    return Prediction(cg=cg, halo=halo, compute=compute.rank_step(key, cg, halo),
                       halo_time=comm.halo(halo, messages_per_step(grid)), reduction=comm.reduction(ranks))
+
+
+def predict_decomposed(compute: ComputeTable, comm: CommModel, key, x, width: float, ranks: int,
+                       dims=None) -> Prediction:
+    """The step of the particles at x (n,3) decomposed for real on `ranks` ranks (the engine's block grid
+    and forwarded halo, parallel/decomposition.py): the slowest rank's compute(own + halo rows) plus its
+    refresh and the reduction. This is how the measured points are predicted (load imbalance counted)."""
+    from ..parallel.decomposition import BlockGrid, forwarded_halo, grid_dims
+
+    grid = BlockGrid.around(x, grid_dims(ranks, dims), margin=width)
+    owner = grid.owner(x)
+    halos = forwarded_halo(grid, x, width) if ranks > 1 else [np.zeros(0)]
+    loads = [compute.rank_step(key, float(np.count_nonzero(owner == r)), float(len(halos[r]))) for r in range(ranks)]
+    slow = int(np.argmax(loads))
+    messages = messages_per_step(grid.dims)
+    return Prediction(cg=float(np.count_nonzero(owner == slow)), halo=float(len(halos[slow])), compute=loads[slow],
+                      halo_time=comm.halo(len(halos[slow]), messages) if ranks > 1 else 0.0,
+                      reduction=comm.reduction(ranks))
+

@@ -1,0 +1,89 @@
+"""Predictions at the paper's scales and beside every measured point (`dembench model`).
+
+Geometry: a bed of n particles keeps the shape of the settled beds here (a square column, bench/beds.py),
+so its sides scale as (n / n0)^(1/3) from the cached n0-particle bed of that shape, whose halo border
+(2.2 largest bounding radii: the engine's 2 plus the 0.2 skin) is kept; each rank count gets the block
+grid with the least halo (predict.best_dims). A point where every grid's blocks would be thinner than the
+border (too many ranks for n) or hold under one particle is reported `invalid`.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from .comm import CommModel
+from .compute import ComputeTable
+from .predict import best_dims, predict, predict_decomposed
+
+REFERENCE_N = 20000
+MODEL_COLUMNS = ["shape", "resolver", "search", "n", "nodes", "ranks", "cg", "halo", "t_step", "t_compute",
+                 "t_comm", "speedup", "efficiency", "overhead_pct", "status"]
+
+
+def bed_geometry(shape: str, n0: int = REFERENCE_N):
+    """(sides (3,) m of the settled n0 bed: its box's base and its height, the halo border m)."""
+    from ..bench.beds import settled_bed
+
+    scene, p, _ = settled_bed(shape, n0)
+    sides = np.array(scene["box"]["hi"], float) - np.array(scene["box"]["lo"], float)
+    sides[2] = float((p.x[:, 2] + p.r_bound).max())
+    return sides, 2.2 * float(p.r_bound.max())
+
+
+def scale_rows(table: ComputeTable, comm: CommModel, shape: str, resolver: str, search: str, ns, ranks_list,
+               ranks_per_node: int, geometry) -> list[dict]:
+    """Model rows for every n and rank count (ranks 1 first: the speedup's reference)."""
+    sides0, width = geometry
+    rows = []
+    for n in ns:
+        sides = sides0 * (n / REFERENCE_N) ** (1.0 / 3.0)
+        base = predict(table, comm, (shape, search, resolver), n, 1, sides, width).t_step
+        for ranks in [1] + [r for r in ranks_list if r > 1]:
+            thin = best_dims(ranks, sides, width) is None
+            row = dict(shape=shape, resolver=resolver, search=search, n=n, ranks=ranks,
+                       nodes=ranks / ranks_per_node, cg=n / ranks)
+            if thin or n / ranks < 1:
+                rows.append(dict(row, status="invalid: blocks thinner than the border" if thin else
+                                 "invalid: under one particle per rank"))
+                continue
+            pr = predict(table, comm, (shape, search, resolver), n, ranks, sides, width)
+            speedup = base / pr.t_step
+            rows.append(dict(row, halo=pr.halo, t_step=pr.t_step, t_compute=pr.compute, t_comm=pr.comm,
+                             speedup=speedup, efficiency=speedup / ranks, overhead_pct=100 * pr.comm / pr.t_step,
+                             status="ok"))
+    return rows
+
+
+def crossovers(model: pd.DataFrame) -> pd.DataFrame:
+    """Per (shape, resolver, n): the fewest ranks at which brute's predicted step is below cells' (nan:
+    never in the range), and its particles per rank."""
+    ok = model[model["status"] == "ok"]
+    out = []
+    for (shape, resolver, n), d in ok.groupby(["shape", "resolver", "n"]):
+        b = d[d["search"] == "brute"].set_index("ranks")["t_step"]
+        c = d[d["search"] == "cells"].set_index("ranks")["t_step"]
+        common = sorted(set(b.index) & set(c.index))
+        wins = [r for r in common if b[r] < c[r]]
+        first = wins[0] if wins else math.nan
+        out.append(dict(shape=shape, resolver=resolver, n=n, ranks=first, cg=n / first if wins else math.nan))
+    return pd.DataFrame(out)
+
+
+def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame) -> list[dict]:
+    """The model beside every measured multi-rank point (median over repeats), each decomposed for real."""
+    from ..bench.beds import settled_bed
+
+    d = measured[(measured["ranks"] > 1) & (measured["status"] == "ok")]
+    agg = d.groupby(["experiment", "shape", "search", "resolver", "n", "ranks"]).agg(
+        t_measured=("t_step", "median"), halo_measured=("halo_mean", "median"),
+        comm_measured=("t_comm", "median")).reset_index()
+    rows = []
+    for _, r in agg.iterrows():
+        _, p, _ = settled_bed(r["shape"], int(r["n"]))
+        pr = predict_decomposed(table, comm, (r["shape"], r["search"], r["resolver"]), p.x,
+                                2.2 * float(p.r_bound.max()), int(r["ranks"]))
+        rows.append(dict(r, t_model=pr.t_step, error=pr.t_step / r["t_measured"] - 1, halo_model=pr.halo,
+                         comm_model=pr.comm))
+    return rows
