@@ -443,6 +443,7 @@ def model(spec_path, src, out, validation):
     from .io.store import atomic_write_text
     from .model.comm import CommModel
     from .model.compute import ComputeTable
+    from .model.predict import measured_jitter
     from .model.scales import MODEL_COLUMNS, bed_geometry, crossovers, scale_rows, validation_rows
 
     src = Path(src)
@@ -454,6 +455,7 @@ def model(spec_path, src, out, validation):
     except (OSError, tomllib.TOMLDecodeError, KeyError) as exc:
         _err(f"model: {exc} (run `mpiexec -n 2 python -m dembench.model.calibrate` for comm.csv)", 2)
     table = ComputeTable.from_rows(measured)
+    jitter = measured_jitter(measured, comm.allreduce)
     meta = metadata()
     rows = []
     per_node = int(spec["ranks_per_node"])
@@ -461,15 +463,15 @@ def model(spec_path, src, out, validation):
     for shape, resolver in spec["series"]:
         geometry = bed_geometry(shape)
         for search in spec["searches"]:
-            rows += scale_rows(table, comm, shape, resolver, search, spec["n"], ranks, per_node, geometry)
+            rows += scale_rows(table, comm, shape, resolver, search, spec["n"], ranks, per_node, geometry, jitter)
             rows += scale_rows(table, comm, shape, resolver, search, [spec["measured_n"]], spec["measured_ranks"],
-                               per_node, geometry)
+                               per_node, geometry, jitter)
     frame = pd.DataFrame(rows, columns=MODEL_COLUMNS).assign(**meta)
     atomic_write_text(out, frame.to_csv(index=False))
-    check = pd.DataFrame(validation_rows(table, comm, measured)).assign(**meta)
+    check = pd.DataFrame(validation_rows(table, comm, measured, jitter)).assign(**meta)
     atomic_write_text(validation, check.to_csv(index=False))
     click.echo(f"{len(frame)} predictions -> {out}; {len(check)} measured points beside the model -> {validation} "
-               f"(largest error {100 * check['error'].abs().max():.1f}%)")
+               f"(largest error {100 * check['error'].abs().max():.1f}%); rank jitter {100 * jitter:.2g}% (measured)")
     for _, c in crossovers(frame).iterrows():
         where = (f"brute faster from {int(c['ranks'])} ranks ({c['ranks'] / per_node:g} nodes, CG {c['cg']:.0f})"
                  if c["ranks"] == c["ranks"] else "cells faster at every rank count")

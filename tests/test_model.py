@@ -8,7 +8,7 @@ import pytest
 from dembench.model.comm import ROW_BYTES, CommModel
 from dembench.model.compute import ComputeTable
 from dembench.model.halo import halo_rows, halo_volume, messages_per_step
-from dembench.model.predict import balanced_dims, best_dims, predict
+from dembench.model.predict import balanced_dims, best_dims, expected_max, measured_jitter, predict
 
 
 def test_the_halo_of_a_box_split_in_two_is_one_slab_of_border_width_per_rank():
@@ -77,3 +77,20 @@ def test_the_best_grid_splits_a_flat_bed_along_its_long_sides_and_refuses_blocks
     assert best_dims(64, sides, 0.2) is None                             # 1/8 = 0.125 < 0.2 along x or y
     with pytest.raises(ValueError, match="thinner than the border"):
         predict(_table(), CommModel(1e-6, 1e10, 1e-6), ("s", "cells", "r"), 1000, 64, sides, 0.2)
+
+
+def test_the_wait_for_the_slowest_rank_grows_with_the_expected_maximum_of_the_ranks():
+    assert expected_max(1) == 0.0 and expected_max(2) == pytest.approx(0.564, abs=0.03)   # exact 1/sqrt(pi)
+    assert expected_max(1024) == pytest.approx(3.2, abs=0.1)
+    t, c = _table(), CommModel(1e-6, 1e10, 1e-6)
+    quiet = predict(t, c, ("s", "cells", "r"), 10000, 16, (1.0, 1.0, 1.0), 0.01)
+    noisy = predict(t, c, ("s", "cells", "r"), 10000, 16, (1.0, 1.0, 1.0), 0.01, jitter=0.02)
+    assert noisy.wait == pytest.approx(0.02 * expected_max(16) * quiet.compute)
+    assert noisy.comm - quiet.comm == pytest.approx(noisy.wait)
+
+
+def test_jitter_is_read_back_from_a_measured_wait():
+    rows = pd.DataFrame([dict(experiment="e", shape="s", search="cells", resolver="r", n=1000, ranks=2, status="ok",
+                              t_step=0.1 + 0.002 + 0.564 * 0.03 * 0.1, t_comm=0.002 + 0.564 * 0.03 * 0.1,
+                              t_reduction=0.001 + 0.564 * 0.03 * 0.1)])
+    assert measured_jitter(rows, allreduce=0.001) == pytest.approx(0.03 * 0.564 / expected_max(2), rel=1e-6)

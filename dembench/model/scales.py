@@ -19,7 +19,7 @@ from .predict import best_dims, predict, predict_decomposed
 
 REFERENCE_N = 20000
 MODEL_COLUMNS = ["shape", "resolver", "search", "n", "nodes", "ranks", "cg", "halo", "t_step", "t_compute",
-                 "t_comm", "speedup", "efficiency", "overhead_pct", "status"]
+                 "t_wait", "t_comm", "speedup", "efficiency", "overhead_pct", "status"]
 
 
 def bed_geometry(shape: str, n0: int = REFERENCE_N):
@@ -33,7 +33,7 @@ def bed_geometry(shape: str, n0: int = REFERENCE_N):
 
 
 def scale_rows(table: ComputeTable, comm: CommModel, shape: str, resolver: str, search: str, ns, ranks_list,
-               ranks_per_node: int, geometry) -> list[dict]:
+               ranks_per_node: int, geometry, jitter: float = 0.0) -> list[dict]:
     """Model rows for every n and rank count (ranks 1 first: the speedup's reference)."""
     sides0, width = geometry
     rows = []
@@ -48,9 +48,9 @@ def scale_rows(table: ComputeTable, comm: CommModel, shape: str, resolver: str, 
                 rows.append(dict(row, status="invalid: blocks thinner than the border" if thin else
                                  "invalid: under one particle per rank"))
                 continue
-            pr = predict(table, comm, (shape, search, resolver), n, ranks, sides, width)
+            pr = predict(table, comm, (shape, search, resolver), n, ranks, sides, width, jitter=jitter)
             speedup = base / pr.t_step
-            rows.append(dict(row, halo=pr.halo, t_step=pr.t_step, t_compute=pr.compute, t_comm=pr.comm,
+            rows.append(dict(row, halo=pr.halo, t_step=pr.t_step, t_compute=pr.compute, t_wait=pr.wait, t_comm=pr.comm,
                              speedup=speedup, efficiency=speedup / ranks, overhead_pct=100 * pr.comm / pr.t_step,
                              status="ok"))
     return rows
@@ -71,7 +71,7 @@ def crossovers(model: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame) -> list[dict]:
+def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame, jitter: float = 0.0) -> list[dict]:
     """The model beside every measured multi-rank point (median over repeats), each decomposed for real."""
     from ..bench.beds import settled_bed
 
@@ -83,7 +83,7 @@ def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame
     for _, r in agg.iterrows():
         _, p, _ = settled_bed(r["shape"], int(r["n"]))
         pr = predict_decomposed(table, comm, (r["shape"], r["search"], r["resolver"]), p.x,
-                                2.2 * float(p.r_bound.max()), int(r["ranks"]))
+                                2.2 * float(p.r_bound.max()), int(r["ranks"]), jitter=jitter)
         rows.append(dict(r, t_model=pr.t_step, error=pr.t_step / r["t_measured"] - 1, halo_model=pr.halo,
                          comm_model=pr.comm))
     return rows
