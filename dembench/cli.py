@@ -312,13 +312,28 @@ def _latest_sweep_csv(number: int) -> Path | None:
               help="sweep CSVs (repeatable) [default: the most recently written one under results/]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/tables", show_default=True,
               help="where tableN.md is written")
-def table_cmd(number, sources, out_dir):
+@click.option("--model", "model_csv", is_flag=False, flag_value="results/model.csv", default=None,
+              type=click.Path(dir_okay=False), help="Table 6 at the paper's scale from the performance model "
+              "(model.csv of `dembench model`) [flag: results/model.csv]")
+def table_cmd(number, sources, out_dir, model_csv):
     """Print Table NUMBER rebuilt from sweep rows: the paper's 1-5 (serial) and 6 (strong scaling) with the
-    paper's values beside ours, and 7 (weak scaling)."""
+    paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale."""
     import pandas as pd
 
     from .io.store import atomic_write_text, read_rows
-    from .report import table
+    from .report import model_table6, table
+
+    if model_csv is not None:
+        if number != 6:
+            _err(f"--model: only Table 6 (got {number})", 2)
+        try:
+            text = model_table6(read_rows(model_csv))
+        except (ValueError, KeyError) as exc:
+            _err(str(exc), 2)
+        path = Path(out_dir) / "table6_model.md"
+        atomic_write_text(path, text + "\n")
+        click.echo(text)
+        return
 
     if not sources:
         latest = _latest_sweep_csv(number)

@@ -227,3 +227,35 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
                 "rank); constant time per step means perfect weak scaling (the paper's Figs. 17-18).")
         lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note)]
     return "\n".join(lines)
+
+
+def model_table6(model: pd.DataFrame, shape: str = "ellipsoid", resolver: str = "yan2010", n: int = 1_000_000) -> str:
+    """Table 6 at the paper's scale from the performance model (model.csv of `dembench model`): per node
+    count, predicted ms per step of brute and cells, speedup and efficiency relative to one node (as the
+    paper gives them), the model's overhead % and brute / cells; beside the paper's brute / cells."""
+    m = model[(model["shape"] == shape) & (model["resolver"] == resolver) & (model["n"] == n)]
+    m = m[(m["status"] == "ok") & (m["nodes"] >= 1)]
+    if m.empty:
+        raise ValueError(f"model.csv: no valid rows for {shape} ({resolver}), n = {n:,}: run `dembench model`")
+    t = m.pivot_table(index="nodes", columns="search", values=["t_step", "overhead_pct", "cg", "ranks"])
+    ref = paper.table(6).set_index("nodes")
+    first = t.index.min()
+    lines = [f"**Table 6 (model): strong scaling of {n:,} {shape}s ({resolver}), 16 ranks per node**", "",
+             "| nodes | ranks | CG | brute ms | cells ms | speedup brute | speedup cells | efficiency brute | "
+             "efficiency cells | overhead % brute | overhead % cells | brute / cells | paper: brute / cells |",
+             "|---:|---:|---:|" + "---:|" * 10]
+    for nodes, r in t.iterrows():
+        b, c = r[("t_step", "brute")], r[("t_step", "cells")]
+        sb, sc = t.loc[first, ("t_step", "brute")] / b, t.loc[first, ("t_step", "cells")] / c
+        rel = nodes / first
+        theirs = ref.loc[nodes] if nodes in ref.index else None
+        paper_ratio = f"{theirs.wall_brute / theirs.wall_cells:.2f}" if theirs is not None else "–"
+        lines.append(f"| {nodes:g} | {int(r[('ranks', 'cells')]):,} | {r[('cg', 'cells')]:,.0f} | {1e3 * b:,.3g} | "
+                     f"{1e3 * c:,.3g} | {sb:.3g} | {sc:.3g} | {sb / rel:.3g} | {sc / rel:.3g} | "
+                     f"{r[('overhead_pct', 'brute')]:.1f} | {r[('overhead_pct', 'cells')]:.1f} | {b / c:.2f} | "
+                     f"{paper_ratio} |")
+    r0 = model.iloc[0]
+    lines += ["", f"Predicted by the performance model (dembench/model/, `dembench model`) from costs measured on "
+              f"{r0.get('host', '?')} ({r0.get('cpu', '?')}), dembench {r0.get('version', '?')} @ {r0.get('git', '?')}; "
+              "the paper's ratio from its Table 6 (wall seconds of the whole run)."]
+    return "\n".join(lines)

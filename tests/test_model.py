@@ -94,3 +94,17 @@ def test_jitter_is_read_back_from_a_measured_wait():
                               t_step=0.1 + 0.002 + 0.564 * 0.03 * 0.1, t_comm=0.002 + 0.564 * 0.03 * 0.1,
                               t_reduction=0.001 + 0.564 * 0.03 * 0.1)])
     assert measured_jitter(rows, allreduce=0.001) == pytest.approx(0.03 * 0.564 / expected_max(2), rel=1e-6)
+
+
+def test_the_model_table_6_reports_speedup_relative_to_one_node_beside_the_papers_ratio():
+    from dembench.report import model_table6
+
+    rows = [dict(shape="ellipsoid", resolver="yan2010", n=1_000_000, search=s, nodes=k, ranks=16 * k,
+                 cg=1_000_000 / (16 * k), t_step=t, overhead_pct=5.0, status="ok")
+            for s, k, t in (("brute", 1, 4.0), ("brute", 2, 1.0), ("cells", 1, 2.0), ("cells", 2, 1.0))]
+    text = model_table6(pd.DataFrame(rows))
+    line = [ln for ln in text.splitlines() if ln.startswith("| 2 |")][0].split("|")
+    assert line[6].strip() == "4" and line[8].strip() == "2"            # brute speedup 4, efficiency 2
+    assert line[12].strip() == "1.00" and line[13].strip() == "1.17"    # ours, the paper's brute / cells
+    with pytest.raises(ValueError, match="no valid rows"):
+        model_table6(pd.DataFrame(rows).assign(status="invalid"))
