@@ -315,7 +315,9 @@ def _latest_sweep_csv(number: int) -> Path | None:
 @click.option("--model", "model_csv", is_flag=False, flag_value="results/model.csv", default=None,
               type=click.Path(dir_okay=False), help="Table 6 at the paper's scale from the performance model "
               "(model.csv of `dembench model`) [flag: results/model.csv]")
-def table_cmd(number, sources, out_dir, model_csv):
+@click.option("--n", "model_n", type=click.IntRange(min=1), default=1_000_000, show_default=True,
+              help="with --model: the particle count")
+def table_cmd(number, sources, out_dir, model_csv, model_n):
     """Print Table NUMBER rebuilt from sweep rows: the paper's 1-5 (serial) and 6 (strong scaling) with the
     paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale."""
     import pandas as pd
@@ -327,10 +329,10 @@ def table_cmd(number, sources, out_dir, model_csv):
         if number != 6:
             _err(f"--model: only Table 6 (got {number})", 2)
         try:
-            text = model_table6(read_rows(model_csv))
+            text = model_table6(read_rows(model_csv), n=model_n)
         except (ValueError, KeyError) as exc:
             _err(str(exc), 2)
-        path = Path(out_dir) / "table6_model.md"
+        path = Path(out_dir) / ("table6_model.md" if model_n == 1_000_000 else f"table6_model_{model_n}.md")
         atomic_write_text(path, text + "\n")
         click.echo(text)
         return

@@ -248,7 +248,7 @@ def model_table6(model: pd.DataFrame, shape: str = "ellipsoid", resolver: str = 
         b, c = r[("t_step", "brute")], r[("t_step", "cells")]
         sb, sc = t.loc[first, ("t_step", "brute")] / b, t.loc[first, ("t_step", "cells")] / c
         rel = nodes / first
-        theirs = ref.loc[nodes] if nodes in ref.index else None
+        theirs = ref.loc[nodes] if nodes in ref.index and n == 1_000_000 else None    # the paper ran 1M
         paper_ratio = f"{theirs.wall_brute / theirs.wall_cells:.2f}" if theirs is not None else "–"
         lines.append(f"| {nodes:g} | {int(r[('ranks', 'cells')]):,} | {r[('cg', 'cells')]:,.0f} | {1e3 * b:,.3g} | "
                      f"{1e3 * c:,.3g} | {sb:.3g} | {sc:.3g} | {sb / rel:.3g} | {sc / rel:.3g} | "

@@ -2,7 +2,10 @@
 
 Geometry: a bed of n particles keeps the shape of the settled beds here (a square column, bench/beds.py),
 so its sides scale as (n / n0)^(1/3) from the cached n0-particle bed of that shape, whose halo border
-(2.2 largest bounding radii: the engine's 2 plus the 0.2 skin) is kept; each rank count gets the block
+(2.2 largest bounding radii: the engine's 2 plus the 0.2 skin) is kept;
+the paper's Eq. 2 form psi <= (sigma + phi) / (sigma + phi / p + kappa) is reported per point: sigma = 0
+(every part of a step is per rank here), phi = T(n, 1), kappa = T(n, p) - phi / p (negative where the
+measured cache effect makes the speedup superlinear); each rank count gets the block
 grid with the least halo (predict.best_dims). A point where every grid's blocks would be thinner than the
 border (too many ranks for n) or hold under one particle is reported `invalid`.
 """
@@ -19,7 +22,7 @@ from .predict import best_dims, predict, predict_decomposed
 
 REFERENCE_N = 20000
 MODEL_COLUMNS = ["shape", "resolver", "search", "n", "nodes", "ranks", "cg", "halo", "t_step", "t_compute",
-                 "t_wait", "t_comm", "speedup", "efficiency", "overhead_pct", "status"]
+                 "t_wait", "t_comm", "speedup", "efficiency", "overhead_pct", "sigma", "phi", "kappa", "status"]
 
 
 def bed_geometry(shape: str, n0: int = REFERENCE_N):
@@ -52,7 +55,7 @@ def scale_rows(table: ComputeTable, comm: CommModel, shape: str, resolver: str, 
             speedup = base / pr.t_step
             rows.append(dict(row, halo=pr.halo, t_step=pr.t_step, t_compute=pr.compute, t_wait=pr.wait, t_comm=pr.comm,
                              speedup=speedup, efficiency=speedup / ranks, overhead_pct=100 * pr.comm / pr.t_step,
-                             status="ok"))
+                             sigma=0.0, phi=base, kappa=pr.t_step - base / ranks, status="ok"))
     return rows
 
 
