@@ -108,3 +108,52 @@ def test_the_model_table_6_reports_speedup_relative_to_one_node_beside_the_paper
     assert line[12].strip() == "1.00" and line[13].strip() == "1.17"    # ours, the paper's brute / cells
     with pytest.raises(ValueError, match="no valid rows"):
         model_table6(pd.DataFrame(rows).assign(status="invalid"))
+
+
+def test_dembench_model_writes_predictions_and_the_validation_from_the_tables(tmp_path, monkeypatch):
+    """End to end on synthetic tables and a fake cached bed: predictions at the spec's scales, one
+    validation row per measured multi-rank point, the crossover line."""
+    from click.testing import CliRunner
+
+    from dembench.bench.beds import BED_PROTOCOL
+    from dembench.cli import main
+    from dembench.io.hdf5 import write_particles
+    from dembench.particles import Particles
+
+    monkeypatch.setenv("DEMBENCH_CACHE", str(tmp_path / "cache"))
+    beds = tmp_path / "cache" / "beds"
+    beds.mkdir(parents=True)
+    rng = np.random.default_rng(0)
+    for n in (2000, 20000):
+        box = {"lo": [0.0, 0.0, 0.0], "hi": [0.05 * (n / 2000) ** 0.5, 0.05 * (n / 2000) ** 0.5, 0.01]}
+        x = rng.uniform(box["lo"], box["hi"], (n, 3))
+        write_particles(beds / f"sphere-n{n}-seed1-p{BED_PROTOCOL}.h5",
+                        Particles.build(np.arange(n), np.full((n, 6), 1e-3), x, 2650.0), {"scene": {"box": box},
+                                                                                            "info": {}})
+    src = tmp_path / "results"
+    src.mkdir()
+    phases = dict(t_neighbor=0.4, t_resolution=0.3, t_force=0.2, t_integrate=0.05)
+    serial = [dict(experiment="s", shape="sphere", search=s, resolver="analytic", n=cg, ranks=1, cg=cg, status="ok",
+                   t_step=f * cg ** e, **{k: v * f * cg ** e for k, v in phases.items()})
+              for s, f, e in (("brute", 1e-9, 2.0), ("cells", 1e-7, 1.0)) for cg in (50, 500, 5000, 20000)]
+    pd.DataFrame(serial).to_csv(src / "paper_serial.csv", index=False)
+    par = [dict(experiment="parallel-strong", shape="sphere", search="cells", resolver="analytic", n=2000, ranks=2,
+                cg=1000, status="ok", t_step=1.1e-4, t_comm=1e-5, t_reduction=5e-6, halo_mean=100)]
+    pd.DataFrame(par).to_csv(src / "parallel_strong.csv", index=False)
+    pd.DataFrame(columns=list(par[0])).to_csv(src / "parallel_weak.csv", index=False)
+    pd.DataFrame([dict(latency=2e-6, bandwidth=1e10, allreduce=3e-6, halo_per_row=2e-8)]).to_csv(src / "comm.csv",
+                                                                                                   index=False)
+    spec = tmp_path / "model.toml"
+    spec.write_text('n = [2000, 100000]\nnodes = [1, 2]\nranks_per_node = 4\nmeasured_n = 20000\n'
+                    'measured_ranks = [1, 2]\nseries = [["sphere", "analytic"]]\nsearches = ["brute", "cells"]\n')
+    out, check = tmp_path / "model.csv", tmp_path / "check.csv"
+    res = CliRunner().invoke(main, ["model", "--spec", str(spec), "--from", str(src), "--out", str(out),
+                                    "--validation", str(check)])
+    assert res.exit_code == 0, res.output
+    model = pd.read_csv(out)
+    assert set(model["n"]) == {2000, 100000, 20000} and set(model["search"]) == {"brute", "cells"}
+    ok = model[model["status"] == "ok"]
+    assert (ok[ok["ranks"] == 1]["speedup"] == 1.0).all() and (ok["kappa"] == ok["t_step"] - ok["phi"] / ok["ranks"]).all()
+    val = pd.read_csv(check)
+    assert len(val) == 1 and val["error"].notna().all()
+    assert "sphere (analytic), n = 100,000:" in res.output
