@@ -115,7 +115,10 @@ def main():
                    "and at the end; under MPI gathered to rank 0 only then")
 @click.option("--every", type=click.IntRange(min=1), default=None, help="steps between writes of --output "
               "[default: only at the end]")
-def run(scene, steps, search, output, every):
+@click.option("--restart", type=click.Path(exists=True, dir_okay=False), default=None,
+              help="continue from a snapshot of --output (serial runs; contact history included): --steps "
+                   "more steps [default: the scene's steps left]")
+def run(scene, steps, search, output, every, restart):
     """Run a scene file (TOML) and print a summary."""
     from dataclasses import replace
 
@@ -133,11 +136,26 @@ def run(scene, steps, search, output, every):
             sc = replace(sc, search=search)
     except SceneError as exc:
         _err(str(exc), 2) if rank == 0 else sys.exit(2)
-    total = sc.steps if steps is None else steps
+    state = None
+    if restart:
+        from .io.snapshot import read_snapshot
+
+        if comm:
+            _err("--restart: serial runs only for now (a snapshot of an MPI run holds no per-rank state)", 2) \
+                if rank == 0 else sys.exit(2)
+        try:
+            particles, state, _ = read_snapshot(restart)
+        except (OSError, ValueError, KeyError) as exc:
+            _err(f"--restart {restart}: {exc}", 2)
+    total = (sc.steps - int(state["step"]) if state is not None else sc.steps) if steps is None else steps
+    total = max(total, 0)
     between = every or max(total, 1)
     written = 0
     try:
-        sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
+        if state is not None:
+            sim = Simulation(sc, particles).restore(state)
+        else:
+            sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
         n = comm.allreduce(sim.n_owned) if comm else sim.particles.n
         for notice in run_notices(sim) if rank == 0 else ():
             click.echo(notice, err=True)
@@ -181,13 +199,19 @@ def run(scene, steps, search, output, every):
 
 
 def _write_state(sim, path: str, name: str, rank: int):
-    """The whole state, gathered to rank 0 (a collective under MPI), written atomically to `path`."""
+    """Serially the snapshot a run restarts from (io/snapshot.py); under MPI the particles gathered to rank
+    0 (a collective), written atomically to `path`."""
     from .io.hdf5 import write_particles
     from .io.meta import metadata
+    from .io.snapshot import write_snapshot
 
+    attrs = {"scene": name, "step": sim.step_count, "time": sim.time, **metadata()}
+    if sim.comm is None or sim.comm.Get_size() == 1:
+        write_snapshot(path, sim, attrs)
+        return
     state = sim.gather()
     if rank == 0:
-        write_particles(path, state, {"scene": name, "step": sim.step_count, "time": sim.time, **metadata()})
+        write_particles(path, state, attrs)
 
 
 @main.command()

@@ -395,6 +395,52 @@ class Simulation:
                 progress(k + 1)
         return self
 
+    # ---- restart ---------------------------------------------------------------------------------
+    STATE_CONTACT_FIELDS = ("i", "j", "sub", "depth", "normal", "point", "radius", "fn", "ft")
+
+    def state(self) -> dict:
+        """Everything the next step reads besides the particles and the scene, as arrays (restore()):
+        step and time, the forces of the last evaluation (the next half-kick uses them), the contact
+        history (springs and held R*), the last step's contacts (the resolver's warm starts; with their
+        forces: the contact network) and the energy check's reference."""
+        if not self._primed:
+            self.run(0)
+        h, con, wcon = self.history, self.contacts, self.wall_contacts
+        out = {"step": np.int64(self.step_count), "time": np.float64(self.time), "f": self.f, "t": self.t,
+               "energy_start": np.float64(self._energy_start), "energy_scale": np.float64(self._energy_scale),
+               "elastic": np.float64(self._elastic), "max_overlap": np.float64(self.max_overlap),
+               "history/count": h.count, "history/partner": h.partner, "history/spring": h.spring,
+               "history/radius": h.radius, "history/wall_spring": h.wall_spring,
+               "history/wall_radius": h.wall_radius, "history/wall_step": h.wall_step}
+        for name, c in (("contacts", con), ("wall_contacts", wcon)):
+            for f in self.STATE_CONTACT_FIELDS:
+                out[f"{name}/{f}"] = getattr(c, f)[:c.count]
+        return out
+
+    def restore(self, state: dict):
+        """Continue from state() of a run of the same scene and particles (the particles set already)."""
+        n = self.particles.n
+        self.step_count, self.time = int(state["step"]), float(state["time"])
+        self.f, self.t = np.array(state["f"], float).reshape(n, 3), np.array(state["t"], float).reshape(n, 3)
+        h = self.history
+        h.count, h.partner = np.array(state["history/count"]), np.array(state["history/partner"])
+        h.spring, h.radius = np.array(state["history/spring"]), np.array(state["history/radius"])
+        h.wall_spring, h.wall_radius = np.array(state["history/wall_spring"]), np.array(state["history/wall_radius"])
+        h.wall_step = np.array(state["history/wall_step"])
+        h.grow(h.slots)
+        for name in ("contacts", "wall_contacts"):
+            c = getattr(self, name)
+            count = len(state[f"{name}/i"])
+            c.reserve(count)
+            for f in self.STATE_CONTACT_FIELDS:
+                getattr(c, f)[:count] = state[f"{name}/{f}"]
+            c.count = count
+        self._energy_start, self._energy_scale = float(state["energy_start"]), float(state["energy_scale"])
+        self._elastic, self.max_overlap = float(state["elastic"]), float(state["max_overlap"])
+        self.warm_up()
+        self._primed = True
+        return self
+
     # ---- observables ----------------------------------------------------------------------------
     def energy(self) -> dict:
         """Energies (J): kinetic (translational + rotational), elastic (contact springs at the last force

@@ -1,0 +1,90 @@
+"""Snapshots a run can be looked at and continued from: one HDF5 file per write, atomic (a temporary
+file renamed over the target: an interrupted write leaves the previous file intact).
+
+    /particles/<field>   every Particles field (io/hdf5.py's layout, so `dembench render` reads them)
+    /particles/contacts  (n,) float64 particle-particle contacts per body (bodies, not clump members)
+    /particles/orientation_tensor (n,3,3) R diag(a, b, c) R^T: ParaView's tensor glyphs draw the ellipsoid
+    /state/...           Simulation.state(): step, time, forces, contact history, last contacts (the
+                         contact network: i, j, depth, normal, point, fn, ft), the energy check's reference
+    attrs                scene (name), step, time, host and version (io/meta.py)
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import fields
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..particles import Particles
+
+# fault injection for the tests: seconds to hold a finished temporary file before renaming it, so a test
+# can kill the writer mid-write
+_PAUSE_ENV = "DEMBENCH_SNAPSHOT_PAUSE"
+
+
+def orientation_tensor(p: Particles) -> np.ndarray:
+    """(n,3,3) R diag(a, b, c) R^T of each body (R the body frame, a, b, c its + semi-axes)."""
+    from ..quaternion import matrices
+
+    R = matrices(p.q)
+    return np.einsum("nij,nj,nkj->nik", R, p.axes[:, 0::2], R)
+
+
+def contact_counts(sim) -> np.ndarray:
+    """(n,) bodies in contact with each owned body at the last force evaluation."""
+    con, n = sim.contacts, sim.particles.n
+    pairs = np.unique(np.stack([con.i[:con.count], con.j[:con.count]], axis=1), axis=0).reshape(-1, 2)
+    return (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).astype(float)
+
+
+def write_snapshot(path, sim, attrs: dict):
+    """The serial run's particles and state to `path`, atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    state = sim.state()
+    p = sim.particles
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as h:
+            g = h.create_group("particles")
+            for f in fields(Particles):
+                g.create_dataset(f.name, data=getattr(p, f.name))
+            g.create_dataset("contacts", data=contact_counts(sim))
+            g.create_dataset("orientation_tensor", data=orientation_tensor(p))
+            for key, value in state.items():
+                h.create_dataset(f"state/{key}", data=value)
+            for k, v in attrs.items():
+                h.attrs[k] = json.dumps(v)
+            h.flush()
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        pause = float(os.environ.get(_PAUSE_ENV) or 0.0)
+        if pause:
+            import time
+
+            time.sleep(pause)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_snapshot(path) -> tuple[Particles, dict, dict]:
+    """(particles, state for Simulation.restore, attrs) of a snapshot."""
+    with h5py.File(path, "r") as h:
+        g = h["particles"]
+        p = Particles(**{f.name: np.array(g[f.name]) for f in fields(Particles) if f.name in g})
+        if "state" not in h:
+            raise ValueError(f"{path}: a particle file without a run state (not written by `dembench run "
+                             "--output`): it can be drawn, not restarted")
+        state = {}
+        h["state"].visititems(lambda name, obj: state.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset)
+                              else None)
+        attrs = {k: json.loads(v) for k, v in h.attrs.items()}
+    return p, state, attrs
