@@ -111,8 +111,9 @@ def main():
 @click.option("--steps", type=click.IntRange(min=0), default=None, help="steps to run (default: the scene's)")
 @click.option("--search", type=click.Choice(list(STRATEGIES)), default=None, help="override the scene's search")
 @click.option("--output", type=click.Path(dir_okay=False), default=None,
-              help="HDF5 file the particles' state is written to (atomically replaced) every --every steps "
-                   "and at the end; under MPI gathered to rank 0 only then")
+              help="HDF5 snapshot (a run restarts from it) written atomically every --every steps and at the "
+                   "end; with --every also one file per write, <stem>-<step>.h5, indexed by <stem>.xmf for "
+                   "ParaView; under MPI the particles gathered to rank 0")
 @click.option("--every", type=click.IntRange(min=1), default=None, help="steps between writes of --output "
               "[default: only at the end]")
 @click.option("--restart", type=click.Path(exists=True, dir_okay=False), default=None,
@@ -168,7 +169,7 @@ def run(scene, steps, search, output, every, restart):
                         progress_every=max(total // 200, 1) if bar.tty else max(total // 10, 1))
                 done += chunk
                 if output and (done % between == 0 or done == total):
-                    _write_state(sim, output, sc.name, rank)
+                    _write_state(sim, output, sc.name, rank, series=every is not None)
                     written += 1
             if output and total == 0:
                 _write_state(sim, output, sc.name, rank)
@@ -198,7 +199,7 @@ def run(scene, steps, search, output, every, restart):
         click.echo(f"output       {written} writes of the state to {output}")
 
 
-def _write_state(sim, path: str, name: str, rank: int):
+def _write_state(sim, path: str, name: str, rank: int, series: bool = False):
     """Serially the snapshot a run restarts from (io/snapshot.py); under MPI the particles gathered to rank
     0 (a collective), written atomically to `path`."""
     from .io.hdf5 import write_particles
@@ -208,10 +209,25 @@ def _write_state(sim, path: str, name: str, rank: int):
     attrs = {"scene": name, "step": sim.step_count, "time": sim.time, **metadata()}
     if sim.comm is None or sim.comm.Get_size() == 1:
         write_snapshot(path, sim, attrs)
-        return
-    state = sim.gather()
-    if rank == 0:
-        write_particles(path, state, attrs)
+    else:
+        state = sim.gather()
+        if rank == 0:
+            write_particles(path, state, attrs)
+    if series and rank == 0:
+        _add_to_series(Path(path), sim.step_count)
+
+
+def _add_to_series(latest: Path, step: int):
+    """A hard link <stem>-<step>.h5 to the snapshot just written, and <stem>.xmf indexing them all."""
+    import os
+
+    from .io.xdmf import write_xdmf
+
+    member = latest.with_name(f"{latest.stem}-{step:09d}{latest.suffix}")
+    if member.exists():
+        member.unlink()
+    os.link(latest, member)
+    write_xdmf(latest.with_suffix(".xmf"), sorted(latest.parent.glob(f"{latest.stem}-*{latest.suffix}")))
 
 
 @main.command()

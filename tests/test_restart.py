@@ -112,3 +112,51 @@ def test_a_run_killed_during_a_snapshot_write_restarts_from_the_previous_snapsho
                                     "--output", str(out)])
     assert res.exit_code == 0, res.output
     assert int(read_snapshot(out)[1]["step"]) == 100
+
+
+def test_a_snapshot_series_gets_an_xdmf_index_whose_every_dataset_exists_with_its_dimensions(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    import h5py
+
+    scene = tmp_path / "drop.toml"
+    scene.write_text('dt = 2e-8\nsteps = 100\n[box]\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.01, 0.02]\n'
+                     '[generate]\nshape = "ellipsoid"\ncount = 30\naxes = [1e-3, 0.8e-3, 0.6e-3]\nspeed = 0.2\n')
+    out = tmp_path / "out" / "run.h5"
+    res = CliRunner().invoke(main, ["run", str(scene), "--every", "50", "--output", str(out)])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in out.parent.glob("run-*.h5")) == ["run-000000050.h5", "run-000000100.h5"]
+    root = ET.parse(out.with_suffix(".xmf")).getroot()
+    grids = root.findall("./Domain/Grid/Grid")
+    times = [float(g.find("Time").get("Value")) for g in grids]
+    assert len(grids) == 2 and times == sorted(times) and times[0] > 0
+    names = set()
+    for g in grids:
+        n = int(g.find("Topology").get("NumberOfElements"))
+        assert n == 30
+        for item in g.iter("DataItem"):
+            file, dataset = item.text.split(":")
+            dims = tuple(int(d) for d in item.get("Dimensions").split())
+            with h5py.File(out.parent / file, "r") as h:
+                assert dataset in h and h[dataset].shape == dims, (file, dataset)
+                assert dims[0] == n
+        names |= {a.get("Name") for a in g.findall("Attribute")}
+        tensor = [a for a in g.findall("Attribute") if a.get("AttributeType") == "Tensor"]
+        assert len(tensor) == 1 and tensor[0].find("DataItem").get("Dimensions").endswith(" 9")
+    assert {"v", "w", "q", "axes", "kind", "id", "contacts", "orientation_tensor"} <= names
+    from dembench.render import render
+
+    assert Path(render(out, tmp_path / "run.png")).stat().st_size > 1000        # dembench render reads them
+
+
+def test_the_xdmf_series_loads_through_vtk(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    scene = tmp_path / "drop.toml"
+    scene.write_text('dt = 2e-8\nsteps = 20\n[box]\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.01, 0.02]\n'
+                     '[generate]\nshape = "sphere"\ncount = 10\naxes = [1e-3]\n')
+    out = tmp_path / "run.h5"
+    assert CliRunner().invoke(main, ["run", str(scene), "--every", "10", "--output", str(out)]).exit_code == 0
+    reader = vtk.vtkXdmf3Reader()
+    reader.SetFileName(str(out.with_suffix(".xmf")))
+    reader.Update()
+    assert reader.GetOutputDataObject(0).GetNumberOfPoints() == 10

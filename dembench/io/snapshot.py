@@ -3,7 +3,9 @@ file renamed over the target: an interrupted write leaves the previous file inta
 
     /particles/<field>   every Particles field (io/hdf5.py's layout, so `dembench render` reads them)
     /particles/contacts  (n,) float64 particle-particle contacts per body (bodies, not clump members)
-    /particles/orientation_tensor (n,3,3) R diag(a, b, c) R^T: ParaView's tensor glyphs draw the ellipsoid
+    /particles/orientation_tensor (n,9) R diag(a, b, c) R^T row by row: ParaView's tensor glyphs draw the
+                         ellipsoid (a poly-ellipsoid: its + semi-axes; a clump: the ellipsoid it was fitted in,
+                         about its principal frame, which can be turned from the ellipsoid's)
     /state/...           Simulation.state(): step, time, forces, contact history, last contacts (the
                          contact network: i, j, depth, normal, point, fn, ft), the energy check's reference
     attrs                scene (name), step, time, host and version (io/meta.py)
@@ -55,7 +57,7 @@ def write_snapshot(path, sim, attrs: dict):
             for f in fields(Particles):
                 g.create_dataset(f.name, data=getattr(p, f.name))
             g.create_dataset("contacts", data=contact_counts(sim))
-            g.create_dataset("orientation_tensor", data=orientation_tensor(p))
+            g.create_dataset("orientation_tensor", data=orientation_tensor(p).reshape(p.n, 9))
             for key, value in state.items():
                 h.create_dataset(f"state/{key}", data=value)
             for k, v in attrs.items():
