@@ -141,19 +141,20 @@ def run(scene, steps, search, output, every, restart):
     if restart:
         from .io.snapshot import read_snapshot
 
-        if comm:
-            _err("--restart: serial runs only for now (a snapshot of an MPI run holds no per-rank state)", 2) \
-                if rank == 0 else sys.exit(2)
         try:
-            particles, state, _ = read_snapshot(restart)
+            particles, state, _ = read_snapshot(restart)        # every rank reads it
         except (OSError, ValueError, KeyError) as exc:
-            _err(f"--restart {restart}: {exc}", 2)
+            _err(f"--restart {restart}: {exc}", 2) if rank == 0 else sys.exit(2)
     total = (sc.steps - int(state["step"]) if state is not None else sc.steps) if steps is None else steps
     total = max(total, 0)
     between = every or max(total, 1)
     written = 0
     try:
-        if state is not None:
+        if state is not None and comm:
+            from .parallel.simulation import ParallelSimulation
+
+            sim = ParallelSimulation(sc, particles if rank == 0 else None, comm).restore(state)
+        elif state is not None:
             sim = Simulation(sc, particles).restore(state)
         else:
             sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
@@ -200,19 +201,12 @@ def run(scene, steps, search, output, every, restart):
 
 
 def _write_state(sim, path: str, name: str, rank: int, series: bool = False):
-    """Serially the snapshot a run restarts from (io/snapshot.py); under MPI the particles gathered to rank
-    0 (a collective), written atomically to `path`."""
-    from .io.hdf5 import write_particles
+    """The snapshot a run restarts from (io/snapshot.py; under MPI a collective, rank 0 writes), atomically."""
     from .io.meta import metadata
     from .io.snapshot import write_snapshot
 
     attrs = {"scene": name, "step": sim.step_count, "time": sim.time, **metadata()}
-    if sim.comm is None or sim.comm.Get_size() == 1:
-        write_snapshot(path, sim, attrs)
-    else:
-        state = sim.gather()
-        if rank == 0:
-            write_particles(path, state, attrs)
+    write_snapshot(path, sim, attrs)
     if series and rank == 0:
         _add_to_series(Path(path), sim.step_count)
 

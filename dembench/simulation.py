@@ -406,7 +406,8 @@ class Simulation:
         if not self._primed:
             self.run(0)
         h, con, wcon = self.history, self.contacts, self.wall_contacts
-        out = {"step": np.int64(self.step_count), "time": np.float64(self.time), "f": self.f, "t": self.t,
+        out = {"step": np.int64(self.step_count), "time": np.float64(self.time), "ids": self.particles.id,
+               "f": self.f, "t": self.t,
                "energy_start": np.float64(self._energy_start), "energy_scale": np.float64(self._energy_scale),
                "elastic": np.float64(self._elastic), "max_overlap": np.float64(self.max_overlap),
                "history/count": h.count, "history/partner": h.partner, "history/spring": h.spring,
@@ -417,8 +418,13 @@ class Simulation:
                 out[f"{name}/{f}"] = getattr(c, f)[:c.count]
         return out
 
+    def snapshot(self):
+        """(particles, state()): what a snapshot holds (the parallel run gathers them to rank 0)."""
+        return self.particles, self.state()
+
     def restore(self, state: dict):
-        """Continue from state() of a run of the same scene and particles (the particles set already)."""
+        """Continue from state() of a run of the same scene and particles (the particles set already, in
+        the snapshot's row order)."""
         n = self.particles.n
         self.step_count, self.time = int(state["step"]), float(state["time"])
         self.f, self.t = np.array(state["f"], float).reshape(n, 3), np.array(state["t"], float).reshape(n, 3)

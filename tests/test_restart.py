@@ -160,3 +160,39 @@ def test_the_xdmf_series_loads_through_vtk(tmp_path):
     reader.SetFileName(str(out.with_suffix(".xmf")))
     reader.Update()
     assert reader.GetOutputDataObject(0).GetNumberOfPoints() == 10
+
+
+@pytest.mark.mpi
+def test_a_two_rank_run_restarts_from_its_snapshot_and_matches_the_uninterrupted_run(tmp_path):
+    """On 2 ranks: run A 0 -> N + 200; run B 0 -> N, snapshot (gathered in id order with history and
+    contacts), restart on 2 ranks -> N + 200; and a serial run restarted from B's snapshot. Equal to round-off
+    (rows are laid out anew at the restart, so sums change order): compared 200 steps on, because this pile
+    is chaotic (a 1e-16 nudge grows to 9e-5 m in 5,000 steps, to 2e-16 in 200)."""
+    mpiexec = Path(sys.executable).parent / "mpiexec"
+    scene = tmp_path / "pile.toml"
+    data = _scene()
+    scene.write_text(f'dt = {data["dt"]!r}\nsteps = 5200\nseed = 4\nmax_overlap = 0.2\n'
+                     '[material]\nrestitution = 0.5\nfriction = 0.5\nyoungs_modulus = 1e7\n'
+                     '[box]\nlo = [0.0, 0.0, 0.0]\nhi = [0.008, 0.008, 0.03]\n'
+                     f'[generate]\nshape = "ellipsoid"\ncount = 110\naxes = {data["generate"]["axes"]}\n'
+                     'speed = 0.3\nsize_spread = 0.1\nspacing = 1.01\n')
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+
+    def run(*args):
+        cmd = [str(mpiexec), "-n", "2", sys.executable, "-m", "dembench.cli", "run", str(scene), *args]
+        proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+
+    run("--output", str(tmp_path / "a.h5"))
+    run("--steps", "5000", "--output", str(tmp_path / "half.h5"))
+    half = read_snapshot(tmp_path / "half.h5")
+    assert int(half[1]["step"]) == 5000 and half[1]["contacts/i"].size > 20 and half[1]["history/count"].sum() > 20
+    run("--restart", str(tmp_path / "half.h5"), "--output", str(tmp_path / "b.h5"))
+    a, b = read_snapshot(tmp_path / "a.h5"), read_snapshot(tmp_path / "b.h5")
+    assert np.array_equal(a[0].id, b[0].id) and int(b[1]["step"]) == 5200
+    scale = np.abs(a[0].x).max()
+    assert np.abs(a[0].x - b[0].x).max() <= 1e-12 * scale
+    # and a serial run restarts from the 2-rank snapshot to the same end (to round-off)
+    particles, state, _ = half
+    serial = Simulation(scene_from_dict({**data, "steps": 5200}), particles).restore(state).run(200)
+    assert np.abs(serial.particles.x - a[0].x).max() <= 1e-12 * scale

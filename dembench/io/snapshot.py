@@ -36,19 +36,20 @@ def orientation_tensor(p: Particles) -> np.ndarray:
     return np.einsum("nij,nj,nkj->nik", R, p.axes[:, 0::2], R)
 
 
-def contact_counts(sim) -> np.ndarray:
-    """(n,) bodies in contact with each owned body at the last force evaluation."""
-    con, n = sim.contacts, sim.particles.n
-    pairs = np.unique(np.stack([con.i[:con.count], con.j[:con.count]], axis=1), axis=0).reshape(-1, 2)
+def contact_counts(state: dict, n: int) -> np.ndarray:
+    """(n,) bodies in contact with each body at the last force evaluation (from a state's contacts)."""
+    pairs = np.unique(np.stack([state["contacts/i"], state["contacts/j"]], axis=1), axis=0).reshape(-1, 2)
     return (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).astype(float)
 
 
 def write_snapshot(path, sim, attrs: dict):
-    """The serial run's particles and state to `path`, atomically."""
+    """The run's particles and state to `path`, atomically (a collective under MPI: rank 0 writes the
+    state gathered in id order)."""
+    p, state = sim.snapshot()
+    if p is None:                       # not rank 0
+        return
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    state = sim.state()
-    p = sim.particles
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
@@ -56,7 +57,7 @@ def write_snapshot(path, sim, attrs: dict):
             g = h.create_group("particles")
             for f in fields(Particles):
                 g.create_dataset(f.name, data=getattr(p, f.name))
-            g.create_dataset("contacts", data=contact_counts(sim))
+            g.create_dataset("contacts", data=contact_counts(state, p.n))
             g.create_dataset("orientation_tensor", data=orientation_tensor(p).reshape(p.n, 9))
             for key, value in state.items():
                 h.create_dataset(f"state/{key}", data=value)

@@ -242,6 +242,113 @@ class ParallelSimulation(Simulation):
         half = con.count - both
         return int(round(self.comm.allreduce(both + 0.5 * half, op=self._MPI.SUM)))
 
+    # ---- restart ---------------------------------------------------------------------------------
+    def snapshot(self):
+        """(particles sorted by id, state) on rank 0, (None, None) elsewhere (a collective): the serial
+        state() with rows in id order and contacts named by those rows, so a serial run or any number of
+        ranks can restart from it. Own rows' forces and history; each contact once (kept by the rank that
+        owns its lower-id body); the elastic energy summed."""
+        if not self._primed:
+            self.run(0)
+        k, p, h = self.n_owned, self.particles, self.history
+        own = np.arange(k)
+        part = {"particles": p.take(slice(0, k)), "f": self.f[:k].copy(), "t": self.t[:k].copy(),
+                "history": h.take(own)}
+        for name in ("contacts", "wall_contacts"):
+            c = getattr(self, name)
+            i, j = c.i[:c.count], c.j[:c.count]
+            if name == "contacts":
+                low = np.where(p.id[i] < p.id[j], i, j)
+                keep = low < k
+                ids = np.stack([p.id[i], p.id[j]], axis=1)[keep]
+            else:
+                keep = i < k
+                ids = np.stack([p.id[i], j], axis=1)[keep]
+            part[name] = (ids, {f: getattr(c, f)[:c.count][keep] for f in self.STATE_CONTACT_FIELDS if f not in ("i", "j")})
+        elastic = self._sum_over_ranks((self._elastic,))[0]
+        parts = self.comm.gather(part, root=0)
+        if self.rank != 0:
+            return None, None
+        particles = Particles.concat([q["particles"] for q in parts])
+        order = np.argsort(particles.id, kind="stable")
+        particles = particles.take(order)
+        slots = max(q["history"]["partner"].shape[1] for q in parts)
+        def pad(a, width):
+            if a.shape[1] == width:
+                return a
+            fill = -1 if a.dtype.kind == "i" else 0.0
+            out = np.full((a.shape[0], width) + a.shape[2:], fill, dtype=a.dtype)
+            out[:, :a.shape[1]] = a
+            return out
+        hist = {key: np.concatenate([pad(q["history"][key], slots) if key in ("partner", "spring", "radius")
+                                     else q["history"][key] for q in parts])[order] for key in parts[0]["history"]}
+        state = {"step": np.int64(self.step_count), "time": np.float64(self.time), "ids": particles.id,
+                 "f": np.concatenate([q["f"] for q in parts])[order], "t": np.concatenate([q["t"] for q in parts])[order],
+                 "energy_start": np.float64(self._energy_start), "energy_scale": np.float64(self._energy_scale),
+                 "elastic": np.float64(elastic), "max_overlap": np.float64(self.max_overlap)}
+        state.update({f"history/{key}": v for key, v in hist.items()})
+        row_of = np.empty(int(particles.id.max()) + 1 if particles.n else 0, dtype=np.int64)
+        row_of[particles.id] = np.arange(particles.n)
+        for name in ("contacts", "wall_contacts"):
+            ids = np.concatenate([q[name][0] for q in parts]).reshape(-1, 2)
+            fields_ = {f: np.concatenate([q[name][1][f] for q in parts]) for f in parts[0][name][1]}
+            i = row_of[ids[:, 0]]
+            j = row_of[ids[:, 1]] if name == "contacts" else ids[:, 1]
+            if name == "contacts":
+                flip = i > j
+                i, j = np.where(flip, j, i), np.where(flip, i, j)
+                fields_["normal"][flip] *= -1.0
+                fields_["ft"][flip] *= -1.0
+                fields_["sub"][flip] = (fields_["sub"][flip] % 64) * 64 + fields_["sub"][flip] // 64
+            sort = np.lexsort((j, i))
+            state[f"{name}/i"], state[f"{name}/j"] = i[sort], j[sort]
+            for f, v in fields_.items():
+                state[f"{name}/{f}"] = v[sort]
+        return particles, state
+
+    def restore(self, state: dict):
+        """Continue from a snapshot's state (any rank count wrote it): every rank picks its rows by id."""
+        p, k = self.particles, self.n_owned
+        ids = p.id
+        file_ids = np.asarray(state["ids"], dtype=np.int64)
+        total = len(file_ids)
+        row_of = np.full(int(max(file_ids.max(), ids.max())) + 1 if total else 0, -1, dtype=np.int64)
+        row_of[file_ids] = np.arange(total)
+        own = row_of[ids[:k]]
+        self.step_count, self.time = int(state["step"]), float(state["time"])
+        self.f[:k], self.t[:k] = state["f"][own], state["t"][own]
+        hist = {key: state[f"history/{key}"][own] for key in ("count", "partner", "spring", "radius", "wall_spring",
+                                                               "wall_radius", "wall_step")}
+        self.history.rebuild([hist], p.n)
+        here = np.full(total, -1, dtype=np.int64)
+        here[row_of[ids]] = np.arange(p.n)
+        for name in ("contacts", "wall_contacts"):
+            c = getattr(self, name)
+            i = here[state[f"{name}/i"]]
+            j = here[state[f"{name}/j"]] if name == "contacts" else state[f"{name}/j"]
+            keep = (i >= 0) & (j >= 0) & ((i < k) | ((j < k) if name == "contacts" else False))
+            count = int(keep.sum())
+            c.reserve(count)
+            ii, jj = i[keep], j[keep]
+            vals = {f: state[f"{name}/{f}"][keep] for f in self.STATE_CONTACT_FIELDS if f not in ("i", "j")}
+            if name == "contacts":
+                flip = ii > jj
+                ii, jj = np.where(flip, jj, ii), np.where(flip, ii, jj)
+                vals["normal"][flip] *= -1.0
+                vals["ft"][flip] *= -1.0
+                vals["sub"][flip] = (vals["sub"][flip] % 64) * 64 + vals["sub"][flip] // 64
+            sort = np.lexsort((jj, ii))
+            c.i[:count], c.j[:count] = ii[sort], jj[sort]
+            for f, v in vals.items():
+                getattr(c, f)[:count] = v[sort]
+            c.count = count
+        self._energy_start, self._energy_scale = float(state["energy_start"]), float(state["energy_scale"])
+        self._elastic = float(state["elastic"]) if self.rank == 0 else 0.0
+        self.max_overlap = float(state["max_overlap"])
+        self.warm_up()
+        self._primed = True
+        return self
+
     def gather(self) -> Particles | None:
         """All particles sorted by id on rank 0 (None elsewhere)."""
         t0 = time.perf_counter()
