@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import time
 from dataclasses import fields
-from pathlib import Path
 
 import h5py
 import numpy as np
 
 from ..particles import Particles
+from .hdf5 import atomic_h5
 
 # fault injection for the tests: seconds to hold a finished temporary file before renaming it, so a test
 # can kill the writer mid-write
@@ -48,34 +48,17 @@ def write_snapshot(path, sim, attrs: dict):
     p, state = sim.snapshot()
     if p is None:                       # not rank 0
         return
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as h:
-            g = h.create_group("particles")
-            for f in fields(Particles):
-                g.create_dataset(f.name, data=getattr(p, f.name))
-            g.create_dataset("contacts", data=contact_counts(state, p.n))
-            g.create_dataset("orientation_tensor", data=orientation_tensor(p).reshape(p.n, 9))
-            for key, value in state.items():
-                h.create_dataset(f"state/{key}", data=value)
-            for k, v in attrs.items():
-                h.attrs[k] = json.dumps(v)
-            h.flush()
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        pause = float(os.environ.get(_PAUSE_ENV) or 0.0)
-        if pause:
-            import time
-
-            time.sleep(pause)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    pause = float(os.environ.get(_PAUSE_ENV) or 0.0)
+    with atomic_h5(path, before_rename=(lambda: time.sleep(pause)) if pause else None) as h:
+        g = h.create_group("particles")
+        for f in fields(Particles):
+            g.create_dataset(f.name, data=getattr(p, f.name))
+        g.create_dataset("contacts", data=contact_counts(state, p.n))
+        g.create_dataset("orientation_tensor", data=orientation_tensor(p).reshape(p.n, 9))
+        for key, value in state.items():
+            h.create_dataset(f"state/{key}", data=value)
+        for k, v in attrs.items():
+            h.attrs[k] = json.dumps(v)
 
 
 def read_snapshot(path) -> tuple[Particles, dict, dict]:

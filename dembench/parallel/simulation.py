@@ -32,6 +32,19 @@ from .decomposition import BlockGrid, grid_dims
 from .pack import pack_state, unpack_state
 
 
+def _ordered(i, j, values: dict, pairs: bool):
+    """Contacts (rows i, j and their per-contact values) as the engine keeps them: for body pairs i < j (a
+    swapped contact's normal, tangential force and member pair turned round), sorted by (i, j)."""
+    if pairs:
+        flip = i > j
+        i, j = np.where(flip, j, i), np.where(flip, i, j)
+        values["normal"][flip] *= -1.0
+        values["ft"][flip] *= -1.0
+        values["sub"][flip] = (values["sub"][flip] % 64) * 64 + values["sub"][flip] // 64
+    sort = np.lexsort((j, i))
+    return i[sort], j[sort], {f: v[sort] for f, v in values.items()}
+
+
 class ParallelSimulation(Simulation):
     def __init__(self, scene, particles: Particles | None, comm, dims=None):
         from mpi4py import MPI
@@ -294,16 +307,10 @@ class ParallelSimulation(Simulation):
             fields_ = {f: np.concatenate([q[name][1][f] for q in parts]) for f in parts[0][name][1]}
             i = row_of[ids[:, 0]]
             j = row_of[ids[:, 1]] if name == "contacts" else ids[:, 1]
-            if name == "contacts":
-                flip = i > j
-                i, j = np.where(flip, j, i), np.where(flip, i, j)
-                fields_["normal"][flip] *= -1.0
-                fields_["ft"][flip] *= -1.0
-                fields_["sub"][flip] = (fields_["sub"][flip] % 64) * 64 + fields_["sub"][flip] // 64
-            sort = np.lexsort((j, i))
-            state[f"{name}/i"], state[f"{name}/j"] = i[sort], j[sort]
+            i, j, fields_ = _ordered(i, j, fields_, name == "contacts")
+            state[f"{name}/i"], state[f"{name}/j"] = i, j
             for f, v in fields_.items():
-                state[f"{name}/{f}"] = v[sort]
+                state[f"{name}/{f}"] = v
         return particles, state
 
     def restore(self, state: dict):
@@ -329,18 +336,11 @@ class ParallelSimulation(Simulation):
             keep = (i >= 0) & (j >= 0) & ((i < k) | ((j < k) if name == "contacts" else False))
             count = int(keep.sum())
             c.reserve(count)
-            ii, jj = i[keep], j[keep]
             vals = {f: state[f"{name}/{f}"][keep] for f in self.STATE_CONTACT_FIELDS if f not in ("i", "j")}
-            if name == "contacts":
-                flip = ii > jj
-                ii, jj = np.where(flip, jj, ii), np.where(flip, ii, jj)
-                vals["normal"][flip] *= -1.0
-                vals["ft"][flip] *= -1.0
-                vals["sub"][flip] = (vals["sub"][flip] % 64) * 64 + vals["sub"][flip] // 64
-            sort = np.lexsort((jj, ii))
-            c.i[:count], c.j[:count] = ii[sort], jj[sort]
+            ii, jj, vals = _ordered(i[keep], j[keep], vals, name == "contacts")
+            c.i[:count], c.j[:count] = ii, jj
             for f, v in vals.items():
-                getattr(c, f)[:count] = v[sort]
+                getattr(c, f)[:count] = v
             c.count = count
         self._energy_start, self._energy_scale = float(state["energy_start"]), float(state["energy_scale"])
         self._elastic = float(state["elastic"]) if self.rank == 0 else 0.0
