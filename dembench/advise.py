@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .notices import ellipsoid_spread
 from .particles import CLUMP, ELLIPSOID, POLY_ELLIPSOID, SPHERE, Particles
 
 TABLES = ("representation.csv", "resolver_accuracy.csv", "resolver_cost.csv", "timestep.csv", "impact.csv",
@@ -101,7 +102,7 @@ def grain(particles: Particles) -> dict:
     kinds = set(np.unique(particles.kind).tolist())
     ax = particles.axes[:, 0::2]
     ell = ax[particles.kind == ELLIPSOID]
-    spread = float((ell.max(axis=1) / ell.min(axis=1)).max()) - 1.0 if len(ell) else 0.0
+    spread = ellipsoid_spread(particles)
     ratios = tuple(np.mean(ell[:, 1:] / ell[:, :1], axis=0)) if len(ell) else (1.0, 1.0)
     k = int(np.argmin(ax.min(axis=1)))
     return {"kinds": kinds, "spread": spread, "ratios": ratios, "c": float(ax[k].min()), "mass": float(particles.mass[k]),
@@ -216,10 +217,17 @@ def choose_time_step(g: dict, resolver: str, tables: dict, tol: Tolerance) -> Ch
                   f"({abs(best['relative_energy_change']):.1g}) within {tol.energy:g} (results/timestep.csv, {probe})")
 
 
-def choose_search(rep: str, resolver: str, n: int, tables: dict) -> tuple[Choice, float]:
-    """(the search, its measured seconds per step scaled to n particles)."""
+def timing_shape(rep: str, kinds: set) -> str:
+    """The shape of paper_serial.csv whose timings stand for representation `rep` of bodies of `kinds`
+    (clumps have none of their own there: the ellipsoid's)."""
+    if rep == "sphere":
+        return "sphere"
+    return "poly-ellipsoid" if POLY_ELLIPSOID in kinds else "ellipsoid"
+
+
+def choose_search(shape: str, resolver: str, n: int, tables: dict) -> tuple[Choice, float]:
+    """(the search, its measured seconds per step scaled to n particles) for `shape` (timing_shape)."""
     serial = tables.get("paper_serial.csv")
-    shape = {"sphere": "sphere", "ellipsoid": "ellipsoid"}.get(rep, "ellipsoid" if rep.startswith("clump") else rep)
     if serial is None:
         return Choice("cells", "no timing table: the default"), math.nan
     d = serial[(serial["status"] == "ok") & (serial["shape"] == shape)]
@@ -247,7 +255,7 @@ def advise(scene, particles: Particles, tables: dict, tol: Tolerance, critical_d
     rep = choose_representation(g, tables, tol)
     resolver = choose_resolver(rep.value, g, tables, tol, overlap_scale(g, scene, e_star))
     frac = choose_time_step(g, resolver.value, tables, tol)
-    search, t_step = choose_search(rep.value, resolver.value, particles.n, tables)
+    search, t_step = choose_search(timing_shape(rep.value, g["kinds"]), resolver.value, particles.n, tables)
     notes = []
     if rep.value.startswith("clump"):
         ladder = tables["representation.csv"]

@@ -14,6 +14,12 @@ NEAR_SPHERE = 0.01        # ellipsoids whose axes all lie within this fraction o
 PAPER_QUANTUM = 1e-8      # m, the paper code's overlap quantum (shapes/yan2010.py)
 
 
+def ellipsoid_spread(particles: Particles) -> float:
+    """The largest a / c - 1 among the ellipsoids of `particles` (0 without ellipsoids)."""
+    ax = particles.axes[particles.kind == ELLIPSOID][:, 0::2]
+    return float((ax.max(axis=1) / ax.min(axis=1)).max()) - 1.0 if len(ax) else 0.0
+
+
 def near_sphere_notice(particles: Particles) -> str | None:
     """When every non-sphere of `particles` is an ellipsoid within NEAR_SPHERE of a sphere: spheres
     resolve ~50x cheaper per candidate pair (dembench check's resolution_ellipsoid_over_sphere) at a
@@ -21,11 +27,11 @@ def near_sphere_notice(particles: Particles) -> str | None:
     kinds = set(np.unique(particles.kind).tolist())
     if ELLIPSOID not in kinds or POLY_ELLIPSOID in kinds:
         return None
-    ax = particles.axes[particles.kind == ELLIPSOID][:, 0::2]
-    spread = float((ax.max(axis=1) / ax.min(axis=1)).max()) - 1.0
+    spread = ellipsoid_spread(particles)
     if spread >= NEAR_SPHERE:
         return None
-    return (f"notice: all {len(ax)} ellipsoids are within {100 * spread:.2g}% of spherical (largest axis ratio "
+    count = int(np.count_nonzero(particles.kind == ELLIPSOID))
+    return (f"notice: all {count} ellipsoids are within {100 * spread:.2g}% of spherical (largest axis ratio "
             f"{1 + spread:.4g}): as spheres (generate.shape = \"sphere\", the volume-equivalent radius) they "
             f"would resolve ~50x cheaper per pair, with surfaces off by at most {100 * spread:.2g}% of the radius")
 
@@ -34,7 +40,7 @@ def resolver_notices(sim) -> list[str]:
     """Notices for the resolver a simulation uses on its ellipsoids (`sim`: a built Simulation)."""
     p, name, out = sim.particles, sim.resolver.name, []
     ell = p.axes[p.kind == ELLIPSOID][:, 0::2]
-    if name.startswith("yan2010") and len(ell) and float((ell.max(axis=1) / ell.min(axis=1)).max()) > 1 + NEAR_SPHERE:
+    if name.startswith("yan2010") and ellipsoid_spread(p) > NEAR_SPHERE:
         out.append(f"notice: resolver = {name!r} takes the normal along the line between the two deepest points, "
                    "which is not the common normal of two ellipsoids: elastic impacts gained energy on 1:0.8:0.6 "
                    "ellipsoids and 1:1:0.1 disks (the energy guard stops them) and lost 22% on 1:0.1:0.1 needles "

@@ -62,6 +62,7 @@ def surface_quads(particles, nu: int = 12, nv: int = 7):
 def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
     """Particle-particle contacts of each body (n,), resolved at the snapshot's positions."""
     from .config import scene_from_dict
+    from .shapes.contacts import bodies_in_contact
     from .simulation import Simulation
 
     data = {"dt": 1e-9, "steps": 0, "allow_unstable": True,     # the placeholder body is never built:
@@ -71,9 +72,7 @@ def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
     sim = Simulation(scene_from_dict(data), particles.copy())
     sim.run(0)
     con = sim.contacts
-    n = particles.n
-    pairs = np.unique(np.stack([con.i[:con.count], con.j[:con.count]], axis=1), axis=0).reshape(-1, 2)
-    return (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).astype(float)
+    return bodies_in_contact(con.i[:con.count], con.j[:con.count], particles.n)
 
 
 def render(path, out, color_by: str = "contacts", max_particles: int = 3000, title: str | None = None):

@@ -40,9 +40,9 @@ from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.particles import CLUMP
 from dembench.quaternion import matrices
-from dembench.search import STRATEGIES
 from dembench.shapes import contact
 from dembench.shapes.clump import clump_template
+from dembench.shapes.contacts import bodies_in_contact
 from dembench.simulation import Simulation
 
 ELLIPSOID_AXES = SHAPE_AXES["ellipsoid"]
@@ -207,8 +207,7 @@ def solid_fraction(sim, samples=20000):
 def coordination(sim) -> float:
     """Bodies in contact per body: 2 x distinct touching body pairs / n (a clump's members count once)."""
     con = sim.contacts
-    pairs = {(int(a), int(b)) for a, b in zip(con.i[:con.count], con.j[:con.count])}
-    return 2.0 * len(pairs) / sim.particles.n
+    return float(bodies_in_contact(con.i[:con.count], con.j[:con.count], sim.particles.n).mean())
 
 
 def bed_part(out, n=500):

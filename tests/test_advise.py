@@ -2,7 +2,6 @@
 and the example scenes' different recommendations from the committed tables."""
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 from click.testing import CliRunner

@@ -8,7 +8,7 @@ import pytest
 from dembench.model.comm import ROW_BYTES, CommModel
 from dembench.model.compute import ComputeTable
 from dembench.model.halo import halo_rows, halo_volume, messages_per_step
-from dembench.model.predict import balanced_dims, best_dims, expected_max, measured_jitter, predict
+from dembench.model.predict import best_dims, expected_max, measured_jitter, predict
 
 
 def test_the_halo_of_a_box_split_in_two_is_one_slab_of_border_width_per_rank():
@@ -19,11 +19,9 @@ def test_the_halo_of_a_box_split_in_two_is_one_slab_of_border_width_per_rank():
     assert messages_per_step((2, 1, 1)) == 1.0 and messages_per_step((1, 1, 1)) == 0.0
 
 
-def test_an_interior_rank_grows_its_block_by_the_border_on_every_neighboured_side():
-    # 3 x 3 x 3 blocks of side 1: the middle rank's halo is the shell (1 + 2w)^3 - 1
+def test_ranks_grow_their_blocks_by_the_border_on_their_neighboured_sides_on_average():
     w = 0.1
-    assert halo_volume((3.0, 3.0, 3.0), (3, 3, 3), w, interior=True) == pytest.approx((1 + 2 * w) ** 3 - 1)
-    # averaged over ranks: along each axis of 3 blocks, 4 neighboured faces among the 3 ranks' 6
+    # 3 x 3 x 3 blocks of side 1: along each axis of 3 blocks, 4 neighboured faces among the 3 ranks' 6
     assert halo_volume((3.0, 3.0, 3.0), (3, 3, 3), w) == pytest.approx((1 + 4 / 3 * w) ** 3 - 1)
     assert messages_per_step((3, 3, 3)) == pytest.approx(3 * 4 / 3)
 
@@ -41,7 +39,7 @@ def test_compute_is_exact_at_the_measured_points_and_a_power_law_between_and_bey
     assert t(("s", "brute", "r"), 1000) == pytest.approx(1e-3)
     assert t(("s", "brute", "r"), 3000) == pytest.approx(1e-9 * 3000 ** 2)        # the n^2 law recovered
     assert t(("s", "brute", "r"), 1e5) == pytest.approx(1e-9 * 1e10)               # and extrapolated
-    assert t.exponent(("s", "cells", "r"), 3000) == pytest.approx(math.log10(5))   # the last segment's
+    assert t(("s", "cells", "r"), 3000) == pytest.approx(2e-3 * 3 ** math.log10(5))   # the segment's power law
     with pytest.raises(KeyError, match="no measured compute"):
         t(("x", "brute", "r"), 10)
 
@@ -53,11 +51,6 @@ def test_communication_is_latency_per_message_plus_bytes_over_bandwidth_and_log_
     assert c.reduction(1) == 0.0 and c.reduction(2) == pytest.approx(3e-6) and c.reduction(1024) == pytest.approx(3e-5)
     slow = CommModel.from_row({"latency": 2e-6, "bandwidth": 1e10, "allreduce": 3e-6, "halo_per_row": 2e-8})
     assert slow.halo(1000, 1) == pytest.approx(2e-6 + 1000 * 2e-8)      # packing dominates the wire's 1e-8
-
-
-def test_balanced_dims_factor_like_mpi():
-    assert balanced_dims(1) == (1, 1, 1) and balanced_dims(2) == (2, 1, 1) and balanced_dims(8) == (2, 2, 2)
-    assert balanced_dims(12) == (3, 2, 2) and np.prod(balanced_dims(1024)) == 1024
 
 
 def test_a_prediction_adds_the_halo_to_the_rank_load_and_shows_brute_superlinear():

@@ -21,6 +21,7 @@ import h5py
 import numpy as np
 
 from ..particles import Particles
+from ..shapes.contacts import bodies_in_contact
 from .hdf5 import atomic_h5
 
 # fault injection for the tests: seconds to hold a finished temporary file before renaming it, so a test
@@ -36,12 +37,6 @@ def orientation_tensor(p: Particles) -> np.ndarray:
     return np.einsum("nij,nj,nkj->nik", R, p.axes[:, 0::2], R)
 
 
-def contact_counts(state: dict, n: int) -> np.ndarray:
-    """(n,) bodies in contact with each body at the last force evaluation (from a state's contacts)."""
-    pairs = np.unique(np.stack([state["contacts/i"], state["contacts/j"]], axis=1), axis=0).reshape(-1, 2)
-    return (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).astype(float)
-
-
 def write_snapshot(path, sim, attrs: dict):
     """The run's particles and state to `path`, atomically (a collective under MPI: rank 0 writes the
     state gathered in id order)."""
@@ -53,7 +48,7 @@ def write_snapshot(path, sim, attrs: dict):
         g = h.create_group("particles")
         for f in fields(Particles):
             g.create_dataset(f.name, data=getattr(p, f.name))
-        g.create_dataset("contacts", data=contact_counts(state, p.n))
+        g.create_dataset("contacts", data=bodies_in_contact(state["contacts/i"], state["contacts/j"], p.n))
         g.create_dataset("orientation_tensor", data=orientation_tensor(p).reshape(p.n, 9))
         for key, value in state.items():
             h.create_dataset(f"state/{key}", data=value)

@@ -52,14 +52,6 @@ class ComputeTable:
                 + self(key + ("force",), own + 0.5 * halo) + self(key + ("integrate",), own)
                 + self(key + ("other",), own))
 
-    def exponent(self, key, cg: float) -> float:
-        """The local power d log t / d log CG at cg (the segment it falls in, or the nearest one)."""
-        c, t = self.points[key]
-        if len(c) < 2:
-            return 1.0
-        k = int(np.clip(np.searchsorted(c, cg) - 1, 0, len(c) - 2))
-        return math.log(t[k + 1] / t[k]) / math.log(c[k + 1] / c[k])
-
     def __call__(self, key, cg: float) -> float:
         """Seconds per step at `cg` particles per rank."""
         if key not in self.points:

@@ -60,22 +60,6 @@ def measured_jitter(rows, allreduce: float) -> float:
     return float(pd.Series(sigma).median())
 
 
-def balanced_dims(ranks: int) -> tuple[int, int, int]:
-    """MPI's balanced factorisation of `ranks` into a 3D grid (largest first), without MPI."""
-    dims = [1, 1, 1]
-    rest = ranks
-    f = 2
-    factors = []
-    while rest > 1:
-        while rest % f == 0:
-            factors.append(f)
-            rest //= f
-        f += 1
-    for f in sorted(factors, reverse=True):
-        dims[dims.index(min(dims))] *= f
-    return tuple(sorted(dims, reverse=True))
-
-
 def best_dims(ranks: int, sides, width: float):
     """The block grid (3,) per axis of the box with sides (3,) m that gives `ranks` ranks the least halo,
     among those whose blocks are no thinner than the border `width` m (the engine's one-hop halo; a user

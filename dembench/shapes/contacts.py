@@ -19,6 +19,13 @@ _FIELDS = {"i": ((), np.int64), "j": ((), np.int64), "sub": ((), np.int64), "dep
            "ft": ((3,), np.float64)}
 
 
+def bodies_in_contact(i: np.ndarray, j: np.ndarray, n: int) -> np.ndarray:
+    """(n,) float: how many other bodies touch each of n bodies, from contact rows i, j (a clump touching
+    another at several members counts it once)."""
+    pairs = np.unique(np.stack([i, j], axis=1), axis=0).reshape(-1, 2)
+    return (np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)).astype(float)
+
+
 class Contacts:
     def __init__(self, capacity: int = 256):
         self.count = 0
