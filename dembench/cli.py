@@ -16,18 +16,20 @@ def _err(msg: str, code: int):
 
 
 def _abort(comm, exc, code: int):
-    """Print the error once, from the rank it happened on, and end the whole job (no rank left waiting)."""
-    where = f"rank {comm.Get_rank()}: " if comm else ""
-    click.echo(f"dembench: {where}{exc}", err=True)
-    if comm:
-        sys.stderr.flush()
-        comm.Abort(code)
-    sys.exit(code)
+    """End the run on an error. Raised on every rank alike (`collective`): rank 0 says it and every rank
+    exits. Else print it from the rank it happened on and abort the whole job (no rank left waiting)."""
+    if comm is None or getattr(exc, "collective", False):
+        if comm is None or comm.Get_rank() == 0:
+            click.echo(f"dembench: {exc}", err=True)
+        sys.exit(code)
+    click.echo(f"dembench: rank {comm.Get_rank()}: {exc}", err=True)
+    sys.stderr.flush()
+    comm.Abort(code)
 
 
 def _int_list(ctx, param, value):
     try:
-        out = [int(v) for v in str(value).split(",") if v.strip()]
+        out = [int(v) for v in _split(ctx, param, str(value))]
     except ValueError:
         raise click.BadParameter(f"{value!r}: must be comma-separated integers, e.g. 50,150,500") from None
     if not out or any(v < 2 for v in out):
@@ -36,8 +38,14 @@ def _int_list(ctx, param, value):
 
 
 def _split(ctx, param, value):
-    """A comma-separated list as given (the spec validates it, with one-line errors)."""
-    return None if value is None else [v.strip() for v in value.split(",") if v.strip()]
+    """A comma-separated list as given (the spec validates it, with one-line errors); an empty item (50,,150
+    or a trailing comma) is refused."""
+    if value is None:
+        return None
+    items = [v.strip() for v in value.split(",")]
+    if not all(items):
+        raise click.BadParameter(f"{value!r}: an empty item in the comma-separated list (e.g. 50,150,500)")
+    return items
 
 
 def _split_ints(ctx, param, value):
@@ -100,7 +108,25 @@ class _Progress:
             click.echo(msg, err=True)
 
 
-@click.group()
+class _OneLineErrors(click.Group):
+    """click's group, with a usage error (a bad option or argument) told in one line on stderr, exit 2."""
+
+    def main(self, args=None, prog_name=None, **extra):
+        try:
+            code = super().main(args, prog_name, standalone_mode=False, **extra)
+        except click.ClickException as exc:
+            ctx = getattr(exc, "ctx", None)
+            where = ctx.command_path if ctx is not None else "dembench"
+            hint = f" (see {where} --help)" if isinstance(exc, click.UsageError) else ""
+            click.echo(f"{where}: {' '.join(exc.format_message().split())}{hint}", err=True)
+            sys.exit(exc.exit_code)
+        except click.exceptions.Abort:
+            click.echo("dembench: interrupted", err=True)
+            sys.exit(130)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+@click.group(cls=_OneLineErrors)
 @click.version_option(package_name="dembench")
 def main():
     """dembench: DEM neighbor-search benchmarks for spheres, ellipsoids and poly-ellipsoids."""
@@ -123,6 +149,8 @@ def run(scene, steps, search, output, every, restart):
     """Run a scene file (TOML) and print a summary."""
     from dataclasses import replace
 
+    import numpy as np
+
     from .config import scene_from_toml
     from .scene import build_particles
     from .parallel import world
@@ -135,16 +163,23 @@ def run(scene, steps, search, output, every, restart):
         sc = scene_from_toml(scene)             # every rank reads it: a bad file fails on all alike
         if search:
             sc = replace(sc, search=search)
+        if output:
+            _check_writable(output, "--output")
     except SceneError as exc:
         _err(str(exc), 2) if rank == 0 else sys.exit(2)
     state = None
     if restart:
-        from .io.snapshot import read_snapshot
+        from .io.hdf5 import SnapshotError
+        from .io.snapshot import check_continues, read_snapshot
+        from .particles import CLUMP
 
         try:
-            particles, state, _ = read_snapshot(restart)        # every rank reads it
-        except (OSError, ValueError, KeyError) as exc:
-            _err(f"--restart {restart}: {exc}", 2) if rank == 0 else sys.exit(2)
+            particles, state, attrs = read_snapshot(restart)        # every rank reads it
+            built = build_particles(sc)
+            members = int(built.members.max()) if np.any(built.kind == CLUMP) else 1
+            check_continues(restart, particles, state, attrs, sc, built, members)
+        except (SnapshotError, SceneError) as exc:
+            _err(str(exc), 2) if rank == 0 else sys.exit(2)
     total = (sc.steps - int(state["step"]) if state is not None else sc.steps) if steps is None else steps
     total = max(total, 0)
     between = every or max(total, 1)
@@ -183,7 +218,7 @@ def run(scene, steps, search, output, every, restart):
     if rank != 0:
         return
     steps_per_s = 1.0 / s["t_step"] if s["t_step"] > 0 else float("inf")
-    ranks = f", {comm.Get_size()} ranks (rank 0's times)" if comm else ""
+    ranks = f", {comm.Get_size()} ranks (the slowest rank's times)" if comm else ""
     click.echo(f"scene        {sc.name}: {n} particles, {s['steps']} steps of {sc.dt:.3g} s "
                f"(critical {sim.critical.dt:.3g} s), search {sc.search}{ranks}")
     click.echo(f"speed        {steps_per_s:.1f} steps/s, {s['t_step'] / max(n, 1) * 1e6:.3f} "
@@ -196,6 +231,8 @@ def run(scene, steps, search, output, every, restart):
     click.echo(f"contacts     {s['contacts']:.1f} particle-particle and {s['wall_contacts']:.1f} wall per step "
                f"(candidate pairs {s['pairs']:.1f})")
     click.echo(f"energy       kinetic {s['kinetic']:.4g} J; max overlap {s['max_overlap']:.3g} of the smaller radius")
+    click.echo(f"resolution   {s['fallbacks']} pairs resolved by the fallback method, {s['dropped']} unresolved "
+               "(dropped)" + (": contacts were missed" if s["dropped"] else ""))
     if output:
         click.echo(f"output       {written} writes of the state to {output}")
 
@@ -248,8 +285,11 @@ def _add_to_series(latest: Path, step: int):
               help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "
                    "atomically and points already in it are skipped")
 @click.option("--force", is_flag=True, help="remeasure points already in the CSV")
+@click.option("--timeout", type=click.FloatRange(min=0.0, min_open=True), default=None,
+              help="wall-clock seconds a point may run before it is killed and stored as failed [default: the "
+                   "spec's, or 3600]")
 def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
-          force):
+          force, timeout):
     """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
     point; write sweep rows. Under mpiexec, rank 0 drives the sweep and the other ranks sleep until it
     ends (each point is still a job of its own, with its own ranks)."""
@@ -261,7 +301,7 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
         return
     try:
         _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment,
-               out, force)
+               out, force, timeout)
     except SystemExit as exc:
         if comm is not None and exc.code:
             sys.stderr.flush()
@@ -276,7 +316,7 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
 
 
 def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
-           force):
+           force, timeout):
     from .bench.runner import summarize
     from .bench.runner import sweep as run_sweep
     from .bench.spec import spec_from_dict
@@ -292,7 +332,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
         data.pop("n", None)
     flags = {"shapes": shapes, "cg": cgs, "n": ns, "ranks": ranks, "search": searches, "resolver": resolvers,
              "warmup": warmup,
-             "repeats": repeats, "seed": seed, "name": experiment, "out": out}
+             "repeats": repeats, "seed": seed, "name": experiment, "out": out, "timeout": timeout}
     data = {**data, **{k: v for k, v in flags.items() if v is not None}}
     if steps is not None:
         data["steps"] = steps
@@ -303,6 +343,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
         spec = spec_from_dict(data, name=default_name)
     except SceneError as exc:
         _err(str(exc), 2)
+    _check_writable(spec.out, "--out" if out else "out")
     points = spec.points()
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}", err=True)
     with _Progress(len(points), f"sweep {spec.name}", echo_updates=False) as bar:
@@ -315,9 +356,22 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
         if len(ok):
             click.echo(summarize(ok).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         failed = rows[rows["status"] == "failed"]
-        for _, r in failed.drop_duplicates(["shape", "cg", "search", "resolver"]).iterrows():
-            click.echo(f"failed: {r['shape']} cg={r['cg']} {r['search']} {r['resolver']}: {r['reason']}", err=True)
+        for _, r in failed.drop_duplicates(["shape", "cg", "search", "resolver", "ranks"]).iterrows():
+            click.echo(f"failed: {r['shape']} cg={r['cg']} ranks={r['ranks']} {r['search']} {r['resolver']}: "
+                       f"{r['reason']}", err=True)
+        if len(failed):
+            _err(f"{len(failed)} of {len(rows)} repeats failed (stored as failed in {spec.out}; a rerun of the "
+                 "same command tries them again)", 1)
     click.echo(f"rows in {spec.out}", err=True)
+
+
+def _check_writable(path, what: str):
+    """Refuse, before any work, an output that cannot be written (a probe file is created beside it)."""
+    from .io.atomic import probe_writable
+
+    why = probe_writable(path)
+    if why:
+        _err(f"{what} {path}: cannot be written ({why})", 2)
 
 
 def _latest_sweep_csv(number: int) -> Path | None:

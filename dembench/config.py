@@ -76,6 +76,8 @@ class Scene:
     paper_thresholds: bool = False   # yan2010 with the paper code's absolute tolerances and overlap quantum
     allow_unstable: bool = False     # run even when dt is above the critical time step
     max_overlap: float = 0.05        # stop when an overlap exceeds this fraction of the smaller radius
+    max_travel: float = 0.1          # stop when a body moves more than this fraction of its smallest radius
+                                     # in one step (faster bodies can pass through each other unseen)
     local_damping: float = 0.0       # Cundall local damping coefficient, for quasi-static preparation only
     name: str = "scene"
 
@@ -285,8 +287,6 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
         raise SceneError(f"particle = {plist!r}: must be an array of tables ([[particle]])")
     particles = tuple(_particle(p, k) for k, p in enumerate(plist))
     generate = _generate(t.raw("generate"), box) if t.has("generate") else None
-    if not particles and (generate is None or generate.count == 0):
-        raise SceneError("scene: no particles (give [[particle]] tables or a [generate] table with count > 0)")
     scene = Scene(
         dt=t.number("dt", None, lo=0.0, lo_open=True),
         steps=t.number("steps", 0, lo=0, integer=True),
@@ -302,25 +302,81 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
         generate=generate,
         allow_unstable=t.boolean("allow_unstable", False),
         max_overlap=t.number("max_overlap", 0.05, lo=0.0, hi=1.0, lo_open=True),
+        max_travel=t.number("max_travel", 0.1, lo=0.0, hi=1.0, lo_open=True),
         local_damping=t.number("local_damping", 0.0, lo=0.0, hi=1.0, hi_open=True),
         name=str(name),
     )
-    t.finish(allowed_tables=("box", "particle", "generate", "material"))
+    t.finish(allowed_tables=("box", "particle", "generate", "material"))   # first: a typo'd [generat] is named
+    if not particles and (generate is None or generate.count == 0):
+        raise SceneError("scene: no particles (give [[particle]] tables or a [generate] table with count > 0)")
     if box is not None:
         for k, p in enumerate(particles):
             if not all(box.lo[d] <= p.position[d] <= box.hi[d] for d in range(3)):
                 raise SceneError(f"particle[{k}].position = {list(p.position)}: outside the box "
                                  f"{list(box.lo)} .. {list(box.hi)}")
+        if generate is not None:
+            for key, corner in (("lo", generate.lo), ("hi", generate.hi)):
+                if corner is not None and not all(box.lo[d] <= corner[d] <= box.hi[d] for d in range(3)):
+                    raise SceneError(f"generate.{key} = {list(corner)}: outside the box {list(box.lo)} .. "
+                                     f"{list(box.hi)} (the region the lattice fills must lie inside it)")
+    _check_memory(scene)
     return scene
 
 
+# The engine's arrays per body (state, frames, contacts, history, search): the 20,000-body points of
+# results/parallel_strong.csv peak at 264-283 MB, of which ~200 MB are the interpreter and the JIT.
+BYTES_PER_BODY = 4096
+
+
+def _check_memory(scene: Scene):
+    """Refuse up front a scene whose arrays cannot fit in this machine's memory (the estimate in the message)."""
+    n = len(scene.particles) + (scene.generate.count if scene.generate is not None else 0)
+    need = n * BYTES_PER_BODY * max(scene.generate.members if scene.generate is not None else 1, 1)
+    have = physical_memory()
+    if have and need > have:
+        raise SceneError(f"generate.count = {n}: needs about {need / 2 ** 30:.3g} GiB ({BYTES_PER_BODY} bytes per "
+                         f"body), more than this machine's {have / 2 ** 30:.3g} GiB of memory")
+
+
+def physical_memory() -> int:
+    """Bytes of physical memory (0 where unknown)."""
+    import os
+
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 0
+
+
+MAX_TOML_BYTES = 16 * 2 ** 20      # a scene or spec larger than this is not one (and /dev/zero never ends)
+
+
 def load_toml(path) -> dict:
+    """The TOML file's content; SceneError (one line) when it is missing, unreadable, larger than
+    MAX_TOML_BYTES, not UTF-8 or UTF-16 text (a BOM tells UTF-16), or not valid TOML."""
     path = Path(path)
     try:
         with open(path, "rb") as fh:
-            return tomllib.load(fh)
+            raw = fh.read(MAX_TOML_BYTES + 1)
     except FileNotFoundError:
         raise SceneError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise SceneError(f"{path}: is a directory, not a TOML file") from None
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if len(raw) > MAX_TOML_BYTES:
+        raise SceneError(f"{path}: larger than {MAX_TOML_BYTES // 2 ** 20} MiB: not a scene or spec file")
+    try:
+        if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+            text = raw.decode("utf-16")
+        else:
+            text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text file (allowed: TOML in UTF-8 or UTF-16)") from None
+    if "\x00" in text:
+        raise SceneError(f"{path}: not a text file (it holds NUL bytes; allowed: TOML in UTF-8 or UTF-16)")
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: not valid TOML ({exc})") from None
 

@@ -34,6 +34,7 @@ import numpy as np
 import pandas as pd
 
 from . import paper
+from .io.atomic import atomic_write_bytes
 
 SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
 COLOR = {"sphere": "#1f77b4", "ellipsoid": "#d62728", "poly-ellipsoid": "#2ca02c"}
@@ -764,7 +765,7 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
                 continue
             fig = draw(*[read_rows(p) if p.exists() else None for p, _ in paths])
             path = out / f"{name}.png"
-            _atomic_write_bytes(path, png_bytes(fig))
+            atomic_write_bytes(path, png_bytes(fig))
             written.append(path)
             if log:
                 log(f"{name}: {path}")
@@ -776,19 +777,3 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
         if log:
             log(f"{snap.name}: {path}")
     return written
-
-
-def _atomic_write_bytes(path: Path, data: bytes):
-    import os
-    import tempfile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -83,7 +83,8 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from .figures import RC, _atomic_write_bytes, png_bytes
+    from .figures import RC, png_bytes
+    from .io.atomic import atomic_write_bytes
     from .io.hdf5 import read_particles
     from .particles import KIND_NAMES
 
@@ -131,5 +132,5 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
         shown_note = f" (top {shown.n:,} shown)" if shown.n < particles.n else ""
         ax.set_title(title or f"{Path(path).stem}: {particles.n:,} particles ({kinds}){shown_note}", fontsize=9)
         data = png_bytes(fig)
-    _atomic_write_bytes(Path(out), data)
+    atomic_write_bytes(Path(out), data)
     return Path(out)

@@ -46,6 +46,17 @@ def clump_key(particles: Particles):
                          "clumps with spheres only")
     return keys.pop()
 
+def scene_resolver(scene: Scene, kinds: set):
+    """The RESOLVERS entry the scene's bodies (their `kinds`) are resolved with; SceneError when the scene
+    names one that cannot resolve them."""
+    resolver = RESOLVERS[scene.resolver or default_resolver(kinds)]
+    if not kinds <= set(resolver.kinds):
+        shapes = ", ".join(KIND_NAMES[k] for k in sorted(kinds - set(resolver.kinds)))
+        raise SceneError(f"resolver = {resolver.name!r}: cannot resolve {shapes} (allowed for this scene: "
+                         f"{', '.join(n for n, r in RESOLVERS.items() if kinds <= set(r.kinds))})")
+    return resolver
+
+
 PHASES = ("neighbor", "resolution", "force", "integrate")
 # MPI communication, timed apart from the phases: halo refresh and exchange, migration (with the relayout's
 # buffers), the step's one reduction (largest displacement and the finite check; the wait for the slowest
@@ -62,10 +73,11 @@ ENERGY_GAIN_FRACTION = 0.01
 
 
 class InstabilityError(RuntimeError):
-    """The run went unstable: `step`, `particle` (global id) and `reason` say where and why."""
+    """The run went unstable: `step`, `particle` (global id) and `reason` say where and why. `collective`:
+    raised on every rank of an MPI run alike (so no rank is left waiting)."""
 
-    def __init__(self, step: int, particle, reason: str):
-        self.step, self.particle, self.reason = step, particle, reason
+    def __init__(self, step: int, particle, reason: str, collective: bool = False):
+        self.step, self.particle, self.reason, self.collective = step, particle, reason, collective
         super().__init__(f"unstable at step {step}, particle {particle}: {reason}")
 
 
@@ -74,9 +86,10 @@ class Simulation:
 
     timers, cpu_timers: wall and process-CPU seconds per phase over all steps run (JIT is never included);
     wall_time / cpu_time: seconds of whole steps (phases plus the driver between them).
-    counters: totals over the steps run of candidate pairs, contacts, wall contacts, and pairs the
-    support resolver handed to yan2010 because no Newton start converged (fallbacks), and search
-    structure builds (search_builds: every step, except where a verlet list was reused).
+    counters: totals over the steps run of candidate pairs, contacts, wall contacts, pairs resolved by
+    the other method because the resolver's own failed (fallbacks), pairs no method resolved, left out of
+    the contacts (dropped; shapes/resolve.py), and search structure builds (search_builds: every step,
+    except where a verlet list was reused).
     """
 
     def __init__(self, scene: Scene, particles: Particles, comm=None, clumps=False):
@@ -88,11 +101,7 @@ class Simulation:
         key = clump_key(particles) if clumps is False else clumps
         self.clump = clump_template(*key) if key else None
         self.members = self.clump.k if self.clump else 1     # contact slots per body and wall
-        self.resolver = RESOLVERS[scene.resolver or default_resolver(kinds)]
-        if not kinds <= set(self.resolver.kinds):
-            shapes = ", ".join(KIND_NAMES[k] for k in sorted(kinds - set(self.resolver.kinds)))
-            raise SceneError(f"resolver = {self.resolver.name!r}: cannot resolve {shapes} (allowed for this "
-                             f"scene: {', '.join(n for n, r in RESOLVERS.items() if kinds <= set(r.kinds))})")
+        self.resolver = scene_resolver(scene, kinds)
         self.spheres_only = kinds <= {0}
         # per-body frames of non-spheres, refilled every step (R, A, Q, M: (n,3,3); o: (n,3))
         m = 0 if self.spheres_only else particles.n
@@ -120,11 +129,12 @@ class Simulation:
         self.comm_timers = dict.fromkeys(COMM_PHASES, 0.0)
         self.cpu_time = 0.0
         self.counters = {"steps": 0, "pairs": 0, "contacts": 0, "wall_contacts": 0, "fallbacks": 0,
-                         "search_builds": 0}
+                         "dropped": 0, "search_builds": 0}
         self.max_overlap = 0.0        # largest overlap / smaller radius seen
         self._elastic = 0.0
         self._primed = False
         self._warm = False
+        self._smallest = self._smallest_radii()     # (n,) m, the travel guard's yardstick per row
         self.critical = self._critical_step()
         if scene.dt > self.critical.dt and not scene.allow_unstable:
             c = self.critical
@@ -147,9 +157,10 @@ class Simulation:
     @classmethod
     def from_scene(cls, scene: Scene, comm=None) -> "Simulation":
         if comm is not None and comm.Get_size() > 1:
-            from .parallel.simulation import ParallelSimulation
+            from .parallel.simulation import ParallelSimulation, collectively
 
-            return ParallelSimulation(scene, build_particles(scene) if comm.Get_rank() == 0 else None, comm)
+            particles = collectively(comm, lambda: build_particles(scene))    # rank 0 builds them
+            return ParallelSimulation(scene, particles, comm)
         return cls(scene, build_particles(scene), comm=comm)
 
     def _critical_step(self):
@@ -207,10 +218,11 @@ class Simulation:
             con.reserve(pairs.shape[0])
             body_frames_into(p.q, p.axes, R, A, Q)
             shape_frames_into(p.x, R, p.shape_q, p.shape_offset, M, o)
-            con.count, fallbacks = resolve_pairs(
+            con.count, fallbacks, dropped = resolve_pairs(
                 p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
                 prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
             self.counters["fallbacks"] += fallbacks
+            self.counters["dropped"] += dropped
         follows = self._walls_follow_search
         if follows and self.wall_list.skin is None:
             self.wall_list.skin = self.search.skin
@@ -278,10 +290,27 @@ class Simulation:
         else:
             a = p.id[self.wall_contacts.i[wworst_c]]
             what, ratio = f"wall {self.walls.names[self.wall_contacts.j[wworst_c]]}", wworst
-        raise InstabilityError(self.step_count, int(a),
-                               f"overlap {ratio:.3g} of the smaller radius in {what} exceeds max_overlap = "
-                               f"{limit:g}: time step {self.scene.dt:.3g} s too large for the impact speeds "
-                               f"(critical {self.critical.dt:.3g} s) or particles placed overlapping")
+        if self.step_count == 0:
+            why = ("the bodies are placed overlapping at the start: move them apart (a [[particle]] position, "
+                   "or the [generate] region's distance from the walls)")
+        else:
+            why = (f"time step {self.scene.dt:.3g} s too large for the impact speeds (critical "
+                   f"{self.critical.dt:.3g} s)")
+        self._fail(self.step_count, int(a), f"overlap {ratio:.3g} of the smaller radius in {what} exceeds "
+                                            f"max_overlap = {limit:g}: {why}")
+
+    def _check_travel(self, travel: float, row: int):
+        """Stop when a body moved more than scene.max_travel of its smallest radius in the last drift:
+        a faster body can pass through another between two steps without ever touching it."""
+        if travel > self.scene.max_travel:
+            self._fail(self.step_count, int(self.particles.id[row]),
+                       f"moved {travel:.3g} of its smallest radius in one step (max_travel = "
+                       f"{self.scene.max_travel:g}): bodies this fast can pass through each other unseen; "
+                       f"reduce dt = {self.scene.dt:.3g} s (critical {self.critical.dt:.3g} s) or the speeds")
+
+    def _fail(self, step: int, particle: int, reason: str):
+        """A guard tripped: stop the run (under MPI the fault is raised on every rank together)."""
+        raise InstabilityError(step, particle, reason)
 
     def _prime(self):
         """Forces at the initial state (the first half-kick needs them); not timed."""
@@ -296,23 +325,25 @@ class Simulation:
         """J: kinetic + elastic energy now plus the gravity drop of all mass across the box (its largest
         side), the scale against which the energy check measures a gain."""
         e = self.energy()
-        p = self.particles
         g = float(np.linalg.norm(self.g))
+        mass = self._sum_over_ranks((float(self.particles.mass[:self.n_owned].sum()),))[0]
         if self.scene.box is not None:
             drop = float(np.max(np.asarray(self.scene.box.hi) - np.asarray(self.scene.box.lo)))
-        else:
-            drop = float(np.ptp(p.x, axis=0).max() if p.n else 0.0) + 1.0
-        return e["kinetic"] + e["elastic"] + float(p.mass.sum()) * g * drop + 1e-300
+        else:                       # no box: the bodies' extent and a metre below it
+            lo, hi = self._bounds_over_ranks()
+            drop = (float(np.max(hi - lo)) if np.all(hi >= lo) else 0.0) + 1.0
+        return e["kinetic"] + e["elastic"] + mass * g * drop + 1e-300
 
     def _step(self):
         p, dt = self.particles, self.scene.dt
         t0, c0 = time.perf_counter(), time.process_time()
-        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt,
-                         self.n_owned, self.scene.local_damping)
+        bad, travel, row = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g,
+                                      0.5 * dt, dt, self.n_owned, self.scene.local_damping, p.r_bound, self._smallest)
         t1, c1 = time.perf_counter(), time.process_time()
         self.step_count += 1
         self.time += dt
         self._stop_if_not_finite(bad)
+        self._check_travel(travel, row)
         reset = self._exchange()                # times itself into comm_timers
         self._contacts_and_forces(reset=reset)
         t3, c3 = time.perf_counter(), time.process_time()
@@ -336,8 +367,8 @@ class Simulation:
     def _stop_if_not_finite(self, bad: int):
         """Stop when the motion update left row `bad` (>= 0) with a non-finite state."""
         if bad >= 0:
-            raise InstabilityError(self.step_count, int(self.particles.id[bad]),
-                                   "position or orientation is not finite (NaN or inf)")
+            self._fail(self.step_count, int(self.particles.id[bad]), "position or orientation is not finite "
+                       "(NaN or inf)")
 
     def _exchange(self) -> bool:
         """Between the motion update and the forces: halo and migration under MPI (see parallel/);
@@ -348,14 +379,14 @@ class Simulation:
         total = self.energy()["total"]
         gain = total - self._energy_start
         if not math.isfinite(total) or gain > ENERGY_GAIN_FRACTION * self._energy_scale:
-            p = self.particles
-            ke = 0.5 * p.mass * (p.v ** 2).sum(axis=1)
-            k = int(np.nanargmax(np.where(np.isfinite(ke), ke, np.inf)))
-            raise InstabilityError(self.step_count, int(p.id[k]),
-                                   f"energy grew by {gain:.3g} J, {gain / self._energy_scale:.2g} of the run's "
-                                   f"energy scale {self._energy_scale:.3g} J, with no energy source (spurious "
-                                   f"energy: from the contact geometry, or dt = {self.scene.dt:.3g} s against "
-                                   f"the critical {self.critical.dt:.3g} s)")
+            p, n = self.particles, self.n_owned
+            ke = 0.5 * p.mass[:n] * (p.v[:n] ** 2).sum(axis=1)
+            k = int(np.nanargmax(np.where(np.isfinite(ke), ke, np.inf))) if n else -1
+            _, fastest = self._largest_over_ranks(float(ke[k]) if n else -np.inf, int(p.id[k]) if n else -1)
+            self._fail(self.step_count, fastest,
+                       f"energy grew by {gain:.3g} J, {gain / self._energy_scale:.2g} of the run's energy scale "
+                       f"{self._energy_scale:.3g} J, with no energy source (spurious energy: from the contact "
+                       f"geometry, or dt = {self.scene.dt:.3g} s against the critical {self.critical.dt:.3g} s)")
 
     def warm_up(self):
         """Compile every kernel the step uses by stepping a throwaway run of a few of the particles (one of
@@ -464,20 +495,34 @@ class Simulation:
         """Sums over all ranks of the given floats (serially: the values)."""
         return values
 
+    def _largest_over_ranks(self, value: float, particle: int):
+        """(value, particle) of the rank with the largest value (serially: as given)."""
+        return value, particle
+
+    def _bounds_over_ranks(self):
+        """(lo, hi) (3,) m: the bounding box of all own particles' centres (inf, -inf when there are none)."""
+        x = self.particles.x[:self.n_owned]
+        return (x.min(axis=0), x.max(axis=0)) if len(x) else (np.full(3, np.inf), np.full(3, -np.inf))
+
     def gather(self) -> Particles:
         """All particles sorted by id (serial: a sorted copy of `particles`)."""
         return self.particles.sorted_by_id()
 
     def summary(self) -> dict:
-        """Per-step means of phase times and counts over the steps run so far."""
+        """Per-step means over the steps run so far: phase times t_<phase> and cpu_<phase> (s), t_step,
+        t_comm (the steps' communication); candidate pairs, contacts and wall contacts per step; totals of
+        fallbacks and dropped pairs; kinetic energy (J), the largest overlap seen, the body count n. Under
+        MPI the system's (parallel/simulation.py): times the slowest rank's, counts summed over ranks."""
         s = max(self.counters["steps"], 1)
         e = self.energy()
+        c = self.counters
         out = {f"t_{k}": v / s for k, v in self.timers.items()}
         out.update({f"cpu_{k}": v / s for k, v in self.cpu_timers.items()})
         out.update({f"t_{k}": v / s for k, v in self.comm_timers.items()})
-        out.update(steps=self.counters["steps"], t_step=self.wall_time / s,
-                   cpu_step=self.cpu_time / s, pairs=self.counters["pairs"] / s,
-                   contacts=self.counters["contacts"] / s, wall_contacts=self.counters["wall_contacts"] / s,
-                   fallbacks=self.counters["fallbacks"], search_builds=self.counters["search_builds"] / s,
-                   kinetic=e["kinetic"], max_overlap=self.max_overlap, n=self.particles.n)
+        out.update(steps=c["steps"], t_step=self.wall_time / s, cpu_step=self.cpu_time / s,
+                   t_comm=self.comm_time / s, pairs=c["pairs"] / s, contacts=c["contacts"] / s,
+                   wall_contacts=c["wall_contacts"] / s, fallbacks=c["fallbacks"], dropped=c["dropped"],
+                   search_builds=c["search_builds"] / s, kinetic=e["kinetic"], max_overlap=self.max_overlap,
+                   n=self.n_owned)
+        out.update(t_step_mean=out["t_step"], t_comm_mean=out["t_comm"])
         return out

@@ -85,9 +85,9 @@ def main():
                                  src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j, cur.depth,
                                  cur.normal, cur.point, cur.radius)[0]
 
-        prev.count, _ = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS["support"].code,
+        prev.count = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS["support"].code,
                                    False, cur.i, cur.j, cur.normal, 0, prev.i, prev.j, prev.depth, prev.normal,
-                                   prev.point, prev.radius)
+                                   prev.point, prev.radius)[0]
         for name, warm in (("yan2010", False), ("support", True), ("support", False)):
             t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
             rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",

@@ -117,7 +117,7 @@ def test_store_append_is_atomic(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         append_rows(out, [{"a": 3, "b": 4}], ["a", "b"])
     assert out.read_bytes() == before
-    assert [p.name for p in tmp_path.iterdir()] == ["r.csv"], "temporary file left behind"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".r.csv.lock", "r.csv"], "temporary file left behind"
     monkeypatch.undo()
     append_rows(out, [{"a": 3, "b": 4}], ["a", "b"])
     assert pd.read_csv(out).a.tolist() == [1, 3]
@@ -161,7 +161,7 @@ def test_cli_sweep_writes_rows(cache, tmp_path):
     spec.write_text('shapes = ["sphere"]\ncg = [50]\nrepeat = 3\n')
     res = CliRunner().invoke(main, ["sweep", "--spec", str(spec)])
     assert res.output.strip() == "dembench: repeat: unknown key (allowed: cg, name, out, ranks, repeats, " \
-                                 "resolver, search, seed, shapes, steps, warmup)"
+                                 "resolver, search, seed, shapes, steps, timeout, warmup)"
 
 
 def test_spec_points_for_weak_and_strong_scaling():

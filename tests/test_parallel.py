@@ -113,8 +113,8 @@ position = [0.019, 0.002, 0.002]
         proc.send_signal(signal.SIGTERM)
         proc.wait(10)
         raise AssertionError("the job hung after one rank failed")
-    assert proc.returncode != 0
-    assert out.count("dembench: rank") == 1 and "overlap" in out, out[-2000:]
+    assert proc.returncode == 3, out[-2000:]       # the guard is collective: every rank stops, none aborts
+    assert out.count("dembench:") == 1 and "overlap" in out and "Abort" not in out, out[-2000:]
 
 
 @pytest.mark.slow

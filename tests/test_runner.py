@@ -82,4 +82,11 @@ def test_a_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path, cache):
     bad = rows.iloc[0]
     assert bad.cg == 41 and "sphere-n41-seed1" in bad.reason and "delete it" in bad.reason, bad.reason
     assert len(read_rows(spec.out)) == 2
-    assert len(sweep(spec)) == 0          # failed points are not retried unless forced
+    again = sweep(spec)                   # a rerun retries the failed point only
+    assert list(again.cg) == [41] and list(again.status) == ["failed"]
+    (beds / f"sphere-n41-seed1-p{BED_PROTOCOL}.h5").unlink()     # the fault mended, the next rerun measures it
+    mended = sweep(spec)
+    assert list(mended.cg) == [41] and list(mended.status) == ["ok"]
+    stored = read_rows(spec.out)
+    assert len(stored) == 2 and set(stored.status) == {"ok"}
+    assert len(sweep(spec)) == 0          # nothing left to do

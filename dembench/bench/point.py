@@ -2,27 +2,55 @@
 
 The JSON holds the spec, the point and the repeat indices to measure. Prints `ROW <json row>` on stdout
 per repeat as it finishes and logs on stderr; on failure prints `FAIL: <reason>` on stderr and exits 1.
+Under mpiexec a failure on any rank aborts the whole job (no rank is left waiting in a collective), and
+every rank exits when the sweep that started it is gone (runner.PARENT_ENV).
 """
 from __future__ import annotations
 
 import json
+import os
 import sys
+import threading
+import time
+
+
+def _watch_parent(pid: int, every: float = 0.5):
+    """Exit this process (at once, from a daemon thread) when process `pid` no longer exists."""
+    def watch():
+        while True:
+            time.sleep(every)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os._exit(137)
+            except PermissionError:
+                pass
+
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def main(argv: list[str]) -> int:
-    from .runner import point_rows
+    from ..parallel import world
+    from .runner import PARENT_ENV, point_rows
     from .spec import Point, Spec
 
+    if os.environ.get(PARENT_ENV):
+        _watch_parent(int(os.environ[PARENT_ENV]))
     payload = json.loads(argv[0])
     spec_fields = {k: (tuple(v) if isinstance(v, list) else v) for k, v in payload["spec"].items()}
     spec, point = Spec(**spec_fields), Point(**payload["point"])
+    comm = world()
     try:
         for row in point_rows(spec, point, payload["repeats"], log=lambda m: print(m, file=sys.stderr)):
             print("ROW " + json.dumps(row), flush=True)
     except KeyboardInterrupt:
         return 130
     except Exception as exc:        # noqa: BLE001 - any failure of the point is recorded, not raised
-        print(f"FAIL: {type(exc).__name__}: {' '.join(str(exc).split())}", file=sys.stderr, flush=True)
+        where = f"rank {comm.Get_rank()}: " if comm is not None else ""
+        print(f"FAIL: {where}{type(exc).__name__}: {' '.join(str(exc).split())}", file=sys.stderr, flush=True)
+        if comm is not None:
+            sys.stdout.flush()
+            comm.Abort(1)
         return 1
     return 0
 

@@ -5,16 +5,22 @@ A point (shape, cg, search, resolver, ranks) runs in a fresh Python process (`py
 dembench.bench.point`), so one point's JIT state, memory and caches never leak into another's; the
 child loads (or deposits) the settled bed, warms up (JIT compilation and `warmup` steps never timed), then
 times `steps` steps per repeat and prints one JSON row per repeat; the parent appends each row to the
-CSV as it arrives. A rerun skips the repeats already stored (finished or failed) and runs the rest;
-`force` remeasures everything, each new row replacing its old one only when it is written. A point that fails (a bed that will not settle, an unstable run, a crash)
-is stored as failed with the reason and the sweep goes on. Interrupted (SIGINT), the parent stops its
-child and leaves the CSV with whole rows only.
+CSV as it arrives (under the CSV's lock: two sweeps may share one file). A rerun skips the repeats
+already measured and retries those stored as failed; `force` remeasures everything, each new row
+replacing its old one only when it is written. A point that fails (a bed that will not settle, an
+unstable run, a crash, or its wall-clock limit `spec.timeout` passed: its whole process group is killed)
+is stored as failed with the reason and the sweep goes on. Interrupted (SIGINT), or killed, the parent
+takes its child with it (the child is killed with its parent: PR_SET_PDEATHSIG, and every rank of an
+MPI point watches the sweep's process) and leaves the CSV with whole rows only.
 """
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -22,7 +28,7 @@ import pandas as pd
 
 from ..config import scene_from_dict
 from ..io.meta import machine, metadata
-from ..io.store import append_rows, atomic_write_text, read_rows
+from ..io.store import append_rows, read_rows, update_rows
 from ..parallel import job_free_environment
 from ..simulation import Simulation
 from .scaling import with_scaling
@@ -44,7 +50,10 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
            # against the same point on one rank
            "scaling", "halo_mean", "speedup", "efficiency", "overhead_pct",
            # t_comm's parts (max over ranks): halo refresh and exchange, migration, displacement reduction
-           "t_halo", "t_migration", "t_reduction"]
+           "t_halo", "t_migration", "t_reduction",
+           # pairs over the timed steps that the resolver's other method resolved, and that none resolved
+           # (left out of the contacts; shapes/resolve.py)
+           "fallbacks", "dropped"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
 
 
@@ -66,7 +75,7 @@ def paper_resolver(shape: str) -> str:
 def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None) -> dict:
     """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps.
     With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run;
-    the phase times returned are the max over ranks, with t_step_mean and t_comm_mean beside."""
+    the system's summary (ParallelSimulation.summary: times the slowest rank's, counts summed)."""
     sc = scene_from_dict({**scene, "search": search, "resolver": resolver})
     if comm is None:
         sim = Simulation(sc, particles.copy())
@@ -79,27 +88,13 @@ def measure(scene: dict, particles, search: str, resolver: str, steps: int, warm
     if comm is not None:
         comm.Barrier()
     sim.run(steps)
-    s = sim.summary()
-    s["peak_mb"] = _peak_mb()
+    s = sim.summary()                     # under MPI the system's: times the slowest rank's, counts summed
+    peak = _peak_mb()
     if comm is None:
-        return s
+        return dict(s, peak_mb=peak, peak_mb_mean=peak, halo_mean=0.0)
     from mpi4py import MPI
 
-    keys = [k for k in s if k.startswith("t_") or k.startswith("cpu_")]
-    s["t_comm"] = sim.comm_time / max(s["steps"], 1)
-    mine = np.array([s[k] for k in keys] + [s["t_comm"]])
-    top, total = np.empty_like(mine), np.empty_like(mine)
-    comm.Allreduce(mine, top, op=MPI.MAX)
-    comm.Allreduce(mine, total, op=MPI.SUM)
-    out = dict(s, **dict(zip(keys, top[:-1])), t_comm=float(top[-1]))
-    out["t_step_mean"] = float(total[keys.index("t_step")]) / comm.Get_size()
-    out["t_comm_mean"] = float(total[-1]) / comm.Get_size()
-    for k in ("pairs", "contacts", "wall_contacts"):
-        out[k] = comm.allreduce(s[k], op=MPI.SUM)
-    out["halo_mean"] = comm.allreduce(sim.particles.n - sim.n_owned, op=MPI.SUM) / comm.Get_size()
-    out["peak_mb"] = comm.allreduce(s["peak_mb"], op=MPI.MAX)
-    out["peak_mb_mean"] = comm.allreduce(s["peak_mb"], op=MPI.SUM) / comm.Get_size()
-    return out
+    return dict(s, peak_mb=comm.allreduce(peak, op=MPI.MAX), peak_mb_mean=comm.allreduce(peak) / comm.Get_size())
 
 
 def _peak_mb() -> float:
@@ -136,7 +131,7 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
             continue
         denom = s["t_neighbor"] + s["t_resolution"]
         yield dict(_key(spec, point, repeat), t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"],
-                   t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=s.get("t_comm", 0.0),
+                   t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=s["t_comm"],
                    t_step=s["t_step"],
                    nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
                    contacts=s["contacts"], **metadata(), status="ok", reason="", cpu_step=s["cpu_step"],
@@ -144,11 +139,11 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
                    cpu_integrate=s["cpu_integrate"], wall_contacts=s["wall_contacts"], dt=scene["dt"],
                    bed_coordination=info["coordination"], bed_packing_fraction=info["packing_fraction"],
                    search_builds=s["search_builds"], warmup=spec.warmup, **start,
-                   t_step_mean=s.get("t_step_mean", s["t_step"]), t_comm_mean=s.get("t_comm_mean", 0.0),
+                   t_step_mean=s["t_step_mean"], t_comm_mean=s["t_comm_mean"],
                    oversubscribed=point.ranks > (start["cores"] or 1), peak_mb=s["peak_mb"],
-                   peak_mb_mean=s.get("peak_mb_mean", s["peak_mb"]), scaling=_scaling(spec),
-                   halo_mean=s.get("halo_mean", 0.0), t_halo=s["t_halo"], t_migration=s["t_migration"],
-                   t_reduction=s["t_reduction"])
+                   peak_mb_mean=s["peak_mb_mean"], scaling=_scaling(spec), halo_mean=s["halo_mean"],
+                   t_halo=s["t_halo"], t_migration=s["t_migration"], t_reduction=s["t_reduction"],
+                   fallbacks=s["fallbacks"], dropped=s["dropped"])
 
 
 def _scaling(spec: Spec) -> str:
@@ -181,6 +176,28 @@ def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
     return cmd
 
 
+PARENT_ENV = "DEMBENCH_SWEEP_PID"     # the sweep's pid, which a point's processes watch (bench/point.py)
+
+
+def _die_with_parent():
+    """In the child, before exec: the kernel sends SIGKILL when the parent dies (Linux prctl)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _kill_group(child):
+    """SIGKILL the point's whole process group (mpiexec and every rank), then reap the child."""
+    try:
+        os.killpg(child.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    child.wait()
+
+
 def _failed(spec, point, repeats, reason):
     return [dict(_key(spec, point, r), status="failed", reason=reason, t_comm=0.0, scaling=_scaling(spec),
                  **metadata(), **machine()) for r in repeats]
@@ -192,6 +209,8 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFr
     have = set()
     done = read_rows(spec.out)
     if len(done) and not force:
+        if "status" in done.columns:
+            done = done[done["status"].fillna("ok") == "ok"]      # failed repeats are tried again
         have = set(map(tuple, done[KEY].astype(str).values.tolist()))
     points = spec.points()
     rows = []
@@ -213,9 +232,7 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFr
 
 def _fill_scaling(path):
     """Speedup, efficiency and overhead of every row of the CSV, now that another point is in it."""
-    stored = read_rows(path)
-    if len(stored):
-        atomic_write_text(path, with_scaling(stored).to_csv(index=False))
+    update_rows(path, lambda stored: with_scaling(stored) if len(stored) else stored)
 
 
 def _refreshed(path, spec: Spec, point: Point, repeats) -> list[dict]:
@@ -228,11 +245,22 @@ def _refreshed(path, spec: Spec, point: Point, repeats) -> list[dict]:
 
 def _run_point(spec: Spec, point: Point, todo, log):
     """Run the point's child process, appending each row it prints; repeats it did not finish are stored
-    as failed."""
+    as failed. After spec.timeout seconds the child's process group is killed."""
     t0 = time.perf_counter()
     got, tail = [], []
+    env = dict(job_free_environment(), **{PARENT_ENV: str(os.getpid())})
     child = subprocess.Popen(_child_command(spec, point, todo), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             text=True, env=job_free_environment())   # one stream: no pipe fills unread
+                             text=True, env=env, start_new_session=True,   # one stream: no pipe fills unread
+                             preexec_fn=_die_with_parent)
+    expired = threading.Event()
+
+    def expire():
+        expired.set()
+        _kill_group(child)
+
+    timer = threading.Timer(spec.timeout, expire)
+    timer.daemon = True
+    timer.start()
     try:
         for line in child.stdout:
             if line.startswith("FAIL: "):
@@ -250,12 +278,15 @@ def _run_point(spec: Spec, point: Point, todo, log):
                     log(line.rstrip())
         child.wait()
     except BaseException:
-        child.kill()
-        child.wait()
+        _kill_group(child)
         raise
+    finally:
+        timer.cancel()
     missing = [r for r in todo if r not in {g["repeat"] for g in got}]
     if missing:
         reason = next((t[6:] for t in reversed(tail) if t.startswith("FAIL: ")), None)
+        if expired.is_set():
+            reason = f"timed out: killed after the point's wall-clock limit of {spec.timeout:g} s (spec timeout)"
         reason = reason or (tail[-1] if tail else f"exit status {child.returncode}")
         failed = _failed(spec, point, missing, reason)
         append_rows(spec.out, failed, COLUMNS, key=KEY)

@@ -13,6 +13,7 @@
     warmup = 20                            # untimed steps before them (after JIT warm-up)
     repeats = 3
     seed = 1                               # the settled bed's seed
+    timeout = 3600                         # wall-clock seconds a point may run before it is killed (failed)
 
 Every point (shape, cg, search, resolver, ranks) runs on the settled bed of its shape and size
 (bench/beds.py: the paper's deposition scene) in a process of its own. Bad fields raise SceneError
@@ -27,6 +28,10 @@ from ..config import SceneError, _Table, load_toml
 
 SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
 RESOLVER_ALIASES = ("paper", "fast")
+# A point's wall-clock limit unless the spec gives one. The timed steps of the slowest committed point
+# take 86 s over its repeats (parallel_strong.csv: 20,000 ellipsoids, brute, yan2010); a point whose bed
+# is not cached deposits it first, which takes tens of minutes at 20,000 bodies.
+DEFAULT_TIMEOUT = 3600.0
 
 
 @dataclass(frozen=True)
@@ -57,6 +62,7 @@ class Spec:
     repeats: int = 3
     seed: int = 1
     ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
+    timeout: float = DEFAULT_TIMEOUT    # s of wall clock per point (all its repeats) before it is killed
 
     def points(self) -> list[Point]:
         """Every point of the sweep, in order: shape, cg, resolver, search, ranks (aliases resolved per
@@ -151,12 +157,28 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         warmup=t.number("warmup", 20, lo=0, integer=True),
         repeats=t.number("repeats", 3, lo=1, integer=True),
         seed=t.number("seed", 1, lo=0, integer=True),
+        timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
     )
     t.finish()
+    _check_memory(spec)
     if not spec.points():
         raise SceneError(f"resolver = {list(spec.resolvers)}: none of them resolves "
                          f"{', '.join(spec.shapes)}")
     return spec
+
+
+def _check_memory(spec: Spec):
+    """Refuse up front a point whose bed cannot fit in this machine's memory, with the estimate."""
+    from ..config import BYTES_PER_BODY, physical_memory
+
+    have = physical_memory()
+    biggest = max(spec.ns) if spec.ns else max(spec.cgs) * max(spec.ranks)
+    need = biggest * BYTES_PER_BODY
+    if have and need > have:
+        key = "n" if spec.ns else "cg"
+        raise SceneError(f"{key} = {max(spec.ns or spec.cgs)}: a bed of {biggest:,} bodies needs about "
+                         f"{need / 2 ** 30:.3g} GiB ({BYTES_PER_BODY} bytes per body), more than this machine's "
+                         f"{have / 2 ** 30:.3g} GiB of memory")
 
 
 def spec_from_toml(path) -> Spec:

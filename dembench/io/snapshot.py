@@ -1,5 +1,6 @@
 """Snapshots a run can be looked at and continued from: one HDF5 file per write, atomic (a temporary
-file renamed over the target: an interrupted write leaves the previous file intact).
+file renamed over the target: an interrupted write leaves the previous file intact), every dataset with
+its checksum (io/hdf5.py).
 
     /particles/<field>   every Particles field (io/hdf5.py's layout, so `dembench render` reads them)
     /particles/contacts  (n,) float64 particle-particle contacts per body (bodies, not clump members)
@@ -8,25 +9,33 @@ file renamed over the target: an interrupted write leaves the previous file inta
                          about its principal frame, which can be turned from the ellipsoid's)
     /state/...           Simulation.state(): step, time, forces, contact history, last contacts (the
                          contact network: i, j, depth, normal, point, fn, ft), the energy check's reference
-    attrs                scene (name), step, time, host and version (io/meta.py)
+    attrs                scene (name), step, time, host and version (io/meta.py), and `physics`: the
+                         scene's material and walls (scene_physics), which a restart must match
+
+A restart is checked against the scene it continues (check_continues): the same bodies (ids, kinds,
+semi-axes, clump members, masses), material and walls, and state arrays of the shapes those imply.
 """
 from __future__ import annotations
 
 import json
 import os
 import time
-from dataclasses import fields
+from dataclasses import asdict
 
 import h5py
 import numpy as np
 
-from ..particles import Particles
+from ..particles import KIND_NAMES, Particles
 from ..shapes.contacts import bodies_in_contact
-from .hdf5 import atomic_h5
+from .hdf5 import (SnapshotError, atomic_h5, open_h5, read_attrs, read_dataset, read_particle_group,
+                   write_dataset, write_particle_group)
 
 # fault injection for the tests: seconds to hold a finished temporary file before renaming it, so a test
 # can kill the writer mid-write
 _PAUSE_ENV = "DEMBENCH_SNAPSHOT_PAUSE"
+STATE_REQUIRED = ("step", "time", "ids", "f", "t", "energy_start", "energy_scale", "elastic", "max_overlap",
+                  "history/count", "history/partner", "history/spring", "history/radius", "history/wall_spring",
+                  "history/wall_radius", "history/wall_step")
 
 
 def orientation_tensor(p: Particles) -> np.ndarray:
@@ -37,6 +46,14 @@ def orientation_tensor(p: Particles) -> np.ndarray:
     return np.einsum("nij,nj,nkj->nik", R, p.axes[:, 0::2], R)
 
 
+def scene_physics(scene) -> dict:
+    """What of a scene a snapshot's state depends on besides its bodies: the material and the walls."""
+    box = scene.box
+    walls = {"faces": list(box.walls), "lo": list(box.lo), "hi": list(box.hi)} if box is not None and box.walls \
+        else {"faces": []}
+    return {"material": asdict(scene.material), "walls": walls}
+
+
 def write_snapshot(path, sim, attrs: dict):
     """The run's particles and state to `path`, atomically (a collective under MPI: rank 0 writes the
     state gathered in id order)."""
@@ -44,28 +61,80 @@ def write_snapshot(path, sim, attrs: dict):
     if p is None:                       # not rank 0
         return
     pause = float(os.environ.get(_PAUSE_ENV) or 0.0)
+    attrs = dict(attrs, physics=scene_physics(sim.scene))
     with atomic_h5(path, before_rename=(lambda: time.sleep(pause)) if pause else None) as h:
-        g = h.create_group("particles")
-        for f in fields(Particles):
-            g.create_dataset(f.name, data=getattr(p, f.name))
-        g.create_dataset("contacts", data=bodies_in_contact(state["contacts/i"], state["contacts/j"], p.n))
-        g.create_dataset("orientation_tensor", data=orientation_tensor(p).reshape(p.n, 9))
+        write_particle_group(h, p)
+        write_dataset(h, "particles/contacts", bodies_in_contact(state["contacts/i"], state["contacts/j"], p.n))
+        write_dataset(h, "particles/orientation_tensor", orientation_tensor(p).reshape(p.n, 9))
         for key, value in state.items():
-            h.create_dataset(f"state/{key}", data=value)
+            write_dataset(h, f"state/{key}", value)
         for k, v in attrs.items():
             h.attrs[k] = json.dumps(v)
 
 
 def read_snapshot(path) -> tuple[Particles, dict, dict]:
-    """(particles, state for Simulation.restore, attrs) of a snapshot."""
-    with h5py.File(path, "r") as h:
-        g = h["particles"]
-        p = Particles(**{f.name: np.array(g[f.name]) for f in fields(Particles) if f.name in g})
+    """(particles, state for Simulation.restore, attrs) of a snapshot; SnapshotError (one line) when the
+    file is not one, misses a dataset or fails a checksum."""
+    with open_h5(path) as h:
+        p = read_particle_group(h, path)
         if "state" not in h:
-            raise ValueError(f"{path}: a particle file without a run state (not written by `dembench run "
-                             "--output`): it can be drawn, not restarted")
-        state = {}
-        h["state"].visititems(lambda name, obj: state.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset)
-                              else None)
-        attrs = {k: json.loads(v) for k, v in h.attrs.items()}
+            raise SnapshotError(f"{path}: a particle file without a run state (not written by `dembench run "
+                                "--output`): it can be drawn, not restarted")
+        names = []
+        h["state"].visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+        for name in STATE_REQUIRED:
+            if name not in names:
+                raise SnapshotError(f"{path}: no dataset /state/{name}: not a complete snapshot")
+        state = {name: read_dataset(h, f"state/{name}", path) for name in names}
+        attrs = read_attrs(h, path)
     return p, state, attrs
+
+
+def check_continues(path, particles: Particles, state: dict, attrs: dict, scene, built: Particles, members: int):
+    """Refuse (SnapshotError, one line naming what differs) a snapshot that is not of this scene: built are
+    the scene's bodies as it makes them, members the contact slots per body (a clump's spheres, else 1)."""
+    def differ(what, snap, here):
+        raise SnapshotError(f"--restart {path}: {what} differs: the snapshot has {snap}, the scene {scene.name!r} "
+                            f"{here}; restart a run from a snapshot of the same scene")
+
+    n = particles.n
+    if n != built.n:
+        differ("the body count", n, built.n)
+    mine, theirs = particles.sorted_by_id(), built.sorted_by_id()
+    if not np.array_equal(mine.id, theirs.id):
+        differ("the body ids", f"ids {mine.id[:3].tolist()}...", f"ids {theirs.id[:3].tolist()}...")
+    for field, what in (("kind", "a body's kind"), ("members", "a clump's member count")):
+        bad = np.nonzero(getattr(mine, field) != getattr(theirs, field))[0]
+        if len(bad):
+            k = bad[0]
+            name = (lambda v: KIND_NAMES.get(int(v), v)) if field == "kind" else int
+            differ(f"{what} (body {mine.id[k]})", name(getattr(mine, field)[k]), name(getattr(theirs, field)[k]))
+    for field, what in (("axes", "the semi-axes"), ("mass", "the mass (material.density or the axes)")):
+        a, b = getattr(mine, field), getattr(theirs, field)
+        bad = np.nonzero(~np.isclose(a, b, rtol=1e-9, atol=0.0).reshape(n, -1).all(axis=1))[0]
+        if len(bad):
+            k = bad[0]
+            differ(f"{what} of body {mine.id[k]}", np.round(a[k], 12).tolist(), np.round(b[k], 12).tolist())
+    physics = attrs.get("physics")
+    if physics is not None:
+        here = json.loads(json.dumps(scene_physics(scene)))
+        for key in ("material", "walls"):
+            if physics.get(key) != here[key]:
+                differ(f"the {key}", physics.get(key), here[key])
+    walls = len(scene.box.walls) if scene.box is not None else 0
+    slots = max(walls * members, 1)            # wall springs per body (physics/history.py)
+    shapes = {"ids": (n,), "f": (n, 3), "t": (n, 3), "history/count": (n,), "history/wall_spring": (n, slots, 3),
+              "history/wall_radius": (n, slots), "history/wall_step": (n, slots)}
+    for name, shape in shapes.items():
+        if state[name].shape != shape:
+            differ(f"/state/{name}'s shape", state[name].shape, f"needs {shape} ({n} bodies, {walls} walls)")
+    held = state["history/partner"].shape
+    for name in ("history/partner", "history/spring", "history/radius"):
+        if len(held) != 2 or state[name].shape[:2] != held or held[0] != n:
+            differ(f"/state/{name}'s shape", state[name].shape, f"needs {n} rows of {held[1:2]} slots")
+    for name, bound in (("contacts", n), ("wall_contacts", walls)):
+        i, j = state.get(f"{name}/i"), state.get(f"{name}/j")
+        if i is None or j is None or len(i) != len(j):
+            raise SnapshotError(f"--restart {path}: /state/{name} is incomplete")
+        if len(i) and (i.min() < 0 or i.max() >= n or j.min() < 0 or j.max() >= bound):
+            differ(f"/state/{name}", f"rows up to {int(j.max())}", f"has {bound} {'bodies' if name == 'contacts' else 'walls'}")

@@ -1,28 +1,15 @@
 """The sweep result store: a CSV file of rows, rewritten atomically (temporary file + rename) on every
-append, so an interrupted sweep never leaves a half-written file and never loses a finished row."""
+append under an exclusive lock, so an interrupted sweep never leaves a half-written file, never loses a
+finished row, and two sweeps appending to one file both keep theirs."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import pandas as pd
 
+from .atomic import atomic_write_text, locked
 
-def atomic_write_text(path, text: str):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+__all__ = ["append_rows", "atomic_write_text", "read_rows", "update_rows"]
 
 
 def read_rows(path) -> pd.DataFrame:
@@ -33,13 +20,22 @@ def read_rows(path) -> pd.DataFrame:
 
 
 def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | None = None):
-    """Append rows (dicts with at least `columns`) to the CSV at path, atomically; with `key` (column
-    names), stored rows with the same key values as a new row are replaced by it."""
-    old = read_rows(path)
+    """Append rows (dicts with at least `columns`) to the CSV at path, atomically and under its lock; with
+    `key` (column names), stored rows with the same key values as a new row are replaced by it."""
     new = pd.DataFrame(rows)
-    if key and len(old):
-        new_keys = set(map(tuple, new[key].astype(str).values.tolist()))
-        old = old[[k not in new_keys for k in map(tuple, old[key].astype(str).values.tolist())]]
-    both = pd.concat([old, new], ignore_index=True) if len(old) else new
-    order = [c for c in columns if c in both.columns] + [c for c in both.columns if c not in columns]
-    atomic_write_text(path, both[order].to_csv(index=False))
+
+    def merge(old):
+        if key and len(old):
+            new_keys = set(map(tuple, new[key].astype(str).values.tolist()))
+            old = old[[k not in new_keys for k in map(tuple, old[key].astype(str).values.tolist())]]
+        both = pd.concat([old, new], ignore_index=True) if len(old) else new
+        return both[[c for c in columns if c in both.columns] + [c for c in both.columns if c not in columns]]
+
+    update_rows(path, merge)
+
+
+def update_rows(path, change):
+    """Rewrite the CSV at path as change(stored rows) -> rows, atomically, holding its lock across the read
+    and the write (no other writer's rows are lost in between)."""
+    with locked(path):
+        atomic_write_text(path, change(read_rows(path)).to_csv(index=False))

@@ -25,11 +25,27 @@ import numpy as np
 
 from ..particles import Particles
 from ..physics.material import critical_time_step
-from ..shapes import default_resolver
 from ..shapes.planes import max_displacement
-from ..simulation import InstabilityError, Simulation, clump_key
+from ..config import SceneError
+from ..simulation import InstabilityError, Simulation, clump_key, scene_resolver
 from .decomposition import BlockGrid, grid_dims
 from .pack import pack_state, unpack_state
+
+
+def collectively(comm, make):
+    """make() on rank 0; an exception it raises (SceneError, ValueError) is raised on every rank, marked
+    `collective`, so no rank waits for rank 0 in vain. Returns make()'s value on rank 0, None elsewhere."""
+    value, error = None, None
+    if comm.Get_rank() == 0:
+        try:
+            value = make()
+        except (SceneError, ValueError) as exc:
+            error = exc
+    error = comm.bcast(error, root=0)
+    if error is not None:
+        error.collective = True
+        raise error
+    return value
 
 
 def _ordered(i, j, values: dict, pairs: bool):
@@ -51,25 +67,29 @@ class ParallelSimulation(Simulation):
 
         self._MPI = MPI
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
-        if self.rank == 0:
+        def decompose():
             kinds = set(np.unique(particles.kind).tolist())
-            resolver = scene.resolver or default_resolver(kinds)
+            resolver = scene_resolver(scene, kinds).name
             skin = scene.skin or 0.2 * float(particles.r_bound.max())
             width = 2.0 * float(particles.r_bound.max()) + skin
             grid = BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width)
             grid.check_width(width)
             owner = grid.owner(particles.x)
             parts = [particles.take(np.nonzero(owner == r)[0]) for r in range(self.size)]
-            shared = (resolver, kinds, width, skin, grid, clump_key(particles))
-        else:
-            parts, shared = None, None
+            return parts, (resolver, kinds, width, skin, grid, clump_key(particles))
+
+        parts, shared = collectively(comm, decompose) or (None, None)
         resolver, kinds, self.width, self.halo_skin, self.grid, clumps = comm.bcast(shared, root=0)
         owned = comm.scatter(parts, root=0)
-        super().__init__(replace(scene, resolver=resolver), owned, comm=comm, clumps=clumps)
+        try:
+            super().__init__(replace(scene, resolver=resolver), owned, comm=comm, clumps=clumps)
+        except SceneError as exc:          # the critical time step is the system's: every rank raises it
+            exc.collective = True
+            raise
         self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
         self.relayouts = 0
-        self._moved = np.zeros(4)      # (largest displacement, non-finite particle id or -1): this rank's, all's
-        self._bad = -1
+        self._moved = np.zeros(4)      # (largest displacement, a guard tripped: 1 else 0): this rank's, all's
+        self._fault = None             # (step, particle id, reason) of the first guard that tripped here
         self._relayout(owned, [self.history.take(np.arange(owned.n))])
 
     # ---- decomposition ----------------------------------------------------------------------------
@@ -90,6 +110,7 @@ class ParallelSimulation(Simulation):
         self._previous.reserve(4 * n + 16)
         self.wall_contacts.reserve(max(n * self.walls.count, 1))
         self._x_ref = self.particles.x[:self.n_owned].copy()
+        self._smallest = self._smallest_radii()
         self.relayouts += 1
 
     def _carry_warm_starts(self, old_ids, capacity: int):
@@ -197,20 +218,34 @@ class ParallelSimulation(Simulation):
         return super().warm_up()
 
     # ---- the step's MPI parts ------------------------------------------------------------------------
-    def _stop_if_not_finite(self, bad: int):
-        """Noted here, checked by all ranks together in `_exchange`'s one reduction."""
-        self._bad = int(self.particles.id[bad]) if bad >= 0 else -1
+    def _fail(self, step: int, particle: int, reason: str):
+        """A guard tripped on this rank: noted here and raised on every rank together at the next reduction
+        (the step's one collective, or the end of run()), so no rank is left waiting."""
+        if self._fault is None:
+            self._fault = (step, particle, reason)
+
+    def _raise_fault(self):
+        """Every rank raises the InstabilityError of the lowest rank whose guard tripped (a collective)."""
+        faults = self.comm.allgather(self._fault)
+        step, particle, reason = next(f for f in faults if f is not None)
+        raise InstabilityError(step, particle, reason, collective=True)
+
+    def run(self, steps=None, progress=None, progress_every: int = 100):
+        super().run(steps, progress, progress_every)
+        if self.comm.allreduce(self._fault is not None, op=self._MPI.LOR):   # one tripped in the last forces
+            self._raise_fault()
+        return self
 
     def _exchange(self) -> bool:
         p, k = self.particles, self.n_owned
         t0 = time.perf_counter()
         mine, every = self._moved[:2], self._moved[2:]
-        mine[0], mine[1] = max_displacement(p.x[:k], self._x_ref), self._bad
+        mine[0], mine[1] = max_displacement(p.x[:k], self._x_ref), 0.0 if self._fault is None else 1.0
         self.comm.Allreduce(mine, every, op=self._MPI.MAX)     # the step's one collective: ranks wait here
         t1 = time.perf_counter()
         self.comm_timers["reduction"] += t1 - t0
-        if every[1] >= 0:
-            raise InstabilityError(self.step_count, int(every[1]), "position or orientation is not finite (NaN or inf)")
+        if every[1] > 0:
+            self._raise_fault()
         relayout = every[0] > 0.5 * self.halo_skin
         if relayout:                              # migration and the new buffers; the halo part apart
             halo = self.comm_timers["halo"]
@@ -226,6 +261,16 @@ class ParallelSimulation(Simulation):
         self.comm.Allreduce(np.array(values, dtype=np.float64), total, op=self._MPI.SUM)
         return tuple(float(v) for v in total)
 
+    def _largest_over_ranks(self, value: float, particle: int):
+        return max(self.comm.allgather((value, particle)))
+
+    def _bounds_over_ranks(self):
+        lo, hi = super()._bounds_over_ranks()
+        all_lo, all_hi = np.empty(3), np.empty(3)
+        self.comm.Allreduce(lo, all_lo, op=self._MPI.MIN)
+        self.comm.Allreduce(hi, all_hi, op=self._MPI.MAX)
+        return all_lo, all_hi
+
     def _critical_step(self):
         p = self.particles
         smallest = self._smallest_radii() if p.n else np.array([np.inf])
@@ -240,12 +285,28 @@ class ParallelSimulation(Simulation):
             speed += float(np.sqrt(2.0 * float(np.linalg.norm(self.g)) * height))
         return critical_time_step(body[0], body[1], self.scene.material, self.law, speed)
 
-    def energy_scale(self) -> float:
-        e = self.energy()
-        mass = self.comm.allreduce(float(self.particles.mass[:self.n_owned].sum()), op=self._MPI.SUM)
-        box = self.scene.box
-        drop = float(np.max(np.asarray(box.hi) - np.asarray(box.lo))) if box is not None else 1.0
-        return e["kinetic"] + e["elastic"] + mass * float(np.linalg.norm(self.g)) * drop + 1e-300
+    def summary(self) -> dict:
+        """Simulation.summary() for the whole system (a collective): phase and communication times the
+        slowest rank's (t_step_mean, t_comm_mean: the mean over ranks), counts summed over ranks (a contact
+        with a halo copy counted one half on each side), the largest overlap over ranks, n all bodies, and
+        halo_mean the halo rows per rank."""
+        MPI = self._MPI
+        s = super().summary()
+        times = [k for k in s if k.startswith(("t_", "cpu_")) and not k.endswith("_mean")]
+        counts = ["pairs", "contacts", "wall_contacts", "fallbacks", "dropped", "n"]
+        mine = np.array([s[k] for k in times])
+        top, total = np.empty_like(mine), np.empty_like(mine)
+        self.comm.Allreduce(mine, top, op=MPI.MAX)
+        self.comm.Allreduce(mine, total, op=MPI.SUM)
+        summed = self._sum_over_ranks([s[k] for k in counts] + [self.particles.n - self.n_owned])
+        out = dict(s, **dict(zip(times, top.tolist())), **dict(zip(counts, summed)))
+        out["n"], out["fallbacks"], out["dropped"] = (int(round(out[k])) for k in ("n", "fallbacks", "dropped"))
+        out["t_step_mean"] = float(total[times.index("t_step")]) / self.size
+        out["t_comm_mean"] = float(total[times.index("t_comm")]) / self.size
+        out["halo_mean"] = summed[-1] / self.size
+        out["max_overlap"] = self.comm.allreduce(self.max_overlap, op=MPI.MAX)
+        out["search_builds"] = self.comm.allreduce(s["search_builds"], op=MPI.MAX)
+        return out
 
     def contact_count(self) -> int:
         """Particle-particle contacts of the whole system at the last force evaluation."""

@@ -62,6 +62,12 @@ def default_resolver(kinds) -> str:
     return "analytic" if set(kinds) <= {SPHERE, CLUMP} else "support"
 
 
+class UnresolvedPair(ArithmeticError):
+    """The method could not resolve the pair (no Newton start converged, or the root finder failed): the
+    answer is unknown, not "apart". The engine falls back to the other method and counts the pair
+    (resolve_pairs: fallbacks, dropped)."""
+
+
 @dataclass(frozen=True)
 class PairContact:
     depth: float          # m, > 0
@@ -76,7 +82,7 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
     """Resolve one pair: None when apart, else the PairContact. axes: 1, 3 or 6 semi-axes (m);
     q: (w,x,y,z) shape frame -> world (for a poly-ellipsoid its octant frame); x: centre of mass (m).
     paper_thresholds applies the paper code's absolute tolerances, minimum relative overlap and 1e-8 m
-    overlap quantum (yan2010 only)."""
+    overlap quantum (yan2010 only). Raises UnresolvedPair when the method cannot resolve the pair."""
     from ..particles import expand_axes, poly_moments
 
     method = method or default_resolver((kind_a, kind_b))
@@ -107,6 +113,8 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
         out = poly_support_pair(oa, Ma, ea, ob, Mb, eb, float(max(ea.max(), eb.max())), np.zeros(3), np.empty(3),
                                 make_workspace(), res.code == SUPPORT_FEW,
                                 res.code != SUPPORT_PLAIN)
+        if not out[10]:
+            raise UnresolvedPair(f"{method}: no Newton start converged for this poly-ellipsoid pair")
         if out[0] <= 0.0:
             return None
         return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7],
@@ -126,10 +134,12 @@ def contact(kind_a, axes_a, q_a, x_a, kind_b, axes_b, q_b, x_b, method=None,
                            np.zeros(3), np.empty(3), ws, 3 if res.code == SUPPORT_FEW else 30,
                            res.code != SUPPORT_PLAIN)
         if not out[8]:
-            return None
+            raise UnresolvedPair(f"{method}: no Newton start converged for this pair")
     else:
         out = yan2010_pair(xa, rots[0], ea[::2].copy(), xb, rots[1], eb[::2].copy(), scale, ws, paper_thresholds,
                            _precision(res.code))
+        if not out[8]:
+            raise UnresolvedPair(f"{method}: the sextic's root finder did not converge for this pair")
     if out[0] <= 0.0:
         return None
     return PairContact(depth=out[0], normal=np.array(out[1:4]), point=np.array(out[4:7]), radius=out[7])
@@ -158,6 +168,6 @@ def wall_contact(kind, axes, q, x, normal, offset) -> PairContact | None:
                        octants=(int(code),))
 
 
-__all__ = ["Contacts", "PairContact", "RESOLVERS", "WallList", "Walls", "body_frames", "contact", "default_resolver",
+__all__ = ["Contacts", "PairContact", "UnresolvedPair", "RESOLVERS", "WallList", "Walls", "body_frames", "contact", "default_resolver",
            "body_frames_into", "shape_frames", "shape_frames_into", "sphere_pair",
            "resolve_pairs", "resolve_spheres", "resolve_walls", "wall_contact"]

@@ -91,9 +91,12 @@ def _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm):
 def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
                   prev_count, ci, cj, depth, normal, point, radius):
     """Resolve candidate pairs (m,2) sorted by (i, j); touching ones go to the contact arrays, in pair
-    order. Returns (their count, fall-backs): the previous step's contacts (prev_i, prev_j sorted the same
-    way, their normals prev_n) warm-start the support resolver (a merge walk finds each pair's last
-    normal); a pair none of whose starts converges is resolved by yan2010 instead and counted."""
+    order. The previous step's contacts (prev_i, prev_j sorted the same way, their normals prev_n)
+    warm-start the support resolver (a merge walk finds each pair's last normal). Returns (their count,
+    fallbacks, dropped): an ellipsoid pair none of whose support starts converges is resolved by yan2010
+    instead, and one whose yan2010 root finder fails by support (fallbacks: pairs resolved by the other
+    method); a pair neither method resolves, or a poly-ellipsoid pair none of whose support starts
+    converges (no second method for them yet), is left out of the contacts (dropped)."""
     ws = make_workspace()
     ax1 = np.empty(3)
     ax2 = np.empty(3)
@@ -102,6 +105,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
     c = 0
     p = 0
     fallbacks = 0
+    dropped = 0
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
         if kind[i] == 0 and kind[j] == 0:
@@ -117,7 +121,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                                     u, ws, method == SUPPORT_FEW, method != SUPPORT_PLAIN)
             dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[10]
             if not ok:
-                fallbacks += 1
+                dropped += 1
                 continue
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
@@ -131,16 +135,28 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                                                                3 if method == SUPPORT_FEW else 30,
                                                                method != SUPPORT_PLAIN)
             if not ok:
+                dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
+                                                                   False)
+                if not ok:
+                    dropped += 1
+                    continue
                 fallbacks += 1
-                dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws, False)
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         else:
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
-            dep, nx, ny, nz, px, py, pz, rs = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
-                                                           paper_thresholds, _precision(method))
+            dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
+                                                               paper_thresholds, _precision(method))
+            if not ok:
+                warm[0] = warm[1] = warm[2] = 0.0
+                dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2,
+                                                                   Q[j], A[j], scale, warm, u, ws, 30, True)
+                if not ok:
+                    dropped += 1
+                    continue
+                fallbacks += 1
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         ci[c] = i
@@ -150,7 +166,7 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
         point[c, 0], point[c, 1], point[c, 2] = px, py, pz
         radius[c] = rs
         c += 1
-    return c, fallbacks
+    return c, fallbacks, dropped
 
 
 @njit(cache=True)

@@ -208,8 +208,9 @@ def lagrange_newton(P, Q, d, Rq, sq, y, lam, iters, J, r, step):
 @njit(cache=True, inline="always")
 def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
     """Point y (3,) on {(y-d)^T Q (y-d) = 1} with the least y^T P y - 1 among the sextic's stationary
-    points, in a scaled frame centred on body 1. Returns (f1 at y, lam, found); found is False when no
-    stationary point lies inside body 1 (f1 < 0). ws: `make_workspace()`. low_precision: the sextic
+    points, in a scaled frame centred on body 1. Returns (f1 at y, lam, found, failed); found is False when
+    no stationary point lies inside body 1 (f1 < 0); failed: the sextic's root finder did not converge (the
+    answer is unknown, not "apart"). ws: `make_workspace()`. low_precision: the sextic
     rounded to float32 and solved in float32, no polish (the "conventional low-precision solver" the paper
     warns against; a study variant)."""
     coef, adj, D, G, roots, work, wr, wi, J, r, step, yt = ws[:12]
@@ -223,6 +224,8 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
             roots[k] = roots32[k]
     else:
         count = real_roots(coef, roots, work, wr, wi)
+    if count < 0:
+        return 0.0, 0.0, False, True
     best, best_lam, found = 0.0, 0.0, False
     dscale = abs(D[0]) + abs(D[1]) + abs(D[2]) + abs(D[3])
     for k in range(count):
@@ -251,21 +254,22 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
                 + y[1] * (P[1, 0] * y[0] + P[1, 1] * y[1] + P[1, 2] * y[2])
                 + y[2] * (P[2, 0] * y[0] + P[2, 1] * y[1] + P[2, 2] * y[2])) - 1.0
         found = best < 0.0
-    return best, best_lam, found
+    return best, best_lam, found, False
 
 
 @njit(cache=True, inline="always")
 def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precision=DOUBLE):
     """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,), m); scale (m): the
     pair's largest semi-axis; precision: DOUBLE, F32 or F32_WORLD (module docstring). Returns (depth m,
-    nx, ny, nz, px, py, pz, R* m); depth <= 0 when apart.
+    nx, ny, nz, px, py, pz, R* m, ok); depth <= 0 when apart; ok False when the root finder failed (the
+    pair is unresolved, not apart).
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
     if precision == F32_WORLD:
         w1, w2, wa1, wa2 = ws[29], ws[30], ws[31], ws[32]
         w1[0], w1[1], w1[2], f1 = world_f32_body(x1, R1, ax1)
         w2[0], w2[1], w2[2], f2 = world_f32_body(x2, R2, ax2)
         if f1 == 0.0 or f2 == 0.0:
-            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
         for k in range(3):
             wa1[k] = ax1[k] * f1
             wa2[k] = ax2[k] * f2
@@ -282,24 +286,24 @@ def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precisio
     for i in range(3):
         d[i] = (x2[i] - x1[i]) / scale
         dm[i] = -d[i]
-    _, _, ok2 = deepest_point(P, Q, d, R2, s2, y2, ws, paper_thresholds, low_precision)
+    _, _, ok2, failed = deepest_point(P, Q, d, R2, s2, y2, ws, paper_thresholds, low_precision)
     if not ok2:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    _, _, ok1 = deepest_point(Q, P, dm, R1, s1, y1, ws, paper_thresholds, low_precision)
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, not failed
+    _, _, ok1, failed = deepest_point(Q, P, dm, R1, s1, y1, ws, paper_thresholds, low_precision)
     if not ok1:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, not failed
     # p1 - p2 in the frame of body 1: (d + y1) - y2, all O(1): no cancellation of large coordinates
     ex, ey, ez = d[0] + y1[0] - y2[0], d[1] + y1[1] - y2[1], d[2] + y1[2] - y2[2]
     e = math.sqrt(ex * ex + ey * ey + ez * ez)
     depth = e * scale
     if e == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
     if paper_thresholds:
         if depth / (2.0 * scale) <= PAPER_MIN_REL_OVERLAP:
-            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
         depth = math.floor(depth / PAPER_OVERLAP_QUANTUM + 0.5) * PAPER_OVERLAP_QUANTUM
         if depth <= 0.0:
-            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True
     nx, ny, nz = ex / e, ey / e, ez / e
     for i in range(3):
         for j in range(3):
@@ -312,4 +316,4 @@ def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precisio
     px = x1[0] + 0.5 * (p1[0] + y2[0]) * scale
     py = x1[1] + 0.5 * (p1[1] + y2[1]) * scale
     pz = x1[2] + 0.5 * (p1[2] + y2[2]) * scale
-    return depth, nx, ny, nz, px, py, pz, rstar
+    return depth, nx, ny, nz, px, py, pz, rstar, True
