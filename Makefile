@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: reliability install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -99,6 +99,10 @@ peer-ellipsoid:
 peer:
 	$(PY) experiments/peer_liggghts.py --n 30 --reps 5 --out results/peer_liggghts.csv
 	$(PY) experiments/peer_liggghts.py --n 40 --reps 5 --out results/peer_liggghts.csv
+
+# Hostile inputs and faults, each tried as a user would (issue 18): results/reliability.csv and the counts.
+reliability:
+	$(PY) experiments/reliability.py --out results/reliability.csv
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

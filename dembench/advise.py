@@ -92,8 +92,10 @@ class Advice:
 
 def load_tables(src: Path) -> dict:
     """The measured tables under `src` that exist, by file name."""
+    from .io.store import read_rows
+
     src = Path(src)
-    return {name: pd.read_csv(src / name) for name in TABLES if (src / name).exists()}
+    return {name: read_rows(src / name) for name in TABLES if (src / name).exists()}
 
 
 def grain(particles: Particles) -> dict:

@@ -344,6 +344,12 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     except SceneError as exc:
         _err(str(exc), 2)
     _check_writable(spec.out, "--out" if out else "out")
+    from .io.store import ResultsError, read_sweep_rows
+
+    try:
+        read_sweep_rows(spec.out)          # rows are appended to it: it must be a sweep's CSV already
+    except ResultsError as exc:
+        _err(f"{exc}: choose another --out", 2)
     points = spec.points()
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}", err=True)
     with _Progress(len(points), f"sweep {spec.name}", echo_updates=False) as bar:
@@ -410,7 +416,7 @@ def table_cmd(number, sources, out_dir, model_csv, model_n):
     paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale."""
     import pandas as pd
 
-    from .io.store import atomic_write_text, read_rows
+    from .io.store import atomic_write_text, read_rows, read_sweep_rows
     from .report import model_table6, table
 
     if model_csv is not None:
@@ -430,12 +436,13 @@ def table_cmd(number, sources, out_dir, model_csv, model_n):
         if latest is None:
             _err("no sweep CSV under results/: run `dembench sweep` first or give --from", 2)
         sources = (latest,)
-    rows = pd.concat([read_rows(s) for s in sources], ignore_index=True)
-    try:
-        text = table(number, rows)
-    except ValueError as exc:
-        _err(str(exc), 2)
     path = Path(out_dir) / f"table{number}.md"
+    _check_writable(path, "--out")
+    try:
+        rows = pd.concat([read_sweep_rows(s) for s in sources], ignore_index=True)
+        text = table(number, rows)
+    except ValueError as exc:              # ResultsError among them
+        _err(str(exc), 2)
     atomic_write_text(path, text + "\n")
     click.echo(text)
     click.echo(f"(from {', '.join(map(str, sources))}; written to {path})", err=True)
@@ -481,8 +488,14 @@ def check(quick, update, baseline):
 def figures(src, out):
     """Draw the paper's figures (and ours) from the result CSVs alone; no simulation is run."""
     from .figures import render_all
+    from .io.hdf5 import SnapshotError
+    from .io.store import ResultsError
 
-    written = render_all(Path(src), Path(out), log=lambda m: click.echo(m, err=True))
+    _check_writable(Path(out) / "figure.png", "--out")
+    try:
+        written = render_all(Path(src), Path(out), log=lambda m: click.echo(m, err=True))
+    except (ResultsError, SnapshotError) as exc:
+        _err(str(exc), 2)
     click.echo(f"{len(written)} figures in {out}")
 
 
@@ -494,9 +507,14 @@ def figures(src, out):
               help="draw at most this many bodies (the highest ones)")
 def render(snapshot, out, color_by, max_particles):
     """Draw the particles of an HDF5 snapshot (a settled bed, or `run --output`) as shaded surfaces."""
+    from .io.hdf5 import SnapshotError
     from .render import render as draw
 
-    click.echo(draw(snapshot, out, color_by=color_by, max_particles=max_particles))
+    _check_writable(out, "-o")
+    try:
+        click.echo(draw(snapshot, out, color_by=color_by, max_particles=max_particles))
+    except SnapshotError as exc:
+        _err(str(exc), 2)
 
 
 @main.command()
@@ -523,7 +541,10 @@ def advise(scene, tolerances, src):
         critical = Simulation(replace(sc, allow_unstable=True), particles).critical.dt
     except (ValueError, SceneError) as exc:
         _err(str(exc), 2)
-    advice = advise_scene(sc, particles, load_tables(Path(src)), tol, critical)
+    try:
+        advice = advise_scene(sc, particles, load_tables(Path(src)), tol, critical)
+    except ValueError as exc:             # ResultsError: a table that is not what it should be
+        _err(str(exc), 2)
     click.echo(f"# {sc.name}: {particles.n} bodies; tolerances force {tol.force:g}, energy {tol.energy:g}, "
                f"bulk {tol.bulk:g}")
     for line in advice.lines():
@@ -531,8 +552,8 @@ def advise(scene, tolerances, src):
 
 
 @main.command()
-@click.option("--spec", "spec_path", type=click.Path(exists=True, dir_okay=False), default="experiments/model.toml",
-              show_default=True)
+@click.option("--spec", "spec_path", type=click.Path(dir_okay=False), default="experiments/model.toml",
+              show_default=True, help="the model's scales (TOML)")
 @click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
               help="the measured tables (paper_serial, parallel_strong, parallel_weak, comm)")
 @click.option("--out", type=click.Path(dir_okay=False), default="results/model.csv", show_default=True)
@@ -540,12 +561,11 @@ def advise(scene, tolerances, src):
               show_default=True)
 def model(spec_path, src, out, validation):
     """The performance model: predictions at the spec's scales, and beside every measured point."""
-    import tomllib
-
     import pandas as pd
 
+    from .config import load_toml
     from .io.meta import metadata
-    from .io.store import atomic_write_text
+    from .io.store import ResultsError, atomic_write_text, read_rows, read_sweep_rows
     from .model.comm import CommModel
     from .model.compute import ComputeTable
     from .model.predict import measured_jitter
@@ -553,12 +573,18 @@ def model(spec_path, src, out, validation):
 
     src = Path(src)
     try:
-        spec = tomllib.loads(Path(spec_path).read_text())
-        measured = pd.concat([pd.read_csv(src / f"{name}.csv") for name in
-                              ("paper_serial", "parallel_strong", "parallel_weak")], ignore_index=True)
-        comm = CommModel.from_row(pd.read_csv(src / "comm.csv").iloc[-1])
-    except (OSError, tomllib.TOMLDecodeError, KeyError) as exc:
-        _err(f"model: {exc} (run `mpiexec -n 2 python -m dembench.model.calibrate` for comm.csv)", 2)
+        spec = load_toml(spec_path)
+        names = ("paper_serial", "parallel_strong", "parallel_weak")
+        missing = [f"{n}.csv" for n in names + ("comm",) if not (src / f"{n}.csv").exists()]
+        if missing:
+            raise ResultsError(f"{src}: no {', '.join(missing)} (the measured tables: `make tables`, `make "
+                               "parallel`; comm.csv: `mpiexec -n 2 python -m dembench.model.calibrate`)")
+        measured = pd.concat([read_sweep_rows(src / f"{name}.csv") for name in names], ignore_index=True)
+        comm = CommModel.from_row(read_rows(src / "comm.csv").iloc[-1])
+    except (SceneError, ResultsError, KeyError, IndexError) as exc:
+        _err(f"model: {exc}", 2)
+    for path, what in ((out, "--out"), (validation, "--validation")):
+        _check_writable(path, what)
     table = ComputeTable.from_rows(measured)
     jitter = measured_jitter(measured, comm.allreduce)
     meta = metadata()

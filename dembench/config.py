@@ -10,7 +10,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .shapes.clump import MAX_MEMBERS
+from .particles import MAX_MEMBERS
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid", "clump")  # shapes the engine can run

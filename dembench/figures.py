@@ -745,35 +745,41 @@ def png_bytes(fig) -> bytes:
 
 
 def render_all(src: Path, out: Path, log=None) -> list[Path]:
-    """Every figure whose CSVs are in `src`, written to `out` (atomically); returns the paths written."""
+    """Every figure whose CSVs are in `src`, written to `out`; returns the paths written. All are drawn
+    before any is written, so a CSV a figure cannot be drawn from (ResultsError, naming the figure and the
+    file) leaves every figure in `out` as it was."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io.store import read_rows
+    from .io.store import ResultsError, read_rows
+    from .render import render
 
     src, out = Path(src), Path(out)
-    written = []
+    drawn, notes = [], []
     with plt.rc_context(RC):
         for name, inputs, draw in FIGURES:
             paths = [(src / f.lstrip("?"), f.startswith("?")) for f in inputs]
             missing = [p.name for p, optional in paths if not optional and not p.exists()]
             if missing:
-                if log:
-                    log(f"{name}: skipped (no {', '.join(missing)} in {src})")
+                notes.append(f"{name}: skipped (no {', '.join(missing)} in {src})")
                 continue
-            fig = draw(*[read_rows(p) if p.exists() else None for p, _ in paths])
-            path = out / f"{name}.png"
-            atomic_write_bytes(path, png_bytes(fig))
-            written.append(path)
-            if log:
-                log(f"{name}: {path}")
-    from .render import render
-
+            tables = [read_rows(p) if p.exists() else None for p, _ in paths]
+            try:
+                fig = draw(*tables)
+            except (KeyError, ValueError, TypeError, IndexError) as exc:
+                plt.close("all")
+                files = ", ".join(str(p) for p, _ in paths if p.exists())
+                raise ResultsError(f"{files}: figure {name} cannot be drawn from it ({type(exc).__name__}: "
+                                   f"{' '.join(str(exc).split())[:120]}): not the rows it expects") from None
+            drawn.append((out / f"{name}.png", png_bytes(fig)))
+    for path, data in drawn:
+        atomic_write_bytes(path, data)
+    written = [path for path, _ in drawn]
     for snap in sorted((src / "snapshots").glob("*.h5")):     # pictures of the committed snapshots
-        path = render(snap, out / f"bed_{snap.stem}.png")
-        written.append(path)
-        if log:
-            log(f"{snap.name}: {path}")
+        written.append(render(snap, out / f"bed_{snap.stem}.png"))
+    if log:
+        for line in notes + [f"{p.stem}: {p}" for p in written]:
+            log(line)
     return written

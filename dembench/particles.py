@@ -30,6 +30,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 SPHERE, ELLIPSOID, POLY_ELLIPSOID, CLUMP = 0, 1, 2, 3
+MAX_MEMBERS = 64      # spheres per clump: history keys hold a member pair in 12 bits (physics/history.py)
 KIND_NAMES = {SPHERE: "sphere", ELLIPSOID: "ellipsoid", POLY_ELLIPSOID: "poly-ellipsoid", CLUMP: "clump"}
 
 

@@ -21,7 +21,7 @@ from .particles import CLUMP, KIND_NAMES, SPHERE, Particles, clump_ratios
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import pair_forces, wall_forces
-from .physics.integrate import kick, kick_drift, reset_forces
+from .physics.integrate import kick, kick_drift, largest_travel, reset_forces
 from .scene import build_particles, walls_of
 from .search import make_strategy
 from .search.verlet import VerletList
@@ -134,7 +134,7 @@ class Simulation:
         self._elastic = 0.0
         self._primed = False
         self._warm = False
-        self._smallest = self._smallest_radii()     # (n,) m, the travel guard's yardstick per row
+        self._inv_smallest2 = self._smallest_radii() ** -2.0   # (n,) m^-2, the travel guard's yardstick
         self.critical = self._critical_step()
         if scene.dt > self.critical.dt and not scene.allow_unstable:
             c = self.critical
@@ -299,11 +299,15 @@ class Simulation:
         self._fail(self.step_count, int(a), f"overlap {ratio:.3g} of the smaller radius in {what} exceeds "
                                             f"max_overlap = {limit:g}: {why}")
 
-    def _check_travel(self, travel: float, row: int):
-        """Stop when a body moved more than scene.max_travel of its smallest radius in the last drift:
-        a faster body can pass through another between two steps without ever touching it."""
+    def _check_travel(self, travel: float):
+        """Stop when a body moved more than scene.max_travel of its smallest radius in the last drift
+        (travel: the largest such fraction): a faster body can pass through another between two steps
+        without ever touching it."""
         if travel > self.scene.max_travel:
-            self._fail(self.step_count, int(self.particles.id[row]),
+            p, k = self.particles, self.n_owned
+            speed2 = (p.v[:k] ** 2).sum(axis=1) + (p.w[:k] ** 2).sum(axis=1) * p.r_bound[:k] ** 2
+            row = int(np.argmax(speed2 * self._inv_smallest2[:k]))
+            self._fail(self.step_count, int(p.id[row]),
                        f"moved {travel:.3g} of its smallest radius in one step (max_travel = "
                        f"{self.scene.max_travel:g}): bodies this fast can pass through each other unseen; "
                        f"reduce dt = {self.scene.dt:.3g} s (critical {self.critical.dt:.3g} s) or the speeds")
@@ -337,13 +341,14 @@ class Simulation:
     def _step(self):
         p, dt = self.particles, self.scene.dt
         t0, c0 = time.perf_counter(), time.process_time()
-        bad, travel, row = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g,
-                                      0.5 * dt, dt, self.n_owned, self.scene.local_damping, p.r_bound, self._smallest)
+        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt,
+                         self.n_owned, self.scene.local_damping)
+        travel = dt * largest_travel(p.v, p.w, p.r_bound, self._inv_smallest2, self.n_owned)
         t1, c1 = time.perf_counter(), time.process_time()
         self.step_count += 1
         self.time += dt
         self._stop_if_not_finite(bad)
-        self._check_travel(travel, row)
+        self._check_travel(travel)
         reset = self._exchange()                # times itself into comm_timers
         self._contacts_and_forces(reset=reset)
         t3, c3 = time.perf_counter(), time.process_time()

@@ -42,10 +42,13 @@ def main(out: str, steps: int, shape: str):
         sim.run(1)
         counts.append(sim.contact_count() if comm.Get_size() > 1 else sim.contacts.count)
     e = sim.energy()
+    s = sim.summary()                 # the system's figures on every rank count
+    scale = sim.energy_scale()
     p = sim.gather()
     if comm.Get_rank() == 0:
         np.savez(out, counts=np.array(counts), x=p.x, v=p.v, w=p.w, id=p.id, total=e["total"],
-                 kinetic=e["kinetic"])
+                 kinetic=e["kinetic"], summary=np.array([s["pairs"], s["contacts"], s["wall_contacts"], s["n"]]),
+                 energy_scale=scale)
 
 
 if __name__ == "__main__":

@@ -52,6 +52,9 @@ def test_parallel_run_reproduces_the_serial_one(serial, tmp_path, ranks):
     scale = np.abs(serial["x"]).max()
     assert np.abs(par["x"] - serial["x"]).max() <= 1e-10 * scale
     assert abs(par["total"] - serial["total"]) <= 1e-12 * abs(serial["total"])
+    # the summary is the system's: pairs, contacts and wall contacts per step, and bodies, as serially
+    assert np.allclose(par["summary"], serial["summary"], rtol=1e-12), (par["summary"], serial["summary"])
+    assert abs(par["energy_scale"] - serial["energy_scale"]) <= 1e-12 * serial["energy_scale"]
 
 
 @pytest.mark.slow

@@ -76,6 +76,29 @@ def test_huge_overlap_stops_the_run():
         sim.run(2000)
 
 
+def test_bodies_that_would_cross_in_one_step_stop_the_run_naming_the_faster():
+    """Two spheres 3 mm apart, one at 3 km/s with dt = 1 us: it would jump through the other unseen."""
+    scene = {"dt": 1e-6, "gravity": [0, 0, 0], "allow_unstable": True,
+             "particle": [{"axes": [1e-3], "position": [0.003, 0, 0]},
+                          {"axes": [1e-3], "position": [0, 0, 0], "velocity": [3000.0, 0, 0]}]}
+    with pytest.raises(InstabilityError, match=r"unstable at step 1, particle 1: moved 3 of its smallest radius in "
+                                               r"one step \(max_travel = 0.1\)"):
+        Simulation.from_dict(scene).run(5)
+    slow = {**scene, "particle": [scene["particle"][0], {**scene["particle"][1], "velocity": [90.0, 0, 0]}]}
+    Simulation.from_dict(slow).run(5)      # 0.09 of its radius per step: allowed
+    spin = {**scene, "particle": [scene["particle"][0], {"axes": [1e-3, 1e-4, 1e-4], "position": [0, 0, 0],
+                                                           "angular_velocity": [0.0, 0.0, 2e4]}]}
+    with pytest.raises(InstabilityError, match=r"particle 1: moved 0.2 of its smallest radius"):   # a needle's tip
+        Simulation.from_dict(spin).run(5)
+
+
+def test_bodies_placed_overlapping_are_told_so_not_a_time_step():
+    scene = {"dt": 1e-7, "gravity": [0, 0, 0],
+             "particle": [{"axes": [1e-3], "position": [0, 0, 0]}, {"axes": [1e-3], "position": [1e-3, 0, 0]}]}
+    with pytest.raises(InstabilityError, match=r"step 0, .*placed overlapping at the start"):
+        Simulation.from_dict(scene).run(1)
+
+
 def test_too_large_time_step_blows_up_and_is_caught():
     scene = {**SCENE, "dt": 2e-5, "allow_unstable": True, "max_overlap": 1.0}
     sim = Simulation.from_dict(scene)

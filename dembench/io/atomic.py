@@ -72,10 +72,15 @@ def probe_writable(path) -> str | None:
     directories are created), else the reason in a few words."""
     path = Path(path)
     try:
-        if path.exists() and path.is_dir():
+        if path.is_dir():
             return "is a directory"
-        if path.exists() and not os.access(path, os.W_OK):
-            return "the file is not writable"
+        if path.exists() and not (path.stat().st_mode & 0o222):      # read-only by its mode, root or not
+            return "the file is read-only"
+        for folder in [path.parent, *path.parent.parents]:
+            if folder.exists():
+                if not folder.is_dir():
+                    return f"{folder} is a file, not a folder"
+                break
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=path.parent)
         os.close(fd)

@@ -9,14 +9,48 @@ import pandas as pd
 
 from .atomic import atomic_write_text, locked
 
-__all__ = ["append_rows", "atomic_write_text", "read_rows", "update_rows"]
+__all__ = ["ResultsError", "append_rows", "atomic_write_text", "read_rows", "read_sweep_rows", "update_rows"]
+
+# what a file must hold to be read as sweep rows (a table or the model is built from them)
+SWEEP_COLUMNS = ("shape", "search", "resolver", "n", "ranks", "cg", "steps", "t_neighbor", "t_resolution", "t_force",
+                 "t_integrate", "t_step")
+SWEEP_NUMBERS = ("n", "ranks", "cg", "steps", "t_neighbor", "t_resolution", "t_force", "t_integrate", "t_comm",
+                 "t_step", "nsf", "pairs", "contacts")
 
 
-def read_rows(path) -> pd.DataFrame:
+class ResultsError(ValueError):
+    """A results file cannot be read as the rows asked for (message: one line naming the file)."""
+
+
+def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
+    """The CSV's rows (empty when the file is missing or empty); ResultsError when it is not a CSV, lacks
+    one of `columns`, or holds a non-number in one of `numbers` (empty cells are allowed)."""
     path = Path(path)
     if not path.exists() or path.stat().st_size == 0:
         return pd.DataFrame()
-    return pd.read_csv(path)
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(65536)
+        if b"\x00" in head:
+            raise ResultsError(f"{path}: not a CSV file of result rows (binary)")
+        frame = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise ResultsError(f"{path}: not a CSV file of result rows ({' '.join(str(exc).split())[:100]})") from None
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise ResultsError(f"{path}: not sweep rows (no column {missing[0]}; a sweep's CSV has "
+                           f"{', '.join(SWEEP_COLUMNS)}, ...)")
+    for c in numbers:
+        if c in frame.columns and frame[c].dtype.kind not in "iuf":
+            bad = pd.to_numeric(frame[c], errors="coerce").isna() & frame[c].notna()
+            k = int(bad.values.argmax())
+            raise ResultsError(f"{path}: column {c} holds a non-number ({frame[c].iloc[k]!r} in row {k + 1})")
+    return frame
+
+
+def read_sweep_rows(path) -> pd.DataFrame:
+    """read_rows with the sweep columns required and their timings and counts numeric."""
+    return read_rows(path, SWEEP_COLUMNS, SWEEP_NUMBERS)
 
 
 def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | None = None):
@@ -29,7 +63,7 @@ def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | Non
             new_keys = set(map(tuple, new[key].astype(str).values.tolist()))
             old = old[[k not in new_keys for k in map(tuple, old[key].astype(str).values.tolist())]]
         both = pd.concat([old, new], ignore_index=True) if len(old) else new
-        return both[[c for c in columns if c in both.columns] + [c for c in both.columns if c not in columns]]
+        return both.reindex(columns=list(columns) + [c for c in both.columns if c not in columns])
 
     update_rows(path, merge)
 

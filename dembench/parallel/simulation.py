@@ -110,7 +110,7 @@ class ParallelSimulation(Simulation):
         self._previous.reserve(4 * n + 16)
         self.wall_contacts.reserve(max(n * self.walls.count, 1))
         self._x_ref = self.particles.x[:self.n_owned].copy()
-        self._smallest = self._smallest_radii()
+        self._inv_smallest2 = self._smallest_radii() ** -2.0
         self.relayouts += 1
 
     def _carry_warm_starts(self, old_ids, capacity: int):

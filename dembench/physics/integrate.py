@@ -51,15 +51,11 @@ def _rotor_substep(w, x, y, z, l0, l1, l2, i0, i1, i2, k, h):
 
 
 @njit(cache=True)
-def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, move, r_bound, smallest):
+def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, move):
     """Rows < n_owned: the half-kick v += f/m h, L += t h (Cundall local damping alpha > 0 on each
     component); with `move`, then the drift over dt and f = m g, t = 0 for the next force phase.
-    One pass over the rows; returns (the first row whose state is not finite, else -1; with `move`, the
-    largest travel of the drift as a fraction of the body's smallest radius `smallest` (n,) m, and its row).
-    Travel: dt sqrt(|v|^2 + (|w| r_bound)^2), the step's translation combined with the turn of the
-    bounding sphere's surface."""
+    One pass over the rows; returns the first row whose state is not finite, else -1."""
     bad = -1
-    worst, worst_row = 0.0, -1
     for i in range(n_owned):
         a = h / mass[i]
         t0, t1, t2 = t[i, 0], t[i, 1], t[i, 2]
@@ -102,10 +98,6 @@ def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, mo
             w[i, 1] = r10 * b0 + r11 * b1 + r12 * b2
             w[i, 2] = r20 * b0 + r21 * b1 + r22 * b2
         if move:
-            wn = w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]
-            travel = (v0 * v0 + v1 * v1 + v2 * v2 + wn * r_bound[i] * r_bound[i]) / (smallest[i] * smallest[i])
-            if travel > worst:
-                worst, worst_row = travel, i
             x0, x1, x2 = x[i, 0] + v0 * dt, x[i, 1] + v1 * dt, x[i, 2] + v2 * dt
             x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
             if bad < 0 and not (math.isfinite(x0) and math.isfinite(x1) and math.isfinite(x2)):
@@ -115,7 +107,7 @@ def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, mo
             t[i, 0] = 0.0
             t[i, 1] = 0.0
             t[i, 2] = 0.0
-    return bad, dt * math.sqrt(worst), worst_row
+    return bad
 
 
 def kick(v, w, f, t, mass, inertia, q, kind, h, n_owned, alpha):
@@ -124,12 +116,26 @@ def kick(v, w, f, t, mass, inertia, q, kind, h, n_owned, alpha):
     alpha > 0 applies Cundall's local damping, f_d - alpha |f_d| sign(v_d) per component (likewise for
     torques against w): a preparation tool for quasi-static packing, off (0) in dynamic runs."""
     _advance(v, v, w, q, f, t, mass, inertia, kind, f[0] if len(f) else np.zeros(3), h, 0.0, n_owned, alpha,
-             False, mass, mass)
+             False)
 
 
-def kick_drift(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, r_bound, smallest):
+def kick_drift(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha):
     """The start of a step in one pass over the rows < n_owned: kick(h), the drift over dt (x += v dt,
     non-spheres rotate freely: see the module docstring), then f = m g, t = 0 for the force phase to
-    accumulate into. Returns (the first row whose position or orientation is not finite, else -1; the
-    largest travel over dt as a fraction of the body's smallest radius `smallest` (n,) m; its row)."""
-    return _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, True, r_bound, smallest)
+    accumulate into. Returns the first row whose position or orientation is not finite, else -1."""
+    return _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, True)
+
+
+@njit(cache=True, fastmath=True)
+def largest_travel(v, w, r_bound, inv_smallest2, n_owned):
+    """The largest sqrt(|v|^2 + (|w| r_bound)^2) / smallest over rows < n_owned (1/s): a body's speed,
+    translation and the turn of its bounding sphere's surface, in smallest radii per second (times dt: the
+    travel of one step). inv_smallest2 (n,): 1 / smallest radius^2 (m^-2). A separate pass (fastmath: a
+    guard, not the state) keeps the motion update's loop vectorised."""
+    worst = 0.0
+    for i in range(n_owned):
+        rb = r_bound[i]
+        t = (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+             + (w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]) * rb * rb) * inv_smallest2[i]
+        worst = max(worst, t)
+    return math.sqrt(worst)

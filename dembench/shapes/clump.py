@@ -24,10 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..particles import MAX_MEMBERS
+
 FIT_CELLS = 48        # coverage samples per major axis in the greedy fit (at least 5 across c)
 CANDIDATE_CELLS = 16  # candidate centres per semi-major axis (at least 4 per c), the centre among them
 MASS_CELLS = 96       # grid cells along a for the union's mass properties (at least 12 across c)
-MAX_MEMBERS = 64      # history keys hold a member pair in 12 bits (physics/history.py)
 
 
 @dataclass(frozen=True)
