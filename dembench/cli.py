@@ -72,7 +72,9 @@ def _name_list(allowed):
 
 
 class _Progress:
-    """A rich progress bar on a terminal; one log line per update otherwise (CI logs)."""
+    """A rich progress bar on a terminal (stderr); otherwise one line per update on stdout, the stream the
+    summary is printed on, so the last never arrives after it (under mpiexec stdout and stderr are
+    forwarded apart), and stderr is left to errors."""
 
     def __init__(self, total: int, label: str, echo_updates: bool = True):
         from rich.console import Console
@@ -99,7 +101,7 @@ class _Progress:
         if self.tty:
             self.bar.update(self.task, completed=done, description=label or self.label)
         elif self.echo_updates:
-            click.echo(f"{label or self.label}: {done}/{self.total}", err=True)
+            click.echo(f"{label or self.label}: {done}/{self.total}")
 
     def log(self, msg: str):
         if self.tty:

@@ -12,8 +12,7 @@ from .atomic import atomic_write_text, locked
 __all__ = ["ResultsError", "append_rows", "atomic_write_text", "read_rows", "read_sweep_rows", "update_rows"]
 
 # what a file must hold to be read as sweep rows (a table or the model is built from them)
-SWEEP_COLUMNS = ("shape", "search", "resolver", "n", "ranks", "cg", "steps", "t_neighbor", "t_resolution", "t_force",
-                 "t_integrate", "t_step")
+SWEEP_COLUMNS = ("shape", "search", "resolver", "cg", "t_step")
 SWEEP_NUMBERS = ("n", "ranks", "cg", "steps", "t_neighbor", "t_resolution", "t_force", "t_integrate", "t_comm",
                  "t_step", "nsf", "pairs", "contacts")
 
@@ -42,9 +41,10 @@ def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
                            f"{', '.join(SWEEP_COLUMNS)}, ...)")
     for c in numbers:
         if c in frame.columns and frame[c].dtype.kind not in "iuf":
-            bad = pd.to_numeric(frame[c], errors="coerce").isna() & frame[c].notna()
-            k = int(bad.values.argmax())
-            raise ResultsError(f"{path}: column {c} holds a non-number ({frame[c].iloc[k]!r} in row {k + 1})")
+            bad = (pd.to_numeric(frame[c], errors="coerce").isna() & frame[c].notna()).values
+            if bad.any():
+                k = int(bad.argmax())
+                raise ResultsError(f"{path}: column {c} holds a non-number ({frame[c].iloc[k]!r} in row {k + 1})")
     return frame
 
 
