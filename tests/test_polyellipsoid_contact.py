@@ -1,6 +1,7 @@
 """Poly-ellipsoid contact against a 50-digit reference, every octant pair; the ellipsoid limit; resting on
 each half-axis against an elastic half-space solution; R* across octant planes; energy."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,26 +49,56 @@ def _facing(rng, o1, o2):
             return q1, q2, u
 
 
-@pytest.mark.slow
-def test_poly_support_matches_reference_on_every_octant_pair():
+REFERENCES = Path(__file__).parent / "data" / "poly_octant_references.npz"
+LEVELS = (1e-2, 1e-4, 1e-6, 1e-8)          # overlap / smallest semi-axis, by trial % 4
+
+
+def _octant_poses():
+    """The 64 poses, one per (octant 1, octant 2): (q1, q2, u, x_touch, x2 overlapping by LEVELS)."""
     rng = np.random.default_rng(21)
-    seen = set()
-    worst = 0.0
+    out = []
     for trial in range(64):
-        q1, q2, u = _facing(rng, *divmod(trial, 8))        # every (octant 1, octant 2) pair once
+        q1, q2, u = _facing(rng, *divmod(trial, 8))
         x_touch = _touching(q1, q2, u)
         w = x_touch / np.linalg.norm(x_touch)
-        rel = (1e-2, 1e-4, 1e-6, 1e-8)[trial % 4]
-        x2 = x_touch - rel * POLY.min() / float(np.dot(u, w)) * w
-        ref = poly_support_reference(POLY, q1, [0, 0, 0], OTHER, q2, x2, hint=u)
+        x2 = x_touch - LEVELS[trial % 4] * POLY.min() / float(np.dot(u, w)) * w
+        out.append((q1, q2, u, x_touch, x2))
+    return out
+
+
+def _reference(q1, q2, u, x2):
+    ref = poly_support_reference(POLY, q1, [0, 0, 0], OTHER, q2, x2, hint=u)
+    return float(ref[0]), np.array([float(c) for c in ref[1]]), np.array(ref[3])
+
+
+def write_references(path=REFERENCES):
+    """The 50-digit references of the 64 poses (about 4 minutes): `python -m tests.test_polyellipsoid_contact`."""
+    refs = [_reference(q1, q2, u, x2) for q1, q2, u, _, x2 in _octant_poses()]
+    path.parent.mkdir(exist_ok=True)
+    np.savez(path, depth=np.array([r[0] for r in refs]), normal=np.array([r[1] for r in refs]),
+             octants=np.array([r[2] for r in refs]))
+
+
+def test_poly_support_matches_reference_on_every_octant_pair():
+    """Against the stored 50-digit references of every octant pair; one pose per overlap level is
+    recomputed from scratch each run, so the stored ones stay tied to the reference code."""
+    stored = np.load(REFERENCES)
+    seen = set()
+    worst = 0.0
+    for trial, (q1, q2, u, x_touch, x2) in enumerate(_octant_poses()):
+        depth, normal, octants = stored["depth"][trial], stored["normal"][trial], tuple(stored["octants"][trial])
+        if trial in (5, 22, 43, 60):
+            fresh = _reference(q1, q2, u, x2)
+            assert abs(fresh[0] - depth) <= 1e-12 * depth and tuple(fresh[2]) == octants, f"trial {trial}: stale"
         got = contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x2, method="support")
-        assert got is not None and ref[0] > 0, f"trial {trial}: contact missed (reference {float(ref[0])})"
-        err = abs(got.depth - float(ref[0])) / float(ref[0])
+        assert got is not None and depth > 0, f"trial {trial}: contact missed (reference {depth})"
+        err = abs(got.depth - depth) / depth
         worst = max(worst, err)
-        assert err <= 1e-6, f"trial {trial}, overlap {rel}: depth error {err:.2e}"
-        assert got.octants == ref[3], f"trial {trial}: octants {got.octants} vs {ref[3]}"
-        assert math.acos(min(1.0, float(got.normal @ ref[1]))) <= 1e-6
+        assert err <= 1e-6, f"trial {trial}, overlap {LEVELS[trial % 4]}: depth error {err:.2e}"
+        assert got.octants == octants, f"trial {trial}: octants {got.octants} vs {octants}"
+        assert math.acos(min(1.0, float(got.normal @ normal))) <= 1e-6
         seen.add(got.octants)
+        w = x_touch / np.linalg.norm(x_touch)
         x_apart = x_touch + 1e-8 * POLY.min() / float(np.dot(u, w)) * w
         assert contact(POLY_ELLIPSOID, POLY, q1, [0, 0, 0], POLY_ELLIPSOID, OTHER, q2, x_apart,
                        method="support") is None, f"trial {trial}: spurious contact 1e-8 apart"
@@ -189,3 +220,7 @@ def test_the_weaker_support_variants_take_effect_on_poly_ellipsoids():
         assert plain.depth == pytest.approx(ref.depth, rel=1e-6)
         few_off += few is None or abs(few.depth / ref.depth - 1) > 1e-6
     assert few_off >= 1
+
+
+if __name__ == "__main__":
+    write_references()
