@@ -26,15 +26,15 @@ check-update:
 # results/paper_serial.csv to remeasure) and the five tables under results/tables/.
 tables:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_serial.toml
-	for k in 1 2 3 4 5; do $(VENV)/bin/dembench table $$k --from results/paper_serial.csv > /dev/null; done
+	for k in 1 2 3 4 5; do $(VENV)/bin/dembench table $$k > /dev/null; done
 
 # Strong and weak scaling on 1 and 2 ranks (issue 8): the sweeps of experiments/parallel_strong.toml and
 # parallel_weak.toml (they resume) and Tables 6 and 7 under results/tables/.
 parallel:
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong.toml
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak.toml
-	$(VENV)/bin/dembench table 6 --from results/parallel_strong.csv > /dev/null
-	$(VENV)/bin/dembench table 7 --from results/parallel_weak.csv > /dev/null
+	$(VENV)/bin/dembench table 6 > /dev/null
+	$(VENV)/bin/dembench table 7 > /dev/null
 
 # Every figure (the paper's, redrawn, and ours) from the committed CSVs under results/; no simulation runs.
 figures:

@@ -382,45 +382,39 @@ def _check_writable(path, what: str):
         _err(f"{what} {path}: cannot be written ({why})", 2)
 
 
-def _latest_sweep_csv(number: int) -> Path | None:
-    """The most recently written CSV under results/ with sweep rows (experiment and t_step columns) fit for
-    Table `number`: one-rank rows for 1-5, strong- (6) or weak-scaling (7) rows with several ranks."""
-    from .io.store import read_rows
-
-    found = []
-    for path in Path("results").glob("*.csv"):
-        with open(path) as fh:
-            head = fh.readline().strip().split(",")
-        if "experiment" not in head or "t_step" not in head:
-            continue
-        if number in (6, 7):
-            rows = read_rows(path)
-            mode = "strong" if number == 6 else "weak"
-            if "scaling" not in rows.columns or not ((rows["scaling"] == mode) & (rows["ranks"] > 1)).any():
-                continue
-        found.append((path.stat().st_mtime, path))
-    return max(found)[1] if found else None
+# the study whose CSV defines each table (under the results folder)
+TABLE_SOURCES = {**dict.fromkeys((1, 2, 3, 4, 5), "paper_serial.csv"), 6: "parallel_strong.csv",
+                 7: "parallel_weak.csv"}
 
 
 @main.command("table")
 @click.argument("number", type=click.IntRange(1, 7))
 @click.option("--from", "sources", multiple=True, type=click.Path(exists=True, dir_okay=False),
-              help="sweep CSVs (repeatable) [default: the most recently written one under results/]")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/tables", show_default=True,
-              help="where tableN.md is written")
+              help="sweep CSVs (repeatable) [default: the study that defines the table under --results: "
+                   "paper_serial.csv for 1-5, parallel_strong.csv for 6, parallel_weak.csv for 7]")
+@click.option("--results", "results_dir", type=click.Path(file_okay=False), default=None,
+              help="the results folder [default: $DEMBENCH_RESULTS, or results]")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="where tableN.md is written [default: <results>/tables for the defining study; beside "
+                   "the first --from CSV, as <stem>-tableN.md, for a CSV of your own]")
 @click.option("--model", "model_csv", is_flag=False, flag_value="results/model.csv", default=None,
               type=click.Path(dir_okay=False), help="Table 6 at the paper's scale from the performance model "
               "(model.csv of `dembench model`) [flag: results/model.csv]")
 @click.option("--n", "model_n", type=click.IntRange(min=1), default=1_000_000, show_default=True,
               help="with --model: the particle count")
-def table_cmd(number, sources, out_dir, model_csv, model_n):
+def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
     """Print Table NUMBER rebuilt from sweep rows: the paper's 1-5 (serial) and 6 (strong scaling) with the
-    paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale."""
+    paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale.
+
+    Example: dembench table 1 --from results/adhoc.csv"""
+    import os
+
     import pandas as pd
 
     from .io.store import atomic_write_text, read_rows, read_sweep_rows
     from .report import model_table6, table
 
+    results = Path(results_dir or os.environ.get("DEMBENCH_RESULTS") or "results")
     if model_csv is not None:
         if number != 6:
             _err(f"--model: only Table 6 (got {number})", 2)
@@ -428,17 +422,21 @@ def table_cmd(number, sources, out_dir, model_csv, model_n):
             text = model_table6(read_rows(model_csv), n=model_n)
         except (ValueError, KeyError) as exc:
             _err(str(exc), 2)
-        path = Path(out_dir) / ("table6_model.md" if model_n == 1_000_000 else f"table6_model_{model_n}.md")
+        path = Path(out_dir or results / "tables") / ("table6_model.md" if model_n == 1_000_000
+                                                       else f"table6_model_{model_n}.md")
         atomic_write_text(path, text + "\n")
         click.echo(text)
         return
 
-    if not sources:
-        latest = _latest_sweep_csv(number)
-        if latest is None:
-            _err("no sweep CSV under results/: run `dembench sweep` first or give --from", 2)
-        sources = (latest,)
-    path = Path(out_dir) / f"table{number}.md"
+    if sources:
+        first = Path(sources[0])
+        path = Path(out_dir) / f"table{number}.md" if out_dir else first.with_name(f"{first.stem}-table{number}.md")
+    else:
+        study = results / TABLE_SOURCES[number]
+        if not study.exists():
+            _err(f"{study}: no such file (the study that defines Table {number}); give --from a sweep CSV", 2)
+        sources = (study,)
+        path = Path(out_dir or results / "tables") / f"table{number}.md"
     _check_writable(path, "--out")
     try:
         rows = pd.concat([read_sweep_rows(s) for s in sources], ignore_index=True)

@@ -57,6 +57,26 @@ def test_table_command_reads_a_csv_and_writes_markdown(tmp_path):
     assert res.exit_code == 2 and "no weak-scaling rows" in res.output
 
 
+def test_a_table_reads_the_study_that_defines_it_and_a_users_csv_writes_beside_it(tmp_path, monkeypatch):
+    results = tmp_path / "results"
+    results.mkdir()
+    _rows().to_csv(results / "paper_serial.csv", index=False)
+    (results / "zz_newer.csv").write_text((results / "paper_serial.csv").read_text().replace("paper", "other"))
+    res = CliRunner().invoke(main, ["table", "1", "--results", str(results)])
+    assert res.exit_code == 0, res.output
+    assert f"from {results / 'paper_serial.csv'}" in res.output and (results / "tables" / "table1.md").exists()
+    monkeypatch.setenv("DEMBENCH_RESULTS", str(results))
+    mine = tmp_path / "mine.csv"
+    _rows().to_csv(mine, index=False)
+    before = (results / "tables" / "table1.md").read_bytes()
+    res = CliRunner().invoke(main, ["table", "2", "--from", str(mine)])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "mine-table2.md").exists() and not (results / "tables" / "table2.md").exists()
+    assert (results / "tables" / "table1.md").read_bytes() == before
+    res = CliRunner().invoke(main, ["table", "6"])
+    assert res.exit_code == 2 and "parallel_strong.csv: no such file" in res.output
+
+
 def test_unknown_table_is_refused():
     with pytest.raises(ValueError, match="table = 8: allowed: 1, 2, 3, 4, 5, 6, 7"):
         table(8, _rows())
