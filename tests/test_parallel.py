@@ -190,3 +190,24 @@ speed = 0.5
     assert "3 writes of the state" in proc.stdout and "communication" in proc.stdout, proc.stdout  # 15, 30, 40
     particles, attrs = read_particles(out)
     assert particles.n == 120 and np.array_equal(particles.id, np.arange(120)) and attrs["step"] == 40
+
+
+def test_the_launcher_is_the_users_the_venvs_or_the_one_on_path(monkeypatch, tmp_path):
+    from dembench.parallel import launcher
+
+    monkeypatch.setenv("DEMBENCH_MPIEXEC", "srun --mpi=pmi2")
+    assert launcher(4) == ["srun", "--mpi=pmi2", "-n", "4"]
+    monkeypatch.delenv("DEMBENCH_MPIEXEC")
+    assert launcher(1) == [str(MPIEXEC), "-n", "1", "-bind-to", "core"]
+    assert launcher(10 ** 4) == [str(MPIEXEC), "-n", "10000"]          # more ranks than cores: not bound
+    fake = tmp_path / "bin"
+    fake.mkdir()
+    (fake / "mpiexec").write_text("#!/bin/sh\n")
+    (fake / "mpiexec").chmod(0o755)
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "python"))    # no mpiexec beside this Python
+    monkeypatch.setenv("PATH", str(fake))
+    assert launcher(2) == [str(fake / "mpiexec"), "-n", "2"]
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(RuntimeError, match="no mpiexec"):
+        launcher(2)
+

@@ -164,14 +164,12 @@ def parallel_speedup(quick: bool = True) -> float:
     import subprocess
     import sys
 
-    from ..parallel import job_free_environment
+    from ..parallel import job_free_environment, launcher
 
     if (os.cpu_count() or 1) < 2:
         return math.nan
     n, steps, rounds = (8000, 20, 7) if quick else (20000, 20, 9)
-    mpiexec = Path(sys.executable).parent / "mpiexec"
-    cmd = [str(mpiexec), "-n", "2", "-bind-to", "core", sys.executable, "-m", "dembench.bench.parallel_ratio",
-           str(n), str(steps), str(rounds)]
+    cmd = launcher(2) + [sys.executable, "-m", "dembench.bench.parallel_ratio", str(n), str(steps), str(rounds)]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=job_free_environment())
     if proc.returncode != 0:
         raise RuntimeError(f"parallel ratio: {' '.join(cmd)} failed: {proc.stderr.strip()[-500:]}")

@@ -261,8 +261,9 @@ def command(case: Case, folder: Path, fixtures: Path) -> list[str]:
     args = [a.replace("{d}", str(folder)).replace("{fx}", str(fixtures)) for a in case.args]
     cmd = [str(bindir / "dembench"), *args]
     if case.ranks:
-        mpiexec = os.environ.get("DEMBENCH_MPIEXEC") or shutil.which("mpiexec", path=str(bindir)) or "mpiexec"
-        cmd = [mpiexec, "-n", str(case.ranks), *cmd]
+        from ..parallel import launcher
+
+        cmd = launcher(case.ranks, bind=False) + cmd
     return cmd
 
 

@@ -29,7 +29,7 @@ import pandas as pd
 from ..config import scene_from_dict
 from ..io.meta import machine, metadata
 from ..io.store import append_rows, read_rows, update_rows
-from ..parallel import job_free_environment
+from ..parallel import job_free_environment, launcher
 from ..simulation import Simulation
 from .scaling import with_scaling
 from .spec import Point, Spec
@@ -162,18 +162,12 @@ def _label(point: Point) -> str:
 
 
 def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
-    """The point's process: this Python, under the venv's mpiexec for more than one rank (bound to cores
-    unless the ranks outnumber them)."""
-    import os
-    from pathlib import Path
-
+    """The point's process: this Python, under the MPI launcher for more than one rank (parallel.launcher:
+    $DEMBENCH_MPIEXEC, else the venv's mpiexec bound to cores unless the ranks outnumber them)."""
     payload = {"spec": {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec.__dict__.items()},
                "point": point.__dict__, "repeats": list(repeats)}
     cmd = [sys.executable, "-m", "dembench.bench.point", json.dumps(payload)]
-    if point.ranks > 1:
-        bind = ["-bind-to", "core"] if point.ranks <= (os.cpu_count() or 1) else []
-        cmd = [str(Path(sys.executable).parent / "mpiexec"), "-n", str(point.ranks), *bind] + cmd
-    return cmd
+    return launcher(point.ranks) + cmd if point.ranks > 1 else cmd
 
 
 PARENT_ENV = "DEMBENCH_SWEEP_PID"     # the sweep's pid, which a point's processes watch (bench/point.py)

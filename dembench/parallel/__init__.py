@@ -15,6 +15,33 @@ def world():
     return MPI.COMM_WORLD if MPI.COMM_WORLD.Get_size() > 1 else None
 
 
+MPIEXEC_ENV = "DEMBENCH_MPIEXEC"
+
+
+def launcher(ranks: int, bind: bool = True) -> list[str]:
+    """The command that starts `ranks` MPI processes (the program follows it): $DEMBENCH_MPIEXEC as given
+    (e.g. "srun --mpi=pmi2" or a system MPI's mpiexec with its own binding flags; "-n ranks" appended), else
+    the mpiexec beside this Python (the venv's mpich: bound to cores when `bind` and the ranks fit the
+    cores), else the first mpiexec on PATH."""
+    import shlex
+    import shutil
+    import sys
+    from pathlib import Path
+
+    given = os.environ.get(MPIEXEC_ENV)
+    if given:
+        return shlex.split(given) + ["-n", str(ranks)]
+    beside = Path(sys.executable).parent / "mpiexec"
+    if beside.exists():
+        binding = ["-bind-to", "core"] if bind and ranks <= (os.cpu_count() or 1) else []
+        return [str(beside), "-n", str(ranks), *binding]
+    found = shutil.which("mpiexec")
+    if found is None:
+        raise RuntimeError(f"no mpiexec: none beside {sys.executable}, none on PATH, and ${MPIEXEC_ENV} unset "
+                           "(pip install mpich, or set it to your MPI's launcher)")
+    return [found, "-n", str(ranks)]
+
+
 JOB_VARIABLES = ("PMI_", "PMIX_", "HYDI_", "HYDRA_", "MPI_LOCAL", "OMPI_")
 
 
