@@ -7,7 +7,6 @@ from pathlib import Path
 import click
 
 from .config import SceneError
-from .search import STRATEGIES
 
 
 def _err(msg: str, code: int):
@@ -59,6 +58,17 @@ def _split_ints(ctx, param, value):
         except ValueError:
             out.append(v)
     return out
+
+
+def _strategy(value):
+    """A search strategy's name, checked against the registry (imported only when one is given)."""
+    if value is None:
+        return None
+    from .search import STRATEGIES
+
+    if value not in STRATEGIES:
+        raise click.BadParameter(f"{value!r}: allowed: {', '.join(STRATEGIES)}")
+    return value
 
 
 def _name_list(allowed):
@@ -137,7 +147,8 @@ def main():
 @main.command()
 @click.argument("scene", type=click.Path(dir_okay=False))
 @click.option("--steps", type=click.IntRange(min=0), default=None, help="steps to run (default: the scene's)")
-@click.option("--search", type=click.Choice(list(STRATEGIES)), default=None, help="override the scene's search")
+@click.option("--search", callback=lambda ctx, param, value: _strategy(value), default=None,
+              help="override the scene's search: brute, cells, tree, verlet or auto")
 @click.option("--output", type=click.Path(dir_okay=False), default=None,
               help="HDF5 snapshot (a run restarts from it) written atomically every --every steps and at the "
                    "end; with --every also one file per write, <stem>-<step>.h5, indexed by <stem>.xmf for "

@@ -22,3 +22,18 @@ def test_text_ratios_follow_from_the_tables():
     assert (t4["poly-ellipsoid"] / t4["ellipsoid"]).mean() == pytest.approx(5.5, abs=0.2)
     t6 = paper.table(6).set_index("nodes")
     assert (t6.wall_brute / t6.wall_cells)[1] == pytest.approx(1.49, abs=0.01)
+
+
+def test_the_readmes_python_example_runs(monkeypatch, capsys):
+    """The README's "Use from Python" block, run as written from the repository root."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    section = readme.split("## Use from Python", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    monkeypatch.chdir(root)
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out.splitlines()
+    assert abs(float(out[1].split()[0]) - 1e-5) < 1e-9 and "Table 1" in out[2], out
