@@ -156,10 +156,14 @@ def main():
 @click.option("--every", type=click.IntRange(min=1), default=None, help="steps between writes of --output "
               "[default: only at the end]")
 @click.option("--restart", type=click.Path(exists=True, dir_okay=False), default=None,
-              help="continue from a snapshot of --output (serial runs; contact history included): --steps "
-                   "more steps [default: the scene's steps left]")
+              help="continue from a snapshot of --output of the same scene (checked: bodies, material, walls), "
+                   "with its contact history, on any number of ranks: --steps more steps [default: the "
+                   "scene's steps left]")
 def run(scene, steps, search, output, every, restart):
-    """Run a scene file (TOML) and print a summary."""
+    """Run a scene file (TOML) and print a summary; under mpiexec, on that many ranks.
+
+    \b
+    Example: dembench run dembench/examples/drop.toml --output out/drop.h5 --every 5000"""
     from dataclasses import replace
 
     import numpy as np
@@ -305,7 +309,10 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
           force, timeout):
     """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
     point; write sweep rows. Under mpiexec, rank 0 drives the sweep and the other ranks sleep until it
-    ends (each point is still a job of its own, with its own ranks)."""
+    ends (each point is still a job of its own, with its own ranks).
+
+    \b
+    Example: dembench sweep --shape ellipsoid --cg 50,150,500"""
     from .parallel import wait_for_all, world
 
     comm = world()
@@ -417,6 +424,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
     """Print Table NUMBER rebuilt from sweep rows: the paper's 1-5 (serial) and 6 (strong scaling) with the
     paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale.
 
+    \b
     Example: dembench table 1 --from results/adhoc.csv"""
     import os
 
@@ -465,7 +473,10 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
 @click.option("--baseline", type=click.Path(dir_okay=False), default="results/baseline/ratios.toml",
               show_default=True, help="the bands")
 def check(quick, update, baseline):
-    """Performance regression gate on timing ratios measured in one process; exits 1 on a failure."""
+    """Performance regression gate on timing ratios measured in one process; exits 1 on a failure.
+
+    \b
+    Example: dembench check --quick"""
     import math
 
     from .bench import check as gate
@@ -495,9 +506,13 @@ def check(quick, update, baseline):
 @main.command()
 @click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
               help="directory of the result CSVs")
-@click.option("--out", type=click.Path(file_okay=False), default="results/figures", show_default=True)
+@click.option("--out", type=click.Path(file_okay=False), default="results/figures", show_default=True,
+              help="where the PNGs are written (all are drawn before any is written)")
 def figures(src, out):
-    """Draw the paper's figures (and ours) from the result CSVs alone; no simulation is run."""
+    """Draw the paper's figures (and ours) from the result CSVs alone; no simulation is run.
+
+    \b
+    Example: dembench figures --from results --out /tmp/figures"""
     from .figures import render_all
     from .io.hdf5 import SnapshotError
     from .io.store import ResultsError
@@ -512,14 +527,21 @@ def figures(src, out):
 
 @main.command()
 @click.argument("snapshot", type=click.Path(exists=True, dir_okay=False))
-@click.option("-o", "--out", type=click.Path(dir_okay=False), required=True, help="the PNG to write")
-@click.option("--color-by", type=click.Choice(["contacts", "speed"]), default="contacts", show_default=True)
+@click.option("-o", "--out", type=click.Path(dir_okay=False), default=None,
+              help="the PNG to write [default: the snapshot's name with .png]")
+@click.option("--color-by", type=click.Choice(["contacts", "speed"]), default="contacts", show_default=True,
+              help="colour each body by its particle-particle contacts or its speed")
 @click.option("--max", "max_particles", type=click.IntRange(min=1), default=3000, show_default=True,
               help="draw at most this many bodies (the highest ones)")
 def render(snapshot, out, color_by, max_particles):
-    """Draw the particles of an HDF5 snapshot (a settled bed, or `run --output`) as shaded surfaces."""
+    """Draw the particles of an HDF5 snapshot (a settled bed, or `run --output`) as shaded surfaces.
+
+    \b
+    Example: dembench render out/run.h5 --color-by speed"""
     from .io.hdf5 import SnapshotError
     from .render import render as draw
+
+    out = out or str(Path(snapshot).with_suffix(".png"))
 
     _check_writable(out, "-o")
     try:
@@ -537,7 +559,10 @@ def render(snapshot, out, color_by, max_particles):
               help="the measured tables")
 def advise(scene, tolerances, src):
     """The cheapest representation, resolver, time step and search that meet SCENE's stated accuracy,
-    with the expected cost, from the measured tables."""
+    with the expected cost, from the measured tables.
+
+    \b
+    Example: dembench advise experiments/advise/sand_bed.toml --tolerance force=0.01"""
     from dataclasses import replace
 
     from .advise import Tolerance, advise as advise_scene, load_tables
@@ -567,11 +592,15 @@ def advise(scene, tolerances, src):
               show_default=True, help="the model's scales (TOML)")
 @click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
               help="the measured tables (paper_serial, parallel_strong, parallel_weak, comm)")
-@click.option("--out", type=click.Path(dir_okay=False), default="results/model.csv", show_default=True)
+@click.option("--out", type=click.Path(dir_okay=False), default="results/model.csv", show_default=True,
+              help="the predictions at the spec's scales")
 @click.option("--validation", type=click.Path(dir_okay=False), default="results/model_validation.csv",
-              show_default=True)
+              show_default=True, help="the model beside every measured point")
 def model(spec_path, src, out, validation):
-    """The performance model: predictions at the spec's scales, and beside every measured point."""
+    """The performance model: predictions at the spec's scales, and beside every measured point.
+
+    \b
+    Example: dembench model --out /tmp/model.csv --validation /tmp/validation.csv"""
     import pandas as pd
 
     from .config import load_toml
@@ -627,12 +656,16 @@ def model(spec_path, src, out, validation):
               show_default=True, help="particle counts, comma-separated")
 @click.option("--memory-at", "memory_at", callback=_int_list, default="1000000", show_default=True,
               help="sizes at which each method's peak memory is measured (a fresh process each)")
-@click.option("--repeats", type=click.IntRange(min=1), default=5, show_default=True)
+@click.option("--repeats", type=click.IntRange(min=1), default=5, show_default=True,
+              help="timings per method and size (the best is kept)")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="result CSV (appended atomically; points already in it are skipped); a .md table beside it")
 @click.option("--force", is_flag=True, help="remeasure points already in --out")
 def bench_search(inputs, sizes, memory_at, repeats, out, force):
-    """Time every neighbor search and the peer libraries on the same inputs, one process, CPU time."""
+    """Time every neighbor search and the peer libraries on the same inputs, one process, CPU time.
+
+    \b
+    Example: dembench bench-search --input cloud --n 500,5000 --memory-at 5000 --out /tmp/search.csv"""
     from pathlib import Path
 
     from .bench.search_bench import bench, markdown

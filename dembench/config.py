@@ -157,10 +157,12 @@ class _Table:
             raise SceneError(f"{self._name(key)} = {v!r}: must be true or false")
         return v
 
-    def finish(self, allowed_tables=()):
+    def finish(self, allowed_tables=(), documented=()):
+        """Refuse a key no read used; the message lists the keys read, `allowed_tables` and `documented`
+        (keys of the table that apply to other cases, e.g. another shape)."""
         extra = sorted(set(self.data) - self.used - set(allowed_tables))
         if extra:
-            allowed = sorted(self.used | set(allowed_tables))
+            allowed = sorted(self.used | set(allowed_tables) | set(documented))
             raise SceneError(f"{self._name(extra[0])}: unknown key (allowed: {', '.join(allowed)})")
 
 
@@ -236,6 +238,9 @@ def _generate(data, box: Box | None) -> Generate:
     t = _Table(data, "generate")
     shape = t.choice("shape", SHAPES)
     _check_shape_supported(shape, "generate.shape", shape)
+    for key, shapes in (("ratios", ("ellipsoid", "clump")), ("members", ("clump",))):
+        if t.has(key) and shape not in shapes:
+            raise SceneError(f"generate.{key}: only for shape {' or '.join(shapes)} (this one is {shape!r})")
     sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,), "clump": (3,)}[shape]
     members = t.number("members", None, lo=1, hi=MAX_MEMBERS, integer=True) if shape == "clump" else 0
     if shape in ("ellipsoid", "clump") and t.has("ratios"):
@@ -269,7 +274,7 @@ def _generate(data, box: Box | None) -> Generate:
         orientation=orientation,
         members=members,
     )
-    t.finish()
+    t.finish(documented=("ratios", "members", "lo", "hi"))
     if (g.lo is None or g.hi is None) and box is None:
         raise SceneError("generate: needs a [box] or its own generate.lo and generate.hi to place particles in")
     return g
