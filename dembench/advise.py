@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from .notices import ellipsoid_spread
 from .particles import CLUMP, ELLIPSOID, POLY_ELLIPSOID, SPHERE, Particles

@@ -23,7 +23,6 @@ import sys
 import threading
 import time
 
-import numpy as np
 import pandas as pd
 
 from ..config import scene_from_dict
