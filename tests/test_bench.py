@@ -173,3 +173,19 @@ def test_spec_points_for_weak_and_strong_scaling():
                                                                           (20000, 10000, 2, "support")]
     with pytest.raises(Exception, match="cg and n: give one"):
         spec_from_dict({"shapes": ["sphere"], "cg": [100], "n": [100]})
+
+
+def test_a_deposition_says_so_and_estimates_its_time_from_the_beds_already_made(tmp_path):
+    import json
+
+    import h5py
+
+    from dembench.bench.beds import BED_PROTOCOL, TILE_MAX, deposit_estimate
+
+    assert deposit_estimate("sphere", 500, tmp_path).startswith("no estimate")
+    with h5py.File(tmp_path / f"sphere-n100-seed1-p{BED_PROTOCOL}.h5", "w") as h:
+        h.attrs["info"] = json.dumps({"n": 100, "build_seconds": 30.0})
+    assert deposit_estimate("sphere", 100, tmp_path) == "about 30 s"
+    assert deposit_estimate("sphere", 800, tmp_path).startswith("about 8 min (the 100-body bed took 0.5 min")
+    assert deposit_estimate("ellipsoid", 800, tmp_path).startswith("no estimate")
+    assert deposit_estimate("sphere", TILE_MAX + 1, tmp_path).startswith("tiled from")

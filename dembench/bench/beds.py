@@ -26,7 +26,9 @@ number, packing fraction, host, version).
 """
 from __future__ import annotations
 
+import json
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -219,6 +221,31 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None) ->
     return scene, sim.gather(), info
 
 
+def deposit_estimate(shape: str, n: int, cache: Path) -> str:
+    """How long depositing (or tiling) a bed of n bodies should take, from the largest bed of the same shape
+    already in `cache` (its recorded build time, scaled by n^(4/3): bodies times the settling steps, which
+    grow with the column's height), in words."""
+    import h5py
+
+    if n > TILE_MAX:
+        return (f"tiled from a settled bed of at most {TILE_MAX:,} (deposited first unless cached), then settled "
+                "again as a whole: tens of minutes")
+    best = None
+    for p in cache.glob(f"{shape}-n*-p{BED_PROTOCOL}.h5"):
+        try:
+            with h5py.File(p, "r") as h:
+                info = json.loads(h.attrs["info"])
+        except (OSError, KeyError, ValueError):
+            continue
+        if info.get("build_seconds") and (best is None or info["n"] > best["n"]) and info["n"] <= max(n, 1):
+            best = info
+    if best is None:
+        return "no estimate (no smaller bed of this shape deposited here yet); tens of minutes from 5,000 bodies"
+    seconds = best["build_seconds"] * (n / best["n"]) ** (4.0 / 3.0)
+    return (f"about {seconds / 60:.0f} min (the {best['n']:,}-body bed took {best['build_seconds'] / 60:.1f} min "
+            "here)" if seconds >= 90 else f"about {seconds:.0f} s")
+
+
 def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None):
     """(scene dict, Particles, info) of the settled bed, from the cache or deposited now and cached."""
     path = (cache or cache_dir()) / f"{shape}-n{n}-seed{seed}-p{BED_PROTOCOL}.h5"
@@ -228,8 +255,9 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
         except (OSError, KeyError, ValueError) as exc:
             raise RuntimeError(f"cached bed {path} is unreadable ({exc}): delete it to deposit it again") from None
         return attrs["scene"], particles, attrs["info"]
-    if log:
-        log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}")
+    log = log or (lambda m: print(m, file=sys.stderr, flush=True))     # a deposition is never silent
+    log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}: not cached; "
+        f"{deposit_estimate(shape, n, path.parent)}")
     scene, particles, info = deposit(shape, n, seed, log) if n <= TILE_MAX else tiled(shape, n, seed, log, cache)
     write_particles(path, particles, {"scene": scene, "info": info})
     return scene, particles, info
