@@ -504,22 +504,33 @@ def check(quick, update, baseline):
 
 
 @main.command()
-@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
-              help="directory of the result CSVs")
-@click.option("--out", type=click.Path(file_okay=False), default="results/figures", show_default=True,
-              help="where the PNGs are written (all are drawn before any is written)")
-def figures(src, out):
-    """Draw the paper's figures (and ours) from the result CSVs alone; no simulation is run.
+@click.option("--from", "src", type=click.Path(exists=True), default=None,
+              help="a results folder (every figure its CSVs give), or a sweep CSV of your own (the figures its "
+                   "rows give) [default: --results]")
+@click.option("--results", "results_dir", type=click.Path(file_okay=False), default=None,
+              help="the results folder [default: $DEMBENCH_RESULTS, or results]")
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="where the PNGs are written, all drawn before any is written [default: <results>/figures "
+                   "for a results folder; <stem>-figures beside a CSV of your own]")
+def figures(src, results_dir, out):
+    """Draw the paper's figures (and ours) from result CSVs alone; no simulation is run.
 
     \b
-    Example: dembench figures --from results --out /tmp/figures"""
-    from .figures import render_all
+    Example: dembench figures --from my_sweep.csv      (writes my_sweep-figures/)"""
+    import os
+
+    from .figures import render_all, render_sweep
     from .io.hdf5 import SnapshotError
     from .io.store import ResultsError
 
-    _check_writable(Path(out) / "figure.png", "--out")
+    src = Path(src or results_dir or os.environ.get("DEMBENCH_RESULTS") or "results")
+    if not src.exists():
+        _err(f"{src}: no such results folder; give --from a folder or a sweep CSV", 2)
+    own = src.is_file()
+    out = Path(out or (src.with_name(f"{src.stem}-figures") if own else src / "figures"))
+    _check_writable(out / "figure.png", "--out")
     try:
-        written = render_all(Path(src), Path(out), log=lambda m: click.echo(m, err=True))
+        written = (render_sweep if own else render_all)(src, out, log=lambda m: click.echo(m, err=True))
     except (ResultsError, SnapshotError) as exc:
         _err(str(exc), 2)
     click.echo(f"{len(written)} figures in {out}")
@@ -647,6 +658,115 @@ def model(spec_path, src, out, validation):
         where = (f"brute faster from {int(c['ranks'])} ranks ({c['ranks'] / per_node:g} nodes, CG {c['cg']:.0f})"
                  if c["ranks"] == c["ranks"] else "cells faster at every rank count")
         click.echo(f"  {c['shape']} ({c['resolver']}), n = {int(c['n']):,}: {where}")
+
+
+@main.group()
+def beds():
+    """The settled beds every timing starts from: shipped with dembench (dembench/data/beds), cached
+    ($DEMBENCH_CACHE or ~/.cache/dembench, shared by clones), or deposited from the bed protocol."""
+
+
+_SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
+
+
+@beds.command("list")
+def beds_list():
+    """The shipped beds and their statistics, then the cached ones that are not shipped.
+
+    \b
+    Example: dembench beds list"""
+    from .bench import shipped_beds
+    from .bench.beds import cache_dir
+
+    shipped = shipped_beds.manifest()
+    click.echo(f"{'shape':15s} {'n':>7s} {'seed':>4s} {'MB':>6s} {'packing':>8s} {'coord.':>7s} {'pairs/p':>7s} "
+               f"{'walls':>6s}  deposited")
+    for b in shipped.values():
+        st, dep = b["statistics"], b["deposited"]
+        made = f"{dep['git']} on {dep['host']}, {dep['build_seconds'] / 60:.1f} min"
+        if dep.get("tiles"):
+            made += f" ({dep['tiles'][0]}x{dep['tiles'][1]} tiles of {dep['tile_n']:,})"
+        click.echo(f"{b['shape']:15s} {b['n']:7d} {b['seed']:4d} {b['bytes'] / 1e6:6.2f} {st['packing_fraction']:8.4f} "
+                   f"{st['coordination']:7.3f} {st['pairs_per_particle']:7.3f} {st['wall_contacts']:6d}  {made}")
+    click.echo(f"{len(shipped)} shipped beds, {shipped_beds.sizes() / 1e6:.1f} MB in {shipped_beds.SHIPPED_DIR}")
+    cached = sorted(p.name for p in cache_dir().glob("*.h5") if p.name not in shipped)
+    click.echo(f"cached in {cache_dir()}, not shipped: {', '.join(cached) if cached else 'none'}")
+
+
+@beds.command("verify")
+@click.option("--no-statistics", is_flag=True, help="check the sha256 sums only (seconds), not the statistics")
+def beds_verify(no_statistics):
+    """Check every shipped bed against the manifest: its sha256, and its statistics recomputed from the file
+    (packing fraction, coordination, candidate pairs and wall contacts per particle).
+
+    \b
+    Example: dembench beds verify"""
+    from .bench import shipped_beds
+
+    entries = list(shipped_beds.manifest().values())
+    problems = []
+    with _Progress(len(entries), "verifying shipped beds", echo_updates=False) as bar:
+        for k, entry in enumerate(entries):
+            found = shipped_beds.verify(entry, statistics=not no_statistics)
+            problems += found
+            bar.log(f"{entry['file']}: {'; '.join(found) if found else 'ok'}")
+            bar.update(k + 1)
+    if problems:
+        _err(f"{len(problems)} of {len(entries)} shipped beds do not match the manifest", 1)
+    click.echo(f"{len(entries)} shipped beds match the manifest"
+               + (" (sha256 only)" if no_statistics else " (sha256 and statistics)"))
+
+
+@beds.command("deposit")
+@click.option("--shape", type=click.Choice(_SHAPES), required=True, help="the bodies' shape")
+@click.option("--n", type=click.IntRange(min=2), required=True, help="bodies in the bed")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="the bed's seed")
+def beds_deposit(shape, n, seed):
+    """Deposit one bed afresh from the bed protocol (into the cache, replacing a cached one) and compare its
+    statistics with the shipped bed's. Across machines (another CPU, numba or libm) the deposition, a chaotic
+    process, takes another path: expect statistics within a few percent, not the same bits.
+
+    \b
+    Example: dembench beds deposit --shape sphere --n 150"""
+    from .bench import shipped_beds
+    from .bench.beds import BED_PROTOCOL, rebuild
+
+    scene, particles, info = rebuild(shape, n, seed, log=lambda m: click.echo(m, err=True))
+    entry = shipped_beds.find(shape, n, seed, BED_PROTOCOL)
+    now = shipped_beds.loaded_statistics(scene, particles)
+    click.echo(f"deposited in {info['build_seconds'] / 60:.1f} min -> the cache")
+    click.echo(f"{'statistic':20s} {'deposited':>10s} {'shipped':>10s} {'difference':>10s}")
+    for k in shipped_beds.STATISTICS:
+        if entry is None:
+            click.echo(f"{k:20s} {now[k]:10.4f} {'-':>10s} {'-':>10s}")
+            continue
+        want = entry["statistics"][k]
+        diff = f"{100 * (now[k] / want - 1):+9.2f}%" if want else f"{now[k] - want:+10.4g}"
+        click.echo(f"{k:20s} {now[k]:10.4f} {want:10.4f} {diff:>10s}")
+    if entry is None:
+        click.echo(f"no shipped {shape} bed of {n} (seed {seed}) to compare with")
+
+
+@beds.command("ship")
+@click.option("--shape", type=click.Choice(_SHAPES), required=True, help="the bodies' shape")
+@click.option("--n", type=click.IntRange(min=2), required=True, help="bodies in the bed")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="the bed's seed")
+def beds_ship(shape, n, seed):
+    """Add a cached bed to the shipped set and its manifest (for maintainers: commit dembench/data/beds after).
+    Refused when the bed was deposited by a source tree with uncommitted changes.
+
+    \b
+    Example: dembench beds ship --shape sphere --n 150"""
+    from .bench import shipped_beds
+    from .bench.beds import settled_bed
+
+    scene, particles, info = settled_bed(shape, n, seed, shipped=False, log=lambda m: click.echo(m, err=True))
+    if str(info.get("git", "")).endswith("+") or info.get("git") in (None, "unknown"):
+        _err(f"the cached {shape} bed of {n} was deposited at commit {info.get('git')!r}, not a clean tree: "
+             "deposit it again from a clean checkout (dembench beds deposit)", 1)
+    entry = shipped_beds.add(scene, particles, info, shipped_beds.loaded_statistics(scene, particles))
+    click.echo(f"{entry['file']}: {entry['bytes'] / 1e6:.2f} MB, packing {entry['statistics']['packing_fraction']:.4f}, "
+               f"coordination {entry['statistics']['coordination']:.3f}; {shipped_beds.sizes() / 1e6:.1f} MB shipped")
 
 
 @main.command("bench-search")

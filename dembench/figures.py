@@ -744,16 +744,32 @@ def png_bytes(fig) -> bytes:
     return buf.getvalue()
 
 
+def _drawn(name, draw, tables, files):
+    """(out name, PNG bytes) of one figure; rows it cannot be drawn from raise ResultsError naming the files."""
+    import matplotlib.pyplot as plt
+
+    from .io.store import ResultsError
+
+    try:
+        fig = draw(*tables)
+    except (KeyError, ValueError, TypeError, IndexError) as exc:
+        plt.close("all")
+        raise ResultsError(f"{', '.join(map(str, files))}: figure {name} cannot be drawn from it "
+                           f"({type(exc).__name__}: {' '.join(str(exc).split())[:120]}): not the rows it "
+                           "expects") from None
+    return f"{name}.png", png_bytes(fig)
+
+
 def render_all(src: Path, out: Path, log=None) -> list[Path]:
-    """Every figure whose CSVs are in `src`, written to `out`; returns the paths written. All are drawn
-    before any is written, so a CSV a figure cannot be drawn from (ResultsError, naming the figure and the
-    file) leaves every figure in `out` as it was."""
+    """Every figure whose CSVs are in the results folder `src`, written to `out`; returns the paths written.
+    All are drawn before any is written, so a CSV a figure cannot be drawn from (ResultsError, naming the
+    figure and the file) leaves every figure in `out` as it was."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io.store import ResultsError, read_rows
+    from .io.store import read_rows
     from .render import render
 
     src, out = Path(src), Path(out)
@@ -766,20 +782,66 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
                 notes.append(f"{name}: skipped (no {', '.join(missing)} in {src})")
                 continue
             tables = [read_rows(p) if p.exists() else None for p, _ in paths]
-            try:
-                fig = draw(*tables)
-            except (KeyError, ValueError, TypeError, IndexError) as exc:
-                plt.close("all")
-                files = ", ".join(str(p) for p, _ in paths if p.exists())
-                raise ResultsError(f"{files}: figure {name} cannot be drawn from it ({type(exc).__name__}: "
-                                   f"{' '.join(str(exc).split())[:120]}): not the rows it expects") from None
-            drawn.append((out / f"{name}.png", png_bytes(fig)))
-    for path, data in drawn:
-        atomic_write_bytes(path, data)
-    written = [path for path, _ in drawn]
+            drawn.append(_drawn(name, draw, tables, [p for p, _ in paths if p.exists()]))
+    written = _write(drawn, out)
     for snap in sorted((src / "snapshots").glob("*.h5")):     # pictures of the committed snapshots
         written.append(render(snap, out / f"bed_{snap.stem}.png"))
     if log:
         for line in notes + [f"{p.stem}: {p}" for p in written]:
             log(line)
     return written
+
+
+def _scaling_rows(rows: pd.DataFrame, kind: str) -> pd.DataFrame:
+    """The rows a sweep over rank counts marked `kind` (strong or weak); none unless it ran several counts."""
+    if "scaling" not in rows or rows["ranks"].nunique() < 2:
+        return rows.iloc[:0]
+    return rows[rows["scaling"] == kind]
+
+
+# which rows of a sweep CSV stand for each study's CSV
+SWEEP_STUDIES = {"paper_serial.csv": lambda r: r[r["ranks"] == 1],
+                 "parallel_strong.csv": lambda r: _scaling_rows(r, "strong"),
+                 "parallel_weak.csv": lambda r: _scaling_rows(r, "weak")}
+
+
+def render_sweep(csv: Path, out: Path, log=None) -> list[Path]:
+    """The figures a sweep CSV of the user's can give (the serial ones from its one-rank rows, strong and weak
+    scaling from rows a multi-rank sweep marked so), written to `out`; figures its rows cannot give are
+    skipped with a note. ResultsError when it gives none."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io.store import ResultsError, read_sweep_rows
+
+    rows = read_sweep_rows(csv)
+    rows = rows[rows["status"] == "ok"]
+    drawn, notes = [], []
+    with plt.rc_context(RC):
+        for name, inputs, draw in FIGURES:
+            needed = [f for f in inputs if not f.startswith("?")]
+            if not all(f in SWEEP_STUDIES for f in needed):
+                continue
+            tables = [SWEEP_STUDIES[f](rows) if f in SWEEP_STUDIES else None for f in inputs]
+            if any(t is not None and t.empty for t in tables):
+                notes.append(f"{name}: skipped (no rows of its kind in {csv})")
+                continue
+            try:
+                drawn.append(_drawn(name, draw, tables, [csv]))
+            except ResultsError as exc:
+                notes.append(f"{name}: skipped ({exc})")
+    if not drawn:
+        raise ResultsError(f"{csv}: no figure can be drawn from its rows ({'; '.join(notes)})")
+    written = _write(drawn, Path(out))
+    if log:
+        for line in notes + [f"{p.stem}: {p}" for p in written]:
+            log(line)
+    return written
+
+
+def _write(drawn, out: Path) -> list[Path]:
+    for name, data in drawn:
+        atomic_write_bytes(out / name, data)
+    return [out / name for name, _ in drawn]

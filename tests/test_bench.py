@@ -26,7 +26,7 @@ def cache(tmp_path_factory):
 
 
 def test_bed_is_settled_packed_and_cached(cache, monkeypatch):
-    scene, particles, info = beds.settled_bed("sphere", 40, seed=1)
+    scene, particles, info = beds.settled_bed("sphere", 40, seed=1, shipped=False)
     assert particles.n == 40 and np.array_equal(particles.id, np.arange(40))
     assert np.all(np.sqrt((particles.v ** 2).sum(axis=1)) < 0.05)
     assert info["coordination"] > 2.0, info
@@ -36,7 +36,7 @@ def test_bed_is_settled_packed_and_cached(cache, monkeypatch):
     def never(*a, **k):
         raise AssertionError("the cached bed was deposited again")
     monkeypatch.setattr(beds, "deposit", never)
-    _, again, _ = beds.settled_bed("sphere", 40, seed=1)
+    _, again, _ = beds.settled_bed("sphere", 40, seed=1, shipped=False)
     assert np.array_equal(again.x, particles.x)
 
 
@@ -65,8 +65,8 @@ def test_mirrored_bodies_are_the_mirror_images():
 
 def test_large_bed_is_tiled_from_a_settled_smaller_one(cache, monkeypatch):
     monkeypatch.setattr(beds, "TILE_MAX", 40)
-    scene, particles, info = beds.settled_bed("sphere", 150, seed=1)     # 2 x 2 copies of the 38 bed
-    tile_scene, _, _ = beds.settled_bed("sphere", 38, seed=1)
+    scene, particles, info = beds.settled_bed("sphere", 150, seed=1, shipped=False)   # 2 x 2 copies of the 38 bed
+    tile_scene, _, _ = beds.settled_bed("sphere", 38, seed=1, shipped=False)
     assert info["tiles"] == [2, 2] and info["tile_n"] == 38
     assert particles.n == 150 and np.array_equal(particles.id, np.arange(150))
     width = np.asarray(scene["box"]["hi"]) - np.asarray(scene["box"]["lo"])
@@ -182,10 +182,10 @@ def test_a_deposition_says_so_and_estimates_its_time_from_the_beds_already_made(
 
     from dembench.bench.beds import BED_PROTOCOL, TILE_MAX, deposit_estimate
 
-    assert deposit_estimate("sphere", 500, tmp_path).startswith("no estimate")
+    assert deposit_estimate("sphere", 500, tmp_path, shipped=False).startswith("no estimate")
     with h5py.File(tmp_path / f"sphere-n100-seed1-p{BED_PROTOCOL}.h5", "w") as h:
         h.attrs["info"] = json.dumps({"n": 100, "build_seconds": 30.0})
-    assert deposit_estimate("sphere", 100, tmp_path) == "about 30 s"
-    assert deposit_estimate("sphere", 800, tmp_path).startswith("about 8 min (the 100-body bed took 0.5 min")
-    assert deposit_estimate("ellipsoid", 800, tmp_path).startswith("no estimate")
+    assert deposit_estimate("sphere", 100, tmp_path, shipped=False) == "about 30 s"
+    assert deposit_estimate("sphere", 800, tmp_path, shipped=False).startswith("about 8 min (a 100-body bed took 0.5 min")
+    assert deposit_estimate("ellipsoid", 800, tmp_path, shipped=False).startswith("no estimate")
     assert deposit_estimate("sphere", TILE_MAX + 1, tmp_path).startswith("tiled from")

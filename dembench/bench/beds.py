@@ -43,6 +43,7 @@ from ..quaternion import from_matrix, matrices, multiply
 from ..search import STRATEGIES
 from ..shapes import body_frames, shape_frames
 from ..simulation import Simulation
+from . import shipped_beds
 
 BED_PROTOCOL = 1
 STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
@@ -183,12 +184,13 @@ def mirrored(p: Particles, axis: int, density: float) -> Particles:
     return Particles.build(p.id, axes, p.x * P, density, v=p.v * P, w=-(p.w * P), q=q)
 
 
-def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None) -> tuple[dict, Particles, dict]:
+def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None,
+          shipped: bool = True) -> tuple[dict, Particles, dict]:
     """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3)."""
     t0 = time.perf_counter()
     k = math.ceil(math.sqrt(n / TILE_MAX))
     base = math.ceil(n / (k * k))
-    scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache)
+    scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache, shipped=shipped)
     lo, hi = np.asarray(scene["box"]["lo"]), np.asarray(scene["box"]["hi"])
     width = hi - lo
     density = scene["material"]["density"]
@@ -221,43 +223,64 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None) ->
     return scene, sim.gather(), info
 
 
-def deposit_estimate(shape: str, n: int, cache: Path) -> str:
-    """How long depositing (or tiling) a bed of n bodies should take, from the largest bed of the same shape
-    already in `cache` (its recorded build time, scaled by n^(4/3): bodies times the settling steps, which
-    grow with the column's height), in words."""
+def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True) -> str:
+    """How long depositing (or tiling) a bed of n bodies should take, from the largest deposited (not tiled)
+    bed of the same shape, shipped or in `cache`, no larger than n (its recorded build time, scaled by
+    n^(4/3): bodies times the settling steps, which grow with the column's height), in words."""
     import h5py
 
     if n > TILE_MAX:
-        return (f"tiled from a settled bed of at most {TILE_MAX:,} (deposited first unless cached), then settled "
-                "again as a whole: tens of minutes")
-    best = None
+        return (f"tiled from a settled bed of at most {TILE_MAX:,} (shipped, cached or deposited first), then "
+                "settled again as a whole: tens of minutes")
+    known = [(b["n"], b["deposited"]["build_seconds"]) for b in shipped_beds.manifest().values()
+             if shipped and b["shape"] == shape and not b["deposited"].get("tiles")]
     for p in cache.glob(f"{shape}-n*-p{BED_PROTOCOL}.h5"):
         try:
             with h5py.File(p, "r") as h:
                 info = json.loads(h.attrs["info"])
         except (OSError, KeyError, ValueError):
             continue
-        if info.get("build_seconds") and (best is None or info["n"] > best["n"]) and info["n"] <= max(n, 1):
-            best = info
-    if best is None:
+        if not info.get("tiles"):
+            known.append((info["n"], info.get("build_seconds")))
+    known = [(m, t) for m, t in known if t and m <= n]
+    if not known:
         return "no estimate (no smaller bed of this shape deposited here yet); tens of minutes from 5,000 bodies"
-    seconds = best["build_seconds"] * (n / best["n"]) ** (4.0 / 3.0)
-    return (f"about {seconds / 60:.0f} min (the {best['n']:,}-body bed took {best['build_seconds'] / 60:.1f} min "
-            "here)" if seconds >= 90 else f"about {seconds:.0f} s")
+    m, t = max(known)
+    seconds = t * (n / m) ** (4.0 / 3.0)
+    return (f"about {seconds / 60:.0f} min (a {m:,}-body bed took {t / 60:.1f} min)" if seconds >= 90
+            else f"about {seconds:.0f} s")
 
 
-def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None):
-    """(scene dict, Particles, info) of the settled bed, from the cache or deposited now and cached."""
-    path = (cache or cache_dir()) / f"{shape}-n{n}-seed{seed}-p{BED_PROTOCOL}.h5"
+def rebuild(shape: str, n: int, seed: int = 1, log=None) -> tuple[dict, Particles, dict]:
+    """Deposit (or tile) the bed afresh, whatever is shipped or cached, and cache it (replacing a cached one);
+    a tiled bed's tile comes from the shipped set when it is there."""
+    return _deposit_into(cache_dir() / shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL), shape, n, seed, log, "")
+
+
+def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None, shipped: bool = True):
+    """(scene dict, Particles, info) of the settled bed: the shipped one (dembench/data/beds, checked against
+    its manifest), else the cached one, else deposited now (announced with an estimate) and cached.
+    shipped=False: skip the shipped set (tests of deposition)."""
+    entry = shipped_beds.find(shape, n, seed, BED_PROTOCOL) if shipped else None
+    if entry is not None:
+        return shipped_beds.read(shipped_beds.SHIPPED_DIR / entry["file"], entry)
+    path = (cache or cache_dir()) / shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL)
     if path.exists():
         try:
             particles, attrs = read_particles(path)
         except (OSError, KeyError, ValueError) as exc:
             raise RuntimeError(f"cached bed {path} is unreadable ({exc}): delete it to deposit it again") from None
         return attrs["scene"], particles, attrs["info"]
+    return _deposit_into(path, shape, n, seed, log, ": not shipped (dembench beds list) and not cached", cache,
+                         shipped)
+
+
+def _deposit_into(path: Path, shape: str, n: int, seed: int, log, why: str, cache: Path | None = None,
+                  shipped: bool = True):
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))     # a deposition is never silent
-    log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}: not cached; "
-        f"{deposit_estimate(shape, n, path.parent)}")
-    scene, particles, info = deposit(shape, n, seed, log) if n <= TILE_MAX else tiled(shape, n, seed, log, cache)
+    log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}{why}; "
+        f"{deposit_estimate(shape, n, path.parent, shipped)}")
+    scene, particles, info = (deposit(shape, n, seed, log) if n <= TILE_MAX
+                              else tiled(shape, n, seed, log, cache, shipped))
     write_particles(path, particles, {"scene": scene, "info": info})
     return scene, particles, info

@@ -32,10 +32,10 @@ def checksum(data: np.ndarray) -> str:
     return h.hexdigest()
 
 
-def write_dataset(h, name: str, data):
-    """Dataset `name` (path inside h) holding data, with its checksum."""
+def write_dataset(h, name: str, data, **options):
+    """Dataset `name` (path inside h) holding data, with its checksum; options: h5py's (compression …)."""
     data = np.asarray(data)
-    h.create_dataset(name, data=data).attrs["sha256"] = checksum(data)
+    h.create_dataset(name, data=data, **options).attrs["sha256"] = checksum(data)
 
 
 def read_dataset(h, name: str, path) -> np.ndarray:
