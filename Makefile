@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: reliability install test check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: reliability install test test-long check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -13,10 +13,19 @@ install: $(VENV)/bin/activate
 $(VENV)/bin/activate:
 	$(PYTHON) -m venv $(VENV)
 
-# The test suite, then the performance gate on timing ratios (bands: results/baseline/ratios.toml).
+# The test suite (one worker per core; the end-to-end `long` tests are in test-long), then the performance
+# gate on timing ratios (bands: results/baseline/ratios.toml), measured after the suite on a quiet machine.
 test:
-	$(PY) -m pytest -q
+	@echo "== tests: physics, geometry, searches, MPI, the CLI (pytest -m 'not long', one worker per core)"
+	$(PY) -m pytest -q -n auto -m "not long"
+	@echo "== the performance gate: 7 timing ratios against results/baseline/ratios.toml (seconds)"
 	$(VENV)/bin/dembench check --quick
+
+# The end-to-end tests: every hostile input of the reliability catalogue, a sweep table and figures from the
+# shipped beds, a sweep under mpiexec, a slowed kernel failing the gate (one process: it times ratios).
+test-long:
+	@echo "== long tests: whole commands end to end (pytest -m long)"
+	$(PY) -m pytest -q -m long
 
 # Re-measure the bands of `dembench check` on this machine (commit results/baseline/ratios.toml after).
 check-update:

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from .config import SceneError
+from .progress import Progress
 
 
 def _err(msg: str, code: int):
@@ -79,45 +80,6 @@ def _name_list(allowed):
             raise click.BadParameter(f"{bad[0] if bad else value!r}: allowed: {', '.join(allowed)}")
         return names
     return check
-
-
-class _Progress:
-    """A rich progress bar on a terminal (stderr); otherwise one line per update on stdout, the stream the
-    summary is printed on, so the last never arrives after it (under mpiexec stdout and stderr are
-    forwarded apart), and stderr is left to errors."""
-
-    def __init__(self, total: int, label: str, echo_updates: bool = True):
-        from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-        self.console = Console(stderr=True)
-        self.tty = self.console.is_terminal
-        self.label, self.total, self.echo_updates = label, total, echo_updates
-        if self.tty:
-            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                TimeRemainingColumn(), console=self.console, transient=True)
-            self.task = self.bar.add_task(label, total=total)
-
-    def __enter__(self):
-        if self.tty:
-            self.bar.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        if self.tty:
-            self.bar.__exit__(*exc)
-
-    def update(self, done: int, label: str | None = None):
-        if self.tty:
-            self.bar.update(self.task, completed=done, description=label or self.label)
-        elif self.echo_updates:
-            click.echo(f"{label or self.label}: {done}/{self.total}")
-
-    def log(self, msg: str):
-        if self.tty:
-            self.bar.console.print(msg, highlight=False)
-        else:
-            click.echo(msg, err=True)
 
 
 class _OneLineErrors(click.Group):
@@ -214,12 +176,12 @@ def run(scene, steps, search, output, every, restart):
         for notice in run_notices(sim) if rank == 0 else ():
             click.echo(notice, err=True)
         label = f"{sc.name} ({n} particles, {sc.search}" + (f", {comm.Get_size()} ranks)" if comm else ")")
-        with _Progress(total, label, echo_updates=rank == 0) as bar:
+        with Progress(total, label, unit="steps", show=rank == 0) as bar:
             done = 0
             while done < total:
                 chunk = min(between - done % between, total - done)
-                sim.run(chunk, progress=lambda k, d=done: bar.update(d + k) if rank == 0 else None,
-                        progress_every=max(total // 200, 1) if bar.tty else max(total // 10, 1))
+                sim.run(chunk, progress=lambda k, d=done: bar.update(d + k),
+                        progress_every=max(total // 200, 1) if bar.tty else max(total, 1))
                 done += chunk
                 if output and (done % between == 0 or done == total):
                     _write_state(sim, output, sc.name, rank, series=every is not None)
@@ -371,10 +333,19 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     except ResultsError as exc:
         _err(f"{exc}: choose another --out", 2)
     points = spec.points()
-    click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}", err=True)
-    with _Progress(len(points), f"sweep {spec.name}", echo_updates=False) as bar:
+    from .bench.runner import estimate_seconds
+    from .paths import reference_csv
+
+    reference = reference_csv("paper_serial.csv")
+    seconds = estimate_seconds(spec, read_sweep_rows(reference) if reference else None)
+    guess = ((f"about {seconds / 60:.0f} min" if seconds >= 90 else f"about {seconds:.0f} s")
+             + f" (from the steps' times in {reference}, once the beds are there)" if seconds
+             else "no estimate (no committed point of this kind)")
+    click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
+    with Progress(len(points), f"sweep {spec.name}", unit="points") as bar:
         try:
-            rows = run_sweep(spec, force=force, log=bar.log, progress=lambda done, tot, label: bar.update(done, label))
+            rows = run_sweep(spec, force=force, log=bar.stage, note=bar.note,
+                             progress=lambda done, tot, label: bar.update(done, label))
         except KeyboardInterrupt:
             _err(f"interrupted; the finished rows are in {spec.out}: rerun the same command to finish", 130)
     if len(rows):
@@ -499,8 +470,8 @@ def check(quick, update, baseline):
         band = f">= {lo:.3g}" if math.isinf(hi) else f"<= {hi:.3g}"
         click.echo(f"{row['ratio']:36s} {row['measured']:9.3f}  {band:>17s}  {row['verdict']}")
     if not ok:
-        _err("performance regression: a ratio is outside its band (measured again "
-             f"{gate.RETRIES} times)", 1)
+        _err(f"performance regression: a ratio is outside its band (measured again {gate.RETRIES} times; "
+             f"{gate.load_report()})", 1)
 
 
 @main.command()
@@ -663,7 +634,10 @@ def model(spec_path, src, out, validation):
 @main.group()
 def beds():
     """The settled beds every timing starts from: shipped with dembench (dembench/data/beds), cached
-    ($DEMBENCH_CACHE or ~/.cache/dembench, shared by clones), or deposited from the bed protocol."""
+    ($DEMBENCH_CACHE or ~/.cache/dembench, shared by clones), or deposited from the bed protocol.
+
+    \b
+    Example: dembench beds list"""
 
 
 _SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
@@ -705,11 +679,11 @@ def beds_verify(no_statistics):
 
     entries = list(shipped_beds.manifest().values())
     problems = []
-    with _Progress(len(entries), "verifying shipped beds", echo_updates=False) as bar:
+    with Progress(len(entries), "verifying shipped beds", unit="beds") as bar:
         for k, entry in enumerate(entries):
             found = shipped_beds.verify(entry, statistics=not no_statistics)
             problems += found
-            bar.log(f"{entry['file']}: {'; '.join(found) if found else 'ok'}")
+            (bar.stage if found else bar.note)(f"{entry['file']}: {'; '.join(found) if found else 'ok'}")
             bar.update(k + 1)
     if problems:
         _err(f"{len(problems)} of {len(entries)} shipped beds do not match the manifest", 1)
@@ -791,8 +765,9 @@ def bench_search(inputs, sizes, memory_at, repeats, out, force):
     from .bench.search_bench import bench, markdown
     from .io.store import atomic_write_text, read_rows
 
-    with _Progress(len(inputs) * len(sizes), "bench-search", echo_updates=False) as bar:
-        rows = bench(inputs, sizes, out=out, memory_at=memory_at, repeats=repeats, log=bar.log, force=force)
+    with Progress(len(inputs) * len(sizes), "bench-search", unit="sizes") as bar:
+        rows = bench(inputs, sizes, out=out, memory_at=memory_at, repeats=repeats, log=bar.stage, force=force,
+                     progress=bar.update)
     if out is not None:
         rows = read_rows(out).to_dict("records")
         atomic_write_text(Path(out).with_suffix(".md"), markdown(rows))

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import time
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from dembench.bench.beds import settled_bed
 from dembench.config import scene_from_dict
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.simulation import InstabilityError, Simulation
 
 RESOLVERS = ("support", "yan2010", "yan2010-f32", "yan2010-f32-world")
@@ -74,16 +76,24 @@ def main():
     ap.add_argument("--out", default="results/bed_stability.csv")
     a = ap.parse_args()
     base_scene, base, _ = settled_bed(a.shape, a.n, log=print)
-    for offset in OFFSETS:
-        scene, particles = moved(base_scene, base, offset)
-        for resolver in RESOLVERS:
-            row = bed_run(scene, particles, resolver, a.steps)
-            row.update(shape=a.shape, n=a.n, offset=offset, resolver=resolver)
-            append_rows(a.out, [dict(row, **metadata())], COLUMNS)
-            print(f"{a.shape} bed of {a.n}, {offset:g} m off, {resolver}: {row['outcome']} (median speed "
-                  f"{row['speed_median_start']:.2e} -> {row['speed_median']:.2e} m/s, contacts "
-                  f"{row['contacts_start']} -> {row['contacts']}, largest overlap {row['overlap_max_start']:.2e} "
-                  f"-> {row['overlap_max']:.2e} m) {row['reason'][:80]}", flush=True)
+    total = len(OFFSETS) * len(RESOLVERS)
+    with Progress(total, "bed stability", unit="runs") as bar:
+        bar.stage(f"bed stability: {total} runs")
+        k = 0
+        for offset in OFFSETS:
+            scene, particles = moved(base_scene, base, offset)
+            for resolver in RESOLVERS:
+                row = bed_run(scene, particles, resolver, a.steps)
+                row.update(shape=a.shape, n=a.n, offset=offset, resolver=resolver)
+                append_rows(a.out, [dict(row, **metadata())], COLUMNS)
+                (bar.stage if row["outcome"] == "stopped" else bar.note)(
+                    f"{a.shape} bed of {a.n}, {offset:g} m off, {resolver}: {row['outcome']} (median speed "
+                    f"{row['speed_median_start']:.2e} -> {row['speed_median']:.2e} m/s, contacts "
+                    f"{row['contacts_start']} -> {row['contacts']}, largest overlap {row['overlap_max_start']:.2e} "
+                    f"-> {row['overlap_max']:.2e} m) {row['reason'][:80]}")
+                k += 1
+                bar.update(k)
+        bar.stage(f"bed stability: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

@@ -7,9 +7,12 @@ test suite's elastic gas of 200 ellipsoids in a box (relative drift over 20,000 
 from __future__ import annotations
 
 import argparse
+import itertools
+import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.simulation import Simulation
 
 QUARTZ = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "restitution": 1.0,
@@ -38,8 +41,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="results/energy_drift.csv")
     a = ap.parse_args()
-    for name, make in (("spinning pair collision", collision), ("elastic gas of 200", gas)):
-        for resolver in ("support", "yan2010"):
+    cases = list(itertools.product((("spinning pair collision", collision), ("elastic gas of 200", gas)),
+                                   ("support", "yan2010")))
+    with Progress(len(cases), "energy drift", unit="runs") as bar:
+        bar.stage(f"energy drift: {len(cases)} runs")
+        for k, ((name, make), resolver) in enumerate(cases, 1):
             scene, steps = make(resolver)
             sim = Simulation.from_dict(scene)
             sim.run(0)
@@ -50,8 +56,10 @@ def main():
                        contact_steps=sim.counters["contacts"] + sim.counters["wall_contacts"],
                        relative_energy_change=change, **metadata())
             append_rows(a.out, [row], COLUMNS)
-            print(f"{name}, {resolver}: relative energy change {change:+.3e} "
-                  f"({row['contact_steps']} contact-steps)", flush=True)
+            bar.note(f"{name}, {resolver}: relative energy change {change:+.3e} "
+                     f"({row['contact_steps']} contact-steps)")
+            bar.update(k)
+        bar.stage(f"energy drift: {len(cases)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

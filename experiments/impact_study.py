@@ -24,14 +24,17 @@ by more than 1.5x in one step).
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.quaternion import to_matrix
 from dembench.shapes import contact
 from dembench.simulation import InstabilityError, Simulation
@@ -165,19 +168,22 @@ def main():
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--out", default="results/impact.csv")
     a = ap.parse_args()
-    for shape, ratios in SHAPES.items():
-        for size in SIZES:
-            for speed in SPEEDS:
-                for kind, seed in [(k, s) for k in POSES for s in range(a.seeds)]:
-                    for label, resolver, paper in VARIANTS:
-                        row = impact_run(ratios, size, speed, kind, seed, resolver, paper)
-                        row.update(resolver=label, shape=shape, size=size, speed=speed, pose=kind, seed=seed)
-                        append_rows(a.out, [dict(row, **metadata())], COLUMNS)
-                        print(f"{shape}, {size * 1e3:g} mm, {speed:g} m/s, {kind} {seed}, {label}: {row['outcome']} "
-                              f"dE {row['energy_change']:+.1e}, overlap {row['overlap_max']:.1e} c, jumps: point "
-                              f"{row['point_jump']:.1e} c, normal {row['normal_jump']:.1e}, R* x{row['radius_jump']:.2f}, held/local {row['radius_held']:.2f}"
-                              f" ({row['contact_steps']} steps in contact) {row['modes']} {row['reason'][:60]}",
-                              flush=True)
+    cases = list(itertools.product(SHAPES.items(), SIZES, SPEEDS, [(k, s) for k in POSES for s in range(a.seeds)],
+                                   VARIANTS))
+    with Progress(len(cases), "impact study", unit="runs") as bar:
+        bar.stage(f"impact study: {len(cases)} runs")
+        for k, ((shape, ratios), size, speed, (kind, seed), (label, resolver, paper)) in enumerate(cases, 1):
+            row = impact_run(ratios, size, speed, kind, seed, resolver, paper)
+            row.update(resolver=label, shape=shape, size=size, speed=speed, pose=kind, seed=seed)
+            append_rows(a.out, [dict(row, **metadata())], COLUMNS)
+            (bar.stage if row["outcome"] == "stopped" else bar.note)(
+                f"{shape}, {size * 1e3:g} mm, {speed:g} m/s, {kind} {seed}, {label}: {row['outcome']} "
+                f"dE {row['energy_change']:+.1e}, overlap {row['overlap_max']:.1e} c, jumps: point "
+                f"{row['point_jump']:.1e} c, normal {row['normal_jump']:.1e}, R* x{row['radius_jump']:.2f}, held/local "
+                f"{row['radius_held']:.2f} ({row['contact_steps']} steps in contact) {row['modes']} "
+                f"{row['reason'][:60]}")
+            bar.update(k)
+        bar.stage(f"impact study: {len(cases)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

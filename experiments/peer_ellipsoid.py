@@ -21,6 +21,7 @@ from peer_scene import peer_scene  # noqa: E402
 
 from dembench.io.meta import metadata  # noqa: E402
 from dembench.io.store import append_rows  # noqa: E402
+from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
 
 PEERS = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"
@@ -54,18 +55,26 @@ def main():
     a = ap.parse_args()
     folder = Path(tempfile.mkdtemp(prefix="peer_")) / "liggghts"
     shutil.copytree(PEERS, folder)
-    for n in [int(v) for v in a.n.split(",")]:
-        subprocess.run([sys.executable, "gen_scene.py", str(n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
-        txt = folder / "scenes" / f"scene_n{n}.txt"
-        for rep in range(1, a.reps + 1):
-            for dt in [float(v) for v in a.dt.split(",")]:
-                for resolver in a.resolvers.split(","):
-                    row = run(txt, n, dt, resolver)
-                    row.update(n=n, repeat=rep, **metadata())
-                    append_rows(a.out, [row], COLUMNS)
-                    print(f"n={n} dt={dt:g} {resolver} rep {rep}: {row['us_per_pstep']:.3f} us/particle-step, "
-                          f"{row['candidate_pairs_per_particle']:.2f} candidate pairs and "
-                          f"{row['contacts_per_particle']:.3f} contacts per particle", flush=True)
+    ns, dts, resolvers = [int(v) for v in a.n.split(",")], [float(v) for v in a.dt.split(",")], a.resolvers.split(",")
+    total = len(ns) * a.reps * len(dts) * len(resolvers)
+    with Progress(total, "peer ellipsoid", unit="runs") as bar:
+        bar.stage(f"peer ellipsoid: {total} runs")
+        k = 0
+        for n in ns:
+            subprocess.run([sys.executable, "gen_scene.py", str(n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
+            txt = folder / "scenes" / f"scene_n{n}.txt"
+            for rep in range(1, a.reps + 1):
+                for dt in dts:
+                    for resolver in resolvers:
+                        row = run(txt, n, dt, resolver)
+                        row.update(n=n, repeat=rep, **metadata())
+                        append_rows(a.out, [row], COLUMNS)
+                        bar.note(f"n={n} dt={dt:g} {resolver} rep {rep}: {row['us_per_pstep']:.3f} us/particle-step, "
+                                 f"{row['candidate_pairs_per_particle']:.2f} candidate pairs and "
+                                 f"{row['contacts_per_particle']:.3f} contacts per particle")
+                        k += 1
+                        bar.update(k)
+        bar.stage(f"peer ellipsoid: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

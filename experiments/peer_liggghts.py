@@ -33,6 +33,7 @@ from params import SKIN  # noqa: E402  (the peer's neighbor skin, m)
 
 from dembench.io.meta import metadata  # noqa: E402
 from dembench.io.store import append_rows, atomic_write_text  # noqa: E402
+from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
 
 PEERS = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"
@@ -91,19 +92,28 @@ def main():
     subprocess.run([sys.executable, "gen_scene.py", str(a.n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
     txt = folder / "scenes" / f"scene_n{a.n}.txt"
     out = Path(a.out)
-    for code in searches:              # profiles first, in runs of their own: cProfile slows what it watches
-        run_dembench(txt, a.n, code, profile=out.with_name(f"{out.stem}_{code}_profile.txt"))
-    for rep in range(1, a.reps + 1):
-        order = searches + ["liggghts"] if rep % 2 else ["liggghts"] + searches[::-1]
-        for code in order:
-            if code != "liggghts":
-                row = run_dembench(txt, a.n, code)
-            else:
-                row = run_liggghts(folder, a.n, rep)
-            row.update(n=a.n, repeat=rep, **metadata())
-            append_rows(out, [row], COLUMNS)
-            print(f"rep {rep} {row['code']}: {row['us_per_pstep']:.4f} us/particle-step, "
-                  f"{row['contacts_per_particle']:.3f} contacts/particle", flush=True)
+    total = len(searches) + a.reps * (len(searches) + 1)
+    with Progress(total, "peer liggghts", unit="runs") as bar:
+        bar.stage(f"peer liggghts: {total} runs ({len(searches)} profiled, then {a.reps} repeats)")
+        k = 0
+        for code in searches:              # profiles first, in runs of their own: cProfile slows what it watches
+            run_dembench(txt, a.n, code, profile=out.with_name(f"{out.stem}_{code}_profile.txt"))
+            k += 1
+            bar.update(k)
+        for rep in range(1, a.reps + 1):
+            order = searches + ["liggghts"] if rep % 2 else ["liggghts"] + searches[::-1]
+            for code in order:
+                if code != "liggghts":
+                    row = run_dembench(txt, a.n, code)
+                else:
+                    row = run_liggghts(folder, a.n, rep)
+                row.update(n=a.n, repeat=rep, **metadata())
+                append_rows(out, [row], COLUMNS)
+                bar.note(f"rep {rep} {row['code']}: {row['us_per_pstep']:.4f} us/particle-step, "
+                         f"{row['contacts_per_particle']:.3f} contacts/particle")
+                k += 1
+                bar.update(k)
+        bar.stage(f"peer liggghts: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

@@ -39,6 +39,7 @@ from dembench.config import scene_from_dict
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.particles import CLUMP
+from dembench.progress import Progress
 from dembench.quaternion import matrices
 from dembench.shapes import contact
 from dembench.shapes.clump import clump_template
@@ -136,29 +137,34 @@ def contacts_part(out, overlap=1e-3):
         i, j = int(con.i[k]), int(con.j[k])
         cases.append((p.x[i], p.q[i], p.axes[i, 0::2], p.x[j], p.q[j], p.axes[j, 0::2], con.normal[k].copy(),
                       float(min(p.axes[i].min(), p.axes[j].min()))))
-    for rep in REPRESENTATIONS:
-        t = clump_template(RATIOS, int(rep.split("-")[1])) if rep.startswith("clump") else None
-        fill = t.fill if t else (1.0 if rep == "ellipsoid" else R_EQ ** 3 / float(np.prod(ELLIPSOID_AXES)))
-        base = dict(part="contacts", representation=rep, members=t.k if t else 0, fill=fill)
-        found = sum(bool(np.any(force_torque(rep, *case[:6], e_star)[0])) for case in cases)
-        append_rows(out, [dict(base, cases=len(cases), found=found, overlap="as it lies", **metadata())], COLUMNS)
-        ferr, terr = [], []
-        for xa, qa, aa, xb, qb, ab, n, c in cases:
-            reach = 2.0 * float(aa[0] + ab[0])
-            ref_s = _touching_shift("ellipsoid", xa, qa, aa, xb, qb, ab, n, e_star, reach)
-            f_ref, t_ref = force_torque("ellipsoid", xa, qa, aa, xb + (ref_s - overlap * c) * n, qb, ab, e_star)
-            s = _touching_shift(rep, xa, qa, aa, xb, qb, ab, n, e_star, reach)
-            f, tq = force_torque(rep, xa, qa, aa, xb + (s - overlap * c) * n, qb, ab, e_star)
-            scale = float(np.linalg.norm(f_ref))
-            ferr.append(float(np.linalg.norm(f - f_ref)) / scale)
-            terr.append(float(np.linalg.norm(tq - t_ref)) / (scale * float(aa[0])))
-        row = dict(base, cases=len(ferr), found=len(ferr), overlap=f"matched overlap {overlap:g} c",
-                   force_error_median=float(np.median(ferr)), force_error_p90=float(np.quantile(ferr, 0.9)),
-                   torque_error_median=float(np.median(terr)), torque_error_p90=float(np.quantile(terr, 0.9)))
-        append_rows(out, [dict(row, **metadata())], COLUMNS)
-        print(f"contacts, {rep}: {found}/{len(cases)} found as they lie; at a matched overlap force error median "
-              f"{row['force_error_median']:.3g} p90 {row['force_error_p90']:.3g}, torque error median "
-              f"{row['torque_error_median']:.3g} p90 {row['torque_error_p90']:.3g}", flush=True)
+    with Progress(len(REPRESENTATIONS), "representation contacts", unit="representations") as bar:
+        bar.stage(f"representation contacts: {len(REPRESENTATIONS)} representations on {len(cases)} contacts")
+        for k, rep in enumerate(REPRESENTATIONS, 1):
+            t = clump_template(RATIOS, int(rep.split("-")[1])) if rep.startswith("clump") else None
+            fill = t.fill if t else (1.0 if rep == "ellipsoid" else R_EQ ** 3 / float(np.prod(ELLIPSOID_AXES)))
+            base = dict(part="contacts", representation=rep, members=t.k if t else 0, fill=fill)
+            found = sum(bool(np.any(force_torque(rep, *case[:6], e_star)[0])) for case in cases)
+            append_rows(out, [dict(base, cases=len(cases), found=found, overlap="as it lies", **metadata())], COLUMNS)
+            ferr, terr = [], []
+            for xa, qa, aa, xb, qb, ab, n, c in cases:
+                reach = 2.0 * float(aa[0] + ab[0])
+                ref_s = _touching_shift("ellipsoid", xa, qa, aa, xb, qb, ab, n, e_star, reach)
+                f_ref, t_ref = force_torque("ellipsoid", xa, qa, aa, xb + (ref_s - overlap * c) * n, qb, ab, e_star)
+                s = _touching_shift(rep, xa, qa, aa, xb, qb, ab, n, e_star, reach)
+                f, tq = force_torque(rep, xa, qa, aa, xb + (s - overlap * c) * n, qb, ab, e_star)
+                scale = float(np.linalg.norm(f_ref))
+                ferr.append(float(np.linalg.norm(f - f_ref)) / scale)
+                terr.append(float(np.linalg.norm(tq - t_ref)) / (scale * float(aa[0])))
+            row = dict(base, cases=len(ferr), found=len(ferr), overlap=f"matched overlap {overlap:g} c",
+                       force_error_median=float(np.median(ferr)), force_error_p90=float(np.quantile(ferr, 0.9)),
+                       torque_error_median=float(np.median(terr)), torque_error_p90=float(np.quantile(terr, 0.9)))
+            append_rows(out, [dict(row, **metadata())], COLUMNS)
+            bar.note(f"contacts, {rep}: {found}/{len(cases)} found as they lie; at a matched overlap force error "
+                     f"median {row['force_error_median']:.3g} p90 {row['force_error_p90']:.3g}, torque error median "
+                     f"{row['torque_error_median']:.3g} p90 {row['torque_error_p90']:.3g}")
+            bar.update(k)
+        bar.stage(f"representation contacts: {len(REPRESENTATIONS)} representations in "
+                  f"{time.perf_counter() - bar.t0:.0f} s")
 
 
 # ---- bed ------------------------------------------------------------------------------------------
@@ -211,25 +217,30 @@ def coordination(sim) -> float:
 
 
 def bed_part(out, n=500):
-    for rep in REPRESENTATIONS:
-        t0 = time.perf_counter()
-        particles, steps = None, 0
-        for softening, damping in STAGES:
-            scene = bed_scene(rep, n, softening, damping)
-            sim = (Simulation.from_dict(scene) if particles is None else Simulation(scene_from_dict(scene), particles))
-            steps += _settle(sim, None, f"{rep} E/{softening:g}")
-            particles = sim.particles
-        sim.reset_timers()
-        sim.run(500)
-        t_step = sim.wall_time / 500 / sim.particles.n
-        phi, density = solid_fraction(sim)
-        t = sim.clump
-        row = dict(part="bed", representation=rep, members=t.k if t else 0, fill=t.fill if t else float("nan"),
-                   packing_fraction=phi, number_density=density, coordination=coordination(sim),
-                   t_step_per_grain=t_step, steps=steps, cases=n)
-        append_rows(out, [dict(row, **metadata())], COLUMNS)
-        print(f"bed {rep}: packing {phi:.3f}, {density:.4g} grains/m^3, coordination {row['coordination']:.2f}, "
-              f"{1e6 * t_step:.2f} us per step per grain, {steps} steps, {time.perf_counter() - t0:.0f} s", flush=True)
+    with Progress(len(REPRESENTATIONS), "representation bed", unit="runs") as bar:
+        bar.stage(f"representation bed: {len(REPRESENTATIONS)} runs")
+        for k, rep in enumerate(REPRESENTATIONS, 1):
+            t0 = time.perf_counter()
+            particles, steps = None, 0
+            for softening, damping in STAGES:
+                scene = bed_scene(rep, n, softening, damping)
+                sim = (Simulation.from_dict(scene) if particles is None
+                       else Simulation(scene_from_dict(scene), particles))
+                steps += _settle(sim, None, f"{rep} E/{softening:g}")
+                particles = sim.particles
+            sim.reset_timers()
+            sim.run(500)
+            t_step = sim.wall_time / 500 / sim.particles.n
+            phi, density = solid_fraction(sim)
+            t = sim.clump
+            row = dict(part="bed", representation=rep, members=t.k if t else 0, fill=t.fill if t else float("nan"),
+                       packing_fraction=phi, number_density=density, coordination=coordination(sim),
+                       t_step_per_grain=t_step, steps=steps, cases=n)
+            append_rows(out, [dict(row, **metadata())], COLUMNS)
+            bar.note(f"bed {rep}: packing {phi:.3f}, {density:.4g} grains/m^3, coordination {row['coordination']:.2f}, "
+                     f"{1e6 * t_step:.2f} us per step per grain, {steps} steps, {time.perf_counter() - t0:.0f} s")
+            bar.update(k)
+        bar.stage(f"representation bed: {len(REPRESENTATIONS)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 # ---- heap -----------------------------------------------------------------------------------------
@@ -270,22 +281,27 @@ def angle_of_repose(sim) -> float:
 
 
 def heap_part(out, n=420, only=None):
-    for rep in only or REPRESENTATIONS:
-        t0 = time.perf_counter()
-        sim = Simulation.from_dict(heap_scene(rep, n))
-        g = 9.81
-        bound = 1e-3 * float(sim.particles.mass.mean()) * g * float(sim.particles.r_bound.mean()) * n
-        steps = 0
-        while steps < 600_000:
-            sim.run(1000)
-            steps += 1000
-            if steps > 20_000 and sim.energy()["kinetic"] < bound:
-                break
-        row = dict(part="heap", representation=rep, members=sim.clump.k if sim.clump else 0, cases=n,
-                   angle_of_repose=angle_of_repose(sim), steps=steps, coordination=coordination(sim))
-        append_rows(out, [dict(row, **metadata())], COLUMNS)
-        print(f"heap {rep}: angle of repose {row['angle_of_repose']:.1f} deg, {steps} steps, "
-              f"{time.perf_counter() - t0:.0f} s", flush=True)
+    reps = only or REPRESENTATIONS
+    with Progress(len(reps), "representation heap", unit="runs") as bar:
+        bar.stage(f"representation heap: {len(reps)} runs")
+        for k, rep in enumerate(reps, 1):
+            t0 = time.perf_counter()
+            sim = Simulation.from_dict(heap_scene(rep, n))
+            g = 9.81
+            bound = 1e-3 * float(sim.particles.mass.mean()) * g * float(sim.particles.r_bound.mean()) * n
+            steps = 0
+            while steps < 600_000:
+                sim.run(1000)
+                steps += 1000
+                if steps > 20_000 and sim.energy()["kinetic"] < bound:
+                    break
+            row = dict(part="heap", representation=rep, members=sim.clump.k if sim.clump else 0, cases=n,
+                       angle_of_repose=angle_of_repose(sim), steps=steps, coordination=coordination(sim))
+            append_rows(out, [dict(row, **metadata())], COLUMNS)
+            bar.note(f"heap {rep}: angle of repose {row['angle_of_repose']:.1f} deg, {steps} steps, "
+                     f"{time.perf_counter() - t0:.0f} s")
+            bar.update(k)
+        bar.stage(f"representation heap: {len(reps)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 def main():

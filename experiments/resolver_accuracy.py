@@ -20,12 +20,14 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.shapes import contact
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))        # the references live with the tests
 from tests.reference_contact import (poly_support_reference, poly_touching_pose, support_reference,  # noqa: E402
@@ -68,31 +70,40 @@ def main():
     ap.add_argument("--out", default="results/resolver_accuracy.csv")
     a = ap.parse_args()
     rows = []
-    for pair in PAIRS:
-        ax1, ax2 = SHAPES[pair[0]], SHAPES[pair[1]]
-        smallest = min(min(ax1), min(ax2))
-        for seed in range(100, 100 + a.seeds):
-            q1, q2, w, t0, u0 = touching_pose(seed, ax1, ax2)
-            for rel in OVERLAPS:
-                x2 = (t0 - rel * smallest / float(np.dot(u0, w))) * w
-                refs = {"support": support_reference(ax1, q1, [0, 0, 0], ax2, q2, x2, hint=u0),
-                        "yan": yan_reference(ax1, q1, [0, 0, 0], ax2, q2, x2)}
-                for label, method, paper, definition in VARIANTS:
-                    got = contact(1, ax1, q1, [0, 0, 0], 1, ax2, q2, x2, method=method, paper_thresholds=paper)
-                    rows.append(_row(label, pair, seed, rel, float(refs[definition][0]), refs[definition][1], got))
-        print(f"{pair[0]} | {pair[1]}: done")
-    for pair in POLY_PAIRS:
-        ax1, ax2 = POLY_SHAPES[pair[0]], POLY_SHAPES[pair[1]]
-        smallest = min(min(ax1), min(ax2))
-        for seed in range(100, 100 + a.seeds):
-            q1, q2, w, t0, u0 = poly_touching_pose(seed, ax1, ax2)
-            for rel in OVERLAPS:
-                x2 = (t0 - rel * smallest / float(np.dot(u0, w))) * w
-                ref = poly_support_reference(ax1, q1, [0, 0, 0], ax2, q2, x2, hint=u0)
-                for label, method in POLY_VARIANTS:
-                    got = contact(2, ax1, q1, [0, 0, 0], 2, ax2, q2, x2, method=method)
-                    rows.append(_row(label, pair, seed, rel, float(ref[0]), ref[1], got))
-        print(f"{pair[0]} | {pair[1]}: done")
+    total = (len(PAIRS) + len(POLY_PAIRS)) * a.seeds * len(OVERLAPS)
+    with Progress(total, "resolver accuracy", unit="poses") as bar:
+        bar.stage(f"resolver accuracy: {total} poses")
+        k = 0
+        for pair in PAIRS:
+            ax1, ax2 = SHAPES[pair[0]], SHAPES[pair[1]]
+            smallest = min(min(ax1), min(ax2))
+            for seed in range(100, 100 + a.seeds):
+                q1, q2, w, t0, u0 = touching_pose(seed, ax1, ax2)
+                for rel in OVERLAPS:
+                    x2 = (t0 - rel * smallest / float(np.dot(u0, w))) * w
+                    refs = {"support": support_reference(ax1, q1, [0, 0, 0], ax2, q2, x2, hint=u0),
+                            "yan": yan_reference(ax1, q1, [0, 0, 0], ax2, q2, x2)}
+                    for label, method, paper, definition in VARIANTS:
+                        got = contact(1, ax1, q1, [0, 0, 0], 1, ax2, q2, x2, method=method, paper_thresholds=paper)
+                        rows.append(_row(label, pair, seed, rel, float(refs[definition][0]), refs[definition][1], got))
+                    k += 1
+                    bar.update(k)
+            bar.note(f"{pair[0]} | {pair[1]}: done")
+        for pair in POLY_PAIRS:
+            ax1, ax2 = POLY_SHAPES[pair[0]], POLY_SHAPES[pair[1]]
+            smallest = min(min(ax1), min(ax2))
+            for seed in range(100, 100 + a.seeds):
+                q1, q2, w, t0, u0 = poly_touching_pose(seed, ax1, ax2)
+                for rel in OVERLAPS:
+                    x2 = (t0 - rel * smallest / float(np.dot(u0, w))) * w
+                    ref = poly_support_reference(ax1, q1, [0, 0, 0], ax2, q2, x2, hint=u0)
+                    for label, method in POLY_VARIANTS:
+                        got = contact(2, ax1, q1, [0, 0, 0], 2, ax2, q2, x2, method=method)
+                        rows.append(_row(label, pair, seed, rel, float(ref[0]), ref[1], got))
+                    k += 1
+                    bar.update(k)
+            bar.note(f"{pair[0]} | {pair[1]}: done")
+        bar.stage(f"resolver accuracy: {k} poses in {time.perf_counter() - bar.t0:.0f} s")
     meta = metadata()
     for r in rows:
         r.update(meta)

@@ -15,6 +15,7 @@ import time
 from dembench.bench.beds import settled_bed
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.search import STRATEGIES
 from dembench.shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres, shape_frames
 
@@ -63,58 +64,67 @@ def main():
     ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support resolver)")
     ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
     a = ap.parse_args()
-    for n in [int(v) for v in a.cg.split(",")]:
-        rows = []
-        _, sp, _ = settled_bed("sphere", n, 1)
-        pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
-        con = Contacts(len(pairs) + 1)
-        t = _best(lambda: resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal,
-                                          con.point, con.radius))
-        c = resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point, con.radius)
-        rows.append(dict(shape="sphere", cg=n, resolver="analytic", start="-", pairs=len(pairs), contacts=c,
-                         us_per_pair=t / len(pairs) * 1e6))
-        _, ep, _ = settled_bed("ellipsoid", n, 1)
-        pairs = STRATEGIES["cells"].pairs(ep.x, ep.r_bound)
-        R, A, Q = body_frames(ep.q, ep.axes)
-        M, o = shape_frames(ep.x, R, ep.shape_q, ep.shape_offset)
-        prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
+    sizes, ratios = [int(v) for v in a.cg.split(",")], []
+    with Progress(len(sizes), "resolver cost", unit="bed sizes") as bar:
+        bar.stage(f"resolver cost: {len(sizes)} bed sizes")
+        for k, n in enumerate(sizes, 1):
+            rows = []
+            _, sp, _ = settled_bed("sphere", n, 1)
+            pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
+            con = Contacts(len(pairs) + 1)
+            t = _best(lambda: resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal,
+                                              con.point, con.radius))
+            c = resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point, con.radius)
+            rows.append(dict(shape="sphere", cg=n, resolver="analytic", start="-", pairs=len(pairs), contacts=c,
+                             us_per_pair=t / len(pairs) * 1e6))
+            _, ep, _ = settled_bed("ellipsoid", n, 1)
+            pairs = STRATEGIES["cells"].pairs(ep.x, ep.r_bound)
+            R, A, Q = body_frames(ep.q, ep.axes)
+            M, o = shape_frames(ep.x, R, ep.shape_q, ep.shape_offset)
+            prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
 
-        def resolve(name, warm, paper=False):
-            src = prev if warm else Contacts(1)
-            return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code, paper,
-                                 src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j, cur.depth,
-                                 cur.normal, cur.point, cur.radius)[0]
+            def resolve(name, warm, paper=False):
+                src = prev if warm else Contacts(1)
+                return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code,
+                                     paper, src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j,
+                                     cur.depth, cur.normal, cur.point, cur.radius)[0]
 
-        prev.count = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS["support"].code,
-                                   False, cur.i, cur.j, cur.normal, 0, prev.i, prev.j, prev.depth, prev.normal,
-                                   prev.point, prev.radius)[0]
-        for name, warm in (("yan2010", False), ("support", True), ("support", False)):
-            t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
-            rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
-                             pairs=len(pairs), contacts=resolve(name, warm), us_per_pair=t / len(pairs) * 1e6))
-        if a.variants:          # the weaker variants of resolver_accuracy.py, labelled as there
-            for label, name, warm, paper in (("yan2010-f32", "yan2010-f32", False, False),
-                                             ("yan2010+paper-thresholds", "yan2010", False, True),
-                                             ("support-few", "support-few", True, False),
-                                             ("support-plain", "support-plain", True, False)):
-                t = _best(lambda: resolve(name, warm, paper), repeats=3 if name.startswith("yan") else 7)
-                rows.append(dict(shape="ellipsoid", cg=n, resolver=label, start="warm" if warm else "cold",
-                                 pairs=len(pairs), contacts=resolve(name, warm, paper), us_per_pair=t / len(pairs) * 1e6))
-        if a.poly:
-            poly_rows = _poly_rows(n, a.variants)
-            rows.extend(poly_rows)
-        for r in rows:
-            r.update(repeats=7, **metadata())
-            print(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per candidate "
-                  f"pair, {r['contacts']} contacts of {r['pairs']} pairs")
-        append_rows(a.out, rows, COLUMNS)
-        sph = rows[0]["us_per_pair"]
-        yan, warm, cold = (r["us_per_pair"] for r in rows[1:4])
-        if a.poly:
-            poly = poly_rows[0]["us_per_pair"]
-            print(f"cg {n}: poly-ellipsoid/ellipsoid (support, warm) {poly / warm:.2f}x, poly/sphere {poly / sph:.0f}x")
-        print(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
-              f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")
+            prev.count = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs,
+                                       RESOLVERS["support"].code, False, cur.i, cur.j, cur.normal, 0, prev.i, prev.j,
+                                       prev.depth, prev.normal, prev.point, prev.radius)[0]
+            for name, warm in (("yan2010", False), ("support", True), ("support", False)):
+                t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
+                rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
+                                 pairs=len(pairs), contacts=resolve(name, warm), us_per_pair=t / len(pairs) * 1e6))
+            if a.variants:          # the weaker variants of resolver_accuracy.py, labelled as there
+                for label, name, warm, paper in (("yan2010-f32", "yan2010-f32", False, False),
+                                                 ("yan2010+paper-thresholds", "yan2010", False, True),
+                                                 ("support-few", "support-few", True, False),
+                                                 ("support-plain", "support-plain", True, False)):
+                    t = _best(lambda: resolve(name, warm, paper), repeats=3 if name.startswith("yan") else 7)
+                    rows.append(dict(shape="ellipsoid", cg=n, resolver=label, start="warm" if warm else "cold",
+                                     pairs=len(pairs), contacts=resolve(name, warm, paper),
+                                     us_per_pair=t / len(pairs) * 1e6))
+            if a.poly:
+                poly_rows = _poly_rows(n, a.variants)
+                rows.extend(poly_rows)
+            for r in rows:
+                r.update(repeats=7, **metadata())
+                bar.note(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per "
+                         f"candidate pair, {r['contacts']} contacts of {r['pairs']} pairs")
+            append_rows(a.out, rows, COLUMNS)
+            sph = rows[0]["us_per_pair"]
+            yan, warm, cold = (r["us_per_pair"] for r in rows[1:4])
+            if a.poly:
+                poly = poly_rows[0]["us_per_pair"]
+                ratios.append(f"cg {n}: poly-ellipsoid/ellipsoid (support, warm) {poly / warm:.2f}x, "
+                              f"poly/sphere {poly / sph:.0f}x")
+            ratios.append(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
+                          f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")
+            bar.update(k)
+        bar.stage(f"resolver cost: {len(sizes)} bed sizes in {time.perf_counter() - bar.t0:.0f} s")
+    for line in ratios:
+        print(line)
 
 
 if __name__ == "__main__":

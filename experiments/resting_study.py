@@ -20,12 +20,15 @@ the smallest semi-axis c.
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
+import time
 
 import numpy as np
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.simulation import InstabilityError, Simulation
 
 SHAPES = {"ellipsoid 1:0.8:0.6": (1.0, 0.8, 0.6), "disk 1:1:0.1": (1.0, 1.0, 0.1), "needle 1:0.1:0.1": (1.0, 0.1, 0.1)}
@@ -53,16 +56,18 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/resting.csv")
     a = ap.parse_args()
-    for shape, ratios in SHAPES.items():
-        for size in SIZES:
-            for offset in OFFSETS:
-                for label, resolver, paper in VARIANTS:
-                    row = resting_run(ratios, size, resolver, paper, offset)
-                    row.update(resolver=label, shape=shape, size=size, offset=offset)
-                    append_rows(a.out, [dict(row, **metadata())], COLUMNS)
-                    print(f"{shape}, {size * 1e3:g} mm, {offset:g} m off, {label}: {row['outcome']} (overlap "
-                          f"{row['overlap']:.2e} of c, thrown {row['thrown']:.1e} c, {row['steps']} steps) "
-                          f"{row['reason'][:70]}", flush=True)
+    cases = list(itertools.product(SHAPES.items(), SIZES, OFFSETS, VARIANTS))
+    with Progress(len(cases), "resting study", unit="runs") as bar:
+        bar.stage(f"resting study: {len(cases)} runs")
+        for k, ((shape, ratios), size, offset, (label, resolver, paper)) in enumerate(cases, 1):
+            row = resting_run(ratios, size, resolver, paper, offset)
+            row.update(resolver=label, shape=shape, size=size, offset=offset)
+            append_rows(a.out, [dict(row, **metadata())], COLUMNS)
+            (bar.stage if row["outcome"] == "stopped" else bar.note)(
+                f"{shape}, {size * 1e3:g} mm, {offset:g} m off, {label}: {row['outcome']} (overlap "
+                f"{row['overlap']:.2e} of c, thrown {row['thrown']:.1e} c, {row['steps']} steps) {row['reason'][:70]}")
+            bar.update(k)
+        bar.stage(f"resting study: {len(cases)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 def resting_run(ratios, size, resolver, paper, offset):

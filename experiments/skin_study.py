@@ -13,9 +13,11 @@ no-list reference.
 from __future__ import annotations
 
 import argparse
+import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.search import STRATEGIES
 from dembench.search.verlet import VerletList
 from dembench.simulation import InstabilityError, Simulation
@@ -72,13 +74,17 @@ def main():
     a = ap.parse_args()
     configs = [("cells", "-", 0.0)] + [("verlet", rule, float(f)) for rule in a.rules.split(",")
                                        for f in a.skins.split(",")]
-    for search, rule, frac in configs:
-        row = dict(run(a.n, a.steps, search, rule, frac), **metadata())
-        append_rows(a.out, [row], COLUMNS)
-        print(f"{search} {rule} skin {frac:g} r: {row['status']} after {row['steps']} steps, neighbor "
-              f"{row['t_neighbor'] * 1e6:.1f} us, step {row['t_step'] * 1e6:.1f} us, {row['builds']} builds, "
-              f"missed {row['missed']} contact-steps on {row['missed_steps']} steps {row['reason'][:70]}",
-              flush=True)
+    with Progress(len(configs), "skin study", unit="runs") as bar:
+        bar.stage(f"skin study: {len(configs)} runs")
+        for k, (search, rule, frac) in enumerate(configs, 1):
+            row = dict(run(a.n, a.steps, search, rule, frac), **metadata())
+            append_rows(a.out, [row], COLUMNS)
+            (bar.stage if row["status"] == "unstable" else bar.note)(
+                f"{search} {rule} skin {frac:g} r: {row['status']} after {row['steps']} steps, neighbor "
+                f"{row['t_neighbor'] * 1e6:.1f} us, step {row['t_step'] * 1e6:.1f} us, {row['builds']} builds, "
+                f"missed {row['missed']} contact-steps on {row['missed_steps']} steps {row['reason'][:70]}")
+            bar.update(k)
+        bar.stage(f"skin study: {len(configs)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

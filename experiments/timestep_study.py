@@ -15,6 +15,7 @@ import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.progress import Progress
 from dembench.simulation import InstabilityError, Simulation
 
 QUARTZ = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "restitution": 1.0,
@@ -40,31 +41,40 @@ def main():
     ap.add_argument("--resolvers", default="support,yan2010")
     ap.add_argument("--out", default="results/timestep.csv")
     a = ap.parse_args()
-    for shape, axes in SHAPES.items():
-        crit = Simulation.from_dict(gas(axes, "support")).critical.dt
-        for resolver in a.resolvers.split(","):
-            for frac in (float(f) for f in a.fractions.split(",")):
-                dt = frac * crit
-                steps = max(int(round(SIM_TIME / dt)), 1)
-                sim = Simulation.from_dict(gas(axes, resolver, dt, allow_unstable=frac > 1.0))
-                sim.run(0)
-                e0 = sim.energy()["total"]
-                row = dict(shape=shape, resolver=resolver, dt_fraction=frac, dt=dt, dt_crit=crit, steps=steps)
-                t0 = time.perf_counter()
-                try:
-                    sim.run(steps)
-                    row.update(status="ok", reason="",
-                               relative_energy_change=(sim.energy()["total"] - e0) / e0)
-                except InstabilityError as exc:
-                    row.update(status="unstable", reason=str(exc), relative_energy_change=float("nan"))
-                wall = time.perf_counter() - t0
-                done = max(sim.counters["steps"], 1)
-                row.update(max_overlap=sim.max_overlap, contact_steps=sim.counters["contacts"],
-                           wall_per_sim_second=wall / (done * dt), t_step=sim.wall_time / done, **metadata())
-                append_rows(a.out, [row], COLUMNS)
-                print(f"{shape} {resolver} dt = {frac:g} dt_crit: {row['status']} "
-                      f"dE/E {row['relative_energy_change']:+.2e}, {row['wall_per_sim_second']:.3g} s per "
-                      f"simulated s {row['reason'][:80]}", flush=True)
+    resolvers, fractions = a.resolvers.split(","), [float(f) for f in a.fractions.split(",")]
+    total = len(SHAPES) * len(resolvers) * len(fractions)
+    with Progress(total, "timestep study", unit="runs") as bar:
+        bar.stage(f"timestep study: {total} runs")
+        k = 0
+        for shape, axes in SHAPES.items():
+            crit = Simulation.from_dict(gas(axes, "support")).critical.dt
+            for resolver in resolvers:
+                for frac in fractions:
+                    dt = frac * crit
+                    steps = max(int(round(SIM_TIME / dt)), 1)
+                    sim = Simulation.from_dict(gas(axes, resolver, dt, allow_unstable=frac > 1.0))
+                    sim.run(0)
+                    e0 = sim.energy()["total"]
+                    row = dict(shape=shape, resolver=resolver, dt_fraction=frac, dt=dt, dt_crit=crit, steps=steps)
+                    t0 = time.perf_counter()
+                    try:
+                        sim.run(steps)
+                        row.update(status="ok", reason="",
+                                   relative_energy_change=(sim.energy()["total"] - e0) / e0)
+                    except InstabilityError as exc:
+                        row.update(status="unstable", reason=str(exc), relative_energy_change=float("nan"))
+                    wall = time.perf_counter() - t0
+                    done = max(sim.counters["steps"], 1)
+                    row.update(max_overlap=sim.max_overlap, contact_steps=sim.counters["contacts"],
+                               wall_per_sim_second=wall / (done * dt), t_step=sim.wall_time / done, **metadata())
+                    append_rows(a.out, [row], COLUMNS)
+                    (bar.stage if row["status"] == "unstable" and frac <= 1.0 else bar.note)(
+                        f"{shape} {resolver} dt = {frac:g} dt_crit: {row['status']} "
+                        f"dE/E {row['relative_energy_change']:+.2e}, {row['wall_per_sim_second']:.3g} s per "
+                        f"simulated s {row['reason'][:80]}")
+                    k += 1
+                    bar.update(k)
+        bar.stage(f"timestep study: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ def test_band_direction_and_toml_round_trip(tmp_path):
     assert res.exit_code == 2 and "no baseline" in res.output
 
 
-@pytest.mark.slow
+@pytest.mark.long
 def test_a_slowed_link_cell_kernel_fails_the_gate(tmp_path, monkeypatch):
     path = tmp_path / "ratios.toml"
     gate.write_bands(gate.measure(quick=True), path)
@@ -43,3 +43,25 @@ def test_a_slowed_link_cell_kernel_fails_the_gate(tmp_path, monkeypatch):
     line = next(l for l in res.output.splitlines() if l.startswith("neighbor_brute_over_cells_5000"))
     assert line.endswith("FAIL")
     assert res.output.count("measuring again") == gate.RETRIES
+
+
+def test_a_failing_ratio_reports_the_load_and_the_two_core_one_waits_for_quiet(monkeypatch):
+    name = "parallel_speedup_2_ranks"
+    bands = {r.name: (0.0, math.inf) for r in gate.RATIOS}
+    bands[name] = (1.5, math.inf)
+    measured = iter([{r.name: 1.0 for r in gate.RATIOS} | {name: 1.2}, {name: 1.9}])
+    monkeypatch.setattr(gate, "measure", lambda quick, names=None: next(measured))
+    busy = iter([1.4, 1.4, 0.9, 0.1])           # another process's load, then quiet
+    monkeypatch.setattr(gate, "cores_busy", lambda seconds=1.0: next(busy))
+    lines = []
+    ok, rows = gate.run(True, bands, log=lines.append)
+    assert ok and next(r for r in rows if r["ratio"] == name)["measured"] == 1.9
+    text = "\n".join(lines)
+    assert "machine load: 1.40 of" in text and "waiting for the machine to be quiet (1.40 cores busy" in text
+    assert "0.10 cores busy after" in text
+
+
+def test_cores_busy_is_between_none_and_all():
+    import os
+
+    assert 0.0 <= gate.cores_busy(0.2) <= (os.cpu_count() or 1) + 1e-9

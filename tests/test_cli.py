@@ -7,13 +7,17 @@ from dembench.cli import main
 
 
 def test_every_option_is_described_and_every_command_shows_an_example():
-    for name, cmd in main.commands.items():
-        res = CliRunner().invoke(main, [name, "--help"])
-        assert res.exit_code == 0, name
+    commands = [([name], cmd) for name, cmd in main.commands.items()]
+    commands += [([name, sub], c) for name, cmd in main.commands.items() if isinstance(cmd, click.Group)
+                 for sub, c in cmd.commands.items()]
+    assert len(commands) > len(main.commands)
+    for words, cmd in commands:
+        res = CliRunner().invoke(main, [*words, "--help"])
+        assert res.exit_code == 0, words
         text = [ln.strip() for ln in res.output.split("Options:")[0].splitlines() if ln.strip()]
-        assert text[-1].startswith(f"Example: dembench {name}"), (name, text[-1])
+        assert text[-1].startswith(f"Example: dembench {' '.join(words)}"), (words, text[-1])
         undocumented = [p.name for p in cmd.params if isinstance(p, click.Option) and not p.help]
-        assert not undocumented, (name, undocumented)
+        assert not undocumented, (words, undocumented)
 
 
 def test_an_unknown_generate_key_lists_every_key_the_scene_docs_name():

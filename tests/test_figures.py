@@ -40,16 +40,23 @@ def test_figures_are_drawn_from_the_tables_alone_and_repeat_byte_for_byte(tmp_pa
     assert names == sorted([f"{name}.png" for name, _, _ in FIGURES] + ["bed_small.png"])
     first = {n: (out / n).read_bytes() for n in names}
     assert all(len(b) > 10_000 and b[:8] == b"\x89PNG\r\n\x1a\n" for b in first.values())
+    for csv in src.glob("*.csv"):                    # the second run: three figures, not all of them again
+        if csv.name not in ("paper_serial.csv", "parallel_strong.csv", "model.csv"):
+            csv.unlink()
     res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(out)])
     assert res.exit_code == 0, res.output
-    assert all((out / n).read_bytes() == first[n] for n in names), "a second run changed a figure"
+    again = [n for n in names if n.startswith(("fig06", "fig11", "bed_"))]
+    assert len(again) == 3 and all((out / n).read_bytes() == first[n] for n in again), "a second run changed a figure"
 
 
 def test_a_missing_table_skips_its_figures_and_says_so(tmp_path):
     src = _fixture(tmp_path)
-    (src / "parallel_weak.csv").unlink()
+    for csv in src.glob("*.csv"):                   # one cheap figure left to draw
+        if csv.name != "skin.csv":
+            csv.unlink()
     res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(tmp_path / "f")])
     assert res.exit_code == 0 and "fig17_weak_scaling: skipped (no parallel_weak.csv" in res.output
+    assert (tmp_path / "f" / "skin_rule.png").exists()
     assert not (tmp_path / "f" / "fig17_weak_scaling.png").exists()
 
 

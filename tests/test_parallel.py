@@ -138,7 +138,7 @@ def test_a_sweep_point_on_two_ranks_runs_under_mpiexec_and_records_its_comm_time
     assert two.t_step >= two.t_step_mean > 0.0
 
 
-@pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.mpi
 def test_a_sweep_launched_under_mpiexec_runs_its_points_once_with_their_own_ranks(tmp_path):
     """`mpiexec -n 2 dembench sweep ... --ranks 1,2`: rank 0 drives, each point is a job of its own (the

@@ -43,6 +43,7 @@ def test_the_catalogue_covers_every_command_and_mpi():
     assert len({c.name for c in CASES}) == len(CASES)
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("name", [c.name for c in CASES])
 def test_a_hostile_input_is_refused_in_one_clear_line(outcomes, name):
     row = outcomes[name]
@@ -51,6 +52,7 @@ def test_a_hostile_input_is_refused_in_one_clear_line(outcomes, name):
     assert row["seconds"] < case.limit
 
 
+@pytest.mark.long
 def test_the_counts_add_up(outcomes):
     c = counts(list(outcomes.values()))
     assert c["tried"] == len(CASES) and c["clear"] == len(CASES), c

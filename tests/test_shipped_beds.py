@@ -100,7 +100,7 @@ def test_dembench_beds_ship_refuses_a_bed_from_a_dirty_tree(tmp_path, monkeypatc
     assert res.exit_code == 1 and "not a clean tree" in res.output, res.output
 
 
-@pytest.mark.slow
+@pytest.mark.long
 def test_a_table_and_a_figure_from_the_shipped_beds_with_an_empty_cache(tmp_path):
     """As on a clean checkout: a sweep of shipped beds (two shapes, two CGs), its table and its figures;
     the (empty) cache stays empty and nothing says 'depositing'."""

@@ -39,6 +39,7 @@ from ..io.cache import cache_root
 from ..io.hdf5 import read_particles, write_particles
 from ..io.meta import metadata
 from ..particles import Particles
+from ..progress import Progress
 from ..quaternion import from_matrix, matrices, multiply
 from ..search import STRATEGIES
 from ..shapes import body_frames, shape_frames
@@ -106,23 +107,23 @@ def unbalanced_force(sim: Simulation) -> float:
 
 def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANCED_BOUND) -> int:
     """Run until the mean kinetic energy per particle is below KE_BOUND m g r and the unbalanced force is
-    below `unbalanced_bound`; returns the steps taken."""
+    below `unbalanced_bound`; returns the steps taken. A bar with both measures on a terminal; one line when
+    the stage ends."""
     p = sim.particles
     g = float(np.linalg.norm(sim.g))
     bound = KE_BOUND * float(p.mass.mean()) * g * float(p.r_bound.mean()) * p.n
     chunk = 500
     steps = 0
-    t0 = time.perf_counter()
-    while steps < MAX_STEPS:
-        sim.run(chunk)
-        steps += chunk
-        ke = sim.energy()["kinetic"]
-        unbalanced = unbalanced_force(sim)
-        if log and steps % (20 * chunk) == 0:
-            log(f"  {label}: step {steps}, kinetic {ke:.3g} J (bound {bound:.3g}), unbalanced force "
-                f"{unbalanced:.3g} (bound {unbalanced_bound:g}), {time.perf_counter() - t0:.0f} s")
-        if ke < bound and unbalanced < unbalanced_bound and steps >= 2 * chunk:
-            return steps
+    with Progress(None, label, unit="steps", echo=log) as bar:
+        while steps < MAX_STEPS:
+            sim.run(chunk)
+            steps += chunk
+            ke = sim.energy()["kinetic"]
+            unbalanced = unbalanced_force(sim)
+            bar.update(steps, f"{label}: KE/bound {ke / bound:.2g}, unbalanced {unbalanced:.2g}/{unbalanced_bound:g}")
+            if ke < bound and unbalanced < unbalanced_bound and steps >= 2 * chunk:
+                bar.stage(f"  {label}: settled in {steps:,} steps, {time.perf_counter() - bar.t0:.0f} s")
+                return steps
     raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
 
 

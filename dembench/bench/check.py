@@ -19,7 +19,9 @@ ellipsoids for the MPI ratio (the one ratio measured in one mpiexec job of two r
 rather than in this process; skipped, not failed, on a machine with one core). Bands live in
 results/baseline/ratios.toml with the machine they were measured on; `update` rewrites them from a fresh
 measurement: a band is the measured value widened by TOLERANCE in the failing direction. A ratio outside
-its band is measured again, up to RETRIES times, before it fails.
+its band is measured again, up to RETRIES times, before it fails; each failure is reported with the
+machine's load, and a ratio that needs both cores (the MPI one) is measured again only once the other
+processes' load has fallen below QUIET_CORES (waiting up to QUIET_WAIT seconds).
 """
 from __future__ import annotations
 
@@ -32,6 +34,9 @@ import numpy as np
 BASELINE = Path("results/baseline/ratios.toml")
 TOLERANCE = 0.35
 RETRIES = 3
+QUIET_CORES = 0.3        # cores busy with other work below which the machine counts as quiet
+QUIET_WAIT = 180.0       # s: the longest wait for quiet before measuring anyway
+NEEDS_ALL_CORES = ("parallel_speedup_2_ranks",)
 
 
 @dataclass(frozen=True)
@@ -224,14 +229,60 @@ def write_bands(values: dict, path=BASELINE, quick: bool = True):
     atomic_write_text(path, "\n".join(lines))
 
 
+def cores_busy(seconds: float = 1.0) -> float:
+    """Cores busy over the next `seconds` with work at normal priority (/proc/stat; niced work, which gives
+    way to the gate's, not counted), or the 1-minute load average where there is no /proc/stat."""
+    import os
+    import time
+
+    def sample():
+        with open("/proc/stat") as fh:
+            v = [int(x) for x in fh.readline().split()[1:]]
+        return sum(v), v[1] + v[3] + (v[4] if len(v) > 4 else 0)     # total; nice + idle + iowait (jiffies)
+
+    try:
+        t0, i0 = sample()
+        time.sleep(seconds)
+        t1, i1 = sample()
+    except (OSError, ValueError, IndexError):
+        return os.getloadavg()[0]
+    return (os.cpu_count() or 1) * (1.0 - (i1 - i0) / max(t1 - t0, 1))
+
+
+def load_report() -> str:
+    import os
+
+    return (f"machine load: {cores_busy():.2f} of {os.cpu_count()} cores busy now, 1-minute load average "
+            f"{os.getloadavg()[0]:.2f}")
+
+
+def wait_for_quiet(log, limit: float = QUIET_WAIT) -> float:
+    """Wait until under QUIET_CORES cores are busy (this process waits idle) or `limit` s pass; returns the
+    cores busy at the end."""
+    import time
+
+    t0 = time.perf_counter()
+    busy = cores_busy(2.0)
+    if busy > QUIET_CORES:
+        log(f"waiting for the machine to be quiet ({busy:.2f} cores busy; up to {limit:.0f} s)")
+        while busy > QUIET_CORES and time.perf_counter() - t0 < limit:
+            busy = cores_busy(5.0)
+        log(f"{busy:.2f} cores busy after {time.perf_counter() - t0:.0f} s")
+    return busy
+
+
 def run(quick: bool = True, bands: dict | None = None, log=print) -> tuple[bool, list[dict]]:
-    """Measure, compare with the bands, re-measure failures up to RETRIES times. Returns (ok, table rows)."""
+    """Measure, compare with the bands, re-measure failures up to RETRIES times (a ratio that needs every
+    core after the machine is quiet). Returns (ok, table rows)."""
     bands = bands or load_bands()
+    log(f"measuring {len(RATIOS)} timing ratios")
     values = measure(quick)
     attempts = 1
     while attempts <= RETRIES and not all(passes(bands[k], v) for k, v in values.items()):
         failing = [k for k, v in values.items() if not passes(bands[k], v)]
-        log(f"outside the band: {', '.join(failing)}; measuring again ({attempts}/{RETRIES})")
+        log(f"outside the band: {', '.join(failing)}; {load_report()}; measuring again ({attempts}/{RETRIES})")
+        if any(k in NEEDS_ALL_CORES for k in failing):
+            wait_for_quiet(log)
         again = measure(quick, failing)
         for k in failing:                   # a ratio counts as failed only if it fails every time
             if _closer(bands[k], again[k], values[k]):

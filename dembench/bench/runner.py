@@ -196,9 +196,34 @@ def _failed(spec, point, repeats, reason):
                  **metadata(), **machine()) for r in repeats]
 
 
-def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFrame:
+POINT_START_SECONDS = 4.0     # a point's process: start, imports, cached kernels, bed read (3-5 s measured here)
+
+
+def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> float | None:
+    """Wall seconds the sweep should take: per point, its start plus repeats x (warm-up + timed steps) x a
+    step's time taken from `reference` rows (a committed study: the median t_step of the same shape, search,
+    resolver and ranks at the nearest CG, scaled by n). None when a point has no such reference row."""
+    if reference is None or not len(reference):
+        return None
+    ok = reference[reference["status"].fillna("ok") == "ok"] if "status" in reference else reference
+    total = 0.0
+    for point in spec.points():
+        same = ok[(ok["shape"] == point.shape) & (ok["search"] == point.search) & (ok["resolver"] == point.resolver)
+                  & (ok["ranks"] == point.ranks)]
+        if not len(same):
+            return None
+        cg = same["cg"].iloc[(same["cg"] - point.cg).abs().argsort().iloc[0]]
+        near = same[same["cg"] == cg]
+        t_step = float(near["t_step"].median()) * point.n / float(near["n"].median())
+        steps = spec.steps or auto_steps(point.shape, point.cg)
+        total += POINT_START_SECONDS + spec.repeats * (spec.warmup + steps) * t_step
+    return total
+
+
+def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -> pd.DataFrame:
     """Run every repeat of every point of `spec` not already in spec.out (all of them with force); returns
-    this run's rows. progress(done, total, label) is called after each point."""
+    this run's rows. log(line): a point begun, skipped, done or failed, and what its process says (a
+    deposition); note(line): each repeat's time; progress(done, total, label) after each point."""
     have = set()
     done = read_rows(spec.out)
     if len(done) and not force:
@@ -215,7 +240,7 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None) -> pd.DataFr
             if log:
                 log(f"{label}: already measured, skipped")
         else:
-            _run_point(spec, point, todo, log)
+            _run_point(spec, point, todo, log, note)
             _fill_scaling(spec.out)
             rows += _refreshed(spec.out, spec, point, todo)
         if progress:
@@ -236,7 +261,7 @@ def _refreshed(path, spec: Spec, point: Point, repeats) -> list[dict]:
     return stored[mine].to_dict("records")
 
 
-def _run_point(spec: Spec, point: Point, todo, log):
+def _run_point(spec: Spec, point: Point, todo, log, note=None):
     """Run the point's child process, appending each row it prints; repeats it did not finish are stored
     as failed. After spec.timeout seconds the child's process group is killed."""
     t0 = time.perf_counter()
@@ -262,9 +287,9 @@ def _run_point(spec: Spec, point: Point, todo, log):
                 row = json.loads(line[4:])
                 append_rows(spec.out, [row], COLUMNS, key=KEY)      # a forced rerun replaces the old row
                 got.append(row)
-                if log:
-                    log(f"{_label(point)} repeat {row['repeat']}: {row['t_step'] * 1e6:.1f} us/step, "
-                        f"NSF {row['nsf']:.3f}")
+                if note:
+                    note(f"{_label(point)} repeat {row['repeat']}: {row['t_step'] * 1e6:.1f} us/step, "
+                         f"NSF {row['nsf']:.3f}")
             elif line.strip():
                 tail = tail[-20:] + [line.strip()]
                 if log:

@@ -220,16 +220,22 @@ def default_methods(n: int) -> list[str]:
     return ours + ["verlet-static"] + [p for p in PEERS if peer_available(p)]
 
 
-def bench(inputs, sizes, out=None, memory_at=None, repeats: int = 5, log=None, force: bool = False) -> list[dict]:
+def bench(inputs, sizes, out=None, memory_at=None, repeats: int = 5, log=None, force: bool = False,
+          progress=None) -> list[dict]:
     """Time every method on every (input, n) not already in `out`; memory_at: the sizes at which each
-    method's peak memory is measured too. Rows are appended atomically as each point finishes."""
+    method's peak memory is measured too. Rows are appended atomically as each point finishes.
+    progress(k, label): after the k-th (input, n)."""
     done = read_rows(out) if out is not None and not force else None
     have = set()
     if done is not None and len(done):
         have = set(map(tuple, done[KEY].astype(str).values.tolist()))
     rows = []
+    k = 0
     for kind in inputs:
         for n in sizes:
+            k += 1
+            if progress:
+                progress(k - 1, f"bench-search {kind} n={n:,}")
             methods = [m for m in default_methods(n) if (kind, str(n), m) not in have]
             if not methods:
                 if log:
@@ -245,6 +251,8 @@ def bench(inputs, sizes, out=None, memory_at=None, repeats: int = 5, log=None, f
             if log:
                 log(f"{kind} n={n}: " + ", ".join(f"{r['method']} {r['ns_per_particle']:.0f}" for r in point)
                     + " ns/particle")
+    if progress:
+        progress(k, "bench-search")
     return rows
 
 
