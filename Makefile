@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: reliability install test test-long check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -48,6 +48,17 @@ parallel:
 # Every figure (the paper's, redrawn, and ours) from the committed CSVs under results/; no simulation runs.
 figures:
 	$(VENV)/bin/dembench figures --from results --out results/figures
+
+# The paper's study reproduced from the shipped beds (no deposition): the serial, strong- and weak-scaling
+# sweeps, Tables 1-7 and their figures, into REPRO (default reproduced/; the committed results/ are left as
+# they are unless REPRO=results). Each sweep says its estimate first; it resumes when interrupted.
+REPRO ?= reproduced
+reproduce:
+	$(VENV)/bin/dembench sweep --spec experiments/paper_serial.toml --out $(REPRO)/paper_serial.csv
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong.toml --out $(REPRO)/parallel_strong.csv
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak.toml --out $(REPRO)/parallel_weak.csv
+	for k in 1 2 3 4 5 6 7; do $(VENV)/bin/dembench table $$k --results $(REPRO) > /dev/null; done
+	$(VENV)/bin/dembench figures --from $(REPRO)
 
 # Every neighbor search and the peer libraries (install them: pip install -e '.[peers]') on the same inputs
 # (issue 5); results/search_bench.csv and .md. Resumes: delete the CSV to remeasure everything.

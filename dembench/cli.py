@@ -336,11 +336,14 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     from .bench.runner import estimate_seconds
     from .paths import reference_csv
 
-    reference = reference_csv("paper_serial.csv")
-    seconds = estimate_seconds(spec, read_sweep_rows(reference) if reference else None)
+    import pandas as pd
+
+    studies = [p for p in map(reference_csv, ("paper_serial.csv", "parallel_strong.csv", "parallel_weak.csv")) if p]
+    reference = pd.concat([read_sweep_rows(p) for p in studies], ignore_index=True) if studies else None
+    seconds = estimate_seconds(spec, reference)
     guess = ((f"about {seconds / 60:.0f} min" if seconds >= 90 else f"about {seconds:.0f} s")
-             + f" (from the steps' times in {reference}, once the beds are there)" if seconds
-             else "no estimate (no committed point of this kind)")
+             + f" (from the committed studies' step times in {studies[0].parent}, once the beds are there)"
+             if seconds else "no estimate (no committed point of this kind)")
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
     with Progress(len(points), f"sweep {spec.name}", unit="points") as bar:
         try:
