@@ -345,6 +345,12 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
              + f" (from the committed studies' step times in {studies[0].parent}, once the beds are there)"
              if seconds else "no estimate (no committed point of this kind)")
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
+    from .bench.beds import to_deposit
+
+    beds_first = to_deposit((p.shape, p.n, spec.seed) for p in points)
+    if beds_first:
+        click.echo(f"  first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}",
+                   err=True)
     with Progress(len(points), f"sweep {spec.name}", unit="points") as bar:
         try:
             rows = run_sweep(spec, force=force, log=bar.stage, note=bar.note,
@@ -610,6 +616,16 @@ def model(spec_path, src, out, validation):
         _err(f"model: {exc}", 2)
     for path, what in ((out, "--out"), (validation, "--validation")):
         _check_writable(path, what)
+    from .bench.beds import to_deposit
+    from .model.scales import REFERENCE_N
+
+    points = measured[(measured["ranks"] > 1) & (measured["status"] == "ok")].drop_duplicates(["shape", "n"])
+    beds_first = to_deposit([(shape, REFERENCE_N, 1) for shape, _ in spec["series"]]
+                            + [(r.shape, int(r.n), 1) for r in points.itertuples()])
+    click.echo(f"model: {len(spec['series'])} series at {len(spec['n'])} sizes, and beside the measured "
+               f"multi-rank points on {len(points)} beds"
+               + (f"; first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}"
+                  if beds_first else ""), err=True)
     table = ComputeTable.from_rows(measured)
     jitter = measured_jitter(measured, comm.allreduce)
     meta = metadata()

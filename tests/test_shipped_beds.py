@@ -120,3 +120,10 @@ def test_a_table_and_a_figure_from_the_shipped_beds_with_an_empty_cache(tmp_path
     assert (tmp_path / "my-table1.md").exists() and (tmp_path / "my-figures" / "fig06_nsf.png").stat().st_size > 10_000
     assert not (tmp_path / "cache").exists()
     assert len((tmp_path / "my.csv").read_text().splitlines()) == 1 + 8
+
+
+def test_a_job_names_the_beds_it_must_deposit_first(tmp_path):
+    shipped = next(e for e in SHIPPED.values() if e["shape"] == "sphere")
+    beds.write_particles(tmp_path / "beds" / "sphere-n7-seed1-p1.h5", _bodies([1e-3]), {"scene": SCENE, "info": {}})
+    first = beds.to_deposit([("sphere", shipped["n"], 1), ("sphere", 7, 1), ("ellipsoid", 333, 1)], tmp_path / "beds")
+    assert len(first) == 1 and first[0].startswith("ellipsoid 333 (")

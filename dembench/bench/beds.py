@@ -231,8 +231,7 @@ def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True) -> s
     import h5py
 
     if n > TILE_MAX:
-        return (f"tiled from a settled bed of at most {TILE_MAX:,} (shipped, cached or deposited first), then "
-                "settled again as a whole: tens of minutes")
+        return f"tiled from a settled bed of at most {TILE_MAX:,} and settled again: tens of minutes"
     known = [(b["n"], b["deposited"]["build_seconds"]) for b in shipped_beds.manifest().values()
              if shipped and b["shape"] == shape and not b["deposited"].get("tiles")]
     for p in cache.glob(f"{shape}-n*-p{BED_PROTOCOL}.h5"):
@@ -250,6 +249,18 @@ def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True) -> s
     seconds = t * (n / m) ** (4.0 / 3.0)
     return (f"about {seconds / 60:.0f} min (a {m:,}-body bed took {t / 60:.1f} min)" if seconds >= 90
             else f"about {seconds:.0f} s")
+
+
+def to_deposit(needed, cache: Path | None = None) -> list[str]:
+    """Of the beds `needed` ((shape, n, seed) triples), those neither shipped nor cached, each as
+    "shape n (estimate)": what a job will deposit before it starts its own work."""
+    cache = cache or cache_dir()
+    out = []
+    for shape, n, seed in sorted(set(needed)):
+        name = shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL)
+        if shipped_beds.find(shape, n, seed, BED_PROTOCOL) is None and not (cache / name).exists():
+            out.append(f"{shape} {n:,} ({deposit_estimate(shape, n, cache)})")
+    return out
 
 
 def rebuild(shape: str, n: int, seed: int = 1, log=None) -> tuple[dict, Particles, dict]:
