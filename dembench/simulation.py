@@ -102,7 +102,7 @@ class Simulation:
         self.clump = clump_template(*key) if key else None
         self.members = self.clump.k if self.clump else 1     # contact slots per body and wall
         self.resolver = scene_resolver(scene, kinds)
-        self.spheres_only = kinds <= {0}
+        self.spheres_only = kinds <= {SPHERE}
         # per-body frames of non-spheres, refilled every step (R, A, Q, M: (n,3,3); o: (n,3))
         m = 0 if self.spheres_only else particles.n
         self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)

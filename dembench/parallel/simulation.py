@@ -23,7 +23,7 @@ from dataclasses import fields, replace
 
 import numpy as np
 
-from ..particles import Particles
+from ..particles import MAX_MEMBERS, SPHERE, Particles
 from ..physics.material import critical_time_step
 from ..shapes.planes import max_displacement
 from ..config import SceneError
@@ -56,7 +56,7 @@ def _ordered(i, j, values: dict, pairs: bool):
         i, j = np.where(flip, j, i), np.where(flip, i, j)
         values["normal"][flip] *= -1.0
         values["ft"][flip] *= -1.0
-        values["sub"][flip] = (values["sub"][flip] % 64) * 64 + values["sub"][flip] // 64
+        values["sub"][flip] = (values["sub"][flip] % MAX_MEMBERS) * MAX_MEMBERS + values["sub"][flip] // MAX_MEMBERS
     sort = np.lexsort((j, i))
     return i[sort], j[sort], {f: v[sort] for f, v in values.items()}
 
@@ -86,7 +86,7 @@ class ParallelSimulation(Simulation):
         except SceneError as exc:          # the critical time step is the system's: every rank raises it
             exc.collective = True
             raise
-        self.spheres_only = kinds <= {0}          # the same kernels on every rank, whatever it holds now
+        self.spheres_only = kinds <= {SPHERE}          # the same kernels on every rank, whatever it holds now
         self.relayouts = 0
         self._moved = np.zeros(4)      # (largest displacement, a guard tripped: 1 else 0): this rank's, all's
         self._fault = None             # (step, particle id, reason) of the first guard that tripped here

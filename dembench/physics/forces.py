@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..particles import MAX_MEMBERS
 from .history import SUB_STRIDE
 
 
@@ -110,7 +111,7 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal
         # stored with the lower-id body, or with the other when that one is a halo copy (MPI): every rank
         # keeps the spring of each contact of its own particles
         owner = low if low < n_owned else high
-        pair = sub[c] if low == i else (sub[c] % 64) * 64 + sub[c] // 64    # members in (low, high) order
+        pair = sub[c] if low == i else (sub[c] % MAX_MEMBERS) * MAX_MEMBERS + sub[c] // MAX_MEMBERS    # members in (low, high) order
         other = (ids[high] if owner == low else ids[low]) * SUB_STRIDE + pair
         xi[0] = xi[1] = xi[2] = 0.0
         if track:

@@ -2,7 +2,7 @@
 
 A pair's spring is stored with the body of lower global id (under MPI: the other body when that one is
 a halo copy), in per-particle slots keyed by the partner's global id times SUB_STRIDE plus the member
-pair (clumps touch at several members: m_low * 64 + m_high; 0 for other bodies), so it follows the particle
+pair (clumps touch at several members: m_low * MAX_MEMBERS + m_high; 0 for other bodies), so it follows the particle
 wherever its row goes (reordering, MPI migration, where `share_own_pairs` first gives the other body a
 copy) and never depends on which order a search returned the pair in. Wall springs are per (particle, wall), valid
 only if that contact existed on the previous step.
@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import numpy as np
 
-SUB_STRIDE = 4096      # partner keys: id * SUB_STRIDE + member pair (< 64 * 64)
+from ..particles import MAX_MEMBERS
+
+SUB_STRIDE = MAX_MEMBERS * MAX_MEMBERS      # partner keys: id * SUB_STRIDE + member pair
 
 
 class ContactHistory:

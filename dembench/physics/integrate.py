@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..particles import SPHERE
+
 
 
 @njit(cache=True)
@@ -70,7 +72,7 @@ def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, mo
         v0, v1, v2 = v[i, 0] + f0 * a, v[i, 1] + f1 * a, v[i, 2] + f2 * a
         v[i, 0], v[i, 1], v[i, 2] = v0, v1, v2
         w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-        if kind[i] == 0:
+        if kind[i] == SPHERE:
             b = h / inertia[i, 0]
             w[i, 0], w[i, 1], w[i, 2] = w0 + t0 * b, w1 + t1 * b, w2 + t2 * b
         else:

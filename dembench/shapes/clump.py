@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ..particles import MAX_MEMBERS
+from ..particles import CLUMP, MAX_MEMBERS
 
 FIT_CELLS = 48        # coverage samples per major axis in the greedy fit (at least 5 across c)
 CANDIDATE_CELLS = 16  # candidate centres per semi-major axis (at least 4 per c), the centre among them
@@ -173,7 +173,7 @@ def clump_template(ratios: tuple, k: int) -> ClumpTemplate:
 @njit(cache=True, inline="always")
 def _member(x, R, scale, pos, r, kind, i, m):
     """World centre (cx, cy, cz) and radius of member m of body i (a sphere is its own only member)."""
-    if kind[i] != 3:
+    if kind[i] != CLUMP:
         return x[i, 0], x[i, 1], x[i, 2], scale[i]
     s = scale[i]
     px, py, pz = pos[m, 0] * s, pos[m, 1] * s, pos[m, 2] * s
@@ -186,7 +186,7 @@ def _member(x, R, scale, pos, r, kind, i, m):
 def resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, normal, point, radius):
     """Member-member contacts of the candidate pairs (p,2) of a scene of clumps (kind 3) and spheres
     (kind 0). scale (n,): a clump's major semi-axis, a sphere's radius (m); R (n,3,3) orientations;
-    pos, r: the scene's template. Row c: bodies ci < cj, sub = m_i * 64 + m_j, depth (m), normal from i
+    pos, r: the scene's template. Row c: bodies ci < cj, sub = m_i * MAX_MEMBERS + m_j, depth (m), normal from i
     to j, point (midway in the overlap), R* = r_i r_j / (r_i + r_j). Returns the number of contacts; rows
     past the arrays' capacity are counted, not written (the caller grows the arrays and calls again)."""
     cap = ci.shape[0]
@@ -196,8 +196,8 @@ def resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, no
         i, j = pairs[p, 0], pairs[p, 1]
         if i > j:
             i, j = j, i
-        ki = k if kind[i] == 3 else 1
-        kj = k if kind[j] == 3 else 1
+        ki = k if kind[i] == CLUMP else 1
+        kj = k if kind[j] == CLUMP else 1
         for a in range(ki):
             ax, ay, az, ra = _member(x, R, scale, pos, r, kind, i, a)
             for b in range(kj):
@@ -214,7 +214,7 @@ def resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, no
                     dep = reach - dist
                     nx, ny, nz = dx / dist, dy / dist, dz / dist
                     s = ra - 0.5 * dep
-                    ci[c], cj[c], sub[c] = i, j, a * 64 + b
+                    ci[c], cj[c], sub[c] = i, j, a * MAX_MEMBERS + b
                     depth[c] = dep
                     normal[c, 0], normal[c, 1], normal[c, 2] = nx, ny, nz
                     point[c, 0], point[c, 1], point[c, 2] = ax + s * nx, ay + s * ny, az + s * nz
@@ -233,7 +233,7 @@ def resolve_clump_walls(x, kind, scale, R, pos, r, rows, n_rows, wn, wd, ci, cj,
     k = pos.shape[0]
     for q in range(n_rows):
         i = rows[q]
-        ki = k if kind[i] == 3 else 1
+        ki = k if kind[i] == CLUMP else 1
         for m in range(ki):
             mx, my, mz, rm = _member(x, R, scale, pos, r, kind, i, m)
             for w in range(wn.shape[0]):

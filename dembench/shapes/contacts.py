@@ -2,7 +2,7 @@
 
 For particle-particle contacts row k holds (capacity C, first `count` rows valid):
     i, j     (C,)   int64    row indices of the two bodies (i < j); for wall contacts j is the wall index
-    sub      (C,)   int64    clumps: which members touch (pairs: m_i * 64 + m_j; walls: the member); else 0
+    sub      (C,)   int64    clumps: which members touch (pairs: m_i * MAX_MEMBERS + m_j; walls: the member); else 0
     depth    (C,)   float64  overlap delta >= 0, m
     normal   (C,3)  float64  unit normal from body i to body j (for walls: from the body into the wall)
     point    (C,3)  float64  contact point, world frame, m

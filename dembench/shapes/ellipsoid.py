@@ -12,6 +12,7 @@ the Gaussian mean 1/sqrt(k1 k2) times a factor of k1/k2 (r1 r2 / (r1 + r2) for s
 Resolvers: yan2010.py (the paper's sextic) and support.py (common-normal depth).
 """
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -57,21 +58,28 @@ def _pow2_scale(size):
     return 2.0 ** math.ceil(math.log2(size))
 
 
+# Scratch arrays for the ellipsoid kernels, allocated once per kernel call (never per pair). The names are
+# yan2010's; support and the poly-ellipsoid kernels reuse the same arrays under names of their own.
+Workspace = namedtuple("Workspace", [
+    "coef", "adj", "D", "G", "roots", "work", "wr", "wi", "J", "r", "step", "yt",   # deepest_point (7), (3,3,3) ...
+    "P", "Q", "d", "dm", "y1", "y2", "p1", "C",                                    # (3,3) (3,3) (3) x5 (3,3)
+    "s1", "s2", "A1", "A2",                                                        # (3) (3) (3,3) (3,3)
+    "coef32", "roots32", "work32", "wr32", "wi32",      # deepest_point in float32 (the low-precision variant)
+    "x1w", "x2w", "ax1w", "ax2w"])                      # the bodies as a float32 world-frame code sees them
+
+
 @njit(cache=True)
 def make_workspace():
-    """Scratch arrays for ellipsoid kernels, allocated once per kernel call (never per pair):
-    (coef, adj, D, G, roots, work, wr, wi, J, r, step, yt,   -- deepest_point
-     P, Q, d, dm, y1, y2, p1, C,                              -- yan2010_pair, support_pair
-     s1, s2, A1, A2,                                          -- yan2010_pair, support_pair
-     coef, roots, work, wr, wi in float32,                    -- deepest_point, low_precision
-     x1, x2, ax1, ax2 as a world-frame float32 code sees them) -- yan2010_pair, F32_WORLD"""
+    """A Workspace of fresh arrays (float64 unless named ...32)."""
     f4 = np.float32
-    return (np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6), np.empty((6, 6)),
-            np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4), np.empty(3),
-            np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
-            np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)),
-            np.empty(7, f4), np.empty(6, f4), np.empty((6, 6), f4), np.empty(6, f4), np.empty(6, f4),
-            np.empty(3), np.empty(3), np.empty(3), np.empty(3))
+    return Workspace(np.empty(7), np.empty((3, 3, 3)), np.empty(4), np.empty((3, 4)), np.empty(6),
+                     np.empty((6, 6)), np.empty(6), np.empty(6), np.empty((4, 4)), np.empty(4), np.empty(4),
+                     np.empty(3),
+                     np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3), np.empty(3),
+                     np.empty(3), np.empty((3, 3)),
+                     np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)),
+                     np.empty(7, f4), np.empty(6, f4), np.empty((6, 6), f4), np.empty(6, f4), np.empty(6, f4),
+                     np.empty(3), np.empty(3), np.empty(3), np.empty(3))
 
 
 @njit(cache=True, inline="always")

@@ -45,8 +45,8 @@ def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws, few=Fals
     and compensated (weaker variants for the studies); the step count stays a compile-time constant in each
     branch (passed as a variable, the inlined Newton loop measured 1.6x slower per pair).
     Returns (depth m, nx, ny, nz, px, py, pz, R* m, octant 1, octant 2, ok); depth <= 0 when apart."""
-    Q1, Q2, d, s1, y1, y2, u, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
-    s2, A1, A2 = ws[20], ws[22], ws[23]
+    Q1, Q2, d, s1, y1, y2, u, C = ws.P, ws.Q, ws.d, ws.dm, ws.y1, ws.y2, ws.p1, ws.C
+    s2, A1, A2 = ws.s1, ws.A1, ws.A2
     scale = _pow2_scale(scale)
     inv2 = 1.0 / (scale * scale)
     for i in range(3):
@@ -110,7 +110,7 @@ def poly_plane_support(o, M, ax6, nx, ny, nz, wd, ws):
     """Deepest point of a poly-ellipsoid (octant origin o, frame M, six semi-axes) against the plane
     n . p = wd (n pointing away from the wall): the support point in -n of the octant facing -n.
     Returns (depth, sx, sy, sz, R*, octant)."""
-    Q, s, sp, C, A = ws[13], ws[15], ws[18], ws[19], ws[22]
+    Q, s, sp, C, A = ws.Q, ws.dm, ws.p1, ws.C, ws.A1
     code = octant_quadric(M, ax6, nx, ny, nz, -1.0, 1.0, Q)
     qx = Q[0, 0] * nx + Q[0, 1] * ny + Q[0, 2] * nz
     qy = Q[1, 0] * nx + Q[1, 1] * ny + Q[1, 2] * nz

@@ -10,6 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..particles import POLY_ELLIPSOID, SPHERE
 from ..quaternion import to_matrix
 from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
@@ -108,14 +109,14 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
     dropped = 0
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
-        if kind[i] == 0 and kind[j] == 0:
+        if kind[i] == SPHERE and kind[j] == SPHERE:
             dep, nx, ny, nz, rs = sphere_gap(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2], r_bound[i],
                                              r_bound[j])
             if dep <= 0.0 or rs == 0.0:
                 continue
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
-        elif kind[i] == 2 or kind[j] == 2:
+        elif kind[i] == POLY_ELLIPSOID or kind[j] == POLY_ELLIPSOID:
             p = _warm_normal(prev_i, prev_j, prev_n, prev_count if method != SUPPORT_COLD else 0, p, i, j, warm)
             out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], max(r_bound[i], r_bound[j]), warm,
                                     u, ws, method == SUPPORT_FEW, method != SUPPORT_PLAIN)
@@ -180,7 +181,7 @@ def resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, de
         i = rows[k]
         for w in range(wn.shape[0]):
             nx, ny, nz = wn[w, 0], wn[w, 1], wn[w, 2]
-            if kind[i] == 0:
+            if kind[i] == SPHERE:
                 gap = nx * x[i, 0] + ny * x[i, 1] + nz * x[i, 2] - wd[w]
                 dep = r_bound[i] - gap
                 if dep <= 0.0:

@@ -249,8 +249,8 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
     max_iter (Newton steps per start; below MAX_NEWTON the last iterate is accepted unconverged) and
     compensated (the tiny-overlap recomputation) exist to measure weaker variants; the defaults are the
     resolver."""
-    Q1, Q2, d, dm, y1, y2, u, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
-    A1, A2 = ws[22], ws[23]
+    Q1, Q2, d, dm, y1, y2, u, C = ws.P, ws.Q, ws.d, ws.dm, ws.y1, ws.y2, ws.p1, ws.C
+    A1, A2 = ws.A1, ws.A2
     scale = _pow2_scale(scale)
     inv2 = 1.0 / (scale * scale)          # a power of two: the scaling below is exact
     for i in range(3):

@@ -213,10 +213,11 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
     answer is unknown, not "apart"). ws: `make_workspace()`. low_precision: the sextic
     rounded to float32 and solved in float32, no polish (the "conventional low-precision solver" the paper
     warns against; a study variant)."""
-    coef, adj, D, G, roots, work, wr, wi, J, r, step, yt = ws[:12]
+    coef, adj, D, G, roots, work, wr, wi = ws.coef, ws.adj, ws.D, ws.G, ws.roots, ws.work, ws.wr, ws.wi
+    J, r, step, yt = ws.J, ws.r, ws.step, ws.yt
     sextic(P, Q, d, coef, adj, D, G)
     if low_precision:
-        c32, roots32, work32, wr32, wi32 = ws[24], ws[25], ws[26], ws[27], ws[28]
+        c32, roots32, work32, wr32, wi32 = ws.coef32, ws.roots32, ws.work32, ws.wr32, ws.wi32
         for k in range(7):
             c32[k] = coef[k]
         count = real_roots(c32, roots32, work32, wr32, wi32)
@@ -265,7 +266,7 @@ def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precisio
     pair is unresolved, not apart).
     y2: the point on surface 2 (frame of body 1), y1: on surface 1 (frame of body 2), scaled."""
     if precision == F32_WORLD:
-        w1, w2, wa1, wa2 = ws[29], ws[30], ws[31], ws[32]
+        w1, w2, wa1, wa2 = ws.x1w, ws.x2w, ws.ax1w, ws.ax2w
         w1[0], w1[1], w1[2], f1 = world_f32_body(x1, R1, ax1)
         w2[0], w2[1], w2[2], f2 = world_f32_body(x2, R2, ax2)
         if f1 == 0.0 or f2 == 0.0:
@@ -275,8 +276,8 @@ def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precisio
             wa2[k] = ax2[k] * f2
         x1, x2, ax1, ax2 = w1, w2, wa1, wa2
     low_precision = precision != DOUBLE
-    P, Q, d, dm, y1, y2, p1, C = ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18], ws[19]
-    s1, s2 = ws[20], ws[21]
+    P, Q, d, dm, y1, y2, p1, C = ws.P, ws.Q, ws.d, ws.dm, ws.y1, ws.y2, ws.p1, ws.C
+    s1, s2 = ws.s1, ws.s2
     scale = _pow2_scale(scale)
     for k in range(3):
         s1[k] = scale / ax1[k]
