@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,9 +25,21 @@ from .physics.integrate import kick, kick_drift, largest_travel, reset_forces
 from .scene import build_particles, walls_of
 from .search import make_strategy
 from .search.verlet import VerletList
-from .shapes import (RESOLVERS, Contacts, WallList, body_frames_into, default_resolver, resolve_pairs,
-                     resolve_spheres, resolve_walls, shape_frames_into)
-from .shapes.clump import clump_template, resolve_clump_pairs, resolve_clump_walls
+from .shapes import RESOLVERS, Contacts, WallList, default_resolver
+from .shapes.clump import clump_template
+from .shapes.driver import SPHERES, ContactModel
+
+
+@dataclass(frozen=True)
+class System:
+    """What every rank of a run must agree on about all its bodies, whatever each holds at a moment: the
+    kinds present (they choose the contact model) and the clump template's key (None without clumps)."""
+    kinds: frozenset
+    clump_key: tuple | None
+
+    @classmethod
+    def of(cls, particles: Particles) -> "System":
+        return cls(frozenset(np.unique(particles.kind).tolist()), clump_key(particles))
 
 
 def clump_key(particles: Particles):
@@ -92,20 +104,16 @@ class Simulation:
     except where a verlet list was reused).
     """
 
-    def __init__(self, scene: Scene, particles: Particles, comm=None, clumps=False):
+    def __init__(self, scene: Scene, particles: Particles, comm=None, system: System | None = None):
+        """system: all the run's bodies' System (a parallel run gives every rank the same); default: that of
+        `particles`."""
         if comm is not None and comm.Get_size() > 1 and type(self) is Simulation:
             raise SceneError(f"comm: {comm.Get_size()} ranks given to Simulation; build a parallel run with "
                              "Simulation.from_dict(data, comm=comm) (or dembench.parallel.ParallelSimulation)")
-        kinds = set(np.unique(particles.kind).tolist())
-        # the clump template (clumps: its key, given by a parallel run for every rank alike)
-        key = clump_key(particles) if clumps is False else clumps
-        self.clump = clump_template(*key) if key else None
+        system = system or System.of(particles)
+        self.clump = clump_template(*system.clump_key) if system.clump_key else None
         self.members = self.clump.k if self.clump else 1     # contact slots per body and wall
-        self.resolver = scene_resolver(scene, kinds)
-        self.spheres_only = kinds <= {SPHERE}
-        # per-body frames of non-spheres, refilled every step (R, A, Q, M: (n,3,3); o: (n,3))
-        m = 0 if self.spheres_only else particles.n
-        self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
+        self.resolver = scene_resolver(scene, set(system.kinds))
         self.scene, self.particles, self.comm = scene, particles, comm
         self.n_owned = particles.n          # rows after n_owned are halo copies (MPI); serially none
         self.law = ContactLaw.from_material(scene.material)
@@ -114,8 +122,7 @@ class Simulation:
         self.wall_list = WallList(self.walls, scene.skin)
         self._walls_follow_search = isinstance(self.search, VerletList)   # one displacement check for both
         n = particles.n
-        self.contacts = Contacts(4 * n + 16)
-        self._previous = Contacts(4 * n + 16)     # last step's contacts: warm starts for the resolver
+        self.contact_model = ContactModel(system.kinds, self.resolver, self.clump, scene.paper_thresholds, 4 * n + 16)
         self.wall_contacts = Contacts(max(n * self.walls.count, 1))
         self.history = ContactHistory(n, self.walls.count * self.members)
         self.f = np.zeros((n, 3))
@@ -142,6 +149,19 @@ class Simulation:
                              f"{c.rayleigh:.4g} s, Hertz limit {c.hertz:.4g} s at {c.speed:.3g} m/s); use "
                              f"dt <= {c.dt:.4g} (0.1-0.3 of it is typical) or set allow_unstable = true")
         self._energy_start = self._energy_scale = None
+
+    @property
+    def contacts(self) -> Contacts:
+        """This step's particle-particle contacts (the contact model's)."""
+        return self.contact_model.contacts
+
+    @property
+    def spheres_only(self) -> bool:
+        return self.contact_model.mode == SPHERES
+
+    def contact_count(self) -> int:
+        """Particle-particle contacts now."""
+        return int(self.contacts.count)
 
     # ---- construction -------------------------------------------------------------------------
     @classmethod
@@ -194,51 +214,15 @@ class Simulation:
         t1, c1 = time.perf_counter(), time.process_time()
         built = self.search.builds - builds
         self.counters["search_builds"] += built
-        wcon = self.wall_contacts
-        R, A, Q, M, o = self._frames
-        if self.spheres_only:
-            con = self.contacts
-            con.reserve(pairs.shape[0])
-            con.count = resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
-                                        con.radius)
-        elif self.clump is not None:
-            con, tpl = self.contacts, self.clump
-            body_frames_into(p.q, p.axes, R, A, Q)
-            scale = np.where(p.kind == CLUMP, p.axes[:, 0], p.r_bound)
-            con.reserve(pairs.shape[0])
-            while True:
-                con.count = resolve_clump_pairs(p.x, p.kind, scale, R, tpl.pos, tpl.r, pairs, con.i, con.j,
-                                                con.sub, con.depth, con.normal, con.point, con.radius)
-                if con.count <= con.capacity:
-                    break
-                con.reserve(con.count)
-        else:
-            prev, con = self.contacts, self._previous
-            self.contacts, self._previous = con, prev
-            con.reserve(pairs.shape[0])
-            body_frames_into(p.q, p.axes, R, A, Q)
-            shape_frames_into(p.x, R, p.shape_q, p.shape_offset, M, o)
-            con.count, fallbacks, dropped = resolve_pairs(
-                p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, self.resolver.code, sc.paper_thresholds, prev.i,
-                prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius)
-            self.counters["fallbacks"] += fallbacks
-            self.counters["dropped"] += dropped
+        con = self.contact_model.resolve(p, pairs)
+        self.counters["fallbacks"] += self.contact_model.fallbacks
+        self.counters["dropped"] += self.contact_model.dropped
         follows = self._walls_follow_search
         if follows and self.wall_list.skin is None:
             self.wall_list.skin = self.search.skin
         rows, n_rows = self.wall_list.rows(p.x, p.r_bound, self.n_owned, rebuild=built > 0 if follows else None)
-        if self.clump is None:
-            wcon.count = resolve_walls(p.x, p.kind, p.axes, p.r_bound, M, o, rows, n_rows, self.walls.normals,
-                                       self.walls.offsets, wcon.i, wcon.j, wcon.depth, wcon.normal, wcon.point,
-                                       wcon.radius)
-        else:
-            while True:
-                wcon.count = resolve_clump_walls(p.x, p.kind, scale, R, tpl.pos, tpl.r, rows, n_rows,
-                                                 self.walls.normals, self.walls.offsets, wcon.i, wcon.j, wcon.sub,
-                                                 wcon.depth, wcon.normal, wcon.point, wcon.radius)
-                if wcon.count <= wcon.capacity:
-                    break
-                wcon.reserve(wcon.count)
+        wcon = self.contact_model.resolve_walls(p, rows, n_rows, self.walls.normals, self.walls.offsets,
+                                                self.wall_contacts)
         t2, c2 = time.perf_counter(), time.process_time()
         tangential = law.friction > 0.0
         track = tangential or not self.spheres_only     # springs, or R* held over a contact's life

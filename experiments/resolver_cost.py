@@ -2,7 +2,7 @@
 
 usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants] [--out results/resolver_cost.csv]
 For each bed size: the sphere bed and the ellipsoid bed of that size (cached settled beds), candidate
-pairs from `cells`; each resolver's kernel is timed on the bed's pairs, interleaved, process CPU time,
+pairs from `cells`; each resolver is timed on the bed's pairs as the engine runs it (the bodies' frames, then the pairs), interleaved, process CPU time,
 min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
 normals, as in a run) and cold (no previous contacts). --poly adds the poly-ellipsoid bed of each size.
 """
@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import argparse
 import time
-
+from dataclasses import replace
 
 from dembench.bench.beds import settled_bed
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.progress import Progress
 from dembench.search import STRATEGIES
-from dembench.shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres, shape_frames
+from dembench.shapes import RESOLVERS, ContactModel
 
 COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "repeats", "version", "git",
            "host", "cpu", "timestamp"]
@@ -33,27 +33,25 @@ def _best(fn, repeats=7):
     return best
 
 
+def _timed(bodies, pairs, name: str, warm: bool, paper: bool = False, repeats: int = 7):
+    """(seconds per call, contacts): resolving `pairs` of `bodies` as the engine does (ContactModel: the
+    bodies' frames, then the pairs), warm-started from the same pairs' last normals (warm) or not."""
+    resolver = RESOLVERS[name] if warm else replace(RESOLVERS[name], warm=False)
+    model = ContactModel(set(bodies.kind.tolist()), resolver, paper_thresholds=paper, capacity=len(pairs) + 1)
+    return _best(lambda: model.resolve(bodies, pairs), repeats), model.resolve(bodies, pairs).count
+
+
 def _poly_rows(n, variants):
     """support on the settled poly-ellipsoid bed of size n, warm-started (steady state); with `variants`
     also support-few and support-plain (warm) and support-cold."""
     _, pp, _ = settled_bed("poly-ellipsoid", n, 1)
     pairs = STRATEGIES["cells"].pairs(pp.x, pp.r_bound)
-    R, A, Q = body_frames(pp.q, pp.axes)
-    M, o = shape_frames(pp.x, R, pp.shape_q, pp.shape_offset)
-    prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
-
-    def resolve(name, src, count, dst):
-        return resolve_pairs(pp.x, pp.kind, pp.axes, pp.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code, False,
-                             src.i, src.j, src.normal, count, dst.i, dst.j, dst.depth, dst.normal, dst.point,
-                             dst.radius)[0]
-
-    prev.count = resolve("support", cur, 0, prev)
     names = ["support"] + (["support-few", "support-plain", "support-cold"] if variants else [])
     rows = []
     for name in names:
-        t = _best(lambda: resolve(name, prev, prev.count, cur))
+        t, contacts = _timed(pp, pairs, name, warm=True)
         rows.append(dict(shape="poly-ellipsoid", cg=n, resolver=name, start="cold" if name == "support-cold" else "warm",
-                         pairs=len(pairs), contacts=resolve(name, prev, prev.count, cur), us_per_pair=t / len(pairs) * 1e6))
+                         pairs=len(pairs), contacts=contacts, us_per_pair=t / len(pairs) * 1e6))
     return rows
 
 
@@ -71,40 +69,23 @@ def main():
             rows = []
             _, sp, _ = settled_bed("sphere", n, 1)
             pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
-            con = Contacts(len(pairs) + 1)
-            t = _best(lambda: resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal,
-                                              con.point, con.radius))
-            c = resolve_spheres(sp.x, sp.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point, con.radius)
+            t, c = _timed(sp, pairs, "analytic", warm=False)
             rows.append(dict(shape="sphere", cg=n, resolver="analytic", start="-", pairs=len(pairs), contacts=c,
                              us_per_pair=t / len(pairs) * 1e6))
             _, ep, _ = settled_bed("ellipsoid", n, 1)
             pairs = STRATEGIES["cells"].pairs(ep.x, ep.r_bound)
-            R, A, Q = body_frames(ep.q, ep.axes)
-            M, o = shape_frames(ep.x, R, ep.shape_q, ep.shape_offset)
-            prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
-
-            def resolve(name, warm, paper=False):
-                src = prev if warm else Contacts(1)
-                return resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs, RESOLVERS[name].code,
-                                     paper, src.i, src.j, src.normal, src.count if warm else 0, cur.i, cur.j,
-                                     cur.depth, cur.normal, cur.point, cur.radius)[0]
-
-            prev.count = resolve_pairs(ep.x, ep.kind, ep.axes, ep.r_bound, R, A, Q, M, o, pairs,
-                                       RESOLVERS["support"].code, False, cur.i, cur.j, cur.normal, 0, prev.i, prev.j,
-                                       prev.depth, prev.normal, prev.point, prev.radius)[0]
             for name, warm in (("yan2010", False), ("support", True), ("support", False)):
-                t = _best(lambda: resolve(name, warm), repeats=7 if name != "yan2010" else 3)
+                t, c = _timed(ep, pairs, name, warm, repeats=7 if name != "yan2010" else 3)
                 rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
-                                 pairs=len(pairs), contacts=resolve(name, warm), us_per_pair=t / len(pairs) * 1e6))
+                                 pairs=len(pairs), contacts=c, us_per_pair=t / len(pairs) * 1e6))
             if a.variants:          # the weaker variants of resolver_accuracy.py, labelled as there
                 for label, name, warm, paper in (("yan2010-f32", "yan2010-f32", False, False),
                                                  ("yan2010+paper-thresholds", "yan2010", False, True),
                                                  ("support-few", "support-few", True, False),
                                                  ("support-plain", "support-plain", True, False)):
-                    t = _best(lambda: resolve(name, warm, paper), repeats=3 if name.startswith("yan") else 7)
+                    t, c = _timed(ep, pairs, name, warm, paper, repeats=3 if name.startswith("yan") else 7)
                     rows.append(dict(shape="ellipsoid", cg=n, resolver=label, start="warm" if warm else "cold",
-                                     pairs=len(pairs), contacts=resolve(name, warm, paper),
-                                     us_per_pair=t / len(pairs) * 1e6))
+                                     pairs=len(pairs), contacts=c, us_per_pair=t / len(pairs) * 1e6))
             if a.poly:
                 poly_rows = _poly_rows(n, a.variants)
                 rows.extend(poly_rows)

@@ -186,13 +186,18 @@ def test_poly_ellipsoid_resting_on_each_half_axis_matches_elastic_half_space(pol
 
 def test_hertz_radius_is_continuous_across_an_octant_plane():
     """A wall contact rolled across the b+/b- plane: R* moves smoothly from one octant's value to the other's
-    (a one-octant rule would jump by the ratio of the two sides' curvatures)."""
+    (a one-octant rule would jump by the ratio of the two sides' curvatures). The body is turned 0.3 rad
+    about y first, so the support point lies well inside a+ rather than on the a+/a- plane, where which
+    side it is on is decided by the frames' last bits (and R* by ~4%)."""
+    from dembench.quaternion import from_matrix
     from dembench.shapes import wall_contact
 
     depth = 1e-6
     radii = []
+    turn = _R((math.cos(0.15), 0, math.sin(0.15), 0))
     for theta in np.linspace(-2e-2, 2e-2, 201):
-        q = (math.cos(0.5 * theta), math.sin(0.5 * theta), 0, 0)     # tilt about x: the support point moves in y
+        # tilt about x: the support point moves in y
+        q = from_matrix(_R((math.cos(0.5 * theta), math.sin(0.5 * theta), 0, 0)) @ turn)
         R = _R(q)
         v = R.T @ np.array([0.0, 0.0, -1.0])
         a = np.where(v >= 0, POLY[0::2], POLY[1::2])

@@ -74,33 +74,22 @@ def lattice_bodies(shape: str, n: int, seed: int = 0):
 
 
 def _resolution_timers(n: int):
-    """Functions () -> None resolving the candidate pairs of each lattice, and their pair counts."""
+    """Functions () -> None resolving the candidate pairs of each lattice as the engine does (its contact
+    model: the bodies' frames, then the pairs, warm-started from the same pairs' last normals), and their
+    pair counts."""
     from ..search import STRATEGIES
-    from ..shapes import RESOLVERS, Contacts, body_frames, resolve_pairs, resolve_spheres, shape_frames
+    from ..shapes import RESOLVERS, ContactModel
 
     out = {}
-    sp = lattice_bodies("sphere", n)
-    sph_pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
-    con = Contacts(len(sph_pairs) + 1)
-    out["sphere"] = (lambda: resolve_spheres(sp.x, sp.r_bound, sph_pairs, con.i, con.j, con.depth, con.normal,
-                                             con.point, con.radius), len(sph_pairs))
-    for shape in ("ellipsoid", "poly-ellipsoid"):
+    for shape, names in (("sphere", ("analytic",)), ("ellipsoid", ("support", "yan2010")),
+                         ("poly-ellipsoid", ("support",))):
         p = lattice_bodies(shape, n)
         pairs = STRATEGIES["cells"].pairs(p.x, p.r_bound)
-        R, A, Q = body_frames(p.q, p.axes)
-        M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
-        prev, cur = Contacts(len(pairs) + 1), Contacts(len(pairs) + 1)
-        for name in ("support", "yan2010") if shape == "ellipsoid" else ("support",):
-            code = RESOLVERS[name].code
-
-            def resolve(p=p, pairs=pairs, R=R, A=A, Q=Q, M=M, o=o, prev=prev, cur=cur, code=code):
-                resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, code, False, prev.i, prev.j,
-                              prev.normal, prev.count, cur.i, cur.j, cur.depth, cur.normal, cur.point, cur.radius)
-            # warm starts from the same pairs' previous normals, as in a run
-            prev.count = resolve_pairs(p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs,
-                                       RESOLVERS["support"].code, False, cur.i, cur.j, cur.normal, 0, prev.i,
-                                       prev.j, prev.depth, prev.normal, prev.point, prev.radius)[0]
-            out[f"{shape}:{name}"] = (resolve, len(pairs))
+        for name in names:
+            model = ContactModel(set(p.kind.tolist()), RESOLVERS[name], capacity=len(pairs) + 1)
+            model.resolve(p, pairs)                   # last step's contacts: the warm starts
+            out[shape if shape == "sphere" else f"{shape}:{name}"] = (
+                lambda model=model, p=p, pairs=pairs: model.resolve(p, pairs), len(pairs))
     return out
 
 

@@ -23,11 +23,11 @@ from dataclasses import fields, replace
 
 import numpy as np
 
-from ..particles import MAX_MEMBERS, SPHERE, Particles
+from ..particles import MAX_MEMBERS, Particles
 from ..physics.material import critical_time_step
 from ..shapes.planes import max_displacement
 from ..config import SceneError
-from ..simulation import InstabilityError, Simulation, clump_key, scene_resolver
+from ..simulation import InstabilityError, Simulation, System, scene_resolver
 from .decomposition import BlockGrid, grid_dims
 from .pack import pack_state, unpack_state
 
@@ -68,25 +68,24 @@ class ParallelSimulation(Simulation):
         self._MPI = MPI
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
         def decompose():
-            kinds = set(np.unique(particles.kind).tolist())
-            resolver = scene_resolver(scene, kinds).name
+            system = System.of(particles)
+            resolver = scene_resolver(scene, set(system.kinds)).name
             skin = scene.skin or 0.2 * float(particles.r_bound.max())
             width = 2.0 * float(particles.r_bound.max()) + skin
             grid = BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width)
             grid.check_width(width)
             owner = grid.owner(particles.x)
             parts = [particles.take(np.nonzero(owner == r)[0]) for r in range(self.size)]
-            return parts, (resolver, kinds, width, skin, grid, clump_key(particles))
+            return parts, (resolver, system, width, skin, grid)
 
         parts, shared = collectively(comm, decompose) or (None, None)
-        resolver, kinds, self.width, self.halo_skin, self.grid, clumps = comm.bcast(shared, root=0)
+        resolver, system, self.width, self.halo_skin, self.grid = comm.bcast(shared, root=0)
         owned = comm.scatter(parts, root=0)
-        try:
-            super().__init__(replace(scene, resolver=resolver), owned, comm=comm, clumps=clumps)
+        try:             # the system's kinds choose the kernels: the same on every rank, whatever it holds now
+            super().__init__(replace(scene, resolver=resolver), owned, comm=comm, system=system)
         except SceneError as exc:          # the critical time step is the system's: every rank raises it
             exc.collective = True
             raise
-        self.spheres_only = kinds <= {SPHERE}          # the same kernels on every rank, whatever it holds now
         self.relayouts = 0
         self._moved = np.zeros(4)      # (largest displacement, a guard tripped: 1 else 0): this rank's, all's
         self._fault = None             # (step, particle id, reason) of the first guard that tripped here
@@ -104,10 +103,8 @@ class ParallelSimulation(Simulation):
         n = self.particles.n
         self.history.rebuild(history_parts, n)
         self.f, self.t = np.zeros((n, 3)), np.zeros((n, 3))
-        m = 0 if self.spheres_only else n
-        self._frames = tuple(np.zeros((m, 3, 3)) for _ in range(4)) + (np.zeros((m, 3)),)
         self._carry_warm_starts(old_ids, 4 * n + 16)
-        self._previous.reserve(4 * n + 16)
+        self.contact_model.previous.reserve(4 * n + 16)
         self.wall_contacts.reserve(max(n * self.walls.count, 1))
         self._x_ref = self.particles.x[:self.n_owned].copy()
         self._inv_smallest2 = self._smallest_radii() ** -2.0

@@ -183,7 +183,7 @@ def _member(x, R, scale, pos, r, kind, i, m):
 
 
 @njit(cache=True)
-def resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, normal, point, radius):
+def _resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, normal, point, radius):
     """Member-member contacts of the candidate pairs (p,2) of a scene of clumps (kind 3) and spheres
     (kind 0). scale (n,): a clump's major semi-axis, a sphere's radius (m); R (n,3,3) orientations;
     pos, r: the scene's template. Row c: bodies ci < cj, sub = m_i * MAX_MEMBERS + m_j, depth (m), normal from i
@@ -224,7 +224,7 @@ def resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, no
 
 
 @njit(cache=True)
-def resolve_clump_walls(x, kind, scale, R, pos, r, rows, n_rows, wn, wd, ci, cj, sub, depth, normal, point,
+def _resolve_clump_walls(x, kind, scale, R, pos, r, rows, n_rows, wn, wd, ci, cj, sub, depth, normal, point,
                         radius):
     """Member-wall contacts of bodies rows[:n_rows] (walls: inward normals wn (w,3), offsets wd (w,));
     sub = the member. Returns the count; rows past capacity are counted, not written."""

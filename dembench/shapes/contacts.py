@@ -7,6 +7,8 @@ For particle-particle contacts row k holds (capacity C, first `count` rows valid
     normal   (C,3)  float64  unit normal from body i to body j (for walls: from the body into the wall)
     point    (C,3)  float64  contact point, world frame, m
     radius   (C,)   float64  effective Hertz radius R*, m
+    octant   (C,)   int64    poly-ellipsoids: the touching octants (0-7, bit k: negative along axis k), pairs
+                             8 * body i's + body j's, walls the body's; else 0
     fn       (C,)   float64  normal force magnitude (N), written by the force phase
     ft       (C,3)  float64  tangential force on body j (N), written by the force phase
 """
@@ -15,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 _FIELDS = {"i": ((), np.int64), "j": ((), np.int64), "sub": ((), np.int64), "depth": ((), np.float64), "normal": ((3,), np.float64),
-           "point": ((3,), np.float64), "radius": ((), np.float64), "fn": ((), np.float64),
+           "point": ((3,), np.float64), "radius": ((), np.float64), "octant": ((), np.int64), "fn": ((), np.float64),
            "ft": ((3,), np.float64)}
 
 

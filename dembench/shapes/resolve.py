@@ -1,9 +1,10 @@
-"""Contact resolution over candidate pairs and walls for scenes with non-spherical bodies.
+"""Contact resolution kernels over candidate pairs and walls for scenes with non-spherical bodies (private:
+shapes/driver.py runs them).
 
 Sphere-sphere pairs take the analytic path; a pair with a poly-ellipsoid the poly-ellipsoid support path;
-any other pair with an ellipsoid the resolver given by `method` (1: yan2010, 2: support, 3-6: the
-weaker study variants below). Frames and
-quadrics are built once per call per body, the scratch space once per call.
+any other pair with an ellipsoid the resolver's family (yan2010 or support), run as the resolver's table
+entry says (shapes/resolvers.py: precision, few, compensated, warm). Frames and quadrics are built once per
+call per body, the scratch space once per call.
 """
 import math
 
@@ -14,24 +15,10 @@ from ..particles import POLY_ELLIPSOID, SPHERE
 from ..quaternion import to_matrix
 from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
+from .resolvers import SUPPORT
 from .support import support_pair
-from .yan2010 import DOUBLE, F32, F32_WORLD, yan2010_pair
+from .yan2010 import yan2010_pair
 from .sphere import sphere_gap
-
-YAN2010 = 1
-SUPPORT = 2
-# weaker variants a user might be tempted by, for the accuracy and stability studies (issue 10)
-YAN2010_F32 = 3       # the sextic in float32, no polish: a conventional low-precision root finder
-SUPPORT_COLD = 4      # no warm start from last step's normal
-SUPPORT_FEW = 5       # 3 Newton steps per start, the last iterate taken unconverged
-SUPPORT_PLAIN = 6     # no compensated recomputation of tiny overlaps
-YAN2010_F32_WORLD = 7  # that, with the bodies as a float32 code in world coordinates (the paper's frame) sees them
-
-
-@njit(cache=True, inline="always")
-def _precision(method):
-    """The yan2010 precision mode of a resolver code."""
-    return F32 if method == YAN2010_F32 else F32_WORLD if method == YAN2010_F32_WORLD else DOUBLE
 
 
 @njit(cache=True)
@@ -89,11 +76,12 @@ def _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm):
 
 
 @njit(cache=True)
-def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_thresholds, prev_i, prev_j, prev_n,
-                  prev_count, ci, cj, depth, normal, point, radius):
+def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precision, few, compensated, warm_start,
+                    paper_thresholds, prev_i, prev_j, prev_n, prev_count, ci, cj, depth, normal, point, radius, octant):
     """Resolve candidate pairs (m,2) sorted by (i, j); touching ones go to the contact arrays, in pair
-    order. The previous step's contacts (prev_i, prev_j sorted the same way, their normals prev_n)
-    warm-start the support resolver (a merge walk finds each pair's last normal). Returns (their count,
+    order (octant: a poly-ellipsoid pair's octants, 8 * body i's + body j's; else 0). The previous step's
+    contacts (prev_i, prev_j sorted the same way, their normals prev_n) warm-start the support resolver
+    (a merge walk finds each pair's last normal) when warm_start. Returns (their count,
     fallbacks, dropped): an ellipsoid pair none of whose support starts converges is resolved by yan2010
     instead, and one whose yan2010 root finder fails by support (fallbacks: pairs resolved by the other
     method); a pair neither method resolves, or a poly-ellipsoid pair none of whose support starts
@@ -116,25 +104,26 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                 continue
             s = r_bound[i] - 0.5 * dep
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
+            code = 0
         elif kind[i] == POLY_ELLIPSOID or kind[j] == POLY_ELLIPSOID:
-            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if method != SUPPORT_COLD else 0, p, i, j, warm)
+            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
             out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], max(r_bound[i], r_bound[j]), warm,
-                                    u, ws, method == SUPPORT_FEW, method != SUPPORT_PLAIN)
+                                    u, ws, few, compensated)
             dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[10]
             if not ok:
                 dropped += 1
                 continue
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
-        elif method == SUPPORT or SUPPORT_COLD <= method <= SUPPORT_PLAIN:
-            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if method != SUPPORT_COLD else 0, p, i, j, warm)
+            code = 8 * out[8] + out[9]
+        elif family == SUPPORT:
+            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
             dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2, Q[j],
                                                                A[j], scale, warm, u, ws,
-                                                               3 if method == SUPPORT_FEW else 30,
-                                                               method != SUPPORT_PLAIN)
+                                                               3 if few else 30, compensated)
             if not ok:
                 dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
                                                                    False)
@@ -144,12 +133,13 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                 fallbacks += 1
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
+            code = 0
         else:
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
             dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
-                                                               paper_thresholds, _precision(method))
+                                                               paper_thresholds, precision)
             if not ok:
                 warm[0] = warm[1] = warm[2] = 0.0
                 dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2,
@@ -160,21 +150,23 @@ def resolve_pairs(x, kind, axes, r_bound, R, A, Q, M, o, pairs, method, paper_th
                 fallbacks += 1
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
+            code = 0
         ci[c] = i
         cj[c] = j
         depth[c] = dep
         normal[c, 0], normal[c, 1], normal[c, 2] = nx, ny, nz
         point[c, 0], point[c, 1], point[c, 2] = px, py, pz
         radius[c] = rs
+        octant[c] = code
         c += 1
     return c, fallbacks, dropped
 
 
 @njit(cache=True)
-def resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, depth, normal, point, radius):
+def _resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, depth, normal, point, radius, octant):
     """Contacts with walls (inward normals wn (k,3), offsets wd (k,)) of the bodies rows[:n_rows]: spheres
     analytically, ellipsoids and poly-ellipsoids by the support point of the octant facing the wall
-    (an ellipsoid's octants are all alike). Returns the count."""
+    (an ellipsoid's octants are all alike; octant: that octant, 0 for spheres). Returns the count."""
     ws = make_workspace()
     c = 0
     for k in range(n_rows):
@@ -189,11 +181,12 @@ def resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, de
                 s = r_bound[i] - 0.5 * dep
                 px, py, pz = x[i, 0] - s * nx, x[i, 1] - s * ny, x[i, 2] - s * nz
                 rs = r_bound[i]
+                code = 0
             else:
                 gap = nx * x[i, 0] + ny * x[i, 1] + nz * x[i, 2] - wd[w]
                 if gap >= r_bound[i]:
                     continue
-                dep, sx, sy, sz, rs, _ = poly_plane_support(o[i], M[i], axes[i], nx, ny, nz, wd[w], ws)
+                dep, sx, sy, sz, rs, code = poly_plane_support(o[i], M[i], axes[i], nx, ny, nz, wd[w], ws)
                 if dep <= 0.0:
                     continue
                 px, py, pz = sx + 0.5 * dep * nx, sy + 0.5 * dep * ny, sz + 0.5 * dep * nz
@@ -203,5 +196,6 @@ def resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, de
             normal[c, 0], normal[c, 1], normal[c, 2] = -nx, -ny, -nz
             point[c, 0], point[c, 1], point[c, 2] = px, py, pz
             radius[c] = rs
+            octant[c] = code
             c += 1
     return c

@@ -24,7 +24,7 @@ def sphere_pair(xi, ri, xj, rj):
 
 
 @njit(cache=True)
-def resolve_spheres(x, r, pairs, ci, cj, depth, normal, point, radius):
+def _resolve_spheres(x, r, pairs, ci, cj, depth, normal, point, radius):
     """Resolve candidate pairs (m,2) of spheres with centres x (n,3), radii r (n,); writes touching ones
     into the contact arrays (capacity >= m) and returns their count."""
     c = 0

@@ -1,0 +1,66 @@
+"""The resolvers: one table, read by the Python side (scene validation, contact()) and, as scalars, by the
+kernels (shapes/resolve.py).
+
+Each entry names the bodies it handles and how its family's kernel is run:
+    family       ANALYTIC (spheres, clumps of spheres: closed form), YAN2010 (the paper's sextic),
+                 SUPPORT (common-normal depth by Newton on the support functions)
+    precision    yan2010's arithmetic: DOUBLE, F32 (the sextic in float32, no polish), F32_WORLD (that, with
+                 the bodies as a float32 code in world coordinates sees them)
+    few          support: 3 Newton steps per start, the last iterate accepted unconverged (else 30)
+    compensated  support: the tiny-overlap recomputation in compensated arithmetic
+    warm         support: start each pair from its last step's normal
+Sphere-sphere pairs are analytic whatever the resolver; a poly-ellipsoid pair is resolved by support.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..particles import CLUMP, ELLIPSOID, POLY_ELLIPSOID, SPHERE
+from .yan2010 import DOUBLE, F32, F32_WORLD
+
+ANALYTIC, YAN2010, SUPPORT = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Resolver:
+    name: str
+    kinds: tuple              # body kinds it can resolve
+    family: int               # ANALYTIC, YAN2010 or SUPPORT
+    about: str
+    precision: int = DOUBLE
+    few: bool = False
+    compensated: bool = True
+    warm: bool = True
+
+    def kernel_args(self) -> tuple:
+        """(family, precision, few, compensated, warm): what the kernels are given."""
+        return self.family, self.precision, self.few, self.compensated, self.warm
+
+
+RESOLVERS = {r.name: r for r in (
+    Resolver("analytic", (SPHERE, CLUMP), ANALYTIC, "spheres and clumps of spheres: closed form, member by member"),
+    Resolver("yan2010", (SPHERE, ELLIPSOID), YAN2010,
+             "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
+    Resolver("support", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+             "penetration depth along the common normal: Newton on the support functions' overlap"),
+    # weaker variants, for the accuracy and stability studies (a scene may name them, to see what they do)
+    Resolver("yan2010-f32", (SPHERE, ELLIPSOID), YAN2010,
+             "yan2010 with the sextic rounded to float32, solved in float32, no Newton polish", precision=F32),
+    Resolver("yan2010-f32-world", (SPHERE, ELLIPSOID), YAN2010,
+             "yan2010-f32 seeing the bodies through float32 quadric coefficients in world coordinates",
+             precision=F32_WORLD),
+    Resolver("support-cold", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+             "support without warm starts (every pair from the centre line and the axes)", warm=False),
+    Resolver("support-few", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+             "support with 3 Newton steps per start, the last iterate taken as converged", few=True),
+    Resolver("support-plain", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+             "support without the compensated recomputation of tiny overlaps", compensated=False),
+)}
+
+
+def default_resolver(kinds) -> str:
+    """The resolver a scene gets when it names none: analytic for spheres only, else `support` (as
+    accurate as yan2010 against the 50-digit references, for tiny overlaps, disks and needles, ~10x
+    cheaper, and energy-conserving; tests/test_ellipsoid_contact.py, test_ellipsoid_physics.py).
+    Paper-style sweeps name `yan2010` themselves."""
+    return "analytic" if set(kinds) <= {SPHERE, CLUMP} else "support"
