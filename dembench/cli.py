@@ -659,7 +659,7 @@ def beds():
     Example: dembench beds list"""
 
 
-_SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
+from .paper import SHAPES as _SHAPES  # noqa: E402  (the beds' shapes)
 
 
 @beds.command("list")

@@ -10,10 +10,11 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import paper
 from .particles import MAX_MEMBERS
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid", "clump")  # shapes the engine can run
+SHAPES = paper.SHAPES + ("clump",)  # shapes the engine can run
 
 
 class SceneError(ValueError):

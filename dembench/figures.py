@@ -35,27 +35,24 @@ import pandas as pd
 
 from . import paper
 from .io.atomic import atomic_write_bytes
+from .io.store import ok_rows
 
-SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
+SHAPES = paper.SHAPES
 COLOR = {"sphere": "#1f77b4", "ellipsoid": "#d62728", "poly-ellipsoid": "#2ca02c"}
 SHORT = {"sphere": "sphere", "ellipsoid": "ellipsoid", "poly-ellipsoid": "poly"}
 STYLE = {"brute": "-", "cells": "--"}
 MARK = {"brute": "o", "cells": "s"}
 PHASES = ("neighbor", "resolution", "force", "integrate")
 RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e"}      # the fast resolver beside the paper's (red)
-PAPER_RESOLVER = {"sphere": "analytic", "ellipsoid": "yan2010", "poly-ellipsoid": "support"}
+PAPER_RESOLVER = paper.PAPER_RESOLVER
 RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
       "legend.fontsize": 8, "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.dpi": 100,
       "savefig.dpi": 120, "axes.grid": True, "grid.alpha": 0.3, "path.simplify": False}
 
 
-def _ok(rows: pd.DataFrame) -> pd.DataFrame:
-    return rows[rows["status"].fillna("ok") == "ok"] if "status" in rows.columns else rows
-
-
 def stats(rows: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
     """Median, min and max of `value` over repeats per `keys`, and the repeat count."""
-    g = _ok(rows).groupby(keys)[value]
+    g = ok_rows(rows).groupby(keys)[value]
     return pd.DataFrame({"median": g.median(), "lo": g.min(), "hi": g.max(), "repeats": g.size()}).reset_index()
 
 
@@ -78,7 +75,7 @@ def _errorbar(ax, x, s: pd.DataFrame, **kw):
 
 def _serial(rows: pd.DataFrame) -> pd.DataFrame:
     """One-rank rows with each shape's paper resolver."""
-    rows = _ok(rows)
+    rows = ok_rows(rows)
     if "ranks" in rows.columns:
         rows = rows[rows["ranks"] == 1]
     return rows[rows["resolver"] == rows["shape"].map(PAPER_RESOLVER)]
@@ -190,7 +187,7 @@ def fig10_resolution_time(rows: pd.DataFrame):
 def _parallel(rows: pd.DataFrame) -> pd.DataFrame:
     from .bench.scaling import with_scaling
 
-    return with_scaling(_ok(rows))
+    return with_scaling(ok_rows(rows))
 
 
 def _groups(rows: pd.DataFrame):
@@ -340,7 +337,7 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
 def fig17_weak_scaling(rows: pd.DataFrame):
     import matplotlib.pyplot as plt
 
-    rows = _ok(rows)
+    rows = ok_rows(rows)
     fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
     ranks = sorted(rows["ranks"].unique())
     reps = 1

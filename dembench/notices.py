@@ -9,9 +9,9 @@ import math
 import numpy as np
 
 from .particles import ELLIPSOID, POLY_ELLIPSOID, Particles
+from .shapes.yan2010 import PAPER_OVERLAP_QUANTUM
 
 NEAR_SPHERE = 0.01        # ellipsoids whose axes all lie within this fraction of each other get a notice
-PAPER_QUANTUM = 1e-8      # m, the paper code's overlap quantum (shapes/yan2010.py)
 
 
 def ellipsoid_spread(particles: Particles) -> float:
@@ -20,10 +20,23 @@ def ellipsoid_spread(particles: Particles) -> float:
     return float((ax.max(axis=1) / ax.min(axis=1)).max()) - 1.0 if len(ax) else 0.0
 
 
+def _sphere_saving() -> str:
+    """How much cheaper a sphere pair resolves than an ellipsoid pair, from the gate's baseline."""
+    import tomllib
+
+    from .paths import CHECKOUT
+
+    try:
+        data = tomllib.loads((CHECKOUT / "results" / "baseline" / "ratios.toml").read_text())
+        return f"~{data['ratios']['resolution_ellipsoid_over_sphere']['measured']:.0f}x cheaper"
+    except (OSError, KeyError, ValueError):
+        return "far cheaper"
+
+
 def near_sphere_notice(particles: Particles) -> str | None:
     """When every non-sphere of `particles` is an ellipsoid within NEAR_SPHERE of a sphere: spheres
-    resolve ~50x cheaper per candidate pair (dembench check's resolution_ellipsoid_over_sphere) at a
-    surface error below that fraction of the radius. None otherwise."""
+    resolve far cheaper per candidate pair (dembench check's resolution_ellipsoid_over_sphere, as measured
+    in its baseline) at a surface error below that fraction of the radius. None otherwise."""
     kinds = set(np.unique(particles.kind).tolist())
     if ELLIPSOID not in kinds or POLY_ELLIPSOID in kinds:
         return None
@@ -33,7 +46,8 @@ def near_sphere_notice(particles: Particles) -> str | None:
     count = int(np.count_nonzero(particles.kind == ELLIPSOID))
     return (f"notice: all {count} ellipsoids are within {100 * spread:.2g}% of spherical (largest axis ratio "
             f"{1 + spread:.4g}): as spheres (generate.shape = \"sphere\", the volume-equivalent radius) they "
-            f"would resolve ~50x cheaper per pair, with surfaces off by at most {100 * spread:.2g}% of the radius")
+            f"would resolve {_sphere_saving()} per pair, with surfaces off by at most {100 * spread:.2g}% of the "
+            "radius")
 
 
 def resolver_notices(sim) -> list[str]:
@@ -61,8 +75,8 @@ def resolver_notices(sim) -> list[str]:
             k = int(np.argmin(p.mass))
             r = float(p.r_bound[k]) if p.kind[k] != ELLIPSOID else float(np.prod(p.axes[k, 0::2])) ** (1 / 3)
             rest = (float(p.mass[k]) * g / (4.0 / 3.0 * sim.law.e_star * math.sqrt(0.5 * r))) ** (2.0 / 3.0)
-            if rest < PAPER_QUANTUM:
-                out.append(f"notice: paper_thresholds = true rounds overlaps to {PAPER_QUANTUM:g} m, above the "
+            if rest < PAPER_OVERLAP_QUANTUM:
+                out.append(f"notice: paper_thresholds = true rounds overlaps to {PAPER_OVERLAP_QUANTUM:g} m, above the "
                            f"self-weight overlap of the lightest body (~{rest:.1g} m): resting contacts are lost "
                            "and chatter (results/resting.csv)")
     return out

@@ -5,9 +5,11 @@ bed); Table 6 on up to 1,024 16-core nodes. `table(k)` returns Table k as a tidy
 """
 from __future__ import annotations
 
-import pandas as pd
-
 CG = (50, 150, 500, 2000, 5000)
+SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")      # the study's shapes, in the paper's order
+# the resolver of each shape's paper-style rows: the paper's own (analytic, yan2010); for poly-ellipsoids,
+# whose paper method is not built, `support`
+PAPER_RESOLVER = {"sphere": "analytic", "ellipsoid": "yan2010", "poly-ellipsoid": "support"}
 
 # Table 1: NSF (%) by shape and search
 NSF_PERCENT = {
@@ -70,14 +72,18 @@ TABLE6 = {
 }
 
 
-def _tidy(data: dict, cgs, value: str) -> pd.DataFrame:
+def _tidy(data: dict, cgs, value: str):
+    import pandas as pd
+
     rows = [{"shape": shape, "search": search, "cg": cg, value: v}
             for (shape, search), vals in data.items() for cg, v in zip(cgs, vals)]
     return pd.DataFrame(rows)
 
 
-def table(k: int) -> pd.DataFrame:
-    """The paper's Table k (1-6) as a tidy DataFrame (times in s per step, NSF as a fraction)."""
+def table(k: int):
+    """The paper's Table k (1-6) as a tidy pandas DataFrame (times in s per step, NSF as a fraction)."""
+    import pandas as pd
+
     if k == 1:
         t = _tidy(NSF_PERCENT, CG, "nsf")
         t["nsf"] /= 100.0

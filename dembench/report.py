@@ -19,6 +19,7 @@ from __future__ import annotations
 import pandas as pd
 
 from . import paper
+from .io.store import ok_rows
 
 TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, parallel overhead %)",
           7: "Table 7: weak scaling at fixed CG (ms per step, efficiency, overhead %, throughput per rank)",
@@ -28,17 +29,13 @@ TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, paralle
           4: "Table 4: contact-resolution time (ms per step)",
           5: "Table 5: overall computation time (ms per step) and shape ratios"}
 VALUE = {1: "nsf", 2: "t_step", 3: "t_neighbor", 4: "t_resolution", 5: "t_step"}
-SHAPE_ORDER = {"sphere": 0, "ellipsoid": 1, "poly-ellipsoid": 2}
-
-
-def _ok(rows: pd.DataFrame) -> pd.DataFrame:
-    return rows[rows["status"].fillna("ok") == "ok"] if "status" in rows.columns else rows
+SHAPE_ORDER = {shape: k for k, shape in enumerate(paper.SHAPES)}
 
 
 def medians(rows: pd.DataFrame) -> pd.DataFrame:
     """Per (shape, resolver, search, cg) of the one-rank rows: median phase times, NSF, and the whole-step
     spread over repeats."""
-    rows = _ok(rows)
+    rows = ok_rows(rows)
     if "ranks" in rows.columns:
         rows = rows[rows["ranks"] == 1]
     g = rows.groupby(["shape", "resolver", "search", "cg"])
@@ -135,9 +132,7 @@ def table(k: int, rows: pd.DataFrame) -> str:
 
 
 def _paper_resolver_rows(get, shape, search):
-    from .bench.runner import paper_resolver
-
-    res = paper_resolver(shape)
+    res = paper.PAPER_RESOLVER[shape]
     return {c: r for (s, rv, se, c), r in get.items() if s == shape and rv == res and se == search}
 
 
@@ -153,7 +148,7 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
     from .bench.scaling import size_column, with_scaling
 
     mode = "strong" if k == 6 else "weak"
-    rows = _ok(rows)
+    rows = ok_rows(rows)
     if "ranks" in rows.columns and (rows["ranks"] > 1).any():
         rows = with_scaling(rows)
         rows = rows[rows["scaling"] == mode]

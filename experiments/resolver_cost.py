@@ -45,7 +45,7 @@ def _poly_rows(n, variants):
     """support on the settled poly-ellipsoid bed of size n, warm-started (steady state); with `variants`
     also support-few and support-plain (warm) and support-cold."""
     _, pp, _ = settled_bed("poly-ellipsoid", n, 1)
-    pairs = STRATEGIES["cells"].pairs(pp.x, pp.r_bound)
+    pairs = STRATEGIES["cells"]().pairs(pp.x, pp.r_bound)
     names = ["support"] + (["support-few", "support-plain", "support-cold"] if variants else [])
     rows = []
     for name in names:
@@ -68,12 +68,12 @@ def main():
         for k, n in enumerate(sizes, 1):
             rows = []
             _, sp, _ = settled_bed("sphere", n, 1)
-            pairs = STRATEGIES["cells"].pairs(sp.x, sp.r_bound)
+            pairs = STRATEGIES["cells"]().pairs(sp.x, sp.r_bound)
             t, c = _timed(sp, pairs, "analytic", warm=False)
             rows.append(dict(shape="sphere", cg=n, resolver="analytic", start="-", pairs=len(pairs), contacts=c,
                              us_per_pair=t / len(pairs) * 1e6))
             _, ep, _ = settled_bed("ellipsoid", n, 1)
-            pairs = STRATEGIES["cells"].pairs(ep.x, ep.r_bound)
+            pairs = STRATEGIES["cells"]().pairs(ep.x, ep.r_bound)
             for name, warm in (("yan2010", False), ("support", True), ("support", False)):
                 t, c = _timed(ep, pairs, name, warm, repeats=7 if name != "yan2010" else 3)
                 rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",

@@ -44,7 +44,7 @@ def run(n, steps, search, rule, frac):
     sim = Simulation.from_dict(data)
     if rule != "displacement" and search == "verlet":
         sim.search = VerletList(skin=frac * r_max, every=int(rule.split()[1]))
-    exact = STRATEGIES["cells"]
+    exact = STRATEGIES["cells"]()
     sim.run(0)
     missed = missed_steps = 0
     status, reason = "ok", ""

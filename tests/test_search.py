@@ -20,7 +20,7 @@ TABLE = {"n": [10, 100, 1000], "spread": [1.0], "seconds": {"brute": [[1, 9, 9]]
 
 def _strategies():
     """Fresh instances of every registered strategy (auto on TABLE, verlet on each base)."""
-    out = {name: s.new() for name, s in STRATEGIES.items() if name != "auto"}
+    out = {name: make() for name, make in STRATEGIES.items() if name != "auto"}
     out["auto"] = AutoSearch(TABLE)
     out["verlet-tree"] = VerletList("tree")
     return out
@@ -83,7 +83,7 @@ def test_verlet_over_a_moving_bed_is_brute_at_every_step():
     x, r = _cloud(7, 400, 3.0, "uniform", 0.4)
     v = rng.normal(0.0, 0.004, x.shape)
     verlet = {base: VerletList(base) for base in ("cells", "tree", "brute")}
-    brute = STRATEGIES["brute"].new()
+    brute = STRATEGIES["brute"]()
     for step in range(1000):
         x = x + v
         if step % 97 == 0:
@@ -164,7 +164,7 @@ def test_touching_pair_is_included_and_far_pair_is_not():
 def test_far_flung_particles_do_not_blow_up_the_cell_grid():
     x = np.array([[0.0, 0.0, 0.0], [1e6, 1e6, 1e6], [1e6 + 1.5, 1e6, 1e6]])
     for name in ("cells", "tree"):
-        assert STRATEGIES[name].pairs(x, np.ones(3)).tolist() == [[1, 2]]
+        assert STRATEGIES[name]().pairs(x, np.ones(3)).tolist() == [[1, 2]]
 
 
 def test_bad_input_names_the_argument():
@@ -193,7 +193,7 @@ def test_a_fixed_interval_verlet_rule_rebuilds_on_schedule_and_can_miss_pairs():
     fixed, safe = VerletList(skin=0.2, every=3), VerletList(skin=0.2)
     for step in range(6):
         x[1, 0] = 3.0 - 0.5 * step                  # closes 0.5 per call, faster than the skin
-        exact = STRATEGIES["brute"].pairs(x, r)
+        exact = STRATEGIES["brute"]().pairs(x, r)
         assert np.array_equal(safe.pairs(x, r), exact)
         got = fixed.pairs(x, r)
         if step == 2:                                  # listed at step 0 (gap 1.0 > skin): missed now

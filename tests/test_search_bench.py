@@ -11,7 +11,7 @@ def test_peer_pairs_are_the_contract_pairs(peer):
     if not sb.peer_available(peer):
         pytest.skip(f"{peer} not installed (pip install -e '.[peers]')")
     x, r = sb.cloud_input(400)
-    want = STRATEGIES["brute"].pairs(x, r)
+    want = STRATEGIES["brute"]().pairs(x, r)
     assert np.array_equal(sb.peer_call(peer, x, r)(), want)
 
 

@@ -1,4 +1,5 @@
 """The Simulation contract of DESIGN.md, the examples, and instability detection."""
+import re
 from importlib import resources
 
 import numpy as np
@@ -171,7 +172,7 @@ def test_near_spherical_ellipsoids_are_told_so_and_others_are_not(tmp_path):
         return build_particles(scene_from_dict({"dt": 1e-7, "box": {"lo": [0, 0, 0], "hi": [0.01] * 3},
                                                 "generate": {"shape": "ellipsoid", "count": 8, "axes": axes}}))
     notice = near_sphere_notice(particles([1e-3, 0.997e-3, 0.995e-3]))
-    assert notice is not None and "within 0.5% of spherical" in notice and "~50x cheaper" in notice
+    assert notice is not None and "within 0.5% of spherical" in notice and re.search(r"~\d+x cheaper", notice)
     assert near_sphere_notice(particles([1e-3, 0.8e-3, 0.6e-3])) is None
     scene = tmp_path / "round.toml"
     scene.write_text('dt = 1e-7\nsteps = 2\n[box]\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.01, 0.01]\n'

@@ -134,7 +134,7 @@ def bed_statistics(sim: Simulation) -> dict:
     p = sim.particles
     n = p.n
     con = sim.contacts.count
-    pairs = STRATEGIES["cells"].pairs(p.x, p.r_bound).shape[0]
+    pairs = STRATEGIES["cells"]().pairs(p.x, p.r_bound).shape[0]
     d = float(p.r_bound.max())
     lo = np.asarray(sim.scene.box.lo) + np.array([d, d, 0.0])
     hi = np.array([sim.scene.box.hi[0] - d, sim.scene.box.hi[1] - d, float((p.x[:, 2] + p.r_bound).max()) - 2 * d])
@@ -144,7 +144,7 @@ def bed_statistics(sim: Simulation) -> dict:
         pts = rng.uniform(lo, hi, (20000, 3))
         x = np.vstack([p.x, pts])
         r = np.concatenate([p.r_bound, np.zeros(len(pts))])
-        hit = STRATEGIES["cells"].pairs(x, r)           # point j within the bounding sphere of body i
+        hit = STRATEGIES["cells"]().pairs(x, r)           # point j within the bounding sphere of body i
         hit = hit[hit[:, 1] >= n]
         R, _, _ = body_frames(p.q, p.axes)
         M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)

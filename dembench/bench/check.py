@@ -84,7 +84,7 @@ def _resolution_timers(n: int):
     for shape, names in (("sphere", ("analytic",)), ("ellipsoid", ("support", "yan2010")),
                          ("poly-ellipsoid", ("support",))):
         p = lattice_bodies(shape, n)
-        pairs = STRATEGIES["cells"].pairs(p.x, p.r_bound)
+        pairs = STRATEGIES["cells"]().pairs(p.x, p.r_bound)
         for name in names:
             model = ContactModel(set(p.kind.tolist()), RESOLVERS[name], capacity=len(pairs) + 1)
             model.resolve(p, pairs)                   # last step's contacts: the warm starts
@@ -124,7 +124,7 @@ def _in_process(quick: bool) -> dict:
     from ..search.auto import cpu_seconds_per_call
 
     repeats, budget = (7, 0.02) if quick else (15, 0.05)
-    brute, cells = STRATEGIES["brute"].new(), STRATEGIES["cells"].new()
+    brute, cells = STRATEGIES["brute"](), STRATEGIES["cells"]()
     clouds = {n: cloud_input(n, seed=4) for n in (50, 5000)}
     timers = _resolution_timers(500 if quick else 2000)
     sim = _step_sim(1000 if quick else 4000)

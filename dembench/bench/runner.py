@@ -27,7 +27,7 @@ import pandas as pd
 
 from ..config import scene_from_dict
 from ..io.meta import machine, metadata
-from ..io.store import append_rows, read_rows, update_rows
+from ..io.store import append_rows, ok_rows, read_rows, update_rows
 from ..parallel import job_free_environment, launcher
 from ..simulation import Simulation
 from .scaling import with_scaling
@@ -63,12 +63,6 @@ def auto_steps(shape: str, n: int) -> int:
     """Timed steps for a bed of n particles when none are given: >= 20 and >= AUTO_PARTICLE_STEPS[shape]
     particle-steps, so small beds are timed long enough for a steady median."""
     return max(20, -(-AUTO_PARTICLE_STEPS[shape] // max(n, 1)))
-
-
-def paper_resolver(shape: str) -> str:
-    """The resolver paper-style sweeps use: the paper's own (yan2010) for ellipsoids; for poly-ellipsoids,
-    whose paper method is not built, `support`."""
-    return {"sphere": "analytic", "ellipsoid": "yan2010"}.get(shape, "support")
 
 
 def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None) -> dict:
@@ -205,7 +199,7 @@ def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> float | None
     resolver and ranks at the nearest CG, scaled by n). None when a point has no such reference row."""
     if reference is None or not len(reference):
         return None
-    ok = reference[reference["status"].fillna("ok") == "ok"] if "status" in reference else reference
+    ok = ok_rows(reference)
     total = 0.0
     for point in spec.points():
         same = ok[(ok["shape"] == point.shape) & (ok["search"] == point.search) & (ok["resolver"] == point.resolver)
@@ -227,8 +221,7 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -
     have = set()
     done = read_rows(spec.out)
     if len(done) and not force:
-        if "status" in done.columns:
-            done = done[done["status"].fillna("ok") == "ok"]      # failed repeats are tried again
+        done = ok_rows(done)      # failed repeats are tried again
         have = set(map(tuple, done[KEY].astype(str).values.tolist()))
     points = spec.points()
     rows = []
@@ -321,6 +314,5 @@ def summarize(rows: pd.DataFrame) -> pd.DataFrame:
     cols = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts"]
     if "ranks" in rows.columns and (rows["ranks"] > 1).any():
         cols += ["t_comm", "speedup", "efficiency", "overhead_pct"]
-    if "status" in rows.columns:
-        rows = rows[rows["status"].fillna("ok") == "ok"]
+    rows = ok_rows(rows)
     return rows.groupby(["shape", "resolver", "cg", "ranks", "search"])[cols].median().reset_index()

@@ -24,9 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from .. import paper
 from ..config import SceneError, _Table, load_toml
 
-SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")
 RESOLVER_ALIASES = ("paper", "fast")
 # A point's wall-clock limit unless the spec gives one. The timed steps of the slowest committed point
 # take 86 s over its repeats (parallel_strong.csv: 20,000 ellipsoids, brute, yan2010); a point whose bed
@@ -87,11 +87,11 @@ def resolver_for(shape: str, name: str) -> str | None:
     """The resolver a point of `shape` uses for the spec's entry `name` (None: it cannot resolve shape)."""
     from ..particles import ELLIPSOID, POLY_ELLIPSOID, SPHERE
     from ..shapes import RESOLVERS, default_resolver
-    from .runner import paper_resolver
+    from ..paper import PAPER_RESOLVER
 
     kind = {"sphere": SPHERE, "ellipsoid": ELLIPSOID, "poly-ellipsoid": POLY_ELLIPSOID}[shape]
     if name == "paper":
-        return paper_resolver(shape)
+        return PAPER_RESOLVER[shape]
     if name == "fast":
         return default_resolver((kind,))
     if shape == "sphere":
@@ -147,7 +147,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         raise SceneError(f"steps = {steps!r}: must be \"auto\" or an integer >= 1")
     spec = Spec(
         name=spec_name, out=out,
-        shapes=_names(t, "shapes", SHAPES),
+        shapes=_names(t, "shapes", paper.SHAPES),
         cgs=_ints(t, "cg", lo=2) if "n" not in data else (),
         ns=_ints(t, "n", lo=2) if "n" in data else (),
         searches=_names(t, "search", tuple(STRATEGIES), ["brute", "cells"]),

@@ -21,6 +21,13 @@ class ResultsError(ValueError):
     """A results file cannot be read as the rows asked for (message: one line naming the file)."""
 
 
+def ok_rows(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows that measured (or predicted) something: status "ok", or no status (older rows)."""
+    if "status" not in rows.columns:
+        return rows
+    return rows[rows["status"].fillna("ok") == "ok"]
+
+
 def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
     """The CSV's rows (empty when the file is missing or empty); ResultsError when it is not a CSV, lacks
     one of `columns`, or holds a non-number in one of `numbers` (empty cells are allowed)."""

@@ -2,7 +2,7 @@
 
 Geometry: a bed of n particles keeps the shape of the settled beds here (a square column, bench/beds.py),
 so its sides scale as (n / n0)^(1/3) from the cached n0-particle bed of that shape, whose halo border
-(2.2 largest bounding radii: the engine's 2 plus the 0.2 skin) is kept;
+(parallel.decomposition.halo_width: the largest bounding diameter plus the default skin) is kept;
 the paper's Eq. 2 form psi <= (sigma + phi) / (sigma + phi / p + kappa) is reported per point: sigma = 0
 (every part of a step is per rank here), phi = T(n, 1), kappa = T(n, p) - phi / p (negative where the
 measured cache effect makes the speedup superlinear); each rank count gets the block
@@ -16,6 +16,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from ..parallel.decomposition import halo_width
 from .comm import CommModel
 from .compute import ComputeTable
 from .predict import best_dims, predict, predict_decomposed
@@ -32,7 +33,7 @@ def bed_geometry(shape: str, n0: int = REFERENCE_N):
     scene, p, _ = settled_bed(shape, n0)
     sides = np.array(scene["box"]["hi"], float) - np.array(scene["box"]["lo"], float)
     sides[2] = float((p.x[:, 2] + p.r_bound).max())
-    return sides, 2.2 * float(p.r_bound.max())
+    return sides, halo_width(float(p.r_bound.max()))
 
 
 def scale_rows(table: ComputeTable, comm: CommModel, shape: str, resolver: str, search: str, ns, ranks_list,
@@ -86,7 +87,7 @@ def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame
     for _, r in agg.iterrows():
         _, p, _ = settled_bed(r["shape"], int(r["n"]))
         pr = predict_decomposed(table, comm, (r["shape"], r["search"], r["resolver"]), p.x,
-                                2.2 * float(p.r_bound.max()), int(r["ranks"]), jitter=jitter)
+                                halo_width(float(p.r_bound.max())), int(r["ranks"]), jitter=jitter)
         rows.append(dict(r, t_model=pr.t_step, error=pr.t_step / r["t_measured"] - 1, halo_model=pr.halo,
                          comm_model=pr.comm))
     return rows

@@ -18,6 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..search.verlet import SKIN_FRACTION
+
+
+def halo_width(r_max: float, skin: float | None = None) -> float:
+    """m: how far a rank's halo reaches past its block: the largest bounding diameter 2 r_max plus the
+    search skin (None: the default, SKIN_FRACTION r_max)."""
+    return 2.0 * r_max + skin if skin is not None else (2.0 + SKIN_FRACTION) * r_max
+
 
 def grid_dims(size: int, dims=None) -> tuple[int, int, int]:
     """The block grid for `size` ranks: `dims` if given (their product must be size), else MPI's balanced

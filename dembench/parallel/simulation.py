@@ -28,7 +28,8 @@ from ..physics.material import critical_time_step
 from ..shapes.planes import max_displacement
 from ..config import SceneError
 from ..simulation import InstabilityError, Simulation, System, scene_resolver
-from .decomposition import BlockGrid, grid_dims
+from ..search.verlet import default_skin
+from .decomposition import BlockGrid, grid_dims, halo_width
 from .pack import pack_state, unpack_state
 
 
@@ -70,8 +71,8 @@ class ParallelSimulation(Simulation):
         def decompose():
             system = System.of(particles)
             resolver = scene_resolver(scene, set(system.kinds)).name
-            skin = scene.skin or 0.2 * float(particles.r_bound.max())
-            width = 2.0 * float(particles.r_bound.max()) + skin
+            skin = scene.skin or default_skin(particles.r_bound)
+            width = halo_width(float(particles.r_bound.max()), skin)
             grid = BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width)
             grid.check_width(width)
             owner = grid.owner(particles.x)

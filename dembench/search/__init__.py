@@ -1,26 +1,25 @@
 """Neighbor estimate: one registry of strategies, all keeping the contract of `base.py`.
 
-`STRATEGIES[name]` is a ready instance; `STRATEGIES[name].new()` or `make_strategy(name, skin)` gives one
-with its own state. `builds` on each counts how often it built its structure (every call but for verlet).
-The CLI's choices and a sweep's search axis are this dict's keys.
+`STRATEGIES[name]` is a factory: `STRATEGIES[name](skin=...)` (skin in m: the verlet list's margin; the
+others take none) gives a strategy with its own state; `make_strategy(name, skin)` checks the name first.
+`builds` on each counts how often it built its structure (every call but for verlet). The CLI's choices
+and a sweep's search axis are this dict's keys.
 """
+from .auto import AutoSearch
 from .base import SearchStrategy, sort_pairs
 from .brute import BruteForce
 from .cells import LinkCells
 from .tree import BoundingVolumeTree
+from .verlet import SKIN_FRACTION, VerletList, default_skin
 
-STRATEGIES: dict[str, SearchStrategy] = {s.name: s for s in (BruteForce(), LinkCells(), BoundingVolumeTree())}
-
-from .verlet import VerletList  # noqa: E402  (built over the strategies above)
-from .auto import AutoSearch  # noqa: E402
-
-STRATEGIES.update({s.name: s for s in (VerletList(), AutoSearch())})
+STRATEGIES: dict[str, type[SearchStrategy]] = {s.name: s for s in (BruteForce, LinkCells, BoundingVolumeTree,
+                                                                   VerletList, AutoSearch)}
 
 
 def make_strategy(name: str, skin: float | None = None) -> SearchStrategy:
-    """A fresh strategy with its own state; skin (m) sets the verlet skin (ignored by the others)."""
+    """A fresh strategy `name` with its own state; skin (m) sets the verlet skin (None: the default)."""
     if name not in STRATEGIES:
         raise ValueError(f"search = {name!r}: allowed: {', '.join(STRATEGIES)}")
-    return VerletList(skin=skin) if name == "verlet" else STRATEGIES[name].new()
+    return STRATEGIES[name](skin=skin)
 
-__all__ = ["STRATEGIES", "SearchStrategy", "make_strategy", "sort_pairs"]
+__all__ = ["SKIN_FRACTION", "STRATEGIES", "SearchStrategy", "default_skin", "make_strategy", "sort_pairs"]

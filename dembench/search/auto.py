@@ -68,7 +68,7 @@ def measure_calibration() -> dict:
     for spread in CAL_SPREAD:
         clouds = [calibration_cloud(n, spread) for n in CAL_N]
         for name in CANDIDATES:
-            s = STRATEGIES[name].new()
+            s = STRATEGIES[name]()
             seconds[name].append([cpu_seconds_per_call(lambda: s.pairs(x, r)) for x, r in clouds])
     return {"n": list(CAL_N), "spread": list(CAL_SPREAD), "seconds": seconds, "host": socket.gethostname(),
             "version": __version__}
@@ -119,7 +119,7 @@ class AutoSearch(SearchStrategy):
     name = "auto"
     complexity = "that of the strategy it picks"
 
-    def __init__(self, table: dict | None = None):      # no buffers of its own: the chosen strategy's
+    def __init__(self, table: dict | None = None, skin: float | None = None):   # no buffers of its own
         self.table = table
         self.choice = None
         self._n = -1
@@ -151,5 +151,5 @@ class AutoSearch(SearchStrategy):
         spread = float(positive.max() / np.median(positive)) if positive.size else 1.0
         self.choice, self._n = choose(self.table, x.shape[0], spread), x.shape[0]
         if self.choice not in self._strategies:
-            self._strategies[self.choice] = STRATEGIES[self.choice].new()
+            self._strategies[self.choice] = STRATEGIES[self.choice]()
         self._inner = self._strategies[self.choice]

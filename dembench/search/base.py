@@ -59,13 +59,15 @@ class SearchStrategy:
     name = "?"
     complexity = "?"
 
-    def __init__(self):
+    def __init__(self, skin: float | None = None):
+        """skin (m): the margin of a list kept between steps; only `verlet` keeps one (the others build
+        their structure at every call and take no skin)."""
         self._out = np.empty((1024, 2), dtype=np.int64)
         self.calls = 0
         self.builds = 0
 
     def new(self) -> "SearchStrategy":
-        """A fresh instance with its own buffers and state (the registry holds shared ones)."""
+        """A fresh instance like this one, with its own buffers and state."""
         return type(self)()
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:

@@ -24,6 +24,12 @@ from .base import SearchStrategy, checked
 SKIN_FRACTION = 0.2     # default skin: this fraction of the largest bounding radius at the first build
 
 
+def default_skin(r_bound) -> float:
+    """The skin (m) a list gets when none is given: SKIN_FRACTION of the largest bounding radius (1 m for
+    no bodies). The wall list and the MPI halo use the same."""
+    return SKIN_FRACTION * float(r_bound.max()) if len(r_bound) else 1.0
+
+
 @njit(cache=True)
 def closing_bound(x, r, x_ref, r_ref):
     """The largest sum over two rows of (displacement + bounding-radius growth) since the reference (m):
@@ -71,7 +77,7 @@ class VerletList(SearchStrategy):
     complexity = "O(n) per build, O(n + list) per reuse"
 
     def __init__(self, base: str = "cells", skin: float | None = None, every: int | None = None):
-        super().__init__()
+        super().__init__(skin)
         from . import STRATEGIES
 
         if base not in STRATEGIES or base == self.name:
@@ -82,7 +88,7 @@ class VerletList(SearchStrategy):
         if every is not None and not (isinstance(every, int) and every >= 1):
             raise ValueError(f"verlet every = {every!r}: must be an integer >= 1 (steps)")
         self.base_name, self.skin, self.every = base, skin, every
-        self.base = STRATEGIES[base].new()
+        self.base = STRATEGIES[base]()
         self._list = None
         self._since = 0
 
@@ -93,7 +99,7 @@ class VerletList(SearchStrategy):
         x, r, n_owned = checked(x, r_bound, n_owned)
         self.calls += 1
         if self.skin is None:
-            self.skin = SKIN_FRACTION * float(r.max()) if r.size else 1.0
+            self.skin = default_skin(r)
         self._since += 1
         stale = (self._since >= self.every if self.every is not None
                  else self._list is not None and closing_bound(x, r, self._x, self._r) > self.skin)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..search.verlet import default_skin
+
 _FACE_AXIS = {"x-": (0, 1.0), "x+": (0, -1.0), "y-": (1, 1.0), "y+": (1, -1.0), "z-": (2, 1.0), "z+": (2, -1.0)}
 
 
@@ -89,7 +91,7 @@ class WallList:
         stale = self._x is None or self._x.shape != x.shape or n_owned != self._n_owned
         if stale or (rebuild if rebuild is not None else max_displacement(x, self._x) > self.skin):
             if self.skin is None:
-                self.skin = 0.2 * float(r_bound.max()) if r_bound.size else 1.0
+                self.skin = default_skin(r_bound)
             if self._rows.shape[0] < n_owned:
                 self._rows = np.empty(n_owned, dtype=np.int64)
             self._count = near_walls(x, r_bound, n_owned, self.walls.normals, self.walls.offsets, self.skin,
