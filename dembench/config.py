@@ -83,6 +83,9 @@ class Scene:
     name: str = "scene"
 
 
+REQUIRED = object()      # a key's default that makes it required (None is a default like any other)
+
+
 class _Table:
     """Typed reads from one TOML table; remembers which keys were used so unknown ones are refused."""
 
@@ -101,10 +104,11 @@ class _Table:
         self.used.add(key)
         return self.data.get(key, default)
 
-    def number(self, key, default=None, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
+    def number(self, key, default=REQUIRED, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
+        """The number at `key` (default when absent: REQUIRED refuses its absence; None is a default)."""
         self.used.add(key)
         if key not in self.data:
-            if default is None:
+            if default is REQUIRED:
                 raise SceneError(f"{self._name(key)}: missing (required)")
             return default
         v = self.data[key]
@@ -122,10 +126,10 @@ class _Table:
             raise SceneError(f"{self._name(key)} = {v!r}: must be in {rng}")
         return int(v) if integer else float(v)
 
-    def vector(self, key, length, default=None, *, sizes=None, positive=False):
+    def vector(self, key, length, default=REQUIRED, *, sizes=None, positive=False):
         self.used.add(key)
         if key not in self.data:
-            if default is None:
+            if default is REQUIRED:
                 raise SceneError(f"{self._name(key)}: missing (required)")
             return default
         v = self.data[key]
@@ -140,10 +144,10 @@ class _Table:
             raise SceneError(f"{self._name(key)} = {v!r}: every value must be > 0")
         return tuple(float(c) for c in v)
 
-    def choice(self, key, allowed, default=None):
+    def choice(self, key, allowed, default=REQUIRED):
         self.used.add(key)
         if key not in self.data:
-            if default is None:
+            if default is REQUIRED:
                 raise SceneError(f"{self._name(key)}: missing (required)")
             return default
         v = self.data[key]
@@ -201,23 +205,10 @@ def _box(data) -> Box:
     return Box(lo=lo, hi=hi, walls=faces)
 
 
-def _shape_of_axes(axes: tuple[float, ...]) -> str:
-    if len(set(axes)) == 1:
-        return "sphere"
-    return "ellipsoid" if len(axes) == 3 else "poly-ellipsoid"
-
-
-def _check_shape_supported(shape: str, where: str, value):
-    if shape not in SHAPES:
-        raise SceneError(f"{where} = {value!r}: {shape} particles are not supported yet "
-                         f"(allowed: {', '.join(SHAPES)})")
-
-
 def _particle(data, k) -> ParticleSpec:
     where = f"particle[{k}]"
     t = _Table(data, where)
     axes = t.vector("axes", 1, sizes=(1, 3, 6), positive=True)
-    _check_shape_supported(_shape_of_axes(axes), f"{where}.axes", list(axes))
     q = t.vector("orientation", 4, ParticleSpec.orientation)
     norm = math.sqrt(sum(c * c for c in q))
     if norm == 0:
@@ -238,12 +229,11 @@ def _particle(data, k) -> ParticleSpec:
 def _generate(data, box: Box | None) -> Generate:
     t = _Table(data, "generate")
     shape = t.choice("shape", SHAPES)
-    _check_shape_supported(shape, "generate.shape", shape)
     for key, shapes in (("ratios", ("ellipsoid", "clump")), ("members", ("clump",))):
         if t.has(key) and shape not in shapes:
             raise SceneError(f"generate.{key}: only for shape {' or '.join(shapes)} (this one is {shape!r})")
     sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,), "clump": (3,)}[shape]
-    members = t.number("members", None, lo=1, hi=MAX_MEMBERS, integer=True) if shape == "clump" else 0
+    members = t.number("members", REQUIRED, lo=1, hi=MAX_MEMBERS, integer=True) if shape == "clump" else 0
     if shape in ("ellipsoid", "clump") and t.has("ratios"):
         a = t.vector("axes", 1, positive=True)
         ratios = t.vector("ratios", 2, positive=True)
@@ -265,7 +255,7 @@ def _generate(data, box: Box | None) -> Generate:
                          "quaternion [w, x, y, z]")
     g = Generate(
         shape=shape,
-        count=t.number("count", None, lo=0, integer=True),
+        count=t.number("count", REQUIRED, lo=0, integer=True),
         axes=axes,
         size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
         speed=t.number("speed", 0.0, lo=0.0),
@@ -294,13 +284,13 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
     particles = tuple(_particle(p, k) for k, p in enumerate(plist))
     generate = _generate(t.raw("generate"), box) if t.has("generate") else None
     scene = Scene(
-        dt=t.number("dt", None, lo=0.0, lo_open=True),
+        dt=t.number("dt", REQUIRED, lo=0.0, lo_open=True),
         steps=t.number("steps", 0, lo=0, integer=True),
         material=_material(t.raw("material", {})),
         gravity=t.vector("gravity", 3, (0.0, 0.0, -9.81)),
         search=t.choice("search", tuple(STRATEGIES), "cells"),
-        skin=t.number("skin", 0.0, lo=0.0, lo_open=True) or None,
-        resolver=t.choice("resolver", tuple(RESOLVERS), "") or None,
+        skin=t.number("skin", None, lo=0.0, lo_open=True),
+        resolver=t.choice("resolver", tuple(RESOLVERS), None),
         paper_thresholds=t.boolean("paper_thresholds", False),
         seed=t.number("seed", 1, lo=0, integer=True),
         box=box,

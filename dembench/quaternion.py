@@ -33,20 +33,6 @@ def matrices(q):
     return R
 
 
-@njit(cache=True, inline="always")
-def rotate_body_axis(q, k, angle):
-    """q <- q * exp(angle/2 e_k): rotate the body by `angle` (rad) about its own axis k (0, 1, 2)."""
-    c = math.cos(0.5 * angle)
-    s = math.sin(0.5 * angle)
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    if k == 0:
-        q[0], q[1], q[2], q[3] = c * w - s * x, c * x + s * w, c * y + s * z, c * z - s * y
-    elif k == 1:
-        q[0], q[1], q[2], q[3] = c * w - s * y, c * x - s * z, c * y + s * w, c * z + s * x
-    else:
-        q[0], q[1], q[2], q[3] = c * w - s * z, c * x + s * y, c * y - s * x, c * z + s * w
-
-
 def random_unit(rng, n: int) -> np.ndarray:
     """n quaternions uniform on SO(3) (normalised Gaussian 4-vectors, w >= 0), shape (n,4)."""
     q = rng.normal(size=(n, 4))

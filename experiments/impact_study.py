@@ -2,7 +2,7 @@
 aspect ratio, grain size and speed (issue 10, part 3: the impact rows of the stability map).
 
 usage: python experiments/impact_study.py [--seeds 4] [--out results/impact.csv]
-(needs tests/reference_contact.py for the touching poses)
+(the touching poses: dembench/bench/reference_contact.py)
 Scene: two equal bodies (1:0.8:0.6 ellipsoids, 1:1:0.1 disks, 1:0.1:0.1 needles; major semi-axis 1 mm or
 10 um, quartz), 2% of the thickness c apart, approaching along their centre line at 1 m/s or 1 cm/s, in
 two poses: `random` (random orientations, placed touching along a random common normal by the tests'
@@ -26,9 +26,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -37,9 +35,8 @@ from dembench.io.store import append_rows
 from dembench.progress import Progress
 from dembench.quaternion import to_matrix
 from dembench.shapes import contact
+from dembench.bench.reference_contact import touching_pose
 from dembench.simulation import InstabilityError, Simulation
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))        # the poses live with the tests
-from tests.reference_contact import touching_pose  # noqa: E402
 
 SHAPES = {"ellipsoid 1:0.8:0.6": (1.0, 0.8, 0.6), "disk 1:1:0.1": (1.0, 1.0, 0.1), "needle 1:0.1:0.1": (1.0, 0.1, 0.1)}
 SIZES = (1e-3, 1e-5)

@@ -1,4 +1,4 @@
-"""dembench on the peer ellipsoid scene (../shared/peers/liggghts/ellipsoid/), identical initial state.
+"""dembench on the peer ellipsoid scene (experiments/peers/liggghts/ellipsoid/), identical initial state.
 
 usage: python experiments/peer_ellipsoid.py [--n 10,20] [--dt 6e-6,1e-5] [--reps 3] [--out results/peer_ellipsoid.csv]
 The Debian LIGGGHTS has no superquadrics, so LIGGGHTS cannot run beside dembench here; the peer folder's
@@ -24,7 +24,7 @@ from dembench.io.store import append_rows  # noqa: E402
 from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
 
-PEERS = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"
+PEERS = Path(__file__).parent / "peers" / "liggghts"
 COLUMNS = ["code", "resolver", "n", "N", "dt", "repeat", "steps", "us_per_pstep", "candidate_pairs_per_particle",
            "contacts_per_particle", "wall_contacts_per_particle", "t_neighbor", "t_resolution", "t_force",
            "t_integrate", "version", "git", "host", "cpu", "timestamp"]

@@ -2,7 +2,7 @@
 
 usage: python experiments/peer_liggghts.py [--n 30] [--reps 5] [--search cells,verlet]
                                           [--out results/peer_liggghts.csv]
-Needs `liggghts` on PATH (apt-get install -y liggghts). Copies ../shared/peers/liggghts to a temporary
+Needs `liggghts` on PATH (apt-get install -y liggghts). Copies experiments/peers/liggghts to a temporary
 folder, writes the n^3 scene with its gen_scene.py, then per repeat runs dembench (each search; verlet
 with LIGGGHTS' skin, 0.5 mm) and LIGGGHTS (the folder's run_one.py), the order alternating between
 repeats: 1 untimed set-up step, 1,000 timed steps each.
@@ -28,7 +28,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from peer_scene import peer_scene  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"))
+sys.path.insert(0, str(Path(__file__).parent / "peers" / "liggghts"))
 from params import SKIN  # noqa: E402  (the peer's neighbor skin, m)
 
 from dembench.io.meta import metadata  # noqa: E402
@@ -36,7 +36,7 @@ from dembench.io.store import append_rows, atomic_write_text  # noqa: E402
 from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
 
-PEERS = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "liggghts"
+PEERS = Path(__file__).parent / "peers" / "liggghts"
 COLUMNS = ["code", "n", "N", "repeat", "steps", "us_per_pstep", "contacts_per_particle", "wall_contacts",
            "neighbor_builds",
            "t_neighbor", "t_resolution", "t_force", "t_integrate", "version", "git", "host", "cpu", "timestamp"]

@@ -1,4 +1,4 @@
-"""The peer scenes of ../shared/peers/liggghts (n^3 spheres or ellipsoids, LIGGGHTS' parameters) as dembench scenes.
+"""The peer scenes of experiments/peers/liggghts (n^3 spheres or ellipsoids, LIGGGHTS' parameters) as dembench scenes.
 
 Reads the identical initial state written by that folder's gen_scene.py (scenes/scene_n{n}.txt: x y z vx
 vy vz). Restitution: LIGGGHTS' damping for its input e = 0.5 is gamma = 2 sqrt(5/6) beta(0.5); dembench

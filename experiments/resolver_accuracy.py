@@ -2,7 +2,7 @@
 poses (the accuracy axis of the speed-accuracy chart; the cost axis is resolver_cost.py --variants).
 
 usage: python experiments/resolver_accuracy.py [--seeds 4] [--out results/resolver_accuracy.csv]
-(needs the dev extra: mpmath, and tests/reference_contact.py)
+(needs the dev extra: mpmath; the references: dembench/bench/reference_contact.py)
 
 Poses: pairs of 1:0.8:0.6 ellipsoids, disks 1:1:0.1, needles 1:0.1:0.1 and needle-disk (major semi-axis
 1 mm), and of poly-ellipsoids (the beds' a+, a-, b+, b-, c+, c- = 1.2, 0.96, 0.96, 0.72, 0.72, 0.6 mm,
@@ -19,19 +19,16 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.progress import Progress
+from dembench.bench.reference_contact import (poly_support_reference, poly_touching_pose, support_reference,
+                                               touching_pose, yan_reference)
 from dembench.shapes import contact
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))        # the references live with the tests
-from tests.reference_contact import (poly_support_reference, poly_touching_pose, support_reference,  # noqa: E402
-                                     touching_pose, yan_reference)
 
 SHAPES = {"1:0.8:0.6": (1e-3, 0.8e-3, 0.6e-3), "disk 1:1:0.1": (1e-3, 1e-3, 0.1e-3),
           "needle 1:0.1:0.1": (1e-3, 0.1e-3, 0.1e-3)}

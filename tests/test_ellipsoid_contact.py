@@ -1,4 +1,4 @@
-"""Ellipsoid contact resolvers against independent 50-digit references (tests/reference_contact.py).
+"""Ellipsoid contact resolvers against independent 50-digit references (dembench/bench/reference_contact.py).
 
 Poses are built touching by construction (support points meeting along a chosen normal), then moved
 together by a chosen fraction of the smallest semi-axis, or apart by 1e-8 of it."""
@@ -9,7 +9,7 @@ import pytest
 
 from dembench.shapes import contact, sphere_pair
 
-from .reference_contact import support_reference, touching_pose, yan_reference
+from dembench.bench.reference_contact import support_reference, touching_pose, yan_reference
 
 SHAPES = {
     "sphere": (1e-3, 1e-3, 1e-3),

@@ -12,7 +12,7 @@ from dembench.shapes import contact
 from dembench.simulation import Simulation
 
 from .reference import hertz_elliptic_overlap, quadrant_profile_approach
-from .reference_contact import poly_support_reference, poly_touching
+from dembench.bench.reference_contact import poly_support_reference, poly_touching
 
 POLY = np.array([1.2, 0.7, 0.9, 0.6, 0.8, 0.5]) * 1e-3
 OTHER = np.array([1.0, 0.8, 0.7, 0.5, 0.6, 0.45]) * 1e-3
@@ -215,7 +215,7 @@ def test_hertz_radius_is_continuous_across_an_octant_plane():
 def test_the_weaker_support_variants_take_effect_on_poly_ellipsoids():
     """support-few (3 Newton steps) is off somewhere from cold starts; support-plain differs from support
     only below 1e-5 overlap (its compensated recomputation), so matches it at 1e-4."""
-    from .reference_contact import poly_touching_pose
+    from dembench.bench.reference_contact import poly_touching_pose
 
     few_off = 0
     for seed in range(100, 104):

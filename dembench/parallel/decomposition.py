@@ -42,6 +42,7 @@ def grid_dims(size: int, dims=None) -> tuple[int, int, int]:
 
 @dataclass(frozen=True)
 class BlockGrid:
+    """A box split into dims (px, py, pz) equal blocks, one per rank, ranks numbered z fastest."""
     dims: tuple[int, int, int]
     lo: tuple[float, float, float]        # the box the blocks split (m)
     hi: tuple[float, float, float]
@@ -56,13 +57,16 @@ class BlockGrid:
 
     @property
     def size(self) -> int:
+        """Blocks (ranks) in the grid."""
         return int(np.prod(self.dims))
 
     def coords(self, rank: int) -> tuple[int, int, int]:
+        """The block (ix, iy, iz) of `rank`."""
         px, py, pz = self.dims
         return rank // (py * pz), (rank // pz) % py, rank % pz
 
     def rank_of(self, c) -> int:
+        """The rank of block c (ix, iy, iz)."""
         px, py, pz = self.dims
         return (c[0] * py + c[1]) * pz + c[2]
 

@@ -63,6 +63,10 @@ def _ordered(i, j, values: dict, pairs: bool):
 
 
 class ParallelSimulation(Simulation):
+    """A Simulation over MPI ranks: rank 0 splits the bodies into blocks (parallel.decomposition), each rank
+    steps its own and a halo of copies (parallel.decomposition.halo_width) refreshed every step, bodies
+    migrate when the Verlet displacement bound allows a relayout; one Allreduce per step carries the
+    largest displacement and the guards' faults. Every rank calls every method (they are collective)."""
     def __init__(self, scene, particles: Particles | None, comm, dims=None):
         from mpi4py import MPI
 
@@ -229,6 +233,8 @@ class ParallelSimulation(Simulation):
         raise InstabilityError(step, particle, reason, collective=True)
 
     def run(self, steps=None, progress=None, progress_every: int = 100):
+        """Simulation.run on every rank; a guard tripped on any rank during the last force phase raises the
+        same InstabilityError on all (collective)."""
         super().run(steps, progress, progress_every)
         if self.comm.allreduce(self._fault is not None, op=self._MPI.LOR):   # one tripped in the last forces
             self._raise_fault()

@@ -34,6 +34,10 @@ SUB_STRIDE = MAX_MEMBERS * MAX_MEMBERS      # partner keys: id * SUB_STRIDE + me
 
 
 class ContactHistory:
+    """Per-body tangential springs (m, (n,slots,3)) and held Hertz radii (m, (n,slots)) of its contacts,
+    keyed by partner (partner id * SUB_STRIDE + member pair, (n,slots) int64; count (n,) in use), written to
+    the next buffers by the force phase and swapped in after it; per body and wall slot the wall spring
+    (n,walls,3), radius (n,walls) and the step it was last touched (n,walls)."""
     def __init__(self, n: int, n_walls: int, slots: int = 4):
         self.count, self.partner, self.spring, self.radius = self._buffers(n, slots)
         self._next = self._buffers(n, slots)
@@ -48,6 +52,7 @@ class ContactHistory:
 
     @property
     def slots(self) -> int:
+        """Partner slots per body (grown when a body has more contacts)."""
         return self.partner.shape[1]
 
     @property

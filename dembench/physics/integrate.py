@@ -53,10 +53,11 @@ def _rotor_substep(w, x, y, z, l0, l1, l2, i0, i1, i2, k, h):
 
 
 @njit(cache=True)
-def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, move):
+def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha):
     """Rows < n_owned: the half-kick v += f/m h, L += t h (Cundall local damping alpha > 0 on each
-    component); with `move`, then the drift over dt and f = m g, t = 0 for the next force phase.
-    One pass over the rows; returns the first row whose state is not finite, else -1."""
+    component); with positions x (not None), then the drift over dt and f = m g, t = 0 for the next force
+    phase (x and g None: the kick alone; numba compiles the two apart). One pass over the rows; returns the
+    first row whose state is not finite, else -1."""
     bad = -1
     for i in range(n_owned):
         a = h / mass[i]
@@ -83,7 +84,7 @@ def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, mo
             l0 = i0 * (r00 * w0 + r10 * w1 + r20 * w2) + (r00 * t0 + r10 * t1 + r20 * t2) * h
             l1 = i1 * (r01 * w0 + r11 * w1 + r21 * w2) + (r01 * t0 + r11 * t1 + r21 * t2) * h
             l2 = i2 * (r02 * w0 + r12 * w1 + r22 * w2) + (r02 * t0 + r12 * t1 + r22 * t2) * h
-            if move:
+            if x is not None:
                 qw, qx, qy, qz, l0, l1, l2 = _rotor_substep(qw, qx, qy, qz, l0, l1, l2, i0, i1, i2, 0, 0.5 * dt)
                 qw, qx, qy, qz, l0, l1, l2 = _rotor_substep(qw, qx, qy, qz, l0, l1, l2, i0, i1, i2, 1, 0.5 * dt)
                 qw, qx, qy, qz, l0, l1, l2 = _rotor_substep(qw, qx, qy, qz, l0, l1, l2, i0, i1, i2, 2, dt)
@@ -99,7 +100,7 @@ def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, mo
             w[i, 0] = r00 * b0 + r01 * b1 + r02 * b2
             w[i, 1] = r10 * b0 + r11 * b1 + r12 * b2
             w[i, 2] = r20 * b0 + r21 * b1 + r22 * b2
-        if move:
+        if x is not None:
             x0, x1, x2 = x[i, 0] + v0 * dt, x[i, 1] + v1 * dt, x[i, 2] + v2 * dt
             x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
             if bad < 0 and not (math.isfinite(x0) and math.isfinite(x1) and math.isfinite(x2)):
@@ -117,15 +118,14 @@ def kick(v, w, f, t, mass, inertia, q, kind, h, n_owned, alpha):
 
     alpha > 0 applies Cundall's local damping, f_d - alpha |f_d| sign(v_d) per component (likewise for
     torques against w): a preparation tool for quasi-static packing, off (0) in dynamic runs."""
-    _advance(v, v, w, q, f, t, mass, inertia, kind, f[0] if len(f) else np.zeros(3), h, 0.0, n_owned, alpha,
-             False)
+    _advance(None, v, w, q, f, t, mass, inertia, kind, None, h, 0.0, n_owned, alpha)
 
 
 def kick_drift(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha):
     """The start of a step in one pass over the rows < n_owned: kick(h), the drift over dt (x += v dt,
     non-spheres rotate freely: see the module docstring), then f = m g, t = 0 for the force phase to
     accumulate into. Returns the first row whose position or orientation is not finite, else -1."""
-    return _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha, True)
+    return _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha)
 
 
 @njit(cache=True, fastmath=True)

@@ -27,6 +27,8 @@ class ContactLaw:
 
     @classmethod
     def from_material(cls, m) -> "ContactLaw":
+        """The constants of a config.Material: E* = E / 2(1 - nu^2), G* = G / 2(2 - nu), gamma from the
+        restitution coefficient (damping_for_restitution)."""
         g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio))
         return cls(e_star=m.youngs_modulus / (2.0 * (1.0 - m.poisson_ratio ** 2)),
                    g_star=g / (2.0 * (2.0 - m.poisson_ratio)),

@@ -75,6 +75,7 @@ def measure_calibration() -> dict:
 
 
 def calibration_path():
+    """Where this machine's calibration of the searches is cached (JSON, per host and dembench version)."""
     return cache_root() / "search" / f"auto-{socket.gethostname()}-{__version__}.json"
 
 
@@ -128,16 +129,21 @@ class AutoSearch(SearchStrategy):
 
     @property
     def calls(self):
+        """Calls of the strategies it chose."""
         return sum(s.calls for s in self._strategies.values())
 
     @property
     def builds(self):
+        """Structure builds of the strategies it chose."""
         return sum(s.builds for s in self._strategies.values())
 
     def new(self) -> "AutoSearch":
+        """A fresh auto search over the same table."""
         return type(self)(self.table)
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
+        """SearchStrategy.pairs by the strategy the table picks for n bodies of this size spread (chosen
+        again when n changes)."""
         if len(x) != self._n:
             self._choose(*checked(x, r_bound, n_owned)[:2])
         return self._inner.pairs(x, r_bound, n_owned)

@@ -71,6 +71,8 @@ class SearchStrategy:
         return type(self)()
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
+        """Candidate pairs (m,2) int64, i < j, sorted by (i, j), of bodies with centres x (n,3) m whose
+        bounding spheres r_bound (n,) m overlap; with n_owned only pairs with at least one row < n_owned."""
         x, r, n_owned = checked(x, r_bound, n_owned)
         n = x.shape[0]
         self.calls += 1

@@ -31,6 +31,7 @@ def _brute_pairs(x, r, n_owned, out):
 
 
 class BruteForce(SearchStrategy):
+    """Every pair tested: O(n^2) distance checks, no structure; fastest for a few dozen bodies."""
     name = "brute"
     complexity = "O(n^2)"
 

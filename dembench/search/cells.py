@@ -137,6 +137,8 @@ def _cell_pairs(x, r, n_owned, out):
 
 
 class LinkCells(SearchStrategy):
+    """Link cells of the largest bounding diameter: bodies binned by counting sort, each tested against its
+    own and the 13 forward neighbouring cells; O(n) for bodies of similar size."""
     name = "cells"
     complexity = "O(n)"
 

@@ -140,6 +140,8 @@ def _tree_pairs(x, r, n_owned, out):
 
 
 class BoundingVolumeTree(SearchStrategy):
+    """A bounding-volume tree over the bodies' spheres, each body queried against it: O(n log n), robust to
+    wide size spreads."""
     name = "tree"
     complexity = "O(n log n)"
 

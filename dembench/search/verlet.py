@@ -93,9 +93,12 @@ class VerletList(SearchStrategy):
         self._since = 0
 
     def new(self) -> "VerletList":
+        """A fresh list over the same base, skin and rule."""
         return type(self)(self.base_name, self.skin, self.every)
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
+        """SearchStrategy.pairs from the list, rebuilt by the base strategy when the skin may have been
+        closed (or the rows changed)."""
         x, r, n_owned = checked(x, r_bound, n_owned)
         self.calls += 1
         if self.skin is None:

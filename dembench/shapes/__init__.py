@@ -29,6 +29,7 @@ class UnresolvedPair(ArithmeticError):
 
 @dataclass(frozen=True)
 class PairContact:
+    """The contact of one pair (or one body and a wall) as contact() and wall_contact() report it."""
     depth: float          # m, > 0
     normal: np.ndarray    # (3,) unit, from a to b
     point: np.ndarray     # (3,) world, m

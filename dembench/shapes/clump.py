@@ -47,6 +47,7 @@ class ClumpTemplate:
 
     @property
     def k(self) -> int:
+        """Member spheres per clump."""
         return int(self.r.shape[0])
 
 

@@ -29,6 +29,7 @@ def bodies_in_contact(i: np.ndarray, j: np.ndarray, n: int) -> np.ndarray:
 
 
 class Contacts:
+    """The contact rows of one step (the module docstring's fields), with room for `capacity` rows."""
     def __init__(self, capacity: int = 256):
         self.count = 0
         self._alloc(max(int(capacity), 1))
@@ -39,6 +40,7 @@ class Contacts:
 
     @property
     def capacity(self) -> int:
+        """Rows allocated (count of them are valid)."""
         return self.i.shape[0]
 
     def reserve(self, cap: int):

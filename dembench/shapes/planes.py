@@ -28,10 +28,12 @@ class Walls:
 
     @property
     def count(self) -> int:
+        """Walls."""
         return self.offsets.shape[0]
 
     @classmethod
     def box(cls, lo, hi, faces) -> "Walls":
+        """The walls on the named faces (xlo, xhi, ...) of the box lo..hi (m), normals into the box."""
         normals, offsets = [], []
         for f in faces:
             axis, sign = _FACE_AXIS[f]

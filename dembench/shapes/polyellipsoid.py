@@ -12,7 +12,7 @@ to 64 octant pairs).
 
 Where the contact patch (half-width ~ sqrt(R* depth)) straddles an octant plane, the gap profile is
 piecewise parabolic, curvature k+ on one side and k- on the other. Its elastic solution (a half-space
-boundary-element solve, tests/reference_contact.py) is that of Hertz with the curvature whose inverse
+boundary-element solve, bench/reference_contact.py) is that of Hertz with the curvature whose inverse
 square root is the mean of the sides' (the mean contact half-width): within 0.25% in static overlap for
 k+/k- = 3, where the arithmetic mean of curvatures is 3.6% off. blended_curvature applies that rule as a
 matrix mean over the straddled octants, weighted linearly by how far the patch reaches across each

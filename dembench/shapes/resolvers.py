@@ -23,6 +23,7 @@ ANALYTIC, YAN2010, SUPPORT = 0, 1, 2
 
 @dataclass(frozen=True)
 class Resolver:
+    """One resolver of the table (module docstring): its name, the kinds it handles and its kernel's mode."""
     name: str
     kinds: tuple              # body kinds it can resolve
     family: int               # ANALYTIC, YAN2010 or SUPPORT
