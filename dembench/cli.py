@@ -126,52 +126,32 @@ def run(scene, steps, search, output, every, restart):
 
     \b
     Example: dembench run dembench/examples/drop.toml --output out/drop.h5 --every 5000"""
-    from dataclasses import replace
-
-    import numpy as np
-
-    from .config import scene_from_toml
-    from .scene import build_particles
-    from .parallel import world
     from .notices import run_notices
-    from .simulation import COMM_PHASES, InstabilityError, Simulation
+    from .parallel import world
+    from .runs import load_scene, read_restart, simulation, steps_to_run, write_state
+    from .simulation import COMM_PHASES, InstabilityError
 
     comm = world()
     rank = comm.Get_rank() if comm else 0
     try:
-        sc = scene_from_toml(scene)             # every rank reads it: a bad file fails on all alike
-        if search:
-            sc = replace(sc, search=search)
+        sc = load_scene(scene, search)          # every rank reads it: a bad file fails on all alike
         if output:
             _check_writable(output, "--output")
     except SceneError as exc:
         _err(str(exc), 2) if rank == 0 else sys.exit(2)
-    state = None
+    resumed = None
     if restart:
         from .io.hdf5 import SnapshotError
-        from .io.snapshot import check_continues, read_snapshot
-        from .particles import CLUMP
 
         try:
-            particles, state, attrs = read_snapshot(restart)        # every rank reads it
-            built = build_particles(sc)
-            members = int(built.members.max()) if np.any(built.kind == CLUMP) else 1
-            check_continues(restart, particles, state, attrs, sc, built, members)
+            resumed = read_restart(restart, sc)        # every rank reads it
         except (SnapshotError, SceneError) as exc:
             _err(str(exc), 2) if rank == 0 else sys.exit(2)
-    total = (sc.steps - int(state["step"]) if state is not None else sc.steps) if steps is None else steps
-    total = max(total, 0)
+    total = steps_to_run(sc, resumed[1] if resumed else None, steps)
     between = every or max(total, 1)
     written = 0
     try:
-        if state is not None and comm:
-            from .parallel.simulation import ParallelSimulation
-
-            sim = ParallelSimulation(sc, particles if rank == 0 else None, comm).restore(state)
-        elif state is not None:
-            sim = Simulation(sc, particles).restore(state)
-        else:
-            sim = Simulation.from_scene(sc, comm) if comm else Simulation(sc, build_particles(sc))
+        sim = simulation(sc, comm, resumed)
         n = comm.allreduce(sim.n_owned) if comm else sim.particles.n
         for notice in run_notices(sim) if rank == 0 else ():
             click.echo(notice, err=True)
@@ -184,10 +164,10 @@ def run(scene, steps, search, output, every, restart):
                         progress_every=max(total // 200, 1) if bar.tty else max(total, 1))
                 done += chunk
                 if output and (done % between == 0 or done == total):
-                    _write_state(sim, output, sc.name, rank, series=every is not None)
+                    write_state(sim, output, sc.name, series=every is not None)
                     written += 1
             if output and total == 0:
-                _write_state(sim, output, sc.name, rank)
+                write_state(sim, output, sc.name)
                 written += 1
     except (SceneError, InstabilityError) as exc:
         _abort(comm, exc, 2 if isinstance(exc, SceneError) else 3)
@@ -214,30 +194,6 @@ def run(scene, steps, search, output, every, restart):
                "(dropped)" + (": contacts were missed" if s["dropped"] else ""))
     if output:
         click.echo(f"output       {written} writes of the state to {output}")
-
-
-def _write_state(sim, path: str, name: str, rank: int, series: bool = False):
-    """The snapshot a run restarts from (io/snapshot.py; under MPI a collective, rank 0 writes), atomically."""
-    from .io.meta import metadata
-    from .io.snapshot import write_snapshot
-
-    attrs = {"scene": name, "step": sim.step_count, "time": sim.time, **metadata()}
-    write_snapshot(path, sim, attrs)
-    if series and rank == 0:
-        _add_to_series(Path(path), sim.step_count)
-
-
-def _add_to_series(latest: Path, step: int):
-    """A hard link <stem>-<step>.h5 to the snapshot just written, and <stem>.xmf indexing them all."""
-    import os
-
-    from .io.xdmf import write_xdmf
-
-    member = latest.with_name(f"{latest.stem}-{step:09d}{latest.suffix}")
-    if member.exists():
-        member.unlink()
-    os.link(latest, member)
-    write_xdmf(latest.with_suffix(".xmf"), sorted(latest.parent.glob(f"{latest.stem}-*{latest.suffix}")))
 
 
 @main.command()
@@ -592,59 +548,27 @@ def model(spec_path, src, out, validation):
 
     \b
     Example: dembench model --out /tmp/model.csv --validation /tmp/validation.csv"""
-    import pandas as pd
+    from .bench.beds import to_deposit
+    from .io.store import ResultsError
+    from .model.study import beds_needed, load_inputs, run_model
 
-    from .config import load_toml
-    from .io.meta import metadata
-    from .io.store import ResultsError, atomic_write_text, read_rows, read_sweep_rows
-    from .model.comm import CommModel
-    from .model.compute import ComputeTable
-    from .model.predict import measured_jitter
-    from .model.scales import MODEL_COLUMNS, bed_geometry, crossovers, scale_rows, validation_rows
-
-    src = Path(src)
     try:
-        spec = load_toml(spec_path)
-        names = ("paper_serial", "parallel_strong", "parallel_weak")
-        missing = [f"{n}.csv" for n in names + ("comm",) if not (src / f"{n}.csv").exists()]
-        if missing:
-            raise ResultsError(f"{src}: no {', '.join(missing)} (the measured tables: `make tables`, `make "
-                               "parallel`; comm.csv: `mpiexec -n 2 python -m dembench.model.calibrate`)")
-        measured = pd.concat([read_sweep_rows(src / f"{name}.csv") for name in names], ignore_index=True)
-        comm = CommModel.from_row(read_rows(src / "comm.csv").iloc[-1])
-    except (SceneError, ResultsError, KeyError, IndexError) as exc:
+        spec, measured, comm = load_inputs(spec_path, src)
+    except (SceneError, ResultsError) as exc:
         _err(f"model: {exc}", 2)
     for path, what in ((out, "--out"), (validation, "--validation")):
         _check_writable(path, what)
-    from .bench.beds import to_deposit
-    from .model.scales import REFERENCE_N
-
-    points = measured[(measured["ranks"] > 1) & (measured["status"] == "ok")].drop_duplicates(["shape", "n"])
-    beds_first = to_deposit([(shape, REFERENCE_N, 1) for shape, _ in spec["series"]]
-                            + [(r.shape, int(r.n), 1) for r in points.itertuples()])
+    needed = beds_needed(spec, measured)
+    beds_first = to_deposit(needed)
     click.echo(f"model: {len(spec['series'])} series at {len(spec['n'])} sizes, and beside the measured "
-               f"multi-rank points on {len(points)} beds"
+               f"multi-rank points on {len(needed) - len(spec['series'])} beds"
                + (f"; first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}"
                   if beds_first else ""), err=True)
-    table = ComputeTable.from_rows(measured)
-    jitter = measured_jitter(measured, comm.allreduce)
-    meta = metadata()
-    rows = []
+    frame, check, jitter, crossovers = run_model(spec, measured, comm, out, validation)
     per_node = int(spec["ranks_per_node"])
-    ranks = [per_node * k for k in spec["nodes"]]
-    for shape, resolver in spec["series"]:
-        geometry = bed_geometry(shape)
-        for search in spec["searches"]:
-            rows += scale_rows(table, comm, shape, resolver, search, spec["n"], ranks, per_node, geometry, jitter)
-            rows += scale_rows(table, comm, shape, resolver, search, [spec["measured_n"]], spec["measured_ranks"],
-                               per_node, geometry, jitter)
-    frame = pd.DataFrame(rows, columns=MODEL_COLUMNS).assign(**meta)
-    atomic_write_text(out, frame.to_csv(index=False))
-    check = pd.DataFrame(validation_rows(table, comm, measured, jitter)).assign(**meta)
-    atomic_write_text(validation, check.to_csv(index=False))
     click.echo(f"{len(frame)} predictions -> {out}; {len(check)} measured points beside the model -> {validation} "
                f"(largest error {100 * check['error'].abs().max():.1f}%); rank jitter {100 * jitter:.2g}% (measured)")
-    for _, c in crossovers(frame).iterrows():
+    for _, c in crossovers.iterrows():
         where = (f"brute faster from {int(c['ranks'])} ranks ({c['ranks'] / per_node:g} nodes, CG {c['cg']:.0f})"
                  if c["ranks"] == c["ranks"] else "cells faster at every rank count")
         click.echo(f"  {c['shape']} ({c['resolver']}), n = {int(c['n']):,}: {where}")
