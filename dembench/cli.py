@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from . import paths
 from .config import SceneError
 from .progress import Progress
 
@@ -275,7 +276,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     if steps is not None:
         data["steps"] = steps
     if out is None and experiment is not None:
-        data["out"] = f"results/{experiment}.csv"
+        data["out"] = str(paths.study_csv(experiment))
     default_name = Path(spec_path).stem if spec_path else "adhoc"
     try:
         spec = spec_from_dict(data, name=default_name)
@@ -336,11 +337,6 @@ def _check_writable(path, what: str):
         _err(f"{what} {path}: cannot be written ({why})", 2)
 
 
-# the study whose CSV defines each table (under the results folder)
-TABLE_SOURCES = {**dict.fromkeys((1, 2, 3, 4, 5), "paper_serial.csv"), 6: "parallel_strong.csv",
-                 7: "parallel_weak.csv"}
-
-
 @main.command("table")
 @click.argument("number", type=click.IntRange(1, 7))
 @click.option("--from", "sources", multiple=True, type=click.Path(exists=True, dir_okay=False),
@@ -351,7 +347,7 @@ TABLE_SOURCES = {**dict.fromkeys((1, 2, 3, 4, 5), "paper_serial.csv"), 6: "paral
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="where tableN.md is written [default: <results>/tables for the defining study; beside "
                    "the first --from CSV, as <stem>-tableN.md, for a CSV of your own]")
-@click.option("--model", "model_csv", is_flag=False, flag_value="results/model.csv", default=None,
+@click.option("--model", "model_csv", is_flag=False, flag_value=str(paths.model_csv()), default=None,
               type=click.Path(dir_okay=False), help="Table 6 at the paper's scale from the performance model "
               "(model.csv of `dembench model`) [flag: results/model.csv]")
 @click.option("--n", "model_n", type=click.IntRange(min=1), default=1_000_000, show_default=True,
@@ -362,14 +358,13 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
 
     \b
     Example: dembench table 1 --from results/adhoc.csv"""
-    import os
-
     import pandas as pd
 
-    from .io.store import atomic_write_text, read_rows, read_sweep_rows
+    from .io.atomic import atomic_write_text
+    from .io.store import read_rows, read_sweep_rows
     from .report import model_table6, table
 
-    results = Path(results_dir or os.environ.get("DEMBENCH_RESULTS") or "results")
+    results = paths.results_dir(results_dir)
     if model_csv is not None:
         if number != 6:
             _err(f"--model: only Table 6 (got {number})", 2)
@@ -377,7 +372,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
             text = model_table6(read_rows(model_csv), n=model_n)
         except (ValueError, KeyError) as exc:
             _err(str(exc), 2)
-        path = Path(out_dir or results / "tables") / ("table6_model.md" if model_n == 1_000_000
+        path = Path(out_dir or paths.tables_dir(results)) / ("table6_model.md" if model_n == 1_000_000
                                                        else f"table6_model_{model_n}.md")
         atomic_write_text(path, text + "\n")
         click.echo(text)
@@ -387,11 +382,11 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
         first = Path(sources[0])
         path = Path(out_dir) / f"table{number}.md" if out_dir else first.with_name(f"{first.stem}-table{number}.md")
     else:
-        study = results / TABLE_SOURCES[number]
+        study = paths.study_csv(paths.TABLE_STUDY[number], results)
         if not study.exists():
             _err(f"{study}: no such file (the study that defines Table {number}); give --from a sweep CSV", 2)
         sources = (study,)
-        path = Path(out_dir or results / "tables") / f"table{number}.md"
+        path = Path(out_dir or paths.tables_dir(results)) / f"table{number}.md"
     _check_writable(path, "--out")
     try:
         rows = pd.concat([read_sweep_rows(s) for s in sources], ignore_index=True)
@@ -406,7 +401,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
 @main.command()
 @click.option("--quick", is_flag=True, help="smaller inputs and 7 repeats (CI: well under a minute)")
 @click.option("--update", is_flag=True, help="measure afresh and rewrite the bands")
-@click.option("--baseline", type=click.Path(dir_okay=False), default="results/baseline/ratios.toml",
+@click.option("--baseline", type=click.Path(dir_okay=False), default=str(paths.baseline()),
               show_default=True, help="the bands")
 def check(quick, update, baseline):
     """Performance regression gate on timing ratios measured in one process; exits 1 on a failure.
@@ -453,17 +448,15 @@ def figures(src, results_dir, out):
 
     \b
     Example: dembench figures --from my_sweep.csv      (writes my_sweep-figures/)"""
-    import os
-
-    from .figures import render_all, render_sweep
+    from .report.figures import render_all, render_sweep
     from .io.hdf5 import SnapshotError
     from .io.store import ResultsError
 
-    src = Path(src or results_dir or os.environ.get("DEMBENCH_RESULTS") or "results")
+    src = Path(src) if src else paths.results_dir(results_dir)
     if not src.exists():
         _err(f"{src}: no such results folder; give --from a folder or a sweep CSV", 2)
     own = src.is_file()
-    out = Path(out or (src.with_name(f"{src.stem}-figures") if own else src / "figures"))
+    out = Path(out or (src.with_name(f"{src.stem}-figures") if own else paths.figures_dir(src)))
     _check_writable(out / "figure.png", "--out")
     try:
         written = (render_sweep if own else render_all)(src, out, log=lambda m: click.echo(m, err=True))
@@ -486,7 +479,7 @@ def render(snapshot, out, color_by, max_particles):
     \b
     Example: dembench render out/run.h5 --color-by speed"""
     from .io.hdf5 import SnapshotError
-    from .render import render as draw
+    from .report.render import render as draw
 
     out = out or str(Path(snapshot).with_suffix(".png"))
 
@@ -502,7 +495,7 @@ def render(snapshot, out, color_by, max_particles):
 @click.option("--tolerance", "tolerances", multiple=True, metavar="NAME=VALUE",
               help="force=0.01 (per-contact force error), energy=1e-4 (elastic energy error over 2 ms), "
                    "bulk=0.05 (packing, coordination, deposit angle); repeatable")
-@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default=str(paths.results_dir()), show_default=True,
               help="the measured tables")
 def advise(scene, tolerances, src):
     """The cheapest representation, resolver, time step and search that meet SCENE's stated accuracy,
@@ -537,11 +530,11 @@ def advise(scene, tolerances, src):
 @main.command()
 @click.option("--spec", "spec_path", type=click.Path(dir_okay=False), default="experiments/model.toml",
               show_default=True, help="the model's scales (TOML)")
-@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default="results", show_default=True,
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default=str(paths.results_dir()), show_default=True,
               help="the measured tables (paper_serial, parallel_strong, parallel_weak, comm)")
-@click.option("--out", type=click.Path(dir_okay=False), default="results/model.csv", show_default=True,
+@click.option("--out", type=click.Path(dir_okay=False), default=str(paths.model_csv()), show_default=True,
               help="the predictions at the spec's scales")
-@click.option("--validation", type=click.Path(dir_okay=False), default="results/model_validation.csv",
+@click.option("--validation", type=click.Path(dir_okay=False), default=str(paths.validation_csv()),
               show_default=True, help="the model beside every measured point")
 def model(spec_path, src, out, validation):
     """The performance model: predictions at the spec's scales, and beside every measured point.
@@ -706,7 +699,8 @@ def bench_search(inputs, sizes, memory_at, repeats, out, force):
     from pathlib import Path
 
     from .bench.search_bench import bench, markdown
-    from .io.store import atomic_write_text, read_rows
+    from .io.atomic import atomic_write_text
+    from .io.store import read_rows
 
     with Progress(len(inputs) * len(sizes), "bench-search", unit="sizes") as bar:
         rows = bench(inputs, sizes, out=out, memory_at=memory_at, repeats=repeats, log=bar.stage, force=force,

@@ -24,10 +24,10 @@ def _sphere_saving() -> str:
     """How much cheaper a sphere pair resolves than an ellipsoid pair, from the gate's baseline."""
     import tomllib
 
-    from .paths import CHECKOUT
+    from .paths import CHECKOUT, baseline
 
     try:
-        data = tomllib.loads((CHECKOUT / "results" / "baseline" / "ratios.toml").read_text())
+        data = tomllib.loads(baseline(CHECKOUT / "results").read_text())
         return f"~{data['ratios']['resolution_ellipsoid_over_sphere']['measured']:.0f}x cheaper"
     except (OSError, KeyError, ValueError):
         return "far cheaper"

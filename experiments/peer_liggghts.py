@@ -32,7 +32,8 @@ sys.path.insert(0, str(Path(__file__).parent / "peers" / "liggghts"))
 from params import SKIN  # noqa: E402  (the peer's neighbor skin, m)
 
 from dembench.io.meta import metadata  # noqa: E402
-from dembench.io.store import append_rows, atomic_write_text  # noqa: E402
+from dembench.io.atomic import atomic_write_text  # noqa: E402
+from dembench.io.store import append_rows  # noqa: E402
 from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
 

@@ -19,7 +19,7 @@ import pandas as pd
 
 from dembench.bench.reliability import counts, try_all
 from dembench.io.meta import metadata
-from dembench.io.store import atomic_write_text
+from dembench.io.atomic import atomic_write_text
 
 
 def main(argv=None) -> int:

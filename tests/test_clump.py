@@ -151,7 +151,7 @@ def test_clump_scenes_that_cannot_run_are_refused_in_one_line(particles, message
 
 def test_a_clump_snapshot_renders_its_member_spheres_and_counts_bodies_in_contact(tmp_path):
     from dembench.io.hdf5 import write_particles
-    from dembench.render import contact_counts, render, surface_quads
+    from dembench.report.render import contact_counts, render, surface_quads
 
     data = {"dt": 1e-9, "gravity": [0, 0, 0],
             "particle": [{"axes": AXES, "members": 4, "position": [0, 0, 0]},

@@ -8,7 +8,7 @@ import pandas as pd
 from click.testing import CliRunner
 
 from dembench.cli import main
-from dembench.figures import FIGURES
+from dembench.report.figures import FIGURES
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 
@@ -61,7 +61,7 @@ def test_a_missing_table_skips_its_figures_and_says_so(tmp_path):
 
 
 def test_render_colours_by_contacts_or_speed_and_refuses_other_fields(tmp_path):
-    from dembench.render import contact_counts, render
+    from dembench.report.render import contact_counts, render
     from dembench.io.hdf5 import read_particles
 
     src = _fixture(tmp_path)

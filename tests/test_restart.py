@@ -144,7 +144,7 @@ def test_a_snapshot_series_gets_an_xdmf_index_whose_every_dataset_exists_with_it
         tensor = [a for a in g.findall("Attribute") if a.get("AttributeType") == "Tensor"]
         assert len(tensor) == 1 and tensor[0].find("DataItem").get("Dimensions").endswith(" 9")
     assert {"v", "w", "q", "axes", "kind", "id", "contacts", "orientation_tensor"} <= names
-    from dembench.render import render
+    from dembench.report.render import render
 
     assert Path(render(out, tmp_path / "run.png")).stat().st_size > 1000        # dembench render reads them
 

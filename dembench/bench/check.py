@@ -29,9 +29,11 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from .. import paths
+
 import numpy as np
 
-BASELINE = Path("results/baseline/ratios.toml")
+BASELINE = paths.baseline()
 TOLERANCE = 0.35
 RETRIES = 3
 QUIET_CORES = 0.3        # cores busy with other work below which the machine counts as quiet
@@ -203,7 +205,7 @@ def load_bands(path=BASELINE) -> dict:
 
 def write_bands(values: dict, path=BASELINE, quick: bool = True):
     from ..io.meta import machine, metadata
-    from ..io.store import atomic_write_text
+    from ..io.atomic import atomic_write_text
 
     meta = {**metadata(), **machine()}
     lines = ["# Bands of `dembench check` (regenerate: dembench check --update" + (" --quick" if quick else "") + ").",

@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import paper
+from .. import paper, paths
 from ..config import SceneError, _Table, load_toml
 
 RESOLVER_ALIASES = ("paper", "fast")
@@ -139,7 +139,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         raise SceneError("cg and n: give one (cg: particles per rank, weak scaling; n: the bed, strong scaling)")
     t = _Table(data, "")
     spec_name = str(t.raw("name", name))
-    out = t.raw("out", f"results/{spec_name}.csv")
+    out = t.raw("out", str(paths.study_csv(spec_name)))
     if not isinstance(out, str) or not out.endswith(".csv"):
         raise SceneError(f"out = {out!r}: must be a path ending in .csv")
     steps = t.raw("steps", "auto")

@@ -9,7 +9,7 @@ import pandas as pd
 
 from .atomic import atomic_write_text, locked
 
-__all__ = ["ResultsError", "append_rows", "atomic_write_text", "read_rows", "read_sweep_rows", "update_rows"]
+__all__ = ["ResultsError", "append_rows", "ok_rows", "read_rows", "read_sweep_rows", "update_rows"]
 
 # what a file must hold to be read as sweep rows (a table or the model is built from them)
 SWEEP_COLUMNS = ("shape", "search", "resolver", "cg", "t_step")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import h5py
 
-from .store import atomic_write_text
+from .atomic import atomic_write_text
 
 ATTRIBUTES = (("v", "Vector"), ("w", "Vector"), ("q", "Matrix"), ("axes", "Matrix"), ("kind", "Scalar"),
               ("id", "Scalar"), ("contacts", "Scalar"), ("orientation_tensor", "Tensor"))

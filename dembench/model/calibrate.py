@@ -15,6 +15,8 @@ import time
 
 import numpy as np
 
+from ..paths import comm_csv
+
 SIZES = [1, 8, 64, 512, 4096, 32768, 131072]          # float64 per message
 REPEATS = 200
 
@@ -80,7 +82,7 @@ def main():
     from ..io.store import append_rows
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="results/comm.csv")
+    ap.add_argument("--out", default=str(comm_csv()))
     a = ap.parse_args()
     comm = MPI.COMM_WORLD
     if comm.Get_size() != 2:

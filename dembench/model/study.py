@@ -8,7 +8,8 @@ import pandas as pd
 
 from ..config import load_toml
 from ..io.meta import metadata
-from ..io.store import ResultsError, atomic_write_text, ok_rows, read_rows, read_sweep_rows
+from ..io.atomic import atomic_write_text
+from ..io.store import ResultsError, ok_rows, read_rows, read_sweep_rows
 from .comm import CommModel
 from .compute import ComputeTable
 from .predict import measured_jitter

@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import __version__
 from ..io.cache import cache_root
-from ..io.store import atomic_write_text
+from ..io.atomic import atomic_write_text
 from .base import SearchStrategy, checked
 
 CANDIDATES = ("brute", "cells", "tree")

@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import paper
-from .io.atomic import atomic_write_bytes
-from .io.store import ok_rows
+from .. import paper
+from ..io.atomic import atomic_write_bytes
+from ..io.store import ok_rows
 
 SHAPES = paper.SHAPES
 COLOR = {"sphere": "#1f77b4", "ellipsoid": "#d62728", "poly-ellipsoid": "#2ca02c"}
@@ -185,7 +185,7 @@ def fig10_resolution_time(rows: pd.DataFrame):
 
 # ---- parallel: Figs. 11-18 ------------------------------------------------------------------------------
 def _parallel(rows: pd.DataFrame) -> pd.DataFrame:
-    from .bench.scaling import with_scaling
+    from ..bench.scaling import with_scaling
 
     return with_scaling(ok_rows(rows))
 
@@ -745,7 +745,7 @@ def _drawn(name, draw, tables, files):
     """(out name, PNG bytes) of one figure; rows it cannot be drawn from raise ResultsError naming the files."""
     import matplotlib.pyplot as plt
 
-    from .io.store import ResultsError
+    from ..io.store import ResultsError
 
     try:
         fig = draw(*tables)
@@ -766,7 +766,7 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io.store import read_rows
+    from ..io.store import read_rows
     from .render import render
 
     src, out = Path(src), Path(out)
@@ -811,7 +811,7 @@ def render_sweep(csv: Path, out: Path, log=None) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io.store import ResultsError, read_sweep_rows
+    from ..io.store import ResultsError, read_sweep_rows
 
     rows = read_sweep_rows(csv)
     rows = rows[rows["status"] == "ok"]

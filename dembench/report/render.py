@@ -28,10 +28,10 @@ def unit_mesh(nu: int = 12, nv: int = 7) -> np.ndarray:
 def surface_quads(particles, nu: int = 12, nv: int = 7):
     """World-frame quads (q, 4, 3) in m of every body's surface, and the body (q,) each belongs to; a
     clump is drawn as its member spheres (its template from its axes and members, shapes/clump.py)."""
-    from .particles import CLUMP, clump_ratios
-    from .quaternion import matrices
-    from .shapes import body_frames, shape_frames
-    from .shapes.clump import clump_template
+    from ..particles import CLUMP, clump_ratios
+    from ..quaternion import matrices
+    from ..shapes import body_frames, shape_frames
+    from ..shapes.clump import clump_template
 
     p = particles
     R = body_frames(p.q, p.axes)[0]
@@ -61,9 +61,9 @@ def surface_quads(particles, nu: int = 12, nv: int = 7):
 
 def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
     """Particle-particle contacts of each body (n,), resolved at the snapshot's positions."""
-    from .config import scene_from_dict
-    from .shapes.contacts import bodies_in_contact
-    from .simulation import Simulation
+    from ..config import scene_from_dict
+    from ..shapes.contacts import bodies_in_contact
+    from ..simulation import Simulation
 
     data = {"dt": 1e-9, "steps": 0, "allow_unstable": True,     # the placeholder body is never built:
             "particle": [{"axes": [1e-3], "position": [0.0, 0.0, 0.0]}]}  # the snapshot's bodies are given
@@ -84,9 +84,9 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     from .figures import RC, png_bytes
-    from .io.atomic import atomic_write_bytes
-    from .io.hdf5 import read_particles
-    from .particles import KIND_NAMES
+    from ..io.atomic import atomic_write_bytes
+    from ..io.hdf5 import read_particles
+    from ..particles import KIND_NAMES
 
     if color_by not in COLOR_BY:
         raise ValueError(f"color_by = {color_by!r}: allowed: {', '.join(COLOR_BY)}")

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from . import paper
-from .io.store import ok_rows
+from .. import paper
+from ..io.store import ok_rows
 
 TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, parallel overhead %)",
           7: "Table 7: weak scaling at fixed CG (ms per step, efficiency, overhead %, throughput per rank)",
@@ -145,7 +145,7 @@ def _footer(rows: pd.DataFrame, extra: str = "") -> str:
 
 def scaling_table(k: int, rows: pd.DataFrame) -> str:
     """Table 6 (strong scaling, the `scaling = strong` rows) or 7 (weak) as Markdown."""
-    from .bench.scaling import size_column, with_scaling
+    from ..bench.scaling import size_column, with_scaling
 
     mode = "strong" if k == 6 else "weak"
     rows = ok_rows(rows)
