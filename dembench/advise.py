@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .io.store import ok_rows
 from .notices import ellipsoid_spread
 from .particles import CLUMP, ELLIPSOID, POLY_ELLIPSOID, SPHERE, Particles
 
@@ -209,7 +210,7 @@ def choose_time_step(g: dict, resolver: str, tables: dict, tol: Tolerance) -> Ch
         return Choice(0.2, "no time-step table: the usual 0.2")
     shape = "disk 1:1:0.2" if g["flat"] else "ellipsoid 1:0.8:0.6"
     probe = resolver if resolver in set(ts["resolver"]) else "support"
-    d = ts[(ts["shape"] == shape) & (ts["resolver"] == probe) & (ts["status"] == "ok")]
+    d = ok_rows(ts[(ts["shape"] == shape) & (ts["resolver"] == probe)])
     d = d[d["relative_energy_change"].abs() <= tol.energy]
     if d.empty:
         return Choice(0.03, f"no measured step keeps the energy within {tol.energy:g} ({shape} gas): the smallest measured")
@@ -231,7 +232,7 @@ def choose_search(shape: str, resolver: str, n: int, tables: dict) -> tuple[Choi
     serial = tables.get("paper_serial.csv")
     if serial is None:
         return Choice("cells", "no timing table: the default"), math.nan
-    d = serial[(serial["status"] == "ok") & (serial["shape"] == shape)]
+    d = ok_rows(serial[serial["shape"] == shape])
     if resolver in set(d["resolver"]):
         d = d[d["resolver"] == resolver]
     if d.empty:

@@ -315,7 +315,9 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
         except KeyboardInterrupt:
             _err(f"interrupted; the finished rows are in {spec.out}: rerun the same command to finish", 130)
     if len(rows):
-        ok = rows[rows["status"] == "ok"]
+        from .io.store import ok_rows
+
+        ok = ok_rows(rows)
         if len(ok):
             click.echo(summarize(ok).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         failed = rows[rows["status"] == "failed"]

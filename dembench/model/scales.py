@@ -16,6 +16,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from ..io.store import ok_rows
 from ..parallel.decomposition import halo_width
 from .comm import CommModel
 from .compute import ComputeTable
@@ -63,7 +64,7 @@ def scale_rows(table: ComputeTable, comm: CommModel, shape: str, resolver: str, 
 def crossovers(model: pd.DataFrame) -> pd.DataFrame:
     """Per (shape, resolver, n): the fewest ranks at which brute's predicted step is below cells' (nan:
     never in the range), and its particles per rank."""
-    ok = model[model["status"] == "ok"]
+    ok = ok_rows(model)
     out = []
     for (shape, resolver, n), d in ok.groupby(["shape", "resolver", "n"]):
         b = d[d["search"] == "brute"].set_index("ranks")["t_step"]
@@ -79,7 +80,7 @@ def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame
     """The model beside every measured multi-rank point (median over repeats), each decomposed for real."""
     from ..bench.beds import settled_bed
 
-    d = measured[(measured["ranks"] > 1) & (measured["status"] == "ok")]
+    d = ok_rows(measured[measured["ranks"] > 1])
     agg = d.groupby(["experiment", "shape", "search", "resolver", "n", "ranks"]).agg(
         t_measured=("t_step", "median"), halo_measured=("halo_mean", "median"),
         comm_measured=("t_comm", "median")).reset_index()

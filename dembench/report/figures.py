@@ -206,7 +206,7 @@ def _model(model: pd.DataFrame | None, shape: str, resolver: str, search: str, c
     if n is not None and "n" in m.columns:
         m = m[m["n"] == n]
     if "status" in m.columns:
-        m = m[m["status"] == "ok"]
+        m = ok_rows(m)
     return None if m.empty or column not in m.columns else (m["ranks"].to_numpy(), m[column].to_numpy())
 
 
@@ -214,7 +214,7 @@ def _model_ranks(model: pd.DataFrame | None, n: int) -> set:
     """The rank counts the model predicts at n particles (for the axes' ticks)."""
     if model is None or model.empty or "n" not in model.columns:
         return set()
-    return set(model[(model["n"] == n) & (model.get("status", "ok") == "ok")]["ranks"].astype(int))
+    return set(ok_rows(model[model["n"] == n])["ranks"].astype(int))
 
 
 def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
@@ -473,7 +473,7 @@ def timestep_accuracy(rows: pd.DataFrame):
     top = 1.0
     for (shape, resolver), d in rows.groupby(["shape", "resolver"], sort=True):
         d = d.sort_values("dt_fraction")
-        ok = d[d["status"] == "ok"]
+        ok = ok_rows(d)
         bad = d[d["status"] != "ok"]
         ls, marker = styles.get(resolver, (":", "^"))
         color = colors.get(shape, "0.3")
@@ -814,7 +814,7 @@ def render_sweep(csv: Path, out: Path, log=None) -> list[Path]:
     from ..io.store import ResultsError, read_sweep_rows
 
     rows = read_sweep_rows(csv)
-    rows = rows[rows["status"] == "ok"]
+    rows = ok_rows(rows)
     drawn, notes = [], []
     with plt.rc_context(RC):
         for name, inputs, draw in FIGURES:

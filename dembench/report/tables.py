@@ -229,7 +229,7 @@ def model_table6(model: pd.DataFrame, shape: str = "ellipsoid", resolver: str = 
     count, predicted ms per step of brute and cells, speedup and efficiency relative to one node (as the
     paper gives them), the model's overhead % and brute / cells; beside the paper's brute / cells."""
     m = model[(model["shape"] == shape) & (model["resolver"] == resolver) & (model["n"] == n)]
-    m = m[(m["status"] == "ok") & (m["nodes"] >= 1)]
+    m = ok_rows(m[m["nodes"] >= 1])
     if m.empty:
         raise ValueError(f"model.csv: no valid rows for {shape} ({resolver}), n = {n:,}: run `dembench model`")
     t = m.pivot_table(index="nodes", columns="search", values=["t_step", "overhead_pct", "cg", "ranks"])
