@@ -10,11 +10,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import paper
-from .particles import MAX_MEMBERS
+from .particles import KIND_NAMES, MAX_MEMBERS
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-SHAPES = paper.SHAPES + ("clump",)  # shapes the engine can run
+SHAPES = tuple(KIND_NAMES.values())  # shapes the engine can run
 
 
 class SceneError(ValueError):

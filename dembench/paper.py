@@ -5,8 +5,10 @@ bed); Table 6 on up to 1,024 16-core nodes. `table(k)` returns Table k as a tidy
 """
 from __future__ import annotations
 
+from .particles import ELLIPSOID, KIND_NAMES, POLY_ELLIPSOID, SPHERE
+
 CG = (50, 150, 500, 2000, 5000)
-SHAPES = ("sphere", "ellipsoid", "poly-ellipsoid")      # the study's shapes, in the paper's order
+SHAPES = tuple(KIND_NAMES[k] for k in (SPHERE, ELLIPSOID, POLY_ELLIPSOID))   # the study's, in the paper's order
 # the resolver of each shape's paper-style rows: the paper's own (analytic, yan2010); for poly-ellipsoids,
 # whose paper method is not built, `support`
 PAPER_RESOLVER = {"sphere": "analytic", "ellipsoid": "yan2010", "poly-ellipsoid": "support"}
