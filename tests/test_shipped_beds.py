@@ -127,3 +127,16 @@ def test_a_job_names_the_beds_it_must_deposit_first(tmp_path):
     beds.write_particles(tmp_path / "beds" / "sphere-n7-seed1-p1.h5", _bodies([1e-3]), {"scene": SCENE, "info": {}})
     first = beds.to_deposit([("sphere", shipped["n"], 1), ("sphere", 7, 1), ("ellipsoid", 333, 1)], tmp_path / "beds")
     assert len(first) == 1 and first[0].startswith("ellipsoid 333 (")
+
+
+@pytest.mark.long
+def test_dembench_beds_deposit_rebuilds_a_bed_and_compares_it_with_the_shipped_one(tmp_path, monkeypatch):
+    monkeypatch.setenv("DEMBENCH_CACHE", str(tmp_path))
+    res = CliRunner().invoke(main, ["beds", "deposit", "--shape", "sphere", "--n", "40"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "beds" / "sphere-n40-seed1-p1.h5").exists()
+    lines = {ln.split()[0]: ln.split() for ln in res.output.splitlines() if ln.split()}
+    for k in shipped_beds.STATISTICS:
+        deposited, shipped = float(lines[k][1]), float(lines[k][2])
+        assert shipped == pytest.approx(SHIPPED["sphere-n40-seed1-p1.h5"]["statistics"][k], abs=1e-4)
+        assert deposited == pytest.approx(shipped, rel=0.2)       # another packing of the same protocol
