@@ -23,6 +23,7 @@ from dembench.bench.beds import settled_bed
 from dembench.config import scene_from_dict
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.simulation import InstabilityError, Simulation
 
@@ -73,7 +74,7 @@ def main():
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--shape", default="ellipsoid")
-    ap.add_argument("--out", default="results/bed_stability.csv")
+    ap.add_argument("--out", default=str(study_csv("bed_stability")))
     a = ap.parse_args()
     base_scene, base, _ = settled_bed(a.shape, a.n, log=print)
     total = len(OFFSETS) * len(RESOLVERS)

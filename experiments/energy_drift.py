@@ -12,6 +12,7 @@ import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.simulation import Simulation
 
@@ -39,7 +40,7 @@ def gas(resolver):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--out", default="results/energy_drift.csv")
+    ap.add_argument("--out", default=str(study_csv("energy_drift")))
     a = ap.parse_args()
     cases = list(itertools.product((("spinning pair collision", collision), ("elastic gas of 200", gas)),
                                    ("support", "yan2010")))

@@ -30,12 +30,13 @@ import time
 
 import numpy as np
 
+from dembench.bench.reference_contact import touching_pose
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.quaternion import to_matrix
 from dembench.shapes import contact
-from dembench.bench.reference_contact import touching_pose
 from dembench.simulation import InstabilityError, Simulation
 
 SHAPES = {"ellipsoid 1:0.8:0.6": (1.0, 0.8, 0.6), "disk 1:1:0.1": (1.0, 1.0, 0.1), "needle 1:0.1:0.1": (1.0, 0.1, 0.1)}
@@ -163,7 +164,7 @@ def impact_run(ratios, size, speed, kind, seed, resolver, paper) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=4)
-    ap.add_argument("--out", default="results/impact.csv")
+    ap.add_argument("--out", default=str(study_csv("impact")))
     a = ap.parse_args()
     cases = list(itertools.product(SHAPES.items(), SIZES, SPEEDS, [(k, s) for k in POSES for s in range(a.seeds)],
                                    VARIANTS))

@@ -23,6 +23,7 @@ from dembench.io.meta import metadata  # noqa: E402
 from dembench.io.store import append_rows  # noqa: E402
 from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
+from dembench.paths import study_csv
 
 PEERS = Path(__file__).parent / "peers" / "liggghts"
 COLUMNS = ["code", "resolver", "n", "N", "dt", "repeat", "steps", "us_per_pstep", "candidate_pairs_per_particle",
@@ -51,7 +52,7 @@ def main():
     ap.add_argument("--dt", default="6e-6,1e-5")
     ap.add_argument("--resolvers", default="support,yan2010")
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--out", default="results/peer_ellipsoid.csv")
+    ap.add_argument("--out", default=str(study_csv("peer_ellipsoid")))
     a = ap.parse_args()
     folder = Path(tempfile.mkdtemp(prefix="peer_")) / "liggghts"
     shutil.copytree(PEERS, folder)

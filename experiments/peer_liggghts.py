@@ -36,6 +36,7 @@ from dembench.io.atomic import atomic_write_text  # noqa: E402
 from dembench.io.store import append_rows  # noqa: E402
 from dembench.progress import Progress  # noqa: E402
 from dembench.simulation import Simulation  # noqa: E402
+from dembench.paths import study_csv
 
 PEERS = Path(__file__).parent / "peers" / "liggghts"
 COLUMNS = ["code", "n", "N", "repeat", "steps", "us_per_pstep", "contacts_per_particle", "wall_contacts",
@@ -85,7 +86,7 @@ def main():
     ap.add_argument("--n", type=int, default=30)
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--search", default="cells,verlet")
-    ap.add_argument("--out", default="results/peer_liggghts.csv")
+    ap.add_argument("--out", default=str(study_csv("peer_liggghts")))
     a = ap.parse_args()
     searches = a.search.split(",")
     folder = Path(tempfile.mkdtemp(prefix="peer_")) / "liggghts"

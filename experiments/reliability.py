@@ -18,13 +18,14 @@ from pathlib import Path
 import pandas as pd
 
 from dembench.bench.reliability import counts, try_all
-from dembench.io.meta import metadata
 from dembench.io.atomic import atomic_write_text
+from dembench.io.meta import metadata
+from dembench.paths import study_csv
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="results/reliability.csv")
+    ap.add_argument("--out", default=str(study_csv("reliability")))
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--code", default=None, help="a checkout whose dembench the cases run (PYTHONPATH)")
     a = ap.parse_args(argv)

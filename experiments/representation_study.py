@@ -39,6 +39,7 @@ from dembench.config import scene_from_dict
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
 from dembench.particles import CLUMP
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.quaternion import matrices
 from dembench.shapes import contact
@@ -307,7 +308,7 @@ def heap_part(out, n=420, only=None):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--part", default="all", choices=("contacts", "bed", "heap", "all"))
-    ap.add_argument("--out", default="results/representation.csv")
+    ap.add_argument("--out", default=str(study_csv("representation")))
     ap.add_argument("--only", default=None, help="comma-separated representations (heap part)")
     a = ap.parse_args()
     if a.part in ("contacts", "all"):

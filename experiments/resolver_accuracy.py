@@ -23,11 +23,17 @@ import time
 
 import numpy as np
 
+from dembench.bench.reference_contact import (
+    poly_support_reference,
+    poly_touching_pose,
+    support_reference,
+    touching_pose,
+    yan_reference,
+)
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
-from dembench.bench.reference_contact import (poly_support_reference, poly_touching_pose, support_reference,
-                                               touching_pose, yan_reference)
 from dembench.shapes import contact
 
 SHAPES = {"1:0.8:0.6": (1e-3, 0.8e-3, 0.6e-3), "disk 1:1:0.1": (1e-3, 1e-3, 0.1e-3),
@@ -64,7 +70,7 @@ def _row(label, pair, seed, rel, depth_ref, normal_ref, got) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=4)
-    ap.add_argument("--out", default="results/resolver_accuracy.csv")
+    ap.add_argument("--out", default=str(study_csv("resolver_accuracy")))
     a = ap.parse_args()
     rows = []
     total = (len(PAIRS) + len(POLY_PAIRS)) * a.seeds * len(OVERLAPS)

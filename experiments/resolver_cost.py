@@ -15,6 +15,7 @@ from dataclasses import replace
 from dembench.bench.beds import settled_bed
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.search import STRATEGIES
 from dembench.shapes import RESOLVERS, ContactModel
@@ -58,7 +59,7 @@ def _poly_rows(n, variants):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cg", default="500,2000")
-    ap.add_argument("--out", default="results/resolver_cost.csv")
+    ap.add_argument("--out", default=str(study_csv("resolver_cost")))
     ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support resolver)")
     ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
     a = ap.parse_args()

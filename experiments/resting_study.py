@@ -28,6 +28,7 @@ import numpy as np
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.simulation import InstabilityError, Simulation
 
@@ -54,7 +55,7 @@ def scene(ratios, size, resolver, paper, offset=0.0):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="results/resting.csv")
+    ap.add_argument("--out", default=str(study_csv("resting")))
     a = ap.parse_args()
     cases = list(itertools.product(SHAPES.items(), SIZES, OFFSETS, VARIANTS))
     with Progress(len(cases), "resting study", unit="runs") as bar:

@@ -17,6 +17,7 @@ import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.search import STRATEGIES
 from dembench.search.verlet import VerletList
@@ -70,7 +71,7 @@ def main():
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--skins", default="0.05,0.1,0.2,0.4,0.8")
     ap.add_argument("--rules", default="displacement,every 5,every 20,every 100")
-    ap.add_argument("--out", default="results/skin.csv")
+    ap.add_argument("--out", default=str(study_csv("skin")))
     a = ap.parse_args()
     configs = [("cells", "-", 0.0)] + [("verlet", rule, float(f)) for rule in a.rules.split(",")
                                        for f in a.skins.split(",")]

@@ -15,6 +15,7 @@ import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
+from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.simulation import InstabilityError, Simulation
 
@@ -39,7 +40,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fractions", default="0.03,0.1,0.2,0.3,0.5,0.7,1.0,1.5,2.5,4")
     ap.add_argument("--resolvers", default="support,yan2010")
-    ap.add_argument("--out", default="results/timestep.csv")
+    ap.add_argument("--out", default=str(study_csv("timestep")))
     a = ap.parse_args()
     resolvers, fractions = a.resolvers.split(","), [float(f) for f in a.fractions.split(",")]
     total = len(SHAPES) * len(resolvers) * len(fractions)
