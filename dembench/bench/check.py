@@ -221,15 +221,15 @@ def write_bands(values: dict, path=BASELINE, quick: bool = True):
 
 
 def cores_busy(seconds: float = 1.0) -> float:
-    """Cores busy over the next `seconds` with work at normal priority (/proc/stat; niced work, which gives
-    way to the gate's, not counted), or the 1-minute load average where there is no /proc/stat."""
+    """Cores busy over the next `seconds` (/proc/stat, all processes: niced work too, which still slows the
+    two-rank ratio), or the 1-minute load average where there is no /proc/stat."""
     import os
     import time
 
     def sample():
         with open("/proc/stat") as fh:
             v = [int(x) for x in fh.readline().split()[1:]]
-        return sum(v), v[1] + v[3] + (v[4] if len(v) > 4 else 0)     # total; nice + idle + iowait (jiffies)
+        return sum(v), v[3] + (v[4] if len(v) > 4 else 0)     # total; idle + iowait (jiffies)
 
     try:
         t0, i0 = sample()
