@@ -5,8 +5,6 @@ log file, CI=true) only one line per stage, so logs stay short.
         bar.stage("depositing ...")          # always printed (stderr)
         bar.note("repeat 2: 31 us/step")     # on a terminal only, above the bar
         bar.update(done, "sphere cg=50")     # the bar and its label
-
-`track(items, label)` wraps an iterable in the same way (the studies under experiments/).
 """
 from __future__ import annotations
 
@@ -79,15 +77,3 @@ class Progress:
         if self.tty:
             self.bar.console.print(msg, highlight=False, markup=False)
 
-
-def track(items, label: str, total: int | None = None, unit: str = "cases"):
-    """Yield from items with a Progress bar; off a terminal, one line at the start and one at the end."""
-    total = len(items) if total is None and hasattr(items, "__len__") else total
-    with Progress(total, label, unit) as bar:
-        bar.stage(f"{label}: {total if total is not None else 'unknown number of'} {unit}")
-        done = 0
-        for item in items:
-            yield item
-            done += 1
-            bar.update(done)
-        bar.stage(f"{label}: {done} {unit} in {time.perf_counter() - bar.t0:.0f} s")

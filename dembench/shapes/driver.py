@@ -48,13 +48,6 @@ class ContactModel:
         self._scale = np.zeros(0)                # clumps: a clump's major semi-axis, a sphere's radius (m)
         self.fallbacks = self.dropped = 0        # of the last resolve()
 
-    def reserve(self, n: int, capacity: int):
-        """Room for n bodies' frames and `capacity` contacts in each buffer (after an MPI relayout)."""
-        if self.mode != SPHERES and self.frames.R.shape[0] != n:
-            self.frames = _frames(n)
-        self.contacts.reserve(capacity)
-        self.previous.reserve(capacity)
-
     def _check(self, p: Particles, pairs: np.ndarray):
         if pairs.dtype != np.int64 or pairs.ndim != 2 or pairs.shape[1] != 2:
             raise TypeError(f"pairs: {pairs.dtype} {pairs.shape}; expected int64 (m, 2)")
