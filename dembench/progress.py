@@ -5,6 +5,9 @@ log file, CI=true) only one line per stage, so logs stay short.
         bar.stage("depositing ...")          # always printed (stderr)
         bar.note("repeat 2: 31 us/step")     # on a terminal only, above the bar
         bar.update(done, "sphere cg=50")     # the bar and its label
+
+announce=True: the stage lines "<label>: <total> <unit>" at the start and "<label>: <done> <unit> in <s> s"
+at the end (the studies under experiments/).
 """
 from __future__ import annotations
 
@@ -24,9 +27,11 @@ _live = []      # the rich Progress on screen: a bar opened inside another becom
 class Progress:
     """A bar over `total` units (None: unknown, the bar shows steps and rate only)."""
 
-    def __init__(self, total: int | None, label: str, unit: str = "", echo=None, show: bool = True):
+    def __init__(self, total: int | None, label: str, unit: str = "", echo=None, show: bool = True,
+                 announce: bool = False):
         """show=False: nothing at all (an MPI rank other than 0)."""
-        self.label, self.total, self.unit, self.show = label, total, unit, show
+        self.label, self.total, self.unit, self.show, self.announce = label, total, unit, show, announce
+        self.done = 0
         self.tty = show and interactive()
         self.echo = echo or (lambda m: print(m, file=sys.stderr, flush=True))
         self.t0 = time.perf_counter()
@@ -48,9 +53,13 @@ class Progress:
             if not self.nested:
                 self.bar.__enter__()
                 _live.append(self.bar)
+        if self.announce:
+            self.stage(f"{self.label}: {self.total} {self.unit}")
         return self
 
     def __exit__(self, *exc):
+        if self.announce and exc[0] is None:
+            self.stage(f"{self.label}: {self.done} {self.unit} in {time.perf_counter() - self.t0:.0f} s")
         if self.tty:
             self.bar.remove_task(self.task)
             if not self.nested:
@@ -58,6 +67,7 @@ class Progress:
                 self.bar.__exit__(*exc)
 
     def update(self, done: int, label: str | None = None):
+        self.done = done
         if self.tty:
             elapsed = time.perf_counter() - self.t0
             rate = done / elapsed if elapsed > 0 and done else 0.0

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import time
 
 import numpy as np
 
@@ -78,8 +77,7 @@ def main():
     a = ap.parse_args()
     base_scene, base, _ = settled_bed(a.shape, a.n, log=print)
     total = len(OFFSETS) * len(RESOLVERS)
-    with Progress(total, "bed stability", unit="runs") as bar:
-        bar.stage(f"bed stability: {total} runs")
+    with Progress(total, "bed stability", unit="runs", announce=True) as bar:
         k = 0
         for offset in OFFSETS:
             scene, particles = moved(base_scene, base, offset)
@@ -94,7 +92,6 @@ def main():
                     f"-> {row['overlap_max']:.2e} m) {row['reason'][:80]}")
                 k += 1
                 bar.update(k)
-        bar.stage(f"bed stability: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

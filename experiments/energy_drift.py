@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
@@ -44,8 +43,7 @@ def main():
     a = ap.parse_args()
     cases = list(itertools.product((("spinning pair collision", collision), ("elastic gas of 200", gas)),
                                    ("support", "yan2010")))
-    with Progress(len(cases), "energy drift", unit="runs") as bar:
-        bar.stage(f"energy drift: {len(cases)} runs")
+    with Progress(len(cases), "energy drift", unit="runs", announce=True) as bar:
         for k, ((name, make), resolver) in enumerate(cases, 1):
             scene, steps = make(resolver)
             sim = Simulation.from_dict(scene)
@@ -60,7 +58,6 @@ def main():
             bar.note(f"{name}, {resolver}: relative energy change {change:+.3e} "
                      f"({row['contact_steps']} contact-steps)")
             bar.update(k)
-        bar.stage(f"energy drift: {len(cases)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import time
 
 import numpy as np
 
@@ -168,8 +167,7 @@ def main():
     a = ap.parse_args()
     cases = list(itertools.product(SHAPES.items(), SIZES, SPEEDS, [(k, s) for k in POSES for s in range(a.seeds)],
                                    VARIANTS))
-    with Progress(len(cases), "impact study", unit="runs") as bar:
-        bar.stage(f"impact study: {len(cases)} runs")
+    with Progress(len(cases), "impact study", unit="runs", announce=True) as bar:
         for k, ((shape, ratios), size, speed, (kind, seed), (label, resolver, paper)) in enumerate(cases, 1):
             row = impact_run(ratios, size, speed, kind, seed, resolver, paper)
             row.update(resolver=label, shape=shape, size=size, speed=speed, pose=kind, seed=seed)
@@ -181,7 +179,6 @@ def main():
                 f"{row['radius_held']:.2f} ({row['contact_steps']} steps in contact) {row['modes']} "
                 f"{row['reason'][:60]}")
             bar.update(k)
-        bar.stage(f"impact study: {len(cases)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

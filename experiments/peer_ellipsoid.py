@@ -58,8 +58,7 @@ def main():
     shutil.copytree(PEERS, folder)
     ns, dts, resolvers = [int(v) for v in a.n.split(",")], [float(v) for v in a.dt.split(",")], a.resolvers.split(",")
     total = len(ns) * a.reps * len(dts) * len(resolvers)
-    with Progress(total, "peer ellipsoid", unit="runs") as bar:
-        bar.stage(f"peer ellipsoid: {total} runs")
+    with Progress(total, "peer ellipsoid", unit="runs", announce=True) as bar:
         k = 0
         for n in ns:
             subprocess.run([sys.executable, "gen_scene.py", str(n)], cwd=folder, check=True, stdout=subprocess.DEVNULL)
@@ -75,7 +74,6 @@ def main():
                                  f"{row['contacts_per_particle']:.3f} contacts per particle")
                         k += 1
                         bar.update(k)
-        bar.stage(f"peer ellipsoid: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

@@ -95,8 +95,8 @@ def main():
     txt = folder / "scenes" / f"scene_n{a.n}.txt"
     out = Path(a.out)
     total = len(searches) + a.reps * (len(searches) + 1)
-    with Progress(total, "peer liggghts", unit="runs") as bar:
-        bar.stage(f"peer liggghts: {total} runs ({len(searches)} profiled, then {a.reps} repeats)")
+    with Progress(total, "peer liggghts", unit="runs", announce=True) as bar:
+        bar.note(f"{len(searches)} profiled runs, then {a.reps} repeats")
         k = 0
         for code in searches:              # profiles first, in runs of their own: cProfile slows what it watches
             run_dembench(txt, a.n, code, profile=out.with_name(f"{out.stem}_{code}_profile.txt"))
@@ -115,7 +115,6 @@ def main():
                          f"{row['contacts_per_particle']:.3f} contacts/particle")
                 k += 1
                 bar.update(k)
-        bar.stage(f"peer liggghts: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

@@ -138,8 +138,8 @@ def contacts_part(out, overlap=1e-3):
         i, j = int(con.i[k]), int(con.j[k])
         cases.append((p.x[i], p.q[i], p.axes[i, 0::2], p.x[j], p.q[j], p.axes[j, 0::2], con.normal[k].copy(),
                       float(min(p.axes[i].min(), p.axes[j].min()))))
-    with Progress(len(REPRESENTATIONS), "representation contacts", unit="representations") as bar:
-        bar.stage(f"representation contacts: {len(REPRESENTATIONS)} representations on {len(cases)} contacts")
+    with Progress(len(REPRESENTATIONS), "representation contacts", unit="representations", announce=True) as bar:
+        bar.note(f"each on {len(cases)} contacts")
         for k, rep in enumerate(REPRESENTATIONS, 1):
             t = clump_template(RATIOS, int(rep.split("-")[1])) if rep.startswith("clump") else None
             fill = t.fill if t else (1.0 if rep == "ellipsoid" else R_EQ ** 3 / float(np.prod(ELLIPSOID_AXES)))
@@ -164,8 +164,6 @@ def contacts_part(out, overlap=1e-3):
                      f"median {row['force_error_median']:.3g} p90 {row['force_error_p90']:.3g}, torque error median "
                      f"{row['torque_error_median']:.3g} p90 {row['torque_error_p90']:.3g}")
             bar.update(k)
-        bar.stage(f"representation contacts: {len(REPRESENTATIONS)} representations in "
-                  f"{time.perf_counter() - bar.t0:.0f} s")
 
 
 # ---- bed ------------------------------------------------------------------------------------------
@@ -218,8 +216,7 @@ def coordination(sim) -> float:
 
 
 def bed_part(out, n=500):
-    with Progress(len(REPRESENTATIONS), "representation bed", unit="runs") as bar:
-        bar.stage(f"representation bed: {len(REPRESENTATIONS)} runs")
+    with Progress(len(REPRESENTATIONS), "representation bed", unit="runs", announce=True) as bar:
         for k, rep in enumerate(REPRESENTATIONS, 1):
             t0 = time.perf_counter()
             particles, steps = None, 0
@@ -241,7 +238,6 @@ def bed_part(out, n=500):
             bar.note(f"bed {rep}: packing {phi:.3f}, {density:.4g} grains/m^3, coordination {row['coordination']:.2f}, "
                      f"{1e6 * t_step:.2f} us per step per grain, {steps} steps, {time.perf_counter() - t0:.0f} s")
             bar.update(k)
-        bar.stage(f"representation bed: {len(REPRESENTATIONS)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 # ---- heap -----------------------------------------------------------------------------------------
@@ -283,8 +279,7 @@ def angle_of_repose(sim) -> float:
 
 def heap_part(out, n=420, only=None):
     reps = only or REPRESENTATIONS
-    with Progress(len(reps), "representation heap", unit="runs") as bar:
-        bar.stage(f"representation heap: {len(reps)} runs")
+    with Progress(len(reps), "representation heap", unit="runs", announce=True) as bar:
         for k, rep in enumerate(reps, 1):
             t0 = time.perf_counter()
             sim = Simulation.from_dict(heap_scene(rep, n))
@@ -302,7 +297,6 @@ def heap_part(out, n=420, only=None):
             bar.note(f"heap {rep}: angle of repose {row['angle_of_repose']:.1f} deg, {steps} steps, "
                      f"{time.perf_counter() - t0:.0f} s")
             bar.update(k)
-        bar.stage(f"representation heap: {len(reps)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 def main():

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 
 import numpy as np
 
@@ -74,8 +73,7 @@ def main():
     a = ap.parse_args()
     rows = []
     total = (len(PAIRS) + len(POLY_PAIRS)) * a.seeds * len(OVERLAPS)
-    with Progress(total, "resolver accuracy", unit="poses") as bar:
-        bar.stage(f"resolver accuracy: {total} poses")
+    with Progress(total, "resolver accuracy", unit="poses", announce=True) as bar:
         k = 0
         for pair in PAIRS:
             ax1, ax2 = SHAPES[pair[0]], SHAPES[pair[1]]
@@ -106,7 +104,6 @@ def main():
                     k += 1
                     bar.update(k)
             bar.note(f"{pair[0]} | {pair[1]}: done")
-        bar.stage(f"resolver accuracy: {k} poses in {time.perf_counter() - bar.t0:.0f} s")
     meta = metadata()
     for r in rows:
         r.update(meta)

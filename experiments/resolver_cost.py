@@ -1,9 +1,9 @@
 """Contact resolution cost per candidate pair: spheres, and every ellipsoid resolver, on settled beds.
 
 usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants] [--out results/resolver_cost.csv]
-For each bed size: the sphere bed and the ellipsoid bed of that size (cached settled beds), candidate
-pairs from `cells`; each resolver is timed on the bed's pairs as the engine runs it (the bodies' frames, then the pairs), interleaved, process CPU time,
-min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
+For each bed size: the sphere bed and the ellipsoid bed of that size (shipped or cached settled beds),
+candidate pairs from `cells`; each resolver is timed on the bed's pairs as the engine runs it (the bodies'
+frames, then the pairs), process CPU time, min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
 normals, as in a run) and cold (no previous contacts). --poly adds the poly-ellipsoid bed of each size.
 """
 from __future__ import annotations
@@ -64,8 +64,7 @@ def main():
     ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
     a = ap.parse_args()
     sizes, ratios = [int(v) for v in a.cg.split(",")], []
-    with Progress(len(sizes), "resolver cost", unit="bed sizes") as bar:
-        bar.stage(f"resolver cost: {len(sizes)} bed sizes")
+    with Progress(len(sizes), "resolver cost", unit="bed sizes", announce=True) as bar:
         for k, n in enumerate(sizes, 1):
             rows = []
             _, sp, _ = settled_bed("sphere", n, 1)
@@ -104,7 +103,6 @@ def main():
             ratios.append(f"cg {n}: ellipsoid/sphere yan2010 {yan / sph:.0f}x, support {warm / sph:.0f}x; "
                           f"support speed-up over yan2010 {yan / warm:.1f}x warm, {yan / cold:.1f}x cold")
             bar.update(k)
-        bar.stage(f"resolver cost: {len(sizes)} bed sizes in {time.perf_counter() - bar.t0:.0f} s")
     for line in ratios:
         print(line)
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import time
 
 import numpy as np
 
@@ -58,8 +57,7 @@ def main():
     ap.add_argument("--out", default=str(study_csv("resting")))
     a = ap.parse_args()
     cases = list(itertools.product(SHAPES.items(), SIZES, OFFSETS, VARIANTS))
-    with Progress(len(cases), "resting study", unit="runs") as bar:
-        bar.stage(f"resting study: {len(cases)} runs")
+    with Progress(len(cases), "resting study", unit="runs", announce=True) as bar:
         for k, ((shape, ratios), size, offset, (label, resolver, paper)) in enumerate(cases, 1):
             row = resting_run(ratios, size, resolver, paper, offset)
             row.update(resolver=label, shape=shape, size=size, offset=offset)
@@ -68,7 +66,6 @@ def main():
                 f"{shape}, {size * 1e3:g} mm, {offset:g} m off, {label}: {row['outcome']} (overlap "
                 f"{row['overlap']:.2e} of c, thrown {row['thrown']:.1e} c, {row['steps']} steps) {row['reason'][:70]}")
             bar.update(k)
-        bar.stage(f"resting study: {len(cases)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 def resting_run(ratios, size, resolver, paper, offset):

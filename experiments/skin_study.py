@@ -13,7 +13,6 @@ no-list reference.
 from __future__ import annotations
 
 import argparse
-import time
 
 from dembench.io.meta import metadata
 from dembench.io.store import append_rows
@@ -75,8 +74,7 @@ def main():
     a = ap.parse_args()
     configs = [("cells", "-", 0.0)] + [("verlet", rule, float(f)) for rule in a.rules.split(",")
                                        for f in a.skins.split(",")]
-    with Progress(len(configs), "skin study", unit="runs") as bar:
-        bar.stage(f"skin study: {len(configs)} runs")
+    with Progress(len(configs), "skin study", unit="runs", announce=True) as bar:
         for k, (search, rule, frac) in enumerate(configs, 1):
             row = dict(run(a.n, a.steps, search, rule, frac), **metadata())
             append_rows(a.out, [row], COLUMNS)
@@ -85,7 +83,6 @@ def main():
                 f"{row['t_neighbor'] * 1e6:.1f} us, step {row['t_step'] * 1e6:.1f} us, {row['builds']} builds, "
                 f"missed {row['missed']} contact-steps on {row['missed_steps']} steps {row['reason'][:70]}")
             bar.update(k)
-        bar.stage(f"skin study: {len(configs)} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":

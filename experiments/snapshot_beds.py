@@ -4,7 +4,6 @@ and the README are drawn from them). Deposits a bed that is not cached yet (minu
     .venv/bin/python experiments/snapshot_beds.py [--n 500] [--out results/snapshots]
 """
 import argparse
-import time
 from pathlib import Path
 
 from dembench.bench.beds import SHAPE_AXES, settled_bed
@@ -18,15 +17,13 @@ def main():
     ap.add_argument("--out", default="results/snapshots")
     args = ap.parse_args()
     paths = []
-    with Progress(len(SHAPE_AXES), "snapshot beds", unit="beds") as bar:
-        bar.stage(f"snapshot beds: {len(SHAPE_AXES)} beds")
+    with Progress(len(SHAPE_AXES), "snapshot beds", unit="beds", announce=True) as bar:
         for k, shape in enumerate(SHAPE_AXES, 1):
             scene, particles, info = settled_bed(shape, args.n, seed=1, log=print)
             path = Path(args.out) / f"{shape}-bed-{args.n}.h5"
             write_particles(path, particles, {"scene": scene, "info": info})
             paths.append(path)
             bar.update(k)
-        bar.stage(f"snapshot beds: {len(SHAPE_AXES)} beds in {time.perf_counter() - bar.t0:.0f} s")
     for path in paths:
         print(path)
 

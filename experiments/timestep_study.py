@@ -44,8 +44,7 @@ def main():
     a = ap.parse_args()
     resolvers, fractions = a.resolvers.split(","), [float(f) for f in a.fractions.split(",")]
     total = len(SHAPES) * len(resolvers) * len(fractions)
-    with Progress(total, "timestep study", unit="runs") as bar:
-        bar.stage(f"timestep study: {total} runs")
+    with Progress(total, "timestep study", unit="runs", announce=True) as bar:
         k = 0
         for shape, axes in SHAPES.items():
             crit = Simulation.from_dict(gas(axes, "support")).critical.dt
@@ -75,7 +74,6 @@ def main():
                         f"simulated s {row['reason'][:80]}")
                     k += 1
                     bar.update(k)
-        bar.stage(f"timestep study: {k} runs in {time.perf_counter() - bar.t0:.0f} s")
 
 
 if __name__ == "__main__":
