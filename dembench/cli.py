@@ -601,8 +601,12 @@ def beds_list():
         click.echo(f"{b['shape']:15s} {b['n']:7d} {b['seed']:4d} {b['bytes'] / 1e6:6.2f} {st['packing_fraction']:8.4f} "
                    f"{st['coordination']:7.3f} {st['pairs_per_particle']:7.3f} {st['wall_contacts']:6d}  {made}")
     click.echo(f"{len(shipped)} shipped beds, {shipped_beds.sizes() / 1e6:.1f} MB in {shipped_beds.SHIPPED_DIR}")
-    cached = sorted(p.name for p in cache_dir().glob("*.h5") if p.name not in shipped)
+    files = sorted(p.name for p in cache_dir().glob("*.h5") if p.name not in shipped)
+    cached = [f for f in files if not f.endswith(".partial.h5")]
     click.echo(f"cached in {cache_dir()}, not shipped: {', '.join(cached) if cached else 'none'}")
+    partial = [f.removesuffix(".partial.h5") for f in files if f.endswith(".partial.h5")]
+    if partial:
+        click.echo(f"interrupted depositions (resumed when that bed is next needed): {', '.join(partial)}")
 
 
 @beds.command("verify")

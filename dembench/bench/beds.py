@@ -21,6 +21,8 @@ The paper times steps on a packed bed (≈ 3-4 contacts per particle). Protocol 
    TILED_UNBALANCED_BOUND: the seams' last relaxation from 0.05 to 0.01 takes ~10^5 steps, and is undone
    anyway each time a bed is loaded (the tangential springs are not stored, so every bed, tiled or not,
    starts a timing run near 0.5 and relaxes by micro-slips while it is timed).
+A deposition saves a checkpoint beside the bed's file (Checkpoint) at each stage's start and every
+CHECKPOINT_SECONDS: an interrupted one resumes there and ends bit-identical to one never interrupted.
 Beds are keyed by (shape, n, seed, protocol) and stored with their provenance (steps, time, coordination
 number, packing fraction, host, version).
 """
@@ -53,6 +55,7 @@ KE_BOUND = 1e-3
 UNBALANCED_BOUND = 0.01
 TILED_UNBALANCED_BOUND = 0.05
 MAX_STEPS = 400_000
+CHECKPOINT_SECONDS = 300.0
 TILE_MAX = 5000
 PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
                   "restitution": 0.5}
@@ -105,15 +108,17 @@ def unbalanced_force(sim: Simulation) -> float:
     return float(np.sqrt((sim.f ** 2).sum(axis=1)).mean() / fn.mean())
 
 
-def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANCED_BOUND) -> int:
+def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANCED_BOUND,
+            checkpoint=None) -> int:
     """Run until the mean kinetic energy per particle is below KE_BOUND m g r and the unbalanced force is
-    below `unbalanced_bound`; returns the steps taken. A bar with both measures on a terminal; one line when
-    the stage ends."""
+    below `unbalanced_bound`; returns the steps taken (counting those of a restored `sim`). After each chunk
+    `checkpoint(sim)` (when given) may save it. A bar with both measures on a terminal; one line when the
+    stage ends."""
     p = sim.particles
     g = float(np.linalg.norm(sim.g))
     bound = KE_BOUND * float(p.mass.mean()) * g * float(p.r_bound.mean()) * p.n
     chunk = 500
-    steps = 0
+    steps = sim.step_count
     with Progress(None, label, unit="steps", echo=log) as bar:
         while steps < MAX_STEPS:
             sim.run(chunk)
@@ -124,7 +129,82 @@ def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANC
             if ke < bound and unbalanced < unbalanced_bound and steps >= 2 * chunk:
                 bar.stage(f"  {label}: settled in {steps:,} steps, {time.perf_counter() - bar.t0:.0f} s")
                 return steps
+            if checkpoint is not None:
+                checkpoint(sim)
     raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
+
+
+class Checkpoint:
+    """A deposition's progress, saved to <bed>.partial.h5 (a snapshot, io/snapshot.py: particles, forces,
+    contact history) at each stage's start and every CHECKPOINT_SECONDS, so an interrupted deposition
+    resumes where it was and ends with the bits it would have had. A checkpoint is resumed only by the
+    same commit (another one may step differently) for the same bed; otherwise it is started over."""
+
+    def __init__(self, bed: Path, key: dict, log):
+        self.path = bed.with_name(bed.stem + ".partial.h5")
+        self.key, self.log = dict(key, git=metadata()["git"]), log
+        self.t_last = time.perf_counter()
+        self.t_start, self.seconds_before = self.t_last, 0.0
+        self.stage, self.steps = 0, []
+
+    def resume(self):
+        """(stage, its Particles, state) of a checkpoint this deposition can continue, else None (and an
+        unusable one is deleted, saying why). Sets the stage steps and the seconds already spent."""
+        from ..io.hdf5 import SnapshotError
+        from ..io.snapshot import read_snapshot
+
+        if not self.path.exists():
+            return None
+        try:
+            particles, state, attrs = read_snapshot(self.path)
+            done = attrs["deposition"]
+        except (SnapshotError, OSError, KeyError) as exc:
+            self.log(f"  checkpoint {self.path} unreadable ({exc}): starting over")
+            self.path.unlink()
+            return None
+        if done["key"] != self.key:
+            self.log(f"  checkpoint {self.path} is of {done['key']}, not {self.key}: starting over")
+            self.path.unlink()
+            return None
+        self.stage, self.steps, self.seconds_before = done["stage"], list(done["steps"]), done["seconds"]
+        self.log(f"  resuming from {self.path}: stage {self.stage + 1} of the deposition, step "
+                 f"{int(state['step']):,} ({self.seconds_before / 60:.1f} min of work kept)")
+        return self.stage, particles, state
+
+    def seconds(self) -> float:
+        return self.seconds_before + time.perf_counter() - self.t_start
+
+    def save(self, sim: Simulation, stage: int, steps: list[int]):
+        from ..io.snapshot import write_snapshot
+
+        self.stage, self.steps = stage, list(steps)
+        write_snapshot(self.path, sim, {"deposition": {"key": self.key, "stage": stage, "steps": self.steps,
+                                                        "seconds": self.seconds()}})
+        self.t_last = time.perf_counter()
+
+    def __call__(self, sim: Simulation):
+        if time.perf_counter() - self.t_last >= CHECKPOINT_SECONDS:
+            self.save(sim, self.stage, self.steps)
+
+
+def _run_stages(stages, start, checkpoint: Checkpoint | None, log) -> tuple[Simulation, list[int], float]:
+    """Settle through `stages` ((scene dict, label, unbalanced bound) each); the first stage's simulation is
+    start(scene dict), each next one continues from the last one's particles; from a checkpoint when there
+    is one to resume. Returns the last simulation, the steps of each stage and the seconds spent in all."""
+    t0 = time.perf_counter()
+    resumed = checkpoint.resume() if checkpoint is not None else None
+    first, steps = (resumed[0], checkpoint.steps) if resumed else (0, [])
+    sim = None
+    for k in range(first, len(stages)):
+        scene, label, bound = stages[k]
+        if resumed and k == first:
+            sim = Simulation(scene_from_dict(scene), resumed[1]).restore(resumed[2])
+        else:
+            sim = start(scene) if sim is None else Simulation(scene_from_dict(scene), sim.particles)
+            if checkpoint is not None:
+                checkpoint.save(sim, k, steps)
+        steps.append(_settle(sim, log, label, bound, checkpoint))
+    return sim, steps, checkpoint.seconds() if checkpoint is not None else time.perf_counter() - t0
 
 
 def bed_statistics(sim: Simulation) -> dict:
@@ -157,20 +237,18 @@ def bed_statistics(sim: Simulation) -> dict:
             "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}
 
 
-def deposit(shape: str, n: int, seed: int, log=None) -> tuple[dict, Particles, dict]:
-    """Build a settled bed from scratch (the protocol of this module's docstring)."""
-    t0 = time.perf_counter()
-    particles, steps, sim = None, [], None
-    for softening, damping in STAGES:
-        scene = bed_scene(shape, n, seed, softening=softening, local_damping=damping)
-        sim = (Simulation.from_dict(scene) if particles is None
-               else Simulation(scene_from_dict(scene), particles))
-        steps.append(_settle(sim, log, f"E/{softening:g}, local damping {damping:g}"))
-        particles = sim.particles
+def deposit(shape: str, n: int, seed: int, log=None, bed: Path | None = None) -> tuple[dict, Particles, dict]:
+    """Build a settled bed from scratch (the protocol of this module's docstring); with `bed` (the file it
+    will be cached in), checkpointed beside it and resumed from there."""
+    stages = [(bed_scene(shape, n, seed, softening=softening, local_damping=damping),
+               f"E/{softening:g}, local damping {damping:g}", UNBALANCED_BOUND) for softening, damping in STAGES]
+    checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL}, log or (lambda m: None))
+                  if bed is not None else None)
+    sim, steps, seconds = _run_stages(stages, Simulation.from_dict, checkpoint, log)
     info = {"shape": shape, "n": n, "seed": seed, "protocol": BED_PROTOCOL, "stages": STAGES,
-            "stage_steps": steps, "dt": scene["dt"], "build_seconds": time.perf_counter() - t0,
+            "stage_steps": steps, "dt": stages[-1][0]["dt"], "build_seconds": seconds,
             **bed_statistics(sim), **metadata()}
-    return scene, sim.gather(), info
+    return stages[-1][0], sim.gather(), info
 
 
 def mirrored(p: Particles, axis: int, density: float) -> Particles:
@@ -185,10 +263,10 @@ def mirrored(p: Particles, axis: int, density: float) -> Particles:
     return Particles.build(p.id, axes, p.x * P, density, v=p.v * P, w=-(p.w * P), q=q)
 
 
-def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None,
-          shipped: bool = True) -> tuple[dict, Particles, dict]:
-    """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3)."""
-    t0 = time.perf_counter()
+def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, shipped: bool = True,
+          bed: Path | None = None) -> tuple[dict, Particles, dict]:
+    """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3); with
+    `bed`, its settling checkpointed beside that file (deposit())."""
     k = math.ceil(math.sqrt(n / TILE_MAX))
     base = math.ceil(n / (k * k))
     scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache, shipped=shipped)
@@ -212,15 +290,16 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None,
     particles.id = np.arange(n, dtype=np.int64)
     scene = dict(scene, box={"lo": lo.tolist(), "hi": (lo + width * np.array([k, k, 1.0])).tolist()},
                  generate=dict(scene["generate"], count=n))
-    steps = []
-    for softening, damping in STAGES[-2:]:
-        sim = Simulation(scene_from_dict(dict(scene, local_damping=damping)), particles)
-        steps.append(_settle(sim, log, f"{k}x{k} tiles of {base}, local damping {damping:g}", TILED_UNBALANCED_BOUND))
-        particles = sim.particles
+    stages = [(dict(scene, local_damping=damping), f"{k}x{k} tiles of {base}, local damping {damping:g}",
+               TILED_UNBALANCED_BOUND) for _, damping in STAGES[-2:]]
+    checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL, "tiles": [k, base]},
+                             log or (lambda m: None)) if bed is not None else None)
+    sim, steps, seconds = _run_stages(stages, lambda sc: Simulation(scene_from_dict(sc), particles), checkpoint, log)
     info = {"shape": shape, "n": n, "seed": seed, "protocol": BED_PROTOCOL, "tiles": [k, k], "tile_n": base,
             "unbalanced_bound": TILED_UNBALANCED_BOUND,
             "stages": STAGES[-2:], "stage_steps": steps, "dt": scene["dt"],
-            "build_seconds": time.perf_counter() - t0, **bed_statistics(sim), **metadata()}
+            "build_seconds": seconds,
+            **bed_statistics(sim), **metadata()}
     return scene, sim.gather(), info
 
 
@@ -292,7 +371,8 @@ def _deposit_into(path: Path, shape: str, n: int, seed: int, log, why: str, cach
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))     # a deposition is never silent
     log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}{why}; "
         f"{deposit_estimate(shape, n, path.parent, shipped)}")
-    scene, particles, info = (deposit(shape, n, seed, log) if n <= TILE_MAX
-                              else tiled(shape, n, seed, log, cache, shipped))
+    scene, particles, info = (deposit(shape, n, seed, log, bed=path) if n <= TILE_MAX
+                              else tiled(shape, n, seed, log, cache, shipped, bed=path))
     write_particles(path, particles, {"scene": scene, "info": info})
+    path.with_name(path.stem + ".partial.h5").unlink(missing_ok=True)
     return scene, particles, info
