@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: results reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -48,6 +48,11 @@ parallel:
 # Every figure (the paper's, redrawn, and ours) from the committed CSVs under results/; no simulation runs.
 figures:
 	$(VENV)/bin/dembench figures --from results --out results/figures
+
+# results/RESULTS.md rendered from results/RESULTS.in.md and the CSVs: every number of its text computed
+# (dembench/report/results_text.py); the test suite fails when the committed file is not what they give.
+results:
+	$(PY) -m dembench.report.results_text
 
 # The paper's study reproduced from the shipped beds (no deposition): the serial, strong- and weak-scaling
 # sweeps, Tables 1-7 and their figures, into REPRO (default reproduced/; the committed results/ are left as

@@ -100,3 +100,10 @@ def table(k: int):
                 "efficiency_cells"]
         return pd.DataFrame([{"nodes": n, "ranks": 16 * n, **dict(zip(cols, v))} for n, v in TABLE6.items()])
     raise ValueError(f"table = {k}: allowed: 1, 2, 3, 4, 5, 6")
+
+
+# The paper's own code (ParaEllip3d, serial O(n^2) path) run on the project's machine, one core, on packed beds
+# of its reference deposition input (../shared/PAPER.md): wall s per step by N, and the beds' bounding-sphere
+# candidate pairs per particle
+PAPER_CODE_HERE = {150: 3.72e-3, 500: 1.39e-2, 2000: 7.17e-2, 5000: 2.35e-1}
+PAPER_CODE_PAIRS_PER_PARTICLE = (3.0, 3.7)

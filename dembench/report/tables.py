@@ -39,7 +39,9 @@ def medians(rows: pd.DataFrame) -> pd.DataFrame:
     if "ranks" in rows.columns:
         rows = rows[rows["ranks"] == 1]
     g = rows.groupby(["shape", "resolver", "search", "cg"])
-    med = g[["t_step", "t_neighbor", "t_resolution", "nsf", "pairs", "contacts"]].median()
+    cols = [c for c in ("t_step", "t_neighbor", "t_resolution", "t_force", "nsf", "pairs", "contacts", "n")
+            if c in rows.columns]
+    med = g[cols].median()
     med["spread"] = g["t_step"].agg(lambda s: (s.max() - s.min()) / s.median() if len(s) > 1 else 0.0)
     med["repeats"] = g.size()
     return med.reset_index()
