@@ -167,7 +167,8 @@ def choose_resolver(rep: str, g: dict, tables: dict, tol: Tolerance, scale: floa
     if rep == "sphere" or (rep == "as given" and g["kinds"] <= {SPHERE, CLUMP}):
         return Choice("analytic", "spheres (and clumps of spheres) resolve in closed form")
     if POLY_ELLIPSOID in g["kinds"]:
-        return Choice("support", "the one resolver for poly-ellipsoids")
+        return Choice("support", "poly-ellipsoids: the common-normal resolver (yan2010's octant pairs are the "
+                      "paper's method, kept for comparison)")
     acc, cost = tables.get("resolver_accuracy.csv"), tables.get("resolver_cost.csv")
     if acc is None or cost is None:
         return Choice("support", "no accuracy or cost table: the default")

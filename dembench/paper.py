@@ -9,9 +9,9 @@ from .particles import ELLIPSOID, KIND_NAMES, POLY_ELLIPSOID, SPHERE
 
 CG = (50, 150, 500, 2000, 5000)
 SHAPES = tuple(KIND_NAMES[k] for k in (SPHERE, ELLIPSOID, POLY_ELLIPSOID))   # the study's, in the paper's order
-# the resolver of each shape's paper-style rows: the paper's own (analytic, yan2010); for poly-ellipsoids,
-# whose paper method is not built, `support`
-PAPER_RESOLVER = {"sphere": "analytic", "ellipsoid": "yan2010", "poly-ellipsoid": "support"}
+# the resolver of each shape's paper-style rows: the paper's own (analytic; yan2010, whose poly-ellipsoid
+# form is the paper code's octant pairs, shapes/octant_pairs.py)
+PAPER_RESOLVER = {"sphere": "analytic", "ellipsoid": "yan2010", "poly-ellipsoid": "yan2010"}
 
 # Table 1: NSF (%) by shape and search
 NSF_PERCENT = {

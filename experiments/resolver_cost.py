@@ -43,15 +43,17 @@ def _timed(bodies, pairs, name: str, warm: bool, paper: bool = False, repeats: i
 
 
 def _poly_rows(n, variants):
-    """support on the settled poly-ellipsoid bed of size n, warm-started (steady state); with `variants`
-    also support-few and support-plain (warm) and support-cold."""
+    """On the settled poly-ellipsoid bed of size n: support, warm-started (steady state), and yan2010 (the
+    paper code's octant pairs; no warm start to have); with `variants` also support-few and support-plain
+    (warm) and support-cold."""
     _, pp, _ = settled_bed("poly-ellipsoid", n, 1)
     pairs = STRATEGIES["cells"]().pairs(pp.x, pp.r_bound)
-    names = ["support"] + (["support-few", "support-plain", "support-cold"] if variants else [])
+    names = ["support", "yan2010"] + (["support-few", "support-plain", "support-cold"] if variants else [])
     rows = []
     for name in names:
-        t, contacts = _timed(pp, pairs, name, warm=True)
-        rows.append(dict(shape="poly-ellipsoid", cg=n, resolver=name, start="cold" if name == "support-cold" else "warm",
+        cold = name in ("support-cold", "yan2010")
+        t, contacts = _timed(pp, pairs, name, warm=not cold, repeats=3 if name == "yan2010" else 7)
+        rows.append(dict(shape="poly-ellipsoid", cg=n, resolver=name, start="cold" if cold else "warm",
                          pairs=len(pairs), contacts=contacts, us_per_pair=t / len(pairs) * 1e6))
     return rows
 
@@ -60,7 +62,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cg", default="500,2000")
     ap.add_argument("--out", default=str(study_csv("resolver_cost")))
-    ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support resolver)")
+    ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support and yan2010)")
     ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
     a = ap.parse_args()
     sizes, ratios = [int(v) for v in a.cg.split(",")], []

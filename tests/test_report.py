@@ -11,8 +11,8 @@ from dembench.report import table
 def _rows():
     rows = []
     for shape, resolver in (("sphere", "analytic"), ("ellipsoid", "yan2010"), ("ellipsoid", "support"),
-                            ("poly-ellipsoid", "support")):
-        scale = {"sphere": 1.0, "ellipsoid": 10.0, "poly-ellipsoid": 15.0}[shape]
+                            ("poly-ellipsoid", "yan2010"), ("poly-ellipsoid", "support")):
+        scale = {"sphere": 1.0, "ellipsoid": 10.0, "poly-ellipsoid": 15.0 if resolver == "yan2010" else 3.0}[shape]
         for cg in (50, 2000):
             for search, nb in (("brute", 4.0), ("cells", 1.0)):
                 for repeat, jitter in enumerate((1.0, 1.1, 0.9)):
@@ -40,8 +40,10 @@ def test_table2_has_medians_ratios_and_the_papers_values():
 
 def test_table1_is_nsf_in_percent_and_table5_has_shape_ratios():
     t1 = table(1, _rows())
-    line = next(l for l in t1.splitlines() if l.startswith("| poly-ellipsoid | support | cells |"))
+    line = next(l for l in t1.splitlines() if l.startswith("| poly-ellipsoid | yan2010 | cells |"))
     assert f"{100 / 16:.2f} (0.30)" in line
+    fast = next(l for l in t1.splitlines() if l.startswith("| poly-ellipsoid | support | cells |"))
+    assert f"{100 / 4:.2f} |" in fast and "(" not in fast, "the paper's values beside its own method's rows only"
     t5 = table(5, _rows())
     ratio = next(l for l in t5.splitlines() if l.startswith("| **poly-ellipsoid / ellipsoid** | paper's | cells |"))
     assert f"{16 / 11:.2f}" in ratio

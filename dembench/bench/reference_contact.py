@@ -95,19 +95,89 @@ def _deepest(A1, c1, A2, c2, R2, ax2, n_samples=20000, starts=6):
     return best
 
 
+def _yan_points(axes1, q1, x1, axes2, q2, x2):
+    """(p1, p2): the point of surface 1 deepest in body 2 and that of surface 2 deepest in body 1 (mpmath
+    3-vectors), or None if apart. Call inside mp.workdps(DPS)."""
+    A1, _, c1, R1, ax1 = _body(axes1, q1, x1)
+    A2, _, c2, R2, ax2 = _body(axes2, q2, x2)
+    p2, f1 = _deepest(A1, c1, A2, c2, R2, ax2)
+    p1, f2 = _deepest(A2, c2, A1, c1, R1, ax1)
+    if f1 >= 0 or f2 >= 0:
+        return None
+    return p1, p2
+
+
+def _depth_normal_point(p1, p2):
+    e = p1 - p2
+    depth = mp.norm(e)
+    return depth, np.array([float(v) for v in e / depth]), np.array([float(v) for v in (p1 + p2) / 2])
+
+
 def yan_reference(axes1, q1, x1, axes2, q2, x2):
     """(depth, normal (3,), point (3,)) as mpf/float arrays, or None if apart, at 50 digits."""
     with mp.workdps(DPS):
-        A1, _, c1, R1, ax1 = _body(axes1, q1, x1)
-        A2, _, c2, R2, ax2 = _body(axes2, q2, x2)
-        p2, f1 = _deepest(A1, c1, A2, c2, R2, ax2)
-        p1, f2 = _deepest(A2, c2, A1, c1, R1, ax1)
-        if f1 >= 0 or f2 >= 0:
-            return None
-        e = p1 - p2
-        depth = mp.norm(e)
-        n = e / depth
-        return (depth, np.array([float(v) for v in n]), np.array([float(v) for v in (p1 + p2) / 2]))
+        pts = _yan_points(axes1, q1, x1, axes2, q2, x2)
+        return None if pts is None else _depth_normal_point(*pts)
+
+
+PAPER_OCTANT_ORDER = (0, 1, 3, 2, 4, 5, 7, 6)     # the paper code's octants 1..8 as codes (bit k: negative)
+
+
+def _octant_box(ax6, code):
+    ax6 = np.asarray(ax6, float)
+    if code < 0:
+        return -ax6[1::2], ax6[0::2]
+    neg = np.array([(code >> k) & 1 for k in range(3)], bool)
+    return np.where(neg, -ax6[1::2], 0.0), np.where(neg, 0.0, ax6[0::2])
+
+
+def _box_beyond_a_face(Rr, t, box_b, box_a):
+    """Box b (its frame; y_a = t + Rr y_b) wholly beyond a face of box a, by its 8 corners."""
+    (lo_b, hi_b), (lo_a, hi_a) = box_b, box_a
+    corners = np.array([[(lo_b, hi_b)[(c >> k) & 1][k] for k in range(3)] for c in range(8)])
+    seen = corners @ Rr.T + t
+    return bool(np.any(np.all(seen >= hi_a, axis=0)) or np.any(np.all(seen <= lo_a, axis=0)))
+
+
+def poly_yan_reference(axes1, q1, x1, axes2, q2, x2):
+    """The paper code's octant-pair definition for two poly-ellipsoids (six semi-axes, octant frames q,
+    centres of mass x): box and octant-sub-box pruning by corners (float64), then in PAPER_OCTANT_ORDER the
+    first octant pair whose two full octant ellipsoids' deepest points (yan_reference's, 50 digits) lie
+    each in its own octant. Returns (depth, normal (3,), point (3,), (octant 1, octant 2)) or None."""
+    from dembench.particles import poly_moments
+
+    frames = []
+    for ax, q, x in ((axes1, q1, x1), (axes2, q2, x2)):
+        with mp.workdps(DPS):
+            R = np.array(_rot(q).tolist(), dtype=float)
+        frames.append((R, np.asarray(x, float) - R @ poly_moments(np.asarray(ax, float))[1]))
+    (R1, o1), (R2, o2) = frames
+    Rr, t, u = R1.T @ R2, R1.T @ (o2 - o1), R2.T @ (o1 - o2)
+
+    def pruned(a, b):
+        b1, b2 = _octant_box(axes1, a), _octant_box(axes2, b)
+        return _box_beyond_a_face(Rr, t, b2, b1) or _box_beyond_a_face(Rr.T, u, b1, b2)
+
+    if pruned(-1, -1):
+        return None
+    for a in PAPER_OCTANT_ORDER:
+        for b in PAPER_OCTANT_ORDER:
+            if pruned(a, b):
+                continue
+            e1 = [axes1[2 * k + ((a >> k) & 1)] for k in range(3)]
+            e2 = [axes2[2 * k + ((b >> k) & 1)] for k in range(3)]
+            with mp.workdps(DPS):
+                pts = _yan_points(e1, q1, o1, e2, q2, o2)
+                if pts is None:
+                    continue
+                p1, p2 = pts
+                M1, M2 = _rot(q1), _rot(q2)
+                l1 = M1.T * (p1 - mp.matrix([mp.mpf(float(v)) for v in o1]))
+                l2 = M2.T * (p2 - mp.matrix([mp.mpf(float(v)) for v in o2]))
+                if all((l1[k] <= 0) if (a >> k) & 1 else (l1[k] >= 0) for k in range(3)) and \
+                        all((l2[k] <= 0) if (b >> k) & 1 else (l2[k] >= 0) for k in range(3)):
+                    return (*_depth_normal_point(p1, p2), (a, b))
+    return None
 
 
 def support_reference(axes1, q1, x1, axes2, q2, x2, n_samples=20000, starts=6, hint=None):

@@ -93,7 +93,7 @@ def table(k: int, rows: pd.DataFrame) -> str:
     for shape, resolver in groups:
         searches = [s for s in ("brute", "cells", "tree", "verlet", "auto")
                     if any((shape, resolver, s, c) in get for c in cgs)]
-        paperlike = resolver in ("analytic", "yan2010") or shape == "poly-ellipsoid"
+        paperlike = resolver == paper.PAPER_RESOLVER[shape]
         for search in searches:
             cells, spread = [], 0.0
             for c in cgs:
@@ -128,8 +128,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
     reps = int(med["repeats"].max())
     lines += ["", f"Measured on {meta['host']} / {meta['cpu']}, dembench {meta['version']} @ {meta['git']}; "
               f"median of {reps} repeats per point, each point in its own process on the settled bed of its "
-              "size; the paper's values are for its own resolvers (spheres analytic, ellipsoids yan2010, "
-              "poly-ellipsoids its octant-pair method; our poly rows use `support`)."]
+              "size; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
+              "ellipsoids yan2010, poly-ellipsoids yan2010's octant pairs) are for its code on its machine."]
     return "\n".join(lines)
 
 

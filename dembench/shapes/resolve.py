@@ -1,9 +1,9 @@
 """Contact resolution kernels over candidate pairs and walls for scenes with non-spherical bodies (private:
 shapes/driver.py runs them).
 
-Sphere-sphere pairs take the analytic path; a pair with a poly-ellipsoid the poly-ellipsoid support path;
-any other pair with an ellipsoid the resolver's family (yan2010 or support), run as the resolver's table
-entry says (shapes/resolvers.py: precision, few, compensated, warm). Frames and quadrics are built once per
+Sphere-sphere pairs take the analytic path; any other pair the resolver's family: yan2010 (for a pair with
+a poly-ellipsoid, the paper code's octant pairs, octant_pairs.py) or support (poly-ellipsoids: their own
+support kernel), run as the resolver's table entry says (shapes/resolvers.py: precision, few, compensated, warm). Frames and quadrics are built once per
 call per body, the scratch space once per call.
 """
 import math
@@ -15,7 +15,8 @@ from ..particles import POLY_ELLIPSOID, SPHERE
 from ..quaternion import to_matrix
 from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
-from .resolvers import SUPPORT
+from .octant_pairs import poly_octant_pair
+from .resolvers import SUPPORT, YAN2010
 from .support import support_pair
 from .yan2010 import yan2010_pair
 from .sphere import sphere_gap
@@ -84,8 +85,9 @@ def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precis
     (a merge walk finds each pair's last normal) when warm_start. Returns (their count,
     fallbacks, dropped): an ellipsoid pair none of whose support starts converges is resolved by yan2010
     instead, and one whose yan2010 root finder fails by support (fallbacks: pairs resolved by the other
-    method); a pair neither method resolves, or a poly-ellipsoid pair none of whose support starts
-    converges (no second method for them yet), is left out of the contacts (dropped)."""
+    method; a poly-ellipsoid pair under yan2010 likewise); a pair neither method resolves, or a
+    poly-ellipsoid pair none of whose support starts converges under support, is left out of the contacts
+    (dropped)."""
     ws = make_workspace()
     ax1 = np.empty(3)
     ax2 = np.empty(3)
@@ -106,16 +108,29 @@ def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precis
             px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
             code = 0
         elif kind[i] == POLY_ELLIPSOID or kind[j] == POLY_ELLIPSOID:
-            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
-            out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], max(r_bound[i], r_bound[j]), warm,
-                                    u, ws, few, compensated)
-            dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[10]
+            scale = max(r_bound[i], r_bound[j])
+            ok = False
+            if family == YAN2010:
+                res = poly_octant_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], scale, ws, paper_thresholds)
+                dep, nx, ny, nz, px, py, pz, rs, ok = res[0], res[1], res[2], res[3], res[4], res[5], res[6], \
+                    res[7], res[11]
+                code = 8 * res[8] + res[9]
+                if not ok:
+                    fallbacks += 1                # a root finder failed: support answers instead
             if not ok:
-                dropped += 1
-                continue
+                p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
+                out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], scale, warm, u, ws, few,
+                                        compensated)
+                dep, nx, ny, nz, px, py, pz, rs, ok = out[0], out[1], out[2], out[3], out[4], out[5], out[6], \
+                    out[7], out[10]
+                code = 8 * out[8] + out[9]
+                if not ok:
+                    if family == YAN2010:
+                        fallbacks -= 1
+                    dropped += 1
+                    continue
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
-            code = 8 * out[8] + out[9]
         elif family == SUPPORT:
             p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
             scale = max(r_bound[i], r_bound[j])

@@ -9,7 +9,9 @@ Each entry names the bodies it handles and how its family's kernel is run:
     few          support: 3 Newton steps per start, the last iterate accepted unconverged (else 30)
     compensated  support: the tiny-overlap recomputation in compensated arithmetic
     warm         support: start each pair from its last step's normal
-Sphere-sphere pairs are analytic whatever the resolver; a poly-ellipsoid pair is resolved by support.
+Sphere-sphere pairs are analytic whatever the resolver; a poly-ellipsoid pair goes through yan2010's octant
+pairs (shapes/octant_pairs.py) under yan2010 and through the poly-ellipsoid support kernel under the
+support variants; the low-precision yan2010 variants take no poly-ellipsoids.
 """
 from __future__ import annotations
 
@@ -40,8 +42,9 @@ class Resolver:
 
 RESOLVERS = {r.name: r for r in (
     Resolver("analytic", (SPHERE, CLUMP), ANALYTIC, "spheres and clumps of spheres: closed form, member by member"),
-    Resolver("yan2010", (SPHERE, ELLIPSOID), YAN2010,
-             "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues"),
+    Resolver("yan2010", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), YAN2010,
+             "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues "
+             "(poly-ellipsoids: the paper code's octant pairs, pruned by bounding boxes)"),
     Resolver("support", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
              "penetration depth along the common normal: Newton on the support functions' overlap"),
     # weaker variants, for the accuracy and stability studies (a scene may name them, to see what they do)
