@@ -4,7 +4,8 @@ usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants]
 For each bed size: the sphere bed and the ellipsoid bed of that size (shipped or cached settled beds),
 candidate pairs from `cells`; each resolver is timed on the bed's pairs as the engine runs it (the bodies'
 frames, then the pairs), process CPU time, min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
-normals, as in a run) and cold (no previous contacts). --poly adds the poly-ellipsoid bed of each size.
+normals, as in a run) and cold (no previous contacts). --poly adds the poly-ellipsoid bed of each size, with
+support and yan2010 (the paper code's octant pairs; octant_pairs: how many it solves per candidate pair).
 """
 from __future__ import annotations
 
@@ -19,9 +20,11 @@ from dembench.paths import study_csv
 from dembench.progress import Progress
 from dembench.search import STRATEGIES
 from dembench.shapes import RESOLVERS, ContactModel
+from dembench.shapes.ellipsoid import make_workspace
+from dembench.shapes.octant_pairs import poly_octant_pair
 
-COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "repeats", "version", "git",
-           "host", "cpu", "timestamp"]
+COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "octant_pairs", "repeats", "version",
+           "git", "host", "cpu", "timestamp"]
 
 
 def _best(fn, repeats=7):
@@ -54,8 +57,19 @@ def _poly_rows(n, variants):
         cold = name in ("support-cold", "yan2010")
         t, contacts = _timed(pp, pairs, name, warm=not cold, repeats=3 if name == "yan2010" else 7)
         rows.append(dict(shape="poly-ellipsoid", cg=n, resolver=name, start="cold" if cold else "warm",
-                         pairs=len(pairs), contacts=contacts, us_per_pair=t / len(pairs) * 1e6))
+                         pairs=len(pairs), contacts=contacts, us_per_pair=t / len(pairs) * 1e6,
+                         octant_pairs=_octant_pairs_solved(pp, pairs) if name == "yan2010" else None))
     return rows
+
+
+def _octant_pairs_solved(bodies, pairs) -> float:
+    """Mean number of octant pairs yan2010 solves (two sextics each) per candidate pair of `bodies`."""
+    model = ContactModel(set(bodies.kind.tolist()), RESOLVERS["yan2010"], capacity=len(pairs) + 1)
+    model.resolve(bodies, pairs)                          # the bodies' octant frames
+    M, o, ws = model.frames.M, model.frames.o, make_workspace()
+    solved = [poly_octant_pair(o[i], M[i], bodies.axes[i], o[j], M[j], bodies.axes[j],
+                               max(bodies.r_bound[i], bodies.r_bound[j]), ws, False)[10] for i, j in pairs]
+    return float(sum(solved)) / len(pairs)
 
 
 def main():

@@ -1,4 +1,5 @@
-"""Where and with what a measurement was made: host, CPU, dembench version and git commit."""
+"""Where and with what a measurement was made: host, CPU (model, caches, memory bandwidth), dembench version
+and git commit."""
 from __future__ import annotations
 
 import datetime as _dt
@@ -39,10 +40,79 @@ def git_commit() -> str:
         return "unknown"
 
 
+@functools.lru_cache(maxsize=1)
+def cpu_caches() -> str:
+    """The data caches of CPU 0 as the kernel reports them, e.g. "L1d 32K, L2 1024K, L3 36608K (shared by
+    0-1)"; "unknown" where /sys does not say."""
+    out = []
+    for index in sorted(Path("/sys/devices/system/cpu/cpu0/cache").glob("index*")):
+        try:
+            level, kind, size = ((index / f).read_text().strip() for f in ("level", "type", "size"))
+            shared = (index / "shared_cpu_list").read_text().strip()
+        except OSError:
+            continue
+        if kind == "Instruction":
+            continue
+        out.append(f"L{level}{'d' if kind == 'Data' else ''} {size}" + (f" (shared by {shared})" if int(level) >= 3 else ""))
+    return ", ".join(out) or "unknown"
+
+
+def _boot_id() -> str:
+    try:
+        return Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    except OSError:
+        return socket.gethostname()
+
+
+@functools.lru_cache(maxsize=1)
+def memory_bandwidth() -> float:
+    """Main-memory bandwidth in GB/s, STREAM copy counted as STREAM does (16 bytes per element), best of 5
+    copies of arrays of 4x the last-level cache (at least 64 MB). Measured once per boot of a machine and
+    kept in the cache folder (machine.json), since a result row's machine is the machine it booted."""
+    import json
+    import time
+
+    import numpy as np
+
+    from .cache import cache_root
+
+    path, key = cache_root() / "machine.json", _boot_id()
+    try:
+        known = json.loads(path.read_text())
+    except (OSError, ValueError):
+        known = {}
+    if key in known:
+        return float(known[key]["mem_bw_gbs"])
+    llc = 0
+    for part in cpu_caches().split(", "):
+        if part.startswith("L") and "K" in part:
+            llc = max(llc, int(part.split()[1].rstrip("K")) * 1024)
+    n = max(4 * llc, 64 << 20) // 8
+    a, b = np.ones(n), np.empty(n)
+    best = float("inf")
+    for _ in range(5):
+        t = time.perf_counter()
+        np.copyto(b, a)
+        best = min(best, time.perf_counter() - t)
+    gbs = round(16.0 * n / best / 1e9, 2)
+    known[key] = {"mem_bw_gbs": gbs, "host": socket.gethostname(), "cpu": cpu_model(),
+                  "load_avg": round(os.getloadavg()[0], 2)}
+    try:
+        from .atomic import atomic_write_text
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, json.dumps(known, indent=1))
+    except OSError:
+        pass
+    return gbs
+
+
 def metadata() -> dict:
-    """Columns every result row carries: version, git, host, cpu, timestamp (UTC, ISO 8601)."""
+    """Columns every result row carries: version, git, host, cpu, timestamp (UTC, ISO 8601), and the
+    machine's caches and measured memory bandwidth (GB/s)."""
     return {"version": __version__, "git": git_commit(), "host": socket.gethostname(), "cpu": cpu_model(),
-            "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+            "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "cpu_caches": cpu_caches(), "mem_bw_gbs": memory_bandwidth()}
 
 
 def machine() -> dict:

@@ -57,10 +57,11 @@ def stats(rows: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
 
 
 def _footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool = True):
-    r = rows.iloc[0]
-    cores = f", {int(r['cores'])} cores" if "cores" in rows.columns and pd.notna(r["cores"]) else ""
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}{cores}), dembench {r['version']} @ {r['git']}\n"
-             f"median of {repeats} repeats{', bars: min-max' if bars else ''}{extra}", fontsize=7, color="0.35", ha="left", va="bottom")
+    from .tables import provenance
+
+    fig.text(0.01, 0.005, f"measured {provenance(rows)}\n"
+             f"median of {repeats} repeats{', bars: min-max' if bars else ''}{extra}", fontsize=7, color="0.35",
+             ha="left", va="bottom", wrap=True)
 
 
 def _color(shape: str, resolver: str) -> str:

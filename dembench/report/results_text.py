@@ -3,14 +3,16 @@ number of the text is typed. `python -m dembench.report.results_text` (make resu
 `--check` exits 1 naming the first line that differs (the test suite runs it on the committed results).
 
 Template syntax: `{{ expr }}` or `{{ expr | spec }}` anywhere in the text, expr a Python expression over
-the names of `namespace()` (the CSVs' accessors below), spec a format spec applied to its value (a pair
-(lo, hi) is written "lo–hi" with the spec applied to each). `{{{{` writes a literal `{{`.
+the names of `namespace()` (the CSVs' accessors below; it may run over several lines), spec a format spec
+applied to its value (a pair (lo, hi) is written "lo–hi" with the spec applied to each). `{{{{` writes a
+literal `{{`.
 """
 from __future__ import annotations
 
 import argparse
 import re
 import sys
+import tomllib
 from functools import cached_property
 from pathlib import Path
 
@@ -20,8 +22,8 @@ import pandas as pd
 from .. import paper
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
-from ..paths import results_dir
-from .tables import medians
+from ..paths import CHECKOUT, results_dir
+from .tables import medians, model_table6
 
 TEMPLATE, OUTPUT = "RESULTS.in.md", "RESULTS.md"
 PLACEHOLDER = re.compile(r"\{\{(.+?)\}\}", re.S)
@@ -47,6 +49,58 @@ def commits(rows: pd.DataFrame) -> str:
     found = sorted(set(rows["git"].astype(str)))
     dirty = [c for c in found if c.endswith("+")]
     return ", ".join(found) + (f" ({', '.join(dirty)}: uncommitted changes on top of that commit)" if dirty else "")
+
+
+def sig(x: float, digits: int = 3) -> str:
+    """x to `digits` significant digits, trailing zeros kept (5.80, 0.0450, 297; 1,234 from 10**digits)."""
+    x = float(x)
+    if abs(x) >= 10 ** digits:
+        return f"{x:,.0f}"
+    return f"{x:#.{digits}g}".rstrip(".")
+
+
+def sci(x: float, digits: int = 2, sign: bool = False, exp: bool = False) -> str:
+    """x as the text writes measured errors: fixed from 0.01 to 100 (0.20, 5.2), else (or always, with
+    `exp`) 5.5e-9 or 1.9e9; with `sign`, a leading + or −."""
+    x = float(x)
+    a = abs(x)
+    if a == 0 or (0.01 <= a < 100 and not exp):
+        body = f"{a:#.{digits}g}".rstrip(".")
+    else:
+        mantissa, exponent = f"{a:.{digits - 1}e}".split("e")
+        body = f"{mantissa}e{int(exponent)}"
+    return ("−" if x < 0 else "+" if sign else "") + body
+
+
+def sci_span(values, digits: int = 2, exp: bool = False) -> str:
+    """(min, max) of values written with sci(), 'lo–hi' (one value when they are equal)."""
+    lo, hi = (sci(v, digits, exp=exp) for v in span(values))
+    return lo if lo == hi else f"{lo}{EN_DASH}{hi}"
+
+
+def signed(x: float, spec: str = ".1f") -> str:
+    """x formatted with spec and always signed, + or − (−19, +0.8)."""
+    return ("−" if x < 0 else "+") + format(abs(float(x)), spec)
+
+
+def pct(x: float, digits: int = 1, sign: bool = False) -> str:
+    """A fraction x as a percentage with `digits` decimals (0.153 -> 15.3%); with `sign`, a leading + or −."""
+    x = 100.0 * float(x)
+    return ("−" if x < 0 else "+" if sign else "") + f"{abs(x):.{digits}f}%"
+
+
+REASON = {"step": r"at step (\d+)",
+          "energy": r"([0-9.e+-]+) of the run's energy scale",
+          "overlap": r"overlap ([0-9.e+-]+) of the smaller radius"}
+
+
+def from_reason(reason: str, field: str) -> float:
+    """A number a guard wrote in a stopped run's reason: the step it stopped at ("step"), the energy grown as
+    a fraction of the run's energy scale ("energy"), or the overlap over the smaller radius ("overlap")."""
+    m = re.search(REASON[field], str(reason))
+    if not m:
+        raise ValueError(f"no {field} in the reason {reason!r}")
+    return float(m.group(1))
 
 
 class Csv:
@@ -75,6 +129,32 @@ class Csv:
         v = self.where(**match)[column]
         return v.iloc[0] if len(v) == 1 else float(v.median())
 
+    @cached_property
+    def every(self) -> pd.DataFrame:
+        """Every row, whatever its status (the runs a guard stopped included)."""
+        return pd.read_csv(self.path)
+
+    def where_any(self, **match) -> pd.DataFrame:
+        """The rows of any status whose columns equal `match`, at least one."""
+        r = self.every
+        for k, v in match.items():
+            r = r[r[k] == v]
+        if r.empty:
+            raise KeyError(f"{self.path.name}: no rows with {match}")
+        return r
+
+    def row(self, **match) -> pd.Series:
+        """The first row of any status matching (the one row of a point measured once)."""
+        return self.where_any(**match).iloc[0]
+
+    def reason(self, field: str, **match) -> float:
+        """A number from the reason of the one stopped row matching (from_reason's fields)."""
+        return from_reason(self.where_any(**match)["reason"].iloc[0], field)
+
+    def span(self, column: str, **match) -> tuple[float, float]:
+        """(min, max) of `column` over the ok rows matching."""
+        return span(self.where(**match)[column])
+
     @property
     def commits(self) -> str:
         return commits(self.rows)
@@ -86,7 +166,8 @@ class Csv:
 
 
 class Serial(Csv):
-    """paper_serial.csv's medians per (shape, resolver, search, cg) (report.tables.medians)."""
+    """A serial sweep's (paper_serial.csv, verlet_sweep.csv) medians per (shape, resolver, search, cg)
+    (report.tables.medians)."""
 
     @cached_property
     def med(self) -> dict:
@@ -97,7 +178,7 @@ class Serial(Csv):
         try:
             return float(getattr(self.med[(shape, resolver, search, int(cg))], col))
         except KeyError:
-            raise KeyError(f"paper_serial.csv: no point {shape}, {resolver}, {search}, CG {cg}") from None
+            raise KeyError(f"{self.path.name}: no point {shape}, {resolver}, {search}, CG {cg}") from None
 
     def ms(self, shape, resolver, search, cg, col="t_step") -> float:
         return 1e3 * self.v(shape, resolver, search, cg, col)
@@ -176,6 +257,593 @@ class ResolverCost(Csv):
         return float(r[col]) / float(r["cg"])
 
 
+def _shape(rows: pd.DataFrame, prefix: str) -> pd.DataFrame:
+    """The rows whose `shape` starts with prefix ("disk" for "disk 1:1:0.1")."""
+    return rows[rows["shape"].astype(str).str.startswith(prefix)]
+
+
+class Profile:
+    """A cProfile listing (results/peer_liggghts_*_profile.txt): a function's share of the profiled time."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    @cached_property
+    def text(self) -> str:
+        return self.path.read_text()
+
+    def share(self, function: str) -> float:
+        """The fraction of the profiled seconds spent in `function` itself (its tottime)."""
+        total = float(re.search(r"function calls in ([0-9.]+) seconds", self.text).group(1))
+        for line in self.text.splitlines():
+            if line.rstrip().endswith(f"({function})"):
+                return float(line.split()[1]) / total
+        raise KeyError(f"{self.path.name}: no function {function}")
+
+
+class PeerLiggghts(Csv):
+    """peer_liggghts.csv: µs per particle-step (us_per_pstep, and each phase's t_*) of LIGGGHTS and of
+    dembench's verlet and cells on the peer sphere scene, by N, over alternating repeats."""
+
+    CODES = {"LIGGGHTS": "LIGGGHTS LIGGGHTS-PUBLIC 3.8.0", "verlet": "dembench verlet", "cells": "dembench cells"}
+
+    def us(self, code: str, N: int, col: str = "us_per_pstep", stat: str = "median") -> float:
+        """The median (or min) over repeats of `col` (µs per particle-step) of one code at N."""
+        v = self.where(code=self.CODES[code], N=N)[col]
+        return float(v.min() if stat == "min" else v.median())
+
+    def table(self) -> str:
+        """The peer table as Markdown: µs per particle-step min / median, contacts per particle, builds."""
+        lines = ["| N | code | µs per particle-step, min / median | contacts per particle (2C/N) | neighbor builds |",
+                 "|---:|---|---:|---:|---:|"]
+        labels = {"LIGGGHTS": self.CODES["LIGGGHTS"].removeprefix("LIGGGHTS "), "verlet": "dembench `verlet`",
+                  "cells": "dembench `cells`"}
+        for N in sorted(self.rows["N"].unique()):
+            for code, label in labels.items():
+                r = self.where(code=self.CODES[code], N=N)
+                med = f"{self.us(code, N):.4f}"
+                lines.append(f"| {N:,} | {label} | {self.us(code, N, stat='min'):.4f} / "
+                             + (f"**{med}**" if code == "verlet" else med)
+                             + f" | {r['contacts_per_particle'].median():.3f} | {int(r['neighbor_builds'].median()):,} |")
+        return "\n".join(lines)
+
+
+class SearchBench(Csv):
+    """search_bench.csv: one neighbor-search call per row by input (bed, cloud), n and method; ns per
+    particle, seconds per call, peak resident growth (MB)."""
+
+    def value(self, n: int, method: str, input: str = "bed", col: str = "ns_per_particle") -> float:
+        return float(self.one(col, input=input, n=n, method=method))
+
+    def ratios(self, a: str, b: str, n_min: int = 0, inputs=("bed", "cloud")) -> list[float]:
+        """Method a's ns per particle over b's at every n >= n_min of the inputs where both ran."""
+        out = []
+        for i in inputs:
+            t = self.where(input=i).pivot_table(index="n", columns="method", values="ns_per_particle")
+            t = t[t.index >= n_min][[a, b]].dropna()
+            out += list(t[a] / t[b])
+        return out
+
+    def values(self, method: str, col: str = "ns_per_particle", n_min: int = 0, n_max: float = np.inf,
+               inputs=("bed", "cloud")) -> list[float]:
+        r = self.where(method=method)
+        r = r[r["input"].isin(inputs) & (r["n"] >= n_min) & (r["n"] <= n_max)]
+        return list(r[col])
+
+    def over(self, n: int, a: str, b: str, input: str = "bed") -> float:
+        """Method a's ns per particle over b's at one n."""
+        return self.value(n, a, input) / self.value(n, b, input)
+
+    def pairs_per_particle(self, n_min: int = 0, input: str = "bed") -> list[float]:
+        """Candidate pairs per particle of the inputs from n_min up."""
+        r = self.where(input=input, method="cells")
+        r = r[r["n"] >= n_min]
+        return list(r["pairs"] / r["n"])
+
+    def peak(self, method: str, n: int = 1_000_000) -> str:
+        """Peak resident growth of one call at n, 'bed / cloud' in MB."""
+        return " / ".join(f"{self.value(n, method, i, 'peak_mb'):.0f}" for i in ("bed", "cloud"))
+
+    def auto_worst(self) -> dict:
+        """auto's worst point against the best of brute, cells and tree: ratio, input, n, auto and best ns."""
+        worst = None
+        for i in ("bed", "cloud"):
+            t = self.where(input=i).pivot_table(index="n", columns="method", values="ns_per_particle")
+            best = t[["brute", "cells", "tree"]].min(axis=1)
+            r = t["auto"] / best
+            n = r.idxmax()
+            if worst is None or r[n] > worst["ratio"]:
+                worst = dict(ratio=float(r[n]), input=i, n=int(n), auto=float(t.loc[n, "auto"]), best=float(best[n]))
+        return worst
+
+    def table(self, ns, methods, input: str = "bed") -> str:
+        """ns per particle per call as Markdown, one row per n, the fastest of brute, cells, tree in bold."""
+        t = self.where(input=input).pivot_table(index="n", columns="method", values="ns_per_particle")
+        lines = []
+        for n in ns:
+            r = t.loc[n]
+            best = min(r[m] for m in ("brute", "cells", "tree") if m in r and r[m] == r[m])
+            cells = []
+            for m in methods:
+                v = r.get(m, np.nan)
+                txt = "–" if v != v else f"{v:,.0f}"
+                cells.append(f"**{txt}**" if v == best else txt)
+            lines.append(f"| {n:,} | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+
+class Gate:
+    """results/baseline/ratios.toml: each ratio of `dembench check`, its measured baseline and its band."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    @cached_property
+    def toml(self) -> dict:
+        return tomllib.loads(self.path.read_text())
+
+    @property
+    def machine(self) -> dict:
+        return self.toml["machine"]
+
+    def measured(self, name: str) -> float:
+        return float(self.toml["ratios"][name]["measured"])
+
+    def band(self, name: str) -> str:
+        """'≥ lo' or '≤ hi'."""
+        r = self.toml["ratios"][name]
+        return f"≥ {r['lo']:g}" if "lo" in r else f"≤ {r['hi']:g}"
+
+    def table(self, leave_out=()) -> str:
+        """Every ratio but those left out as Markdown: what it is, its baseline, its band."""
+        lines = ["| ratio | baseline | band |", "|---|---:|---:|"]
+        for name, r in self.toml["ratios"].items():
+            if name not in leave_out:
+                lines.append(f"| {r['about']} | {sig(r['measured'], 4)} | {self.band(name)} |")
+        return "\n".join(lines)
+
+
+class Scaling(Csv):
+    """parallel_strong.csv (mode strong) or parallel_weak.csv (weak): medians over repeats per (shape,
+    resolver, search, size, ranks), size the bed's n (strong) or the particles per rank cg (weak); times in
+    s, overhead in %, speedup and efficiency as bench.scaling.with_scaling computes them."""
+
+    def __init__(self, path: Path, mode: str):
+        super().__init__(path)
+        self.mode = mode
+
+    @cached_property
+    def med(self) -> pd.DataFrame:
+        from ..bench.scaling import size_column, with_scaling
+
+        rows = with_scaling(self.rows)
+        rows = rows[rows["scaling"] == self.mode]
+        return rows.groupby(["shape", "resolver", "search", size_column(self.mode), "ranks"]).median(numeric_only=True)
+
+    @property
+    def groups(self) -> list[tuple[str, str]]:
+        """(shape, resolver) in the paper's shape order."""
+        found = {(s, r) for s, r, *_ in self.med.index}
+        return sorted(found, key=lambda g: (paper.SHAPES.index(g[0]), g[1]))
+
+    def sizes(self, shape: str, resolver: str) -> list[int]:
+        return sorted({z for s, r, _, z, _ in self.med.index if (s, r) == (shape, resolver)})
+
+    def v(self, shape, resolver, search, ranks, col="t_step", size=None) -> float:
+        """The median of `col` at one point (size: n or CG; default the group's only one)."""
+        if size is None:
+            (size,) = self.sizes(shape, resolver)
+        try:
+            return float(self.med.loc[(shape, resolver, search, size, ranks), col])
+        except KeyError:
+            raise KeyError(f"{self.path.name}: no point {shape}, {resolver}, {search}, {size}, {ranks} ranks") from None
+
+    def repeats(self, shape, resolver, search, ranks, col="overhead_pct", size=None) -> list[float]:
+        """`col` of every repeat at one point, smallest first."""
+        r = self.where(shape=shape, resolver=resolver, search=search, ranks=ranks)
+        if size is not None:
+            r = r[r["n" if self.mode == "strong" else "cg"] == size]
+        return sorted(r[col])
+
+    def ms(self, *point, **kw) -> float:
+        return 1e3 * self.v(*point, **kw)
+
+    def over(self, shape, resolver, ranks, col="t_step", size=None) -> float:
+        """brute's median `col` over cells' at one point."""
+        return self.v(shape, resolver, "brute", ranks, col, size) / self.v(shape, resolver, "cells", ranks, col, size)
+
+    def values(self, col: str, ranks: int, search: str | None = None) -> list[float]:
+        """The medians of `col` at `ranks` over every group and size (of one search)."""
+        m = self.med.reset_index()
+        m = m[(m["ranks"] == ranks) & ((m["search"] == search) if search else True)]
+        return list(m[col])
+
+    def wait_shares(self, ranks: int = 2, search: str = "cells") -> list[float]:
+        """Per group, the share of the communication time that is not the halo refresh (the wait at the
+        step's reduction for the slower rank), a fraction."""
+        return [1 - self.v(s, r, search, ranks, "t_halo") / self.v(s, r, search, ranks, "t_comm") for s, r in self.groups]
+
+    def neighbor_speedup(self, shape, resolver) -> float:
+        """brute's neighbor-estimate time on 1 rank over 2 (strong)."""
+        return self.v(shape, resolver, "brute", 1, "t_neighbor") / self.v(shape, resolver, "brute", 2, "t_neighbor")
+
+    def pair_speedup(self, shape, resolver, ranks: int = 2) -> float:
+        """The pair-count argument for brute's neighbor speedup: n(n−1)/2 / (k(k−1)/2 + k h), k = n/p own and
+        h halo rows per rank (strong)."""
+        (n,) = self.sizes(shape, resolver)
+        k, h = n / ranks, self.v(shape, resolver, "brute", ranks, "halo_mean")
+        return n * (n - 1) / 2 / (k * (k - 1) / 2 + k * h)
+
+    def denser(self, shape, resolver, size, ranks: int = 2) -> float:
+        """How much higher the coordination of the bed run on `ranks` is than that of the one-rank bed at
+        the same CG (weak: the beds differ), a fraction."""
+        return (self.v(shape, resolver, "cells", ranks, "bed_coordination", size)
+                / self.v(shape, resolver, "cells", 1, "bed_coordination", size) - 1)
+
+    def pair_growth(self, shape, resolver, size, ranks: int = 2) -> float:
+        """brute's pairs to test per rank on `ranks` over one rank at the same CG: (k(k−1)/2 + k h) / (k(k−1)/2),
+        k = CG and h halo rows per rank (weak)."""
+        h = self.v(shape, resolver, "brute", ranks, "halo_mean", size)
+        return (size * (size - 1) / 2 + size * h) / (size * (size - 1) / 2)
+
+    def strong_table(self) -> str:
+        """The strong-scaling summary as Markdown: ms per step 1 → 2 ranks, speedups, cells' efficiency and
+        overhead, brute / cells (ellipsoids' efficiency, the target's, in bold)."""
+        lines = ["| shape | resolver | brute ms 1 → 2 ranks | cells ms 1 → 2 ranks | speedup brute | speedup cells | "
+                 "efficiency cells | overhead % cells | brute / cells 1 → 2 ranks |",
+                 "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for s, r in self.groups:
+            eff = f"{self.v(s, r, 'cells', 2, 'efficiency'):.2f}"
+            lines.append(f"| {s} | {r} | {sig(self.ms(s, r, 'brute', 1))} → {sig(self.ms(s, r, 'brute', 2))} | "
+                         f"{sig(self.ms(s, r, 'cells', 1))} → {sig(self.ms(s, r, 'cells', 2))} | "
+                         f"{self.v(s, r, 'brute', 2, 'speedup'):.2f} | {self.v(s, r, 'cells', 2, 'speedup'):.2f} | "
+                         + (f"**{eff}**" if s == "ellipsoid" else eff)
+                         + f" | {self.v(s, r, 'cells', 2, 'overhead_pct'):.1f} | "
+                         f"{sig(self.over(s, r, 1))} → {sig(self.over(s, r, 2))} |")
+        return "\n".join(lines)
+
+    def weak_table(self) -> str:
+        """The weak-scaling summary as Markdown: cells' ms per step 1 → 2 ranks, efficiencies, overheads,
+        halo rows per rank, by shape and CG."""
+        lines = ["| shape | CG | step ms, cells, 1 → 2 ranks | efficiency cells | efficiency brute | overhead % cells | "
+                 "overhead % brute | halo rows per rank |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for s, r in self.groups:
+            for z in self.sizes(s, r):
+                lines.append(f"| {s} | {z:,} | {sig(self.ms(s, r, 'cells', 1, size=z), 2)} → "
+                             f"{sig(self.ms(s, r, 'cells', 2, size=z), 2)} | "
+                             f"{self.v(s, r, 'cells', 2, 'efficiency', z):.2f} | "
+                             f"{self.v(s, r, 'brute', 2, 'efficiency', z):.2f} | "
+                             f"{self.v(s, r, 'cells', 2, 'overhead_pct', z):.1f} | "
+                             f"{self.v(s, r, 'brute', 2, 'overhead_pct', z):.1f} | "
+                             f"{self.v(s, r, 'cells', 2, 'halo_mean', z):g} |")
+        return "\n".join(lines)
+
+
+class ModelValidation(Csv):
+    """model_validation.csv: the performance model beside each measured multi-rank point (times in s,
+    error the model's relative to the measured)."""
+
+    def comm_factor(self) -> float:
+        """The largest factor between the model's communication time and the measured one, either way."""
+        r = self.rows["comm_model"] / self.rows["comm_measured"]
+        return float(np.maximum(r, 1 / r).max())
+
+    def worst(self) -> pd.Series:
+        """The point with the largest |error|."""
+        return self.rows.loc[self.rows["error"].abs().idxmax()]
+
+    def halos(self, experiment: str = "parallel-strong") -> str:
+        """The distinct measured halo rows per rank of one study's points, largest first, in words."""
+        return ", ".join(f"{h:g}" for h in sorted(self.where(experiment=experiment)["halo_measured"].unique(),
+                                                  reverse=True))
+
+    def within(self, bound: float) -> int:
+        """How many points the model is within `bound` (a fraction) of."""
+        return int((self.rows["error"].abs() <= bound).sum())
+
+    def table(self) -> str:
+        lines = ["| study | shape | search | resolver | n | ranks | measured ms | model ms | error | "
+                 "halo measured / model | comm measured / model ms |",
+                 "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in self.rows.itertuples():
+            lines.append(f"| {r.experiment.removeprefix('parallel-')} | {r.shape} | {r.search} | {r.resolver} | "
+                         f"{r.n:,} | {r.ranks} | {sig(1e3 * r.t_measured)} | {sig(1e3 * r.t_model)} | "
+                         f"{pct(r.error, 1, sign=True)} | {r.halo_measured:g} / {r.halo_model:g} | "
+                         f"{1e3 * r.comm_measured:.3f} / {1e3 * r.comm_model:.3f} |")
+        return "\n".join(lines)
+
+
+class Model(Csv):
+    """model.csv: the performance model's predictions by shape, resolver, search, n and ranks (times in s,
+    overhead in %; Eq. 2's phi and kappa in s)."""
+
+    def at(self, shape, resolver, search, n, ranks, col="t_step") -> float:
+        return float(self.one(col, shape=shape, resolver=resolver, search=search, n=n, ranks=ranks))
+
+    def over(self, shape, resolver, n, ranks, col="t_step") -> float:
+        """brute's predicted `col` over cells' at one point."""
+        return self.at(shape, resolver, "brute", n, ranks, col) / self.at(shape, resolver, "cells", n, ranks, col)
+
+    def crossover_table(self, ns) -> str:
+        """Where brute overtakes cells as Markdown: per (shape, resolver) and n, the fewest ranks and their CG."""
+        from ..model.scales import crossovers
+
+        c = crossovers(self.rows).set_index(["shape", "resolver", "n"])
+        lines = ["| shape (resolver) | " + " | ".join(f"{n:,}" for n in ns) + " |", "|---|" + "---:|" * len(ns)]
+        for shape, resolver in sorted({(s, r) for s, r, _ in c.index}):
+            cells = []
+            for n in ns:
+                ranks, cg = c.loc[(shape, resolver, n), ["ranks", "cg"]]
+                cells.append("never" if ranks != ranks else f"{ranks:,.0f} ranks (CG {cg:.0f})")
+            lines.append(f"| {shape} ({resolver}) | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def table6(self, **kw) -> str:
+        """tables.model_table6 of these predictions (Table 6 at the paper's scale, beside the paper's ratio)."""
+        return model_table6(self.rows, **kw)
+
+
+class Reliability(Csv):
+    """reliability.csv or reliability_before.csv: one hostile case per row, its outcome and seconds."""
+
+    OUTCOMES = ("clear", "unclear", "accepted", "crash", "hang", "lost")
+
+    def count(self, outcome: str) -> int:
+        return int((self.rows["outcome"] == outcome).sum())
+
+    def groups(self) -> pd.DataFrame:
+        """Per group of cases (the case's command: run, restart, mpi ...), cases tried and clear."""
+        group = self.rows["case"].str.split(":").str[0].replace({"mpi 2": "mpi (2 and 3 ranks)",
+                                                                 "mpi 3": "mpi (2 and 3 ranks)"})
+        return self.rows.assign(group=group, clear=self.rows["outcome"] == "clear").groupby("group").agg(
+            tried=("case", "size"), clear=("clear", "sum"))
+
+    def outcome_table(self, before: "Reliability") -> str:
+        """Outcomes before and now as Markdown (before labelled with the commit its code was at)."""
+        lines = ["| commands | tried | " + " | ".join(self.OUTCOMES) + " |", "|---|" + "---:|" * (len(self.OUTCOMES) + 1)]
+        for label, r in ((f"before ({before.rows['code'].iloc[0]})", before), ("now", self)):
+            lines.append(f"| {label} | {len(r.rows)} | " + " | ".join(str(r.count(o)) for o in self.OUTCOMES) + " |")
+        return "\n".join(lines)
+
+    def group_table(self, before: "Reliability") -> str:
+        """Per group of cases: tried, clear before, clear now, as Markdown."""
+        now, then = self.groups(), before.groups()
+        lines = ["| cases | tried | clear before | clear now |", "|---|---:|---:|---:|"]
+        for g, r in now.iterrows():
+            lines.append(f"| {g} | {r.tried} | {then.loc[g, 'clear']} | {r.clear} |")
+        return "\n".join(lines)
+
+
+class Representation(Csv):
+    """representation.csv: each rung of the shape ladder (sphere, clump-k, ellipsoid) by part: contacts
+    (errors at the settled 500-ellipsoid bed's contacts), bed (its own settled bed), heap (a column collapse)."""
+
+    LABELS = {"sphere": "sphere (volume-equivalent)", "clump-1": "clump-1 (the inscribed sphere)",
+              "ellipsoid": "ellipsoid (support)"}
+
+    def contact(self, rep: str, col: str, lying: bool = False) -> float:
+        """A contacts-part value of a rung: at the bed's poses as they lie, or pushed to a matched overlap."""
+        r = self.where(part="contacts", representation=rep)
+        r = r[r["overlap"].astype(str).str.startswith("as it lies" if lying else "matched")]
+        return float(r[col].iloc[0])
+
+    def bed(self, rep: str, col: str) -> float:
+        return float(self.one(col, part="bed", representation=rep))
+
+    def heap(self, rep: str, col: str = "angle_of_repose") -> float:
+        return float(self.one(col, part="heap", representation=rep))
+
+    def over_ellipsoid(self, rep: str, col: str, part: str = "bed") -> float:
+        """A rung's `col` over the ellipsoid's, in its bed (or heap)."""
+        get = self.bed if part == "bed" else self.heap
+        return get(rep, col) / get("ellipsoid", col)
+
+    @property
+    def rungs(self) -> list[str]:
+        """sphere, the clumps by members, ellipsoid."""
+        clumps = self.where(part="bed").sort_values("members")["representation"]
+        return ["sphere"] + [c for c in clumps if c.startswith("clump")] + ["ellipsoid"]
+
+    def table(self) -> str:
+        lines = ["| rung | fill | force error | torque error | packing fraction | coordination | deposit angle | "
+                 "µs per step per grain |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+
+        def short(v, spec):
+            return "1" if spec == "fill" and abs(v - 1) < 1e-9 else "0" if v == 0 else format(v, ".2f")
+
+        for rep in self.rungs:
+            fill = self.contact(rep, "fill")
+            lines.append(f"| {self.LABELS.get(rep, rep)} | {short(fill, 'fill')} | "
+                         f"{short(self.contact(rep, 'force_error_median'), '')} | "
+                         f"{short(self.contact(rep, 'torque_error_median'), '')} | "
+                         f"{self.bed(rep, 'packing_fraction'):.3f} | {self.bed(rep, 'coordination'):.2f} | "
+                         f"{self.heap(rep):.1f}° | {1e6 * self.bed(rep, 't_step_per_grain'):.2f} |")
+        return "\n".join(lines)
+
+
+class ResolverAccuracy(Csv):
+    """resolver_accuracy.csv: each resolver against the 50-digit reference of its own definition, per pose
+    (pair, seed) and overlap (of the pair's smallest semi-axis); relative depth and force errors, missed."""
+
+    def poses(self, resolver: str, poly: bool = False) -> pd.DataFrame:
+        r = self.where(resolver=resolver)
+        return r[r["pair"].astype(str).str.startswith("poly") == poly]
+
+    def worst(self, resolver, col="force_error", poly=False, overlap_min=0.0, overlap=None) -> float:
+        """The largest `col` over the poses at overlaps >= overlap_min (or at one overlap)."""
+        r = self.poses(resolver, poly)
+        r = r[r["overlap"] == overlap] if overlap is not None else r[r["overlap"] >= overlap_min]
+        return float(r[col].max())
+
+    def between(self, resolver, poly=False, overlap_min=0.0, overlap_max=1.0) -> pd.DataFrame:
+        r = self.poses(resolver, poly)
+        return r[(r["overlap"] >= overlap_min) & (r["overlap"] <= overlap_max)]
+
+    def missed(self, resolver, poly=False, overlap_min=0.0, overlap_max=1.0) -> int:
+        """How many cases at overlaps in [overlap_min, overlap_max] the resolver missed."""
+        return int(self.between(resolver, poly, overlap_min, overlap_max)["missed"].astype(bool).sum())
+
+    def worst_overlap(self, resolver, col="depth_error", poly=False) -> float:
+        """The overlap at which `col` is worst."""
+        r = self.poses(resolver, poly)
+        return float(r.loc[r[col].idxmax(), "overlap"])
+
+    def depth_over_reference(self, resolver, poly=False, overlap_max=1.0) -> float:
+        """The largest depth / reference depth of the contacts found at overlaps up to overlap_max."""
+        r = self.between(resolver, poly, 0.0, overlap_max)
+        r = r[~r["missed"].astype(bool)]
+        return float((r["depth"] / r["depth_ref"]).max())
+
+    def cases(self, poly: bool = False) -> int:
+        """How many pose-overlap cases each resolver is tried on."""
+        return int(self.poses("support", poly).shape[0])
+
+    def pose_count(self, poly: bool = False) -> int:
+        return int(self.poses("support", poly).groupby(["pair", "seed"]).ngroups)
+
+    def cells(self, resolver, cost: "ResolverCost", poly=False, bold_contacts=False) -> str:
+        """One row's measured cells as Markdown: µs per pair on the settled 2,000 bed (cost), worst force error
+        at overlaps >= 1e-6, worst depth error at 1e-8 (with the misses among them), missed, bed contacts."""
+        shape = "poly-ellipsoid" if poly else "ellipsoid"
+        c = cost.where(shape=shape, resolver=resolver, cg=2000)
+        c = c[c["start"] == "warm"] if (c["start"] == "warm").any() else c
+
+        def err(v, misses):
+            return sci(v) + (f" ({misses} missed)" if misses else "")
+
+        contacts = f"{int(c['contacts'].iloc[0]):,}"
+        return " | ".join([f"{c['us_per_pair'].iloc[0]:.2f}",
+                           err(self.worst(resolver, "force_error", poly, 1e-6), self.missed(resolver, poly, 1e-6)),
+                           err(self.worst(resolver, "depth_error", poly, overlap=1e-8),
+                               self.missed(resolver, poly, 1e-8, 1e-8)),
+                           str(self.missed(resolver, poly)),
+                           f"**{contacts}**" if bold_contacts else contacts])
+
+
+class Impact(Csv):
+    """impact.csv: one elastic impact per row by resolver, shape, size (1 mm, 10 µm), speed and pose; its
+    relative energy change and outcome. Hertz contact without gravity is scale-free, so where a resolver's
+    two sizes give the same outcome in every case they are one case seen at two scales."""
+
+    SIZES = (1e-3, 1e-5)
+
+    def _pairs(self, resolver: str) -> pd.DataFrame:
+        key = ["shape", "speed", "pose", "seed"]
+        r = self.where(resolver=resolver)
+        a, b = (r[r["size"] == z].set_index(key) for z in self.SIZES)
+        return a.merge(b, left_index=True, right_index=True, suffixes=("_a", "_b"))
+
+    def scale_free(self, resolver: str) -> bool:
+        """Whether every case of the resolver ends the same (outcome) at both sizes."""
+        j = self._pairs(resolver)
+        return bool((j["outcome_a"] == j["outcome_b"]).all())
+
+    def scale_gap(self, resolver: str) -> float:
+        """The largest |relative energy change at 1 mm − at 10 µm| over the resolver's cases run to the end."""
+        j = self._pairs(resolver)
+        return float((j["energy_change_a"] - j["energy_change_b"]).abs().max())
+
+    def paired(self, resolver: str) -> int:
+        """How many of the resolver's cases ran at both sizes."""
+        return len(self._pairs(resolver))
+
+    def agree(self, resolver: str) -> int:
+        """How many of the resolver's cases end the same (outcome) at both sizes."""
+        j = self._pairs(resolver)
+        return int((j["outcome_a"] == j["outcome_b"]).sum())
+
+    def cases(self, resolver: str, shape: str = "", **match) -> pd.DataFrame:
+        """The resolver's distinct cases matching: one size where the sizes agree (scale_free), both otherwise."""
+        r = _shape(self.where(resolver=resolver), shape)
+        for k, v in match.items():
+            r = r[r[k] == v]
+        return r[r["size"] == self.SIZES[0]] if self.scale_free(resolver) else r
+
+    def count(self, resolver: str, shape: str = "", **match) -> int:
+        return len(self.cases(resolver, shape, **match))
+
+    def energies(self, resolver: str, shape: str = "", **match) -> list[float]:
+        """The relative energy changes of the distinct cases matching."""
+        return list(self.cases(resolver, shape, **match)["energy_change"])
+
+
+class TimeStep(Csv):
+    """timestep.csv: one elastic gas run per row by shape (ellipsoid 1:0.8:0.6, disk 1:1:0.2), resolver and
+    dt_fraction (of the critical step); relative energy change, wall s per simulated s; runs the energy guard
+    stopped carry its reason."""
+
+    def run(self, shape: str, dt: float, resolver: str = "support") -> pd.Series:
+        r = _shape(self.where_any(resolver=resolver, dt_fraction=dt), shape)
+        return r.iloc[0]
+
+    def err(self, shape: str, dt: float, resolver: str = "support") -> float:
+        return float(self.run(shape, dt, resolver)["relative_energy_change"])
+
+    def grown(self, shape: str, dt: float, resolver: str = "support") -> float:
+        """The energy a stopped run gained, as a fraction of its energy scale (the guard's reason)."""
+        return from_reason(self.run(shape, dt, resolver)["reason"], "energy")
+
+    def grown_span(self, shape: str, resolver: str) -> tuple[float, float]:
+        r = _shape(self.where_any(resolver=resolver), shape)
+        return span(from_reason(x, "energy") for x in r["reason"])
+
+    def stopped_at(self, shape: str, dt: float, resolver: str = "support") -> int:
+        """The step at which the guard stopped the run."""
+        return int(from_reason(self.run(shape, dt, resolver)["reason"], "step"))
+
+
+class Resting(Csv):
+    """resting.csv: one body resting on another per row by resolver, shape, size (m) and offset from the
+    origin (m); outcome, equilibrium overlap and rise (thrown), both over the smallest semi-axis c."""
+
+    def v(self, resolver: str, shape: str, size: float, offset: float = 0.0, col: str = "overlap"):
+        r = _shape(self.where(resolver=resolver, size=size, offset=offset), shape)
+        return r[col].iloc[0]
+
+    def values(self, col: str, resolver: str, **match) -> list:
+        return list(self.where(resolver=resolver, **match)[col])
+
+    def describe(self, resolver: str, outcome: str, offset: float) -> str:
+        """The cases with an outcome in words, by shape: '1 mm and 0.1 mm ellipsoids, 1 mm disks'."""
+        r = self.where(resolver=resolver, outcome=outcome, offset=offset)
+        words = []
+        for shape in ("ellipsoid", "disk", "needle"):
+            sizes = sorted(_shape(r, shape)["size"], reverse=True)
+            if sizes:
+                named = [f"{z * 1e3:g} mm" if z >= 1e-4 else f"{z * 1e6:g} µm" for z in sizes]
+                words.append(" and ".join([", ".join(named[:-1]), named[-1]] if len(named) > 1 else named)
+                             + f" {shape}s")
+        return ", ".join(words)
+
+
+# µs per particle-step (min / median) of LIGGGHTS-PUBLIC with superquadrics on the peer ellipsoid scene, by
+# (N, dt): figures quoted from ../shared/peers/liggghts/README.md, measured for this project on this machine
+# type (the Debian build here has no superquadrics, so no CSV of ours can hold them)
+LIGGGHTS_SUPERQUADRIC = {(1000, 6e-6): (0.624, 0.767), (1000, 1e-5): (0.680, 0.770),
+                         (8000, 6e-6): (0.626, 0.684), (8000, 1e-5): (0.730, 0.810)}
+
+
+class PeerEllipsoid(Csv):
+    """peer_ellipsoid.csv: dembench on the peer ellipsoid scene by resolver, N and dt; µs per
+    particle-step (us_per_pstep and each phase's t_*), medians over repeats."""
+
+    def us(self, resolver: str, N: int, dt: float, col: str = "us_per_pstep") -> float:
+        r = self.where(resolver=resolver, N=N)
+        return float(r[np.isclose(r["dt"], dt)][col].median())
+
+    def faster(self) -> list[float]:
+        """LIGGGHTS' median over dembench support's per point."""
+        return [med / self.us("support", N, dt) for (N, dt), (_, med) in LIGGGHTS_SUPERQUADRIC.items()]
+
+    def table(self) -> str:
+        lines = ["| N | Δt | dembench `support` µs/particle-step (median) | dembench `yan2010` | "
+                 "LIGGGHTS superquadric (min / median) |", "|---:|---:|---:|---:|---:|"]
+        for (N, dt), (lo, med) in LIGGGHTS_SUPERQUADRIC.items():
+            lines.append(f"| {N:,} | {dt:g} | {self.us('support', N, dt):.3f} | {sig(self.us('yan2010', N, dt))} | "
+                         f"{lo:.3f} / {med:.3f} |")
+        return "\n".join(lines).replace("e-06", "e-6").replace("e-05", "e-5")
+
+
 def paper_value(k: int, shape: str, search: str, cg: int, col: str | None = None) -> float | None:
     """The paper's Table k value (s per step; NSF as a fraction), None where it has none."""
     from .tables import VALUE
@@ -211,13 +879,53 @@ def search_crossover(bench: Csv, input: str = "bed", fast: str = "cells", slow: 
     return int(t.index[k])
 
 
+def model_jitter(results: Path) -> float:
+    """The ranks' relative compute jitter sigma the model uses (model.predict.measured_jitter over the
+    measured studies and comm.csv's allreduce), a fraction."""
+    from ..io.store import read_rows, read_sweep_rows
+    from ..model.predict import measured_jitter
+    from ..model.study import STUDIES
+
+    measured = pd.concat([read_sweep_rows(results / f"{name}.csv") for name in STUDIES], ignore_index=True)
+    return measured_jitter(measured, float(read_rows(results / "comm.csv")["allreduce"].iloc[-1]))
+
+
+def advice(results: Path, scene: str, *tolerances: str) -> str:
+    """What `dembench advise experiments/advise/SCENE --tolerance ... --from results` prints."""
+    from dataclasses import replace
+
+    from ..advise import Tolerance, advise as advise_scene, load_tables
+    from ..config import scene_from_toml
+    from ..scene import build_particles
+    from ..simulation import Simulation
+
+    tol = Tolerance.parse(tolerances)
+    sc = scene_from_toml(CHECKOUT / "experiments" / "advise" / scene)
+    particles = build_particles(sc)
+    critical = Simulation(replace(sc, allow_unstable=True), particles).critical.dt
+    lines = [f"# {sc.name}: {particles.n} bodies; tolerances force {tol.force:g}, energy {tol.energy:g}, "
+             f"bulk {tol.bulk:g}"]
+    return "\n".join(lines + advise_scene(sc, particles, load_tables(results), tol, critical).lines())
+
+
 def namespace(results: Path) -> dict:
     """The names a template's expressions may use."""
-    ns = {"np": np, "min": min, "max": max, "abs": abs, "round": round, "len": len, "sorted": sorted,
-          "span": span, "paper_value": paper_value, "paper_ms": paper_ms, "paper_nsf": paper_nsf,
-          "paper_ratio": paper_ratio, "paper": paper, "search_crossover": search_crossover,
-          "serial": Serial(results / "paper_serial.csv")}
-    ns["resolver_cost"] = ResolverCost(results / "resolver_cost.csv")
+    ns = {"np": np, "min": min, "max": max, "abs": abs, "round": round, "len": len, "sorted": sorted, "sum": sum,
+          "span": span, "sig": sig, "sci": sci, "sci_span": sci_span, "pct": pct, "signed": signed, "paper_value": paper_value, "paper_ms": paper_ms,
+          "paper_nsf": paper_nsf, "paper_ratio": paper_ratio, "paper": paper, "search_crossover": search_crossover,
+          "serial": Serial(results / "paper_serial.csv"), "verlet_sweep": Serial(results / "verlet_sweep.csv"),
+          "gate": Gate(results / "baseline" / "ratios.toml"),
+          "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
+          "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a)}
+    kinds = {"resolver_cost": ResolverCost, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
+             "model_validation": ModelValidation, "model": Model, "reliability": Reliability,
+             "reliability_before": Reliability, "representation": Representation,
+             "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
+             "peer_ellipsoid": PeerEllipsoid}
+    for name, kind in kinds.items():
+        ns[name] = kind(results / f"{name}.csv")
+    ns["parallel_strong"] = Scaling(results / "parallel_strong.csv", "strong")
+    ns["parallel_weak"] = Scaling(results / "parallel_weak.csv", "weak")
     for path in sorted(results.glob("*.csv")):
         ns.setdefault(path.stem, Csv(path))
     return ns
@@ -239,8 +947,9 @@ def render(template: str, results: Path, name: str = TEMPLATE) -> str:
     def fill(m: re.Match) -> str:
         body = m.group(1)
         expr, _, spec = body.rpartition("|") if "|" in body else (body, "", None)
+        expr = " ".join(line.strip() for line in expr.strip().splitlines())     # a placeholder over lines
         try:
-            value = eval(expr.strip(), ns)                        # noqa: S307  (our own template)
+            value = eval(expr, ns)                                # noqa: S307  (our own template)
             return _format(value, spec)
         except Exception as exc:                                  # noqa: BLE001  (said with its line)
             line = template.count("\n", 0, m.start()) + 1

@@ -124,9 +124,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
                     theirs = _ratio(_paper_value(5, a, search, c), _paper_value(5, b, search, c))
                     cells.append(_cell(ours, theirs, lambda v: "–" if v is None else f"{v:.2f}"))
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
-    meta = rows.iloc[0]
     reps = int(med["repeats"].max())
-    lines += ["", f"Measured on {meta['host']} / {meta['cpu']}, dembench {meta['version']} @ {meta['git']}; "
+    lines += ["", f"Measured {provenance(rows)}; "
               f"median of {reps} repeats per point, each point in its own process on the settled bed of its "
               "size; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
               "ellipsoids yan2010, poly-ellipsoids yan2010's octant pairs) are for its code on its machine."]
@@ -138,10 +137,32 @@ def _paper_resolver_rows(get, shape, search):
     return {c: r for (s, rv, se, c), r in get.items() if s == shape and rv == res and se == search}
 
 
+def provenance(rows: pd.DataFrame) -> str:
+    """Where and at what commit `rows` were measured, in words: "on <machine>, dembench <version> @ <commits>",
+    a machine being its host, CPU, cores, caches and memory bandwidth where the rows record them. Rows of
+    several machines are said to be so, with the (shape, resolver) groups each measured."""
+    rows = ok_rows(rows)
+
+    def machine(r) -> str:
+        cores = f", {int(r['cores'])} cores" if "cores" in r and pd.notna(r["cores"]) else ""
+        caches = f", {r['cpu_caches']}" if "cpu_caches" in r and pd.notna(r["cpu_caches"]) else ""
+        bw = f", {r['mem_bw_gbs']:g} GB/s" if "mem_bw_gbs" in r and pd.notna(r["mem_bw_gbs"]) else ""
+        return f"{r['host']} / {r['cpu']}{cores}{caches}{bw}"
+
+    names = rows.apply(machine, axis=1)
+    commits = ", ".join(sorted(set(rows["git"].astype(str))))
+    tail = f", dembench {rows.iloc[0]['version']} @ {commits}"
+    if names.nunique() == 1:
+        return f"on {names.iloc[0]}{tail}"
+    parts = []
+    for name, grp in rows.groupby(names, sort=True):
+        groups = sorted({f"{s} {r}" for s, r in zip(grp["shape"], grp["resolver"])}) if "resolver" in grp else []
+        parts.append(f"{name} ({', '.join(groups)})" if groups else name)
+    return f"on {names.nunique()} machines (not one: compare across them with care): {'; '.join(parts)}{tail}"
+
+
 def _footer(rows: pd.DataFrame, extra: str = "") -> str:
-    meta = rows.iloc[0]
-    return (f"Measured on {meta['host']} / {meta['cpu']} ({meta.get('cores', '?')} cores), dembench "
-            f"{meta['version']} @ {meta['git']}; medians over repeats, each point in its own process (one "
+    return (f"Measured {provenance(rows)}; medians over repeats, each point in its own process (one "
             "rank: plain Python; more: the venv's mpiexec, bound to cores)." + extra)
 
 
