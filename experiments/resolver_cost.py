@@ -1,6 +1,6 @@
 """Contact resolution cost per candidate pair: spheres, and every ellipsoid resolver, on settled beds.
 
-usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants] [--out results/resolver_cost.csv]
+usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants] [--run K] [--out results/resolver_cost.csv]
 For each bed size: the sphere bed and the ellipsoid bed of that size (shipped or cached settled beds),
 candidate pairs from `cells`; each resolver is timed on the bed's pairs as the engine runs it (the bodies'
 frames, then the pairs), process CPU time, min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
@@ -23,8 +23,8 @@ from dembench.shapes import RESOLVERS, ContactModel
 from dembench.shapes.ellipsoid import make_workspace
 from dembench.shapes.octant_pairs import poly_octant_pair
 
-COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "octant_pairs", "repeats", "version",
-           "git", "host", "cpu", "timestamp"]
+COLUMNS = ["shape", "cg", "resolver", "start", "pairs", "contacts", "us_per_pair", "octant_pairs", "repeats", "run",
+           "version", "git", "host", "cpu", "timestamp"]
 
 
 def _best(fn, repeats=7):
@@ -78,6 +78,8 @@ def main():
     ap.add_argument("--out", default=str(study_csv("resolver_cost")))
     ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support and yan2010)")
     ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
+    ap.add_argument("--run", type=int, default=1, help="a label for this run, recorded in its rows (repeated runs "
+                    "into one CSV show the run-to-run spread)")
     a = ap.parse_args()
     sizes, ratios = [int(v) for v in a.cg.split(",")], []
     with Progress(len(sizes), "resolver cost", unit="bed sizes", announce=True) as bar:
@@ -106,7 +108,7 @@ def main():
                 poly_rows = _poly_rows(n, a.variants)
                 rows.extend(poly_rows)
             for r in rows:
-                r.update(repeats=7, **metadata())
+                r.update(repeats=7, run=a.run, **metadata())
                 bar.note(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per "
                          f"candidate pair, {r['contacts']} contacts of {r['pairs']} pairs")
             append_rows(a.out, rows, COLUMNS)

@@ -32,7 +32,11 @@ def test_table2_has_medians_ratios_and_the_papers_values():
     # median step at CG 2000: (4 + 10) * 2000e-7 s = 2.8 ms; the paper's ellipsoid brute at 2000: 271 ms
     assert "2.8 (271)" in line
     ratio = next(l for l in text.splitlines() if l.startswith("| ellipsoid | yan2010 | **brute / cells** |"))
-    assert f"{14 / 11:.3f} ({0.271 / 0.235:.3f})" in ratio
+    cell = ratio.split("|")[5].strip()                      # CG 2000: ratio [bootstrap interval] (paper's)
+    value, interval, theirs = cell.split(" ", 1)[0], cell[cell.index("[") + 1:cell.index("]")], cell.split("(")[1]
+    assert value == f"{14 / 11:.3f}" and theirs == f"{0.271 / 0.235:.3f})"
+    lo, hi = (float(v) for v in interval.split(", "))
+    assert lo <= 14 / 11 <= hi and hi - lo < 0.5
     support = next(l for l in text.splitlines() if l.startswith("| ellipsoid | support | brute |"))
     assert "(" not in support.split("|")[4], "the paper's values belong to its own resolver's rows only"
     assert "12,345" not in text

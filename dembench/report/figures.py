@@ -45,6 +45,7 @@ MARK = {"brute": "o", "cells": "s"}
 PHASES = ("neighbor", "resolution", "force", "integrate")
 RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e"}      # the fast resolver beside the paper's (red)
 PAPER_RESOLVER = paper.PAPER_RESOLVER
+MODEL = {"ls": ":", "lw": 1.3, "alpha": 0.9}          # the performance model's lines: never a measurement's style
 RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
       "legend.fontsize": 8, "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.dpi": 100,
       "savefig.dpi": 120, "axes.grid": True, "grid.alpha": 0.3, "path.simplify": False}
@@ -75,17 +76,26 @@ def _errorbar(ax, x, s: pd.DataFrame, **kw):
 
 
 def _serial(rows: pd.DataFrame) -> pd.DataFrame:
-    """One-rank rows with each shape's paper resolver."""
+    """One-rank rows with each shape's paper resolver, or (a shape without rows of it) its fast one: the
+    drawn resolver is named wherever the figure names one (_serial_resolver)."""
     rows = ok_rows(rows)
     if "ranks" in rows.columns:
         rows = rows[rows["ranks"] == 1]
-    return rows[rows["resolver"] == rows["shape"].map(PAPER_RESOLVER)]
+    return rows[rows["resolver"] == rows["shape"].map(_serial_resolver(rows))]
+
+
+def _serial_resolver(rows: pd.DataFrame) -> dict:
+    """shape -> the resolver its serial curves show: the paper's where rows of it exist, else `support`."""
+    have = set(zip(rows["shape"], rows["resolver"]))
+    return {shape: res if (shape, res) in have or shape == "sphere" else "support"
+            for shape, res in PAPER_RESOLVER.items()}
 
 
 # ---- serial: Figs. 6-10 ---------------------------------------------------------------------------------
 def fig06_nsf(rows: pd.DataFrame):
     import matplotlib.pyplot as plt
 
+    drawn = _serial_resolver(ok_rows(rows))
     rows = _serial(rows)
     fig, ax = plt.subplots(figsize=(8.4, 4.4))
     s = stats(rows, ["shape", "search", "cg"], "nsf")
@@ -96,7 +106,7 @@ def fig06_nsf(rows: pd.DataFrame):
                 continue
             d = d.assign(median=100 * d["median"], lo=100 * d["lo"], hi=100 * d["hi"])
             _errorbar(ax, d["cg"], d, color=COLOR[shape], ls=STYLE[search], marker=MARK[search],
-                      label=f"{shape}, {search}")
+                      label=f"{shape} ({drawn[shape]}), {search}")
     t1 = paper.table(1)
     for (shape, search), d in t1.groupby(["shape", "search"]):
         ax.plot(d["cg"], 100 * d["nsf"], ls="none", marker=MARK[search], mfc="none", mec=COLOR[shape], ms=7,
@@ -134,7 +144,7 @@ def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
             parts.append(max(med["t_step"] - sum(parts), 0.0))
             ax.pie(parts, colors=colors, startangle=90, counterclock=False,
                    autopct=lambda v: f"{v:.0f}%" if v >= 4 else "", pctdistance=0.72, textprops={"fontsize": 7})
-            ax.set_title(f"{shape} ({PAPER_RESOLVER[shape]}), {search}\n{1e3 * med['t_step']:.3g} ms per step",
+            ax.set_title(f"{shape} ({d['resolver'].iloc[0]}), {search}\n{1e3 * med['t_step']:.3g} ms per step",
                          fontsize=8)
     fig.legend(list(PHASES) + ["driver"], loc="upper center", ncol=5, frameon=False)
     fig.suptitle(f"Phase time shares at CG {cg:,} (paper Fig. 7)", y=0.93, fontsize=10)
@@ -165,7 +175,9 @@ def _time_vs_cg(rows: pd.DataFrame, value: str, k: int, title: str, ylabel: str)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("CG (particles per core)")
-        ax.set_title(f"{shape} ({PAPER_RESOLVER[shape]})")
+        drawn = _serial_resolver(rows)[shape]
+        ax.set_title(f"{shape} ({drawn}{'' if drawn == PAPER_RESOLVER[shape] else ': the paper method not measured yet'})",
+                     fontsize=8)
         ax.legend(loc="upper left")
     axes[0].set_ylabel(ylabel)
     fig.suptitle(title, fontsize=10)
@@ -222,7 +234,7 @@ def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
     import matplotlib.pyplot as plt
 
     rows = _parallel(rows)
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 5.0))
     reps = 1
     for shape, resolver in _groups(rows):
         for search in ("brute", "cells"):
@@ -237,7 +249,7 @@ def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
                           label=f"{shape} ({resolver}), {search}" if ax is axes[0] else None)
                 curve = _model(model, shape, resolver, search, "t_step", int(rows["n"].iloc[0]))
                 if curve is not None:
-                    ax.plot(curve[0], 1e3 * curve[1], color=_color(shape, resolver), lw=0.8, alpha=0.6)
+                    ax.plot(curve[0], 1e3 * curve[1], color=_color(shape, resolver), **MODEL)
     ranks = sorted(set(rows["ranks"].unique()) | _model_ranks(model, int(rows["n"].iloc[0])))
     for ax, loglog in zip(axes, (False, True)):
         ax.set_xscale("log", base=2)
@@ -246,13 +258,24 @@ def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
             ax.set_yscale("log")
         ax.set_xlabel("MPI ranks")
         ax.set_ylabel("wall time (ms per step)")
-        ax.set_title("log-log" if loglog else "log ranks")
+        ax.set_title("log ranks, log time" if loglog else "log ranks, linear time")
     n = int(rows["n"].iloc[0])
-    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=4, frameon=False, fontsize=7)
-    fig.suptitle(f"Strong scaling, {n:,} particles: wall time vs ranks (paper Figs. 11-12)", y=0.99, fontsize=10)
-    _footer(fig, rows, reps)
-    fig.tight_layout(rect=(0, 0.07, 1, 0.80))
+    _model_legend(axes[0], model)
+    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.075), ncol=3, frameon=False, fontsize=7)
+    fig.suptitle(f"Strong scaling, {n:,} particles: wall time vs ranks (our analog of the paper's Figs. 11-12,\n"
+                 "whose values are for 10^6 ellipsoids on up to 16,384 ranks: Table 6)", y=0.99, fontsize=9)
+    _footer(fig, rows, reps, _MODEL_NOTE if model is not None and not model.empty else "")
+    fig.tight_layout(rect=(0, 0.26, 1, 0.92))
     return fig
+
+
+_MODEL_NOTE = "; points: measured; dotted lines: the performance model (model.csv), a prediction beyond the ranks measured"
+
+
+def _model_legend(ax, model):
+    """A legend entry (collected by the figure's legend) telling the model's dotted lines from the points."""
+    if model is not None and not model.empty:
+        ax.plot([], [], color="0.3", **MODEL, label="model (dembench model): a prediction, not measured")
 
 
 def fig13_overhead(rows: pd.DataFrame):
@@ -286,7 +309,7 @@ def fig13_overhead(rows: pd.DataFrame):
         ax.set_ylabel("overhead % (100 T_comm / T_step)")
     ranks = sorted(rows["ranks"].unique())
     fig.suptitle(f"Parallel overhead on {', '.join(map(str, ranks))} ranks, {int(rows['n'].iloc[0]):,} particles "
-                 "(paper Figs. 13-14)", fontsize=10)
+                 "(our analog of the paper's Figs. 13-14, whose values are not tabulated)", fontsize=9)
     _footer(fig, rows, reps)
     fig.tight_layout(rect=(0, 0.07, 1, 0.95))
     return fig
@@ -304,7 +327,7 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
     import matplotlib.pyplot as plt
 
     rows = _parallel(rows)
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 5.0))
     ranks = sorted(set(rows["ranks"].unique()) | _model_ranks(model, int(rows["n"].iloc[0])))
     reps = 1
     for shape, resolver in _groups(rows):
@@ -319,7 +342,7 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
                           label=f"{shape} ({resolver}), {search}" if col == "speedup" else None)
                 curve = _model(model, shape, resolver, search, col, int(rows["n"].iloc[0]))
                 if curve is not None:
-                    ax.plot(*curve, color=_color(shape, resolver), lw=0.8, alpha=0.6)
+                    ax.plot(*curve, color=_color(shape, resolver), **MODEL)
     axes[0].plot(ranks, ranks, color="k", lw=0.8, label="ideal")
     axes[1].axhline(1.0, color="k", lw=0.8)
     for ax, name in zip(axes, ("speedup T(1) / T(p)", "efficiency speedup / p")):
@@ -327,11 +350,13 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
         ax.set_xticks(ranks, [str(r) for r in ranks])
         ax.set_xlabel("MPI ranks")
         ax.set_ylabel(name)
-    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=4, frameon=False, fontsize=7)
-    fig.suptitle(f"Strong scaling, {int(rows['n'].iloc[0]):,} particles: speedup and efficiency "
-                 "(paper Figs. 15-16)", y=0.99, fontsize=10)
-    _footer(fig, rows, reps)
-    fig.tight_layout(rect=(0, 0.07, 1, 0.80))
+    _model_legend(axes[0], model)
+    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.075), ncol=3, frameon=False, fontsize=7)
+    fig.suptitle(f"Strong scaling, {int(rows['n'].iloc[0]):,} particles: speedup and efficiency (our analog of the "
+                 "paper's Figs. 15-16,\nwhose values are for 10^6 ellipsoids on up to 16,384 ranks: Table 6)", y=0.99,
+                 fontsize=9)
+    _footer(fig, rows, reps, _MODEL_NOTE if model is not None and not model.empty else "")
+    fig.tight_layout(rect=(0, 0.26, 1, 0.92))
     return fig
 
 
@@ -549,7 +574,8 @@ def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None, beds:
     ax.set_xlabel("dt / dt_crit")
     ax.grid(False)
     fig.colorbar(im, ax=ax, label="log10 |relative energy change| over 2 ms", shrink=0.9)
-    ax.set_title("Elastic gases, 200 bodies at 1 m/s: energy error (x: stopped by the named guard)")
+    ax.set_title("Elastic gases, 200 bodies at 1 m/s: energy error (x: stopped by the named guard;\n"
+                 "a white cell without an x: not run at that dt)", fontsize=9)
     if ax2 is not None:
         resolvers = list(dict.fromkeys(r for _, cells in cases for r in cells))
         for a, (_, cells) in enumerate(cases):
@@ -653,12 +679,13 @@ def representation_ladder(rows: pd.DataFrame):
             err = (heap["angle_of_repose"] / heap.loc["ellipsoid", "angle_of_repose"] - 1.0).abs()
             cost = 1e6 * bed["t_step_per_grain"].reindex(err.index)
             axes[1].plot(cost, np.maximum(err, 1e-4), ls="none", marker="^", ms=6, label="angle of repose")
-        for rep, r in bed.iterrows():
-            axes[1].annotate(rep, (1e6 * r["t_step_per_grain"], 1e-4), fontsize=6, rotation=90, va="bottom",
-                             ha="center", color="0.4")
+        for k, (rep, r) in enumerate(bed.sort_values("t_step_per_grain").iterrows()):
+            axes[1].annotate(rep, (1e6 * r["t_step_per_grain"], 1e-4), xytext=(0, 4 + 28 * (k % 2)),
+                             textcoords="offset points", fontsize=6, rotation=90, va="bottom", ha="center",
+                             color="0.4")
         axes[1].set_xscale("log")
         axes[1].set_yscale("log")
-        axes[1].set_xlabel("cost: wall us per step per grain, settled bed of 500 (one core)")
+        axes[1].set_xlabel("cost: wall µs per step per grain, settled bed of 500 (one core)")
         axes[1].set_ylabel("|relative error| against the ellipsoid (floor 1e-4)")
         axes[1].set_title("Bulk outcome against cost", fontsize=10)
         axes[1].legend(fontsize=7)

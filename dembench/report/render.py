@@ -104,8 +104,8 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
     nu, nv = 12, 7
     quads, owner = surface_quads(shown, nu, nv)
     cmap = plt.get_cmap("viridis")
-    vmax = max(float(value.max()), 1e-300) if len(value) else 1.0
-    norm = matplotlib.colors.Normalize(vmin=0.0, vmax=vmax)
+    vmax = float(value.max()) if len(value) else 0.0
+    norm = matplotlib.colors.Normalize(vmin=0.0, vmax=vmax if vmax > 0.0 else 1.0)   # all zero: a 0-1 scale
     rgb = cmap(norm(value[owner]))
     normal = np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1])
     normal /= np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
@@ -127,7 +127,7 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
         ax.set_ylabel("y (mm)")
         ax.set_zlabel("z (mm)")
         sm = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
-        fig.colorbar(sm, ax=ax, shrink=0.45, pad=0.08, aspect=30, orientation="horizontal", label=label)
+        fig.colorbar(sm, ax=ax, shrink=0.45, pad=0.14, aspect=30, orientation="horizontal", label=label)
         kinds = ", ".join(KIND_NAMES[k] for k in np.unique(particles.kind))
         shown_note = f" (top {shown.n:,} shown)" if shown.n < particles.n else ""
         ax.set_title(title or f"{Path(path).stem}: {particles.n:,} particles ({kinds}){shown_note}", fontsize=9)

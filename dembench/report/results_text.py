@@ -23,7 +23,7 @@ from .. import paper
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
 from ..paths import CHECKOUT, results_dir
-from .tables import medians, model_table6
+from .tables import split_by_machine, medians, model_table6
 
 TEMPLATE, OUTPUT = "RESULTS.in.md", "RESULTS.md"
 PLACEHOLDER = re.compile(r"\{\{(.+?)\}\}", re.S)
@@ -225,21 +225,91 @@ class Serial(Csv):
     def ratio_span(self, shape, resolver, cgs, col="t_step") -> tuple[float, float]:
         return span(self.ratio(shape, resolver, c, col) for c in cgs)
 
+    def interval(self, shape, resolver, cg, col="t_step", a="brute", b="cells") -> tuple[float, float, float]:
+        """(ratio, lo, hi): search a's over search b's median `col` at one CG and its bootstrap 95% interval
+        (report/intervals.py)."""
+        from .intervals import ratio_interval
+
+        r = self.rows[(self.rows["shape"] == shape) & (self.rows["resolver"] == resolver) & (self.rows["cg"] == cg)]
+        if "ranks" in r.columns:
+            r = r[r["ranks"] == 1]
+        return ratio_interval(r[r["search"] == a], r[r["search"] == b], col)
+
+    def verdicts(self, cg, groups=(("sphere", "analytic"), ("ellipsoid", "yan2010"), ("ellipsoid", "support"),
+                                   ("poly-ellipsoid", "yan2010"), ("poly-ellipsoid", "support"))) -> str:
+        """Which (shape, resolver) groups have brute faster, level with, or slower than cells at `cg`, by
+        whether the bootstrap interval of brute / cells excludes 1, in words."""
+        from .intervals import verdict
+
+        sides = {"below": [], "level": [], "above": []}
+        for shape, resolver in groups:
+            if self.has(shape, resolver, "brute", cg) and self.has(shape, resolver, "cells", cg):
+                r, lo, hi = self.interval(shape, resolver, cg)
+                sides[verdict(lo, hi)].append(f"{shape} {resolver} {r:.3f} [{lo:.3f}, {hi:.3f}]")
+        words = {"below": "brute faster", "level": "level (the interval holds 1)", "above": "brute slower"}
+        return "; ".join(f"{words[k]}: {', '.join(v)}" for k, v in sides.items() if v)
+
+    def has(self, shape, resolver, search, cg) -> bool:
+        return (shape, resolver, search, int(cg)) in self.med
+
+    @cached_property
+    def elsewhere(self) -> set:
+        """The points measured on another machine than most (report.tables: marked †)."""
+        return split_by_machine(self.rows)[1]
+
+    def dag(self, shape, resolver, cg, searches=("brute", "cells")) -> str:
+        """" †" when a point of (shape, resolver, cg) was measured on another machine than most, else ""."""
+        return " †" if any((shape, resolver, se, int(cg)) in self.elsewhere for se in searches) else ""
+
+    def last_cg(self, shape, resolver, search="brute") -> int:
+        """The largest CG measured for (shape, resolver, search)."""
+        return self.cgs(shape, resolver, search)[-1]
+
+    def provenance(self) -> str:
+        """Where the rows were measured (report.tables.provenance)."""
+        from .tables import provenance
+
+        return provenance(self.rows)
+
+    def missing(self) -> str:
+        """A sentence naming the spec's points (paper.SHAPES x paper.CG x paper's and fast resolvers, brute and
+        cells) not measured, or "" when all are."""
+        from ..particles import KIND_NAMES
+        from ..shapes.resolvers import default_resolver
+
+        kinds = {name: kind for kind, name in KIND_NAMES.items()}
+        gaps = []
+        for shape in paper.SHAPES:
+            for resolver in dict.fromkeys((paper.PAPER_RESOLVER[shape], default_resolver((kinds[shape],)))):
+                cgs = [c for c in paper.CG if not (self.has(shape, resolver, "brute", c) and self.has(shape, resolver, "cells", c))]
+                if cgs:
+                    gaps.append(f"{shape} {resolver} at CG {', '.join(f'{c:,}' for c in cgs)}")
+        if not gaps:
+            return ""
+        return ("Not measured yet, their settled beds still being deposited (`dembench beds list`): "
+                + "; ".join(gaps) + ".")
+
     def ratio_table(self) -> str:
-        """Table 2's brute / cells rows, the paper's in brackets, as Markdown."""
+        """Table 2's brute / cells rows, the ratio's bootstrap 95% interval in square brackets, the paper's in
+        round ones beside its own methods' rows, as Markdown ("–": not measured; †: measured on another machine
+        than most)."""
         cgs = paper.CG
         lines = ["| shape, resolver | " + " | ".join(f"CG {c:,}" for c in cgs) + " |",
                  "|---|" + "---:|" * len(cgs)]
         for shape, resolver in (("sphere", "analytic"), ("ellipsoid", "yan2010"), ("ellipsoid", "support"),
-                                ("poly-ellipsoid", "support")):
-            label = f"{shape}, {resolver}" + (" (the paper's)" if paper.PAPER_RESOLVER[shape] == resolver
-                                              and shape == "ellipsoid" else "")
+                                ("poly-ellipsoid", "yan2010"), ("poly-ellipsoid", "support")):
+            own = paper.PAPER_RESOLVER[shape] == resolver
+            label = f"{shape}, {resolver}" + (" (the paper's)" if own and shape != "sphere" else "")
             cells = []
             for c in cgs:
-                r = self.ratio(shape, resolver, c)
-                ours = f"{r:.3f}" if r < 10 else f"{r:.2f}"
-                theirs = paper_ratio(2, shape, c) if (shape, resolver) != ("ellipsoid", "support") else None
-                cells.append(ours + (f" ({theirs:.3f})" if theirs is not None else ""))
+                if not (self.has(shape, resolver, "brute", c) and self.has(shape, resolver, "cells", c)):
+                    cells.append("–")
+                    continue
+                r, lo, hi = self.interval(shape, resolver, c)
+                digits = 3 if r < 10 else 2
+                ours = f"{r:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+                theirs = paper_ratio(2, shape, c) if own else None
+                cells.append(ours + (f" ({theirs:.3f})" if theirs is not None else "") + self.dag(shape, resolver, c))
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         return "\n".join(lines)
 
@@ -250,6 +320,17 @@ class ResolverCost(Csv):
     def us(self, shape, resolver, cg, start=None) -> float:
         match = dict(shape=shape, resolver=resolver, cg=cg, **({"start": start} if start else {}))
         return float(self.one("us_per_pair", **match))
+
+    def ratio_runs(self, a: tuple, b: tuple, cg: int) -> tuple[float, float]:
+        """(min, max) over the file's runs (column `run`) of µs per pair of a = (shape, resolver[, start]) over
+        b's."""
+        runs = sorted(set(self.rows["run"])) if "run" in self.rows.columns else [None]
+
+        def us(g, extra):
+            match = dict(shape=g[0], resolver=g[1], cg=cg, **({"start": g[2]} if len(g) > 2 else {}), **extra)
+            return float(self.one("us_per_pair", **match))
+
+        return span(us(a, {} if r is None else {"run": r}) / us(b, {} if r is None else {"run": r}) for r in runs)
 
     def per_particle(self, col, shape, resolver, cg) -> float:
         """Candidate pairs or contacts (col) per particle of the bed it was measured on."""
@@ -908,6 +989,18 @@ def advice(results: Path, scene: str, *tolerances: str) -> str:
     return "\n".join(lines + advise_scene(sc, particles, load_tables(results), tol, critical).lines())
 
 
+def machines(results: Path) -> str:
+    """The machines the CSVs under `results` were measured on, each with the CSVs it measured, in words."""
+    seen: dict[str, list[str]] = {}
+    for path in sorted(results.glob("*.csv")):
+        rows = pd.read_csv(path)
+        if not {"host", "cpu"} <= set(rows.columns):
+            continue
+        for m in sorted(set(rows["host"].astype(str) + " / " + rows["cpu"].astype(str))):
+            seen.setdefault(m, []).append(path.name)
+    return "; ".join(f"`{m}` ({', '.join(f'`{f}`' for f in files)})" for m, files in seen.items())
+
+
 def namespace(results: Path) -> dict:
     """The names a template's expressions may use."""
     ns = {"np": np, "min": min, "max": max, "abs": abs, "round": round, "len": len, "sorted": sorted, "sum": sum,
@@ -916,8 +1009,9 @@ def namespace(results: Path) -> dict:
           "serial": Serial(results / "paper_serial.csv"), "verlet_sweep": Serial(results / "verlet_sweep.csv"),
           "gate": Gate(results / "baseline" / "ratios.toml"),
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
-          "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a)}
-    kinds = {"resolver_cost": ResolverCost, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
+          "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),
+          "machines": lambda: machines(results)}
+    kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
              "model_validation": ModelValidation, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,

@@ -20,6 +20,7 @@ import pandas as pd
 
 from .. import paper
 from ..io.store import ok_rows
+from .intervals import ratio_interval
 
 TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, parallel overhead %)",
           7: "Table 7: weak scaling at fixed CG (ms per step, efficiency, overhead %, throughput per rank)",
@@ -32,12 +33,15 @@ VALUE = {1: "nsf", 2: "t_step", 3: "t_neighbor", 4: "t_resolution", 5: "t_step"}
 SHAPE_ORDER = {shape: k for k, shape in enumerate(paper.SHAPES)}
 
 
+def _one_rank(rows: pd.DataFrame) -> pd.DataFrame:
+    rows = ok_rows(rows)
+    return rows[rows["ranks"] == 1] if "ranks" in rows.columns else rows
+
+
 def medians(rows: pd.DataFrame) -> pd.DataFrame:
     """Per (shape, resolver, search, cg) of the one-rank rows: median phase times, NSF, and the whole-step
     spread over repeats."""
-    rows = ok_rows(rows)
-    if "ranks" in rows.columns:
-        rows = rows[rows["ranks"] == 1]
+    rows = _one_rank(rows)
     g = rows.groupby(["shape", "resolver", "search", "cg"])
     cols = [c for c in ("t_step", "t_neighbor", "t_resolution", "t_force", "nsf", "pairs", "contacts", "n")
             if c in rows.columns]
@@ -89,6 +93,10 @@ def table(k: int, rows: pd.DataFrame) -> str:
              "| shape | resolver | search | " + " | ".join(f"CG {c:,}" for c in cgs) + " | spread |",
              "|---|---|---|" + "---:|" * len(cgs) + "---:|"]
     get = {(r.shape, r.resolver, r.search, r.cg): r for r in med.itertuples()}
+    raw = _one_rank(rows)
+    points = {key: g for key, g in raw.groupby(["shape", "resolver", "search", "cg"])}
+    main, elsewhere = split_by_machine(rows)
+    dagger = (lambda *points: " †" if any(p in elsewhere for p in points) else "")
     groups = sorted({(r.shape, r.resolver) for r in med.itertuples()}, key=lambda g: (SHAPE_ORDER[g[0]], g[1]))
     for shape, resolver in groups:
         searches = [s for s in ("brute", "cells", "tree", "verlet", "auto")
@@ -101,7 +109,7 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 ours = getattr(r, value) if r is not None else None
                 spread = max(spread, r.spread) if r is not None else spread
                 theirs = _paper_value(k, shape, search, c) if paperlike else None
-                cells.append(_cell(ours, theirs, fmt))
+                cells.append(_cell(ours, theirs, fmt) + dagger((shape, resolver, search, c)))
             lines.append(f"| {shape} | {resolver} | {search} | " + " | ".join(cells) + f" | {spread:.0%} |")
         if k in (2, 3) and {"brute", "cells"} <= set(searches):
             cells = []
@@ -110,7 +118,13 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 ours = _ratio(getattr(b, value, None), getattr(l_, value, None))
                 theirs = _ratio(_paper_value(k, shape, "brute", c), _paper_value(k, shape, "cells", c)) \
                     if paperlike else None
-                cells.append(_cell(ours, theirs, ratio_fmt))
+                pb, pc = points.get((shape, resolver, "brute", c)), points.get((shape, resolver, "cells", c))
+                interval = ""
+                if ours is not None and pb is not None and pc is not None and min(len(pb), len(pc)) > 1:
+                    _, lo, hi = ratio_interval(pb, pc, value)
+                    interval = f" [{lo:.3f}, {hi:.3f}]"
+                cells.append(ratio_fmt(ours) + interval + (f" ({ratio_fmt(theirs)})" if theirs is not None else "")
+                             + dagger((shape, resolver, "brute", c), (shape, resolver, "cells", c)))
             lines.append(f"| {shape} | {resolver} | **brute / cells** | " + " | ".join(cells) + " | |")
     if k == 5:
         for a, b in (("poly-ellipsoid", "ellipsoid"), ("ellipsoid", "sphere")):
@@ -122,9 +136,17 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 for c in cgs:
                     ours = _ratio(getattr(ra.get(c), value, None), getattr(rb.get(c), value, None))
                     theirs = _ratio(_paper_value(5, a, search, c), _paper_value(5, b, search, c))
-                    cells.append(_cell(ours, theirs, lambda v: "–" if v is None else f"{v:.2f}"))
+                    cells.append(_cell(ours, theirs, lambda v: "–" if v is None else f"{v:.2f}")
+                                 + dagger((a, paper.PAPER_RESOLVER[a], search, c), (b, paper.PAPER_RESOLVER[b], search, c)))
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
     reps = int(med["repeats"].max())
+    if k in (2, 3):
+        lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its bootstrap 95% interval "
+                  "(report/intervals.py: the repeats resampled; with one bed seed it understates the spread between "
+                  "beds)."]
+    if elsewhere:
+        lines += ["", f"† measured on another machine than the rest ({main}): points whose settled beds are not yet "
+                  "deposited where the rest was measured (`dembench beds list`); compare across † with care."]
     lines += ["", f"Measured {provenance(rows)}; "
               f"median of {reps} repeats per point, each point in its own process on the settled bed of its "
               "size; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
@@ -137,19 +159,36 @@ def _paper_resolver_rows(get, shape, search):
     return {c: r for (s, rv, se, c), r in get.items() if s == shape and rv == res and se == search}
 
 
+def machine_of(r) -> str:
+    """A row's machine in words: host, CPU, and its cores, caches and memory bandwidth where it records them."""
+    cores = f", {int(r['cores'])} cores" if "cores" in r and pd.notna(r["cores"]) else ""
+    caches = f", {r['cpu_caches']}" if "cpu_caches" in r and pd.notna(r["cpu_caches"]) else ""
+    bw = f", {r['mem_bw_gbs']:g} GB/s" if "mem_bw_gbs" in r and pd.notna(r["mem_bw_gbs"]) else ""
+    return f"{r['host']} / {r['cpu']}{cores}{caches}{bw}"
+
+
+def _machine_key(rows: pd.DataFrame) -> pd.Series:
+    return rows["host"].astype(str) + " / " + rows["cpu"].astype(str)
+
+
+def split_by_machine(rows: pd.DataFrame) -> tuple[str, set]:
+    """(the machine most of the one-rank rows were measured on, the (shape, resolver, search, cg) points
+    measured on another)."""
+    rows = ok_rows(rows)
+    key = _machine_key(rows)
+    if key.nunique() <= 1:
+        return (key.iloc[0] if len(key) else ""), set()
+    main = key.value_counts().index[0]
+    other = rows[key != main]
+    return main, {(r.shape, r.resolver, r.search, int(r.cg)) for r in other.itertuples()}
+
+
 def provenance(rows: pd.DataFrame) -> str:
     """Where and at what commit `rows` were measured, in words: "on <machine>, dembench <version> @ <commits>",
     a machine being its host, CPU, cores, caches and memory bandwidth where the rows record them. Rows of
     several machines are said to be so, with the (shape, resolver) groups each measured."""
     rows = ok_rows(rows)
-
-    def machine(r) -> str:
-        cores = f", {int(r['cores'])} cores" if "cores" in r and pd.notna(r["cores"]) else ""
-        caches = f", {r['cpu_caches']}" if "cpu_caches" in r and pd.notna(r["cpu_caches"]) else ""
-        bw = f", {r['mem_bw_gbs']:g} GB/s" if "mem_bw_gbs" in r and pd.notna(r["mem_bw_gbs"]) else ""
-        return f"{r['host']} / {r['cpu']}{cores}{caches}{bw}"
-
-    names = rows.apply(machine, axis=1)
+    names = rows.apply(machine_of, axis=1)
     commits = ", ".join(sorted(set(rows["git"].astype(str))))
     tail = f", dembench {rows.iloc[0]['version']} @ {commits}"
     if names.nunique() == 1:

@@ -1,0 +1,39 @@
+"""Bootstrap intervals of ratios (report/intervals.py): exact where nothing varies, covering the ratio, wider
+when the beds differ than when only the repeats do, and the verdict that reads them."""
+import numpy as np
+import pandas as pd
+
+from dembench.report.intervals import ratio_interval, verdict
+
+
+def _rows(values, seeds=None):
+    d = {"t_step": np.asarray(values, float)}
+    if seeds is not None:
+        d["seed"] = seeds
+    return pd.DataFrame(d)
+
+
+def test_no_spread_gives_the_ratio_itself():
+    r, lo, hi = ratio_interval(_rows([2.0, 2.0, 2.0]), _rows([1.0, 1.0, 1.0]))
+    assert r == lo == hi == 2.0
+
+
+def test_the_interval_holds_the_ratio_and_is_repeatable():
+    a, b = _rows([2.1, 1.9, 2.0, 2.05, 1.95]), _rows([1.0, 1.02, 0.98, 1.01, 0.99])
+    r, lo, hi = ratio_interval(a, b)
+    assert lo < r < hi and lo > 1.8 and hi < 2.2
+    assert ratio_interval(a, b) == (r, lo, hi)
+
+
+def test_a_spread_between_bed_seeds_widens_the_interval():
+    repeats = [1.0, 1.01, 0.99]
+    b = _rows([1.0] * 9, seeds=[1, 1, 1, 2, 2, 2, 3, 3, 3])
+    one_bed = _rows([1.2 * v for v in repeats] * 3, seeds=[1, 1, 1, 2, 2, 2, 3, 3, 3])
+    beds_differ = _rows([f * v for f in (1.0, 1.2, 1.4) for v in repeats], seeds=[1, 1, 1, 2, 2, 2, 3, 3, 3])
+    _, lo1, hi1 = ratio_interval(one_bed, b)
+    _, lo2, hi2 = ratio_interval(beds_differ, b)
+    assert hi2 - lo2 > 5 * (hi1 - lo1)
+
+
+def test_verdict_reads_which_side_the_interval_excludes():
+    assert verdict(1.01, 1.03) == "above" and verdict(0.9, 0.99) == "below" and verdict(0.99, 1.02) == "level"
