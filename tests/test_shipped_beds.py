@@ -103,7 +103,7 @@ def test_dembench_beds_ship_refuses_a_bed_from_a_dirty_tree(tmp_path, monkeypatc
 @pytest.mark.long
 def test_a_table_and_a_figure_from_the_shipped_beds_with_an_empty_cache(tmp_path):
     """As on a clean checkout: a sweep of shipped beds (two shapes, two CGs), its table and its figures;
-    the (empty) cache stays empty and nothing says 'depositing'."""
+    no bed lands in the (empty) cache (the machine's measured bandwidth may) and nothing says 'depositing'."""
     dembench = str(Path(sys.executable).parent / "dembench")
     env = dict(os.environ, DEMBENCH_CACHE=str(tmp_path / "cache"))
     sweep = subprocess.run([dembench, "sweep", "--shape", "sphere,ellipsoid", "--cg", "50,150", "--search", "brute,cells",
@@ -118,7 +118,8 @@ def test_a_table_and_a_figure_from_the_shipped_beds_with_an_empty_cache(tmp_path
                              text=True, timeout=300)
     assert figures.returncode == 0, figures.stderr
     assert (tmp_path / "my-table1.md").exists() and (tmp_path / "my-figures" / "fig06_nsf.png").stat().st_size > 10_000
-    assert not (tmp_path / "cache").exists()
+    beds_cached = tmp_path / "cache" / "beds"
+    assert not beds_cached.exists() or not any(beds_cached.iterdir()), "a bed was deposited into the cache"
     assert len((tmp_path / "my.csv").read_text().splitlines()) == 1 + 8
 
 
