@@ -215,7 +215,8 @@ def run(scene, steps, search, output, every, restart):
               help="timed steps per point [default: auto, max(20, 10^6 / CG) spheres, max(20, 5 10^4 / CG) others]")
 @click.option("--warmup", type=click.IntRange(min=0), default=None, help="untimed steps first [default: 20]")
 @click.option("--repeats", type=click.IntRange(min=1), default=None, help="[default: 3]")
-@click.option("--seed", type=click.IntRange(min=0), default=None, help="bed seed [default: 1]")
+@click.option("--seed", "seed", callback=_split_ints, default=None,
+              help="bed seeds, comma-separated: every point on each seed's settled bed [default: 1]")
 @click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or adhoc]")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "
@@ -304,7 +305,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
     from .bench.beds import to_deposit
 
-    beds_first = to_deposit((p.shape, p.n, spec.seed) for p in points)
+    beds_first = to_deposit((p.shape, p.n, p.seed) for p in points)
     if beds_first:
         click.echo(f"  first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}",
                    err=True)

@@ -90,3 +90,59 @@ def test_a_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path, cache):
     stored = read_rows(spec.out)
     assert len(stored) == 2 and set(stored.status) == {"ok"}
     assert len(sweep(spec)) == 0          # nothing left to do
+
+
+def _fake_points(monkeypatch, calls):
+    """Replace each point's process by one that stores a row per repeat at once (the order is the test)."""
+    from dembench.bench import runner
+    from dembench.io.store import append_rows
+
+    def run_point(spec, point, todo, log, note=None):
+        calls.append((point.search, point.seed, tuple(todo)))
+        append_rows(spec.out, [dict(runner._key(spec, point, r), status="ok", t_step=1e-3, t_comm=0.0)
+                               for r in todo], runner.COLUMNS, key=KEY)
+
+    monkeypatch.setattr(runner, "_run_point", run_point)
+
+
+def test_seeds_multiply_the_points_and_interleave_orders_the_repeats(tmp_path, monkeypatch):
+    calls = []
+    _fake_points(monkeypatch, calls)
+    spec = spec_from_dict({"name": "s", "out": str(tmp_path / "rows.csv"), "shapes": ["sphere"], "cg": [40],
+                           "search": ["brute", "cells"], "seed": [1, 2], "repeats": 2, "interleave": True})
+    assert [(p.search, p.seed) for p in spec.points()] == [("brute", 1), ("brute", 2), ("cells", 1), ("cells", 2)]
+    sweep(spec)
+    assert calls == [("brute", 1, (0,)), ("brute", 2, (0,)), ("cells", 1, (0,)), ("cells", 2, (0,)),
+                     ("brute", 1, (1,)), ("brute", 2, (1,)), ("cells", 1, (1,)), ("cells", 2, (1,))]
+    rows = read_rows(tmp_path / "rows.csv")
+    assert sorted(set(rows["seed"])) == [1, 2] and len(rows) == 8
+    calls.clear()
+    sweep(spec)                        # everything measured: nothing runs again
+    assert calls == []
+
+
+def test_rows_stored_before_seeds_were_recorded_count_as_seed_1(tmp_path, monkeypatch):
+    import pandas as pd
+
+    calls = []
+    _fake_points(monkeypatch, calls)
+    spec = spec_from_dict({"name": "s", "out": str(tmp_path / "rows.csv"), "shapes": ["sphere"], "cg": [40],
+                           "search": ["brute"], "seed": [1, 2], "repeats": 1})
+    from dembench.bench.runner import auto_steps
+
+    old = pd.DataFrame([dict(experiment="s", shape="sphere", search="brute", resolver="analytic", n=40, ranks=1,
+                             cg=40, repeat=0, steps=auto_steps("sphere", 40), status="ok", t_step=1e-3)])
+    old.to_csv(tmp_path / "rows.csv", index=False)
+    sweep(spec)
+    assert calls == [("brute", 2, (0,))]           # seed 1's point was there already
+    assert sorted(read_rows(tmp_path / "rows.csv")["seed"]) == [1, 2]
+
+
+def test_a_bad_interleave_or_seed_is_refused_in_one_line(tmp_path):
+    from dembench.config import SceneError
+
+    base = {"name": "s", "out": str(tmp_path / "r.csv"), "shapes": ["sphere"], "cg": [40]}
+    with pytest.raises(SceneError, match=r"interleave = 'yes': must be true or false"):
+        spec_from_dict({**base, "interleave": "yes"})
+    with pytest.raises(SceneError, match=r"seed = -1: must be >= 0"):
+        spec_from_dict({**base, "seed": [1, -1]})

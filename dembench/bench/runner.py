@@ -33,7 +33,7 @@ from ..simulation import Simulation
 from .scaling import with_scaling
 from .spec import Point, Spec
 
-COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps", "t_neighbor",
+COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "repeat", "steps", "t_neighbor",
            "t_resolution", "t_force", "t_integrate", "t_comm", "t_step", "nsf", "pairs", "contacts",
            "version", "git", "host", "cpu", "timestamp", "cpu_caches", "mem_bw_gbs",
            # beyond the contract: outcome, CPU time per step and phase, wall contacts, the bed and time step,
@@ -53,7 +53,8 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "rep
            # pairs over the timed steps that the resolver's other method resolved, and that none resolved
            # (left out of the contacts; shapes/resolve.py)
            "fallbacks", "dropped"]
-KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "repeat", "steps"]
+KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "repeat", "steps"]
+LEGACY_SEED = 1        # the bed seed of rows stored before rows recorded theirs (every committed spec's)
 
 
 AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000, "poly-ellipsoid": 50_000}   # --steps auto
@@ -113,7 +114,7 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
     rank = comm.Get_rank() if comm else 0
     scene = particles = info = None
     if rank == 0:                 # the bed is read (or deposited) once; the particles are scattered later
-        scene, particles, info = settled_bed(point.shape, point.n, spec.seed, log=log)
+        scene, particles, info = settled_bed(point.shape, point.n, point.seed, log=log)
     if comm:
         scene, info = comm.bcast((scene, info), root=0)
     steps = spec.steps or auto_steps(point.shape, point.cg)
@@ -145,13 +146,14 @@ def _scaling(spec: Spec) -> str:
 
 def _key(spec: Spec, point: Point, repeat: int) -> dict:
     return dict(experiment=spec.name, shape=point.shape, search=point.search, resolver=point.resolver,
-                n=point.n, ranks=point.ranks, cg=point.cg, repeat=repeat,
+                n=point.n, ranks=point.ranks, cg=point.cg, seed=point.seed, repeat=repeat,
                 steps=spec.steps or auto_steps(point.shape, point.cg))
 
 
 def _label(point: Point) -> str:
     ranks = f" ranks={point.ranks}" if point.ranks > 1 else ""
-    return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}"
+    seed = f" seed={point.seed}" if point.seed != LEGACY_SEED else ""
+    return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}{seed}"
 
 
 def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
@@ -220,24 +222,29 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -
     deposition); note(line): each repeat's time; progress(done, total, label) after each point."""
     have = set()
     done = read_rows(spec.out)
+    if len(done) and "seed" not in done.columns:     # rows from before rows recorded their bed's seed
+        update_rows(spec.out, lambda stored: stored.assign(seed=LEGACY_SEED) if len(stored) else stored)
+        done = read_rows(spec.out)
     if len(done) and not force:
         done = ok_rows(done)      # failed repeats are tried again
         have = set(map(tuple, done[KEY].astype(str).values.tolist()))
     points = spec.points()
+    # one pass of every point with all its repeats, or (interleave) one pass per repeat
+    passes = [list(range(spec.repeats))] if not spec.interleave else [[r] for r in range(spec.repeats)]
     rows = []
-    for k, point in enumerate(points, 1):
-        todo = [r for r in range(spec.repeats)
-                if tuple(str(v) for v in _key(spec, point, r).values()) not in have]
-        label = _label(point)
-        if not todo:
-            if log:
-                log(f"{label}: already measured, skipped")
-        else:
-            _run_point(spec, point, todo, log, note)
-            _fill_scaling(spec.out)
-            rows += _refreshed(spec.out, spec, point, todo)
-        if progress:
-            progress(k, len(points), label)
+    for p, repeats in enumerate(passes):
+        for k, point in enumerate(points, 1):
+            todo = [r for r in repeats if tuple(str(v) for v in _key(spec, point, r).values()) not in have]
+            label = _label(point) + (f" (repeat {repeats[0]})" if spec.interleave else "")
+            if not todo:
+                if log:
+                    log(f"{label}: already measured, skipped")
+            else:
+                _run_point(spec, point, todo, log, note)
+                _fill_scaling(spec.out)
+                rows += _refreshed(spec.out, spec, point, todo)
+            if progress:
+                progress(p * len(points) + k, len(points) * len(passes), label)
     return pd.DataFrame(rows, columns=COLUMNS)
 
 

@@ -12,7 +12,8 @@
     steps = "auto"                         # timed steps per point, or an integer
     warmup = 20                            # untimed steps before them (after JIT warm-up)
     repeats = 3
-    seed = 1                               # the settled bed's seed
+    seed = [1, 2, 3]                       # the settled beds' seeds (one, or several: every point on each)
+    interleave = true                      # repeat k of every point before repeat k + 1 of any (default false)
     timeout = 3600                         # wall-clock seconds a point may run before it is killed (failed)
 
 Every point (shape, cg, search, resolver, ranks) runs on the settled bed of its shape and size
@@ -41,6 +42,7 @@ class Point:
     search: str
     resolver: str
     ranks: int = 1
+    seed: int = 1       # the settled bed's seed
 
     @property
     def cg(self) -> int:
@@ -60,12 +62,13 @@ class Spec:
     steps: int | None = None            # None: auto_steps(shape, cg)
     warmup: int = 20
     repeats: int = 3
-    seed: int = 1
+    seeds: tuple[int, ...] = (1,)       # settled beds of these seeds, each point on each
+    interleave: bool = False            # repeat k of every point before repeat k + 1 of any (drift spreads evenly)
     ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
     timeout: float = DEFAULT_TIMEOUT    # s of wall clock per point (all its repeats) before it is killed
 
     def points(self) -> list[Point]:
-        """Every point of the sweep, in order: shape, cg, resolver, search, ranks (aliases resolved per
+        """Every point of the sweep, in order: shape, cg, resolver, search, ranks, seed (aliases resolved per
         shape, duplicates dropped: a sphere has one resolver)."""
         out = []
         for shape in self.shapes:
@@ -79,7 +82,9 @@ class Spec:
                 for resolver in resolvers:
                     for search in self.searches:
                         for ranks in self.ranks:
-                            out.append(Point(shape, n if n is not None else cg * ranks, search, resolver, ranks))
+                            for seed in self.seeds:
+                                out.append(Point(shape, n if n is not None else cg * ranks, search, resolver, ranks,
+                                                 seed))
         return out
 
 
@@ -112,6 +117,14 @@ def _names(t: _Table, key: str, allowed, default=None) -> tuple:
         if name not in allowed:
             raise SceneError(f"{key} = {name!r}: allowed: {', '.join(allowed)}")
     return tuple(dict.fromkeys(v))
+
+
+def _bool(t: _Table, key: str, default: bool) -> bool:
+    t.used.add(key)
+    v = t.data.get(key, default)
+    if not isinstance(v, bool):
+        raise SceneError(f"{key} = {v!r}: must be true or false")
+    return v
 
 
 def _ints(t: _Table, key: str, default=None, lo: int = 1) -> tuple:
@@ -156,7 +169,8 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         steps=None if steps == "auto" else steps,
         warmup=t.number("warmup", 20, lo=0, integer=True),
         repeats=t.number("repeats", 3, lo=1, integer=True),
-        seed=t.number("seed", 1, lo=0, integer=True),
+        seeds=_ints(t, "seed", [1], lo=0),
+        interleave=_bool(t, "interleave", False),
         timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
     )
     t.finish()
