@@ -58,6 +58,10 @@ class Generate:
     hi: tuple[float, float, float] | None = None
     orientation: tuple[float, float, float, float] | None = None   # None: uniformly random
     members: int = 0                 # shape "clump": spheres per clump, fitted in the ellipsoid `axes`
+    # a sieve curve instead of size_spread: ((size m, fraction passing), ...) by increasing size, the last
+    # passing 1; a body's first semi-axis is drawn from it (linear between sieves, the fraction passing the
+    # smallest sieve at its size) and its other semi-axes scaled with it
+    gradation: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -258,16 +262,38 @@ def _generate(data, box: Box | None) -> Generate:
         axes=axes,
         size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
         speed=t.number("speed", 0.0, lo=0.0),
-        spacing=t.number("spacing", 1.05, lo=1.0, hi=10.0, lo_open=True),
+        spacing=t.number("spacing", 1.05, lo=1.0, hi=10.0),
         lo=t.vector("lo", 3) if t.has("lo") else None,
         hi=t.vector("hi", 3) if t.has("hi") else None,
         orientation=orientation,
         members=members,
+        gradation=_gradation(t.raw("gradation", [])),
     )
-    t.finish(documented=("ratios", "members", "lo", "hi"))
+    t.finish(documented=("ratios", "members", "lo", "hi", "gradation"))
+    if g.gradation and g.size_spread:
+        raise SceneError("generate.gradation and generate.size_spread: give one of them (both set the sizes)")
     if (g.lo is None or g.hi is None) and box is None:
         raise SceneError("generate: needs a [box] or its own generate.lo and generate.hi to place particles in")
     return g
+
+
+def _gradation(raw) -> tuple:
+    """((size m, fraction passing), ...) from [[size, passing], ...]: sizes and fractions increasing, the
+    fractions in (0, 1] and the last 1."""
+    if raw == []:
+        return ()
+    ok = isinstance(raw, list) and all(
+        isinstance(r, list) and len(r) == 2 and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in r)
+        for r in raw)
+    if not ok:
+        raise SceneError(f"generate.gradation = {raw!r}: must be a list of [size (m), fraction passing] pairs")
+    pts = tuple((float(a), float(f)) for a, f in raw)
+    sizes, passing = [a for a, _ in pts], [f for _, f in pts]
+    if any(a <= 0 for a in sizes) or any(b <= a for a, b in zip(sizes, sizes[1:])):
+        raise SceneError(f"generate.gradation sizes = {sizes}: must be positive and increasing")
+    if any(not 0 < f <= 1 for f in passing) or any(b <= a for a, b in zip(passing, passing[1:])) or passing[-1] != 1:
+        raise SceneError(f"generate.gradation fractions passing = {passing}: must increase in (0, 1] to 1")
+    return pts
 
 
 def scene_from_dict(data: dict, name: str = "scene") -> Scene:

@@ -26,6 +26,14 @@ def lattice_sites(lo, hi, spacing: float) -> np.ndarray:
     return np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
 
 
+def sieve_sizes(gradation, u: np.ndarray) -> np.ndarray:
+    """Sizes (m) at quantiles u (k,) in [0, 1) of a sieve curve ((size, fraction passing), ...): linear
+    between sieves, the fraction passing the smallest sieve at its size."""
+    sizes = np.array([a for a, _ in gradation])
+    passing = np.array([f for _, f in gradation])
+    return np.where(u < passing[0], sizes[0], np.interp(u, passing, sizes))
+
+
 def build_particles(scene: Scene) -> Particles:
     """Explicit [[particle]] entries (ids 0..k-1, in order) followed by the [generate] lattice."""
     rng = np.random.default_rng(scene.seed)
@@ -40,7 +48,8 @@ def build_particles(scene: Scene) -> Particles:
     g = scene.generate
     if g is not None and g.count > 0:
         base = expand_axes(g.axes)
-        scale = rng.uniform(1.0 - g.size_spread, 1.0 + g.size_spread, g.count)
+        scale = (sieve_sizes(g.gradation, rng.uniform(0.0, 1.0, g.count)) / base[0] if g.gradation
+                 else rng.uniform(1.0 - g.size_spread, 1.0 + g.size_spread, g.count))
         gen_axes = base[None, :] * scale[:, None]
         spacing = g.spacing * 2.0 * float(gen_axes.max())
         lo = g.lo if g.lo is not None else scene.box.lo

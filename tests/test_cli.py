@@ -30,7 +30,7 @@ def test_an_unknown_generate_key_lists_every_key_the_scene_docs_name():
 
     docs = (Path(__file__).resolve().parents[1] / "docs" / "scene.md").read_text()
     row = next(line for line in docs.splitlines() if line.startswith("| `[generate]`"))
-    documented = set(re.findall(r"`(\w+)`", row)) - {"sphere", "ellipsoid", "clump", "random", "support"}
+    documented = set(re.findall(r"`(\w+)`", row)) - {"sphere", "ellipsoid", "clump", "random", "support", "yan2010"}
     scene = {"dt": 1e-7, "box": {"lo": [0, 0, 0], "hi": [0.01, 0.01, 0.01]},
              "generate": {"shape": "sphere", "count": 3, "axes": [1e-3], "speeed": 0.1}}
     with pytest.raises(SceneError, match="generate.speeed: unknown key") as info:

@@ -80,3 +80,28 @@ def test_toml_errors(tmp_path):
         scene_from_toml(bad)
     with pytest.raises(SceneError, match=r"nope.toml: no such file"):
         scene_from_toml(tmp_path / "nope.toml")
+
+
+def test_a_sieve_gradation_draws_the_sizes_it_describes():
+    """The paper code's five sieves (10, 30, 60, 80, 100% passing 1.0, 1.15, 1.2, 1.3, 1.4 mm): the drawn
+    major semi-axes follow the curve, the other semi-axes keep their ratios, and a bad curve is refused."""
+    import numpy as np
+
+    from dembench.scene import build_particles
+
+    sieves = [[1.0e-3, 0.1], [1.15e-3, 0.3], [1.2e-3, 0.6], [1.3e-3, 0.8], [1.4e-3, 1.0]]
+    base = {"dt": 1e-7, "steps": 1, "box": {"lo": [0, 0, 0], "hi": [0.1, 0.1, 0.1]}}
+    sc = scene_from_dict({**base, "generate": {"shape": "ellipsoid", "count": 4000, "axes": [1.4e-3, 1.12e-3, 0.84e-3],
+                                               "gradation": sieves, "spacing": 1.0}})
+    a = build_particles(sc).axes
+    for size, passing in sieves:
+        assert abs(np.mean(a[:, 0] <= size + 1e-12) - passing) < 0.03, (size, passing)
+    assert np.allclose(a[:, 2] / a[:, 0], 0.8) and np.allclose(a[:, 4] / a[:, 0], 0.6)
+    for bad, message in (([[1.2e-3, 0.5], [1.0e-3, 1.0]], "sizes .* must be positive and increasing"),
+                         ([[1.0e-3, 0.5], [1.2e-3, 0.9]], "fractions passing .* must increase in \\(0, 1\\] to 1"),
+                         ([1.0e-3, 1.0], "must be a list of \\[size \\(m\\), fraction passing\\] pairs")):
+        with pytest.raises(SceneError, match=message):
+            scene_from_dict({**base, "generate": {"shape": "sphere", "count": 5, "axes": [1e-3], "gradation": bad}})
+    with pytest.raises(SceneError, match="give one of them"):
+        scene_from_dict({**base, "generate": {"shape": "sphere", "count": 5, "axes": [1e-3], "gradation": sieves,
+                                              "size_spread": 0.1}})
