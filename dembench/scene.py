@@ -31,7 +31,7 @@ def sieve_sizes(gradation, u: np.ndarray) -> np.ndarray:
     between sieves, the fraction passing the smallest sieve at its size."""
     sizes = np.array([a for a, _ in gradation])
     passing = np.array([f for _, f in gradation])
-    return np.where(u < passing[0], sizes[0], np.interp(u, passing, sizes))
+    return np.interp(u, passing, sizes)             # below the smallest sieve's fraction: its size
 
 
 def build_particles(scene: Scene) -> Particles:

@@ -39,7 +39,8 @@ def _best(fn, repeats=7):
 
 def _timed(bodies, pairs, name: str, warm: bool, paper: bool = False, repeats: int = 7):
     """(seconds per call, contacts): resolving `pairs` of `bodies` as the engine does (ContactModel: the
-    bodies' frames, then the pairs), warm-started from the same pairs' last normals (warm) or not."""
+    bodies' frames, then the pairs), warm-started from the same pairs' last normals (warm) or not; the min
+    over `repeats` calls."""
     resolver = RESOLVERS[name] if warm else replace(RESOLVERS[name], warm=False)
     model = ContactModel(set(bodies.kind.tolist()), resolver, paper_thresholds=paper, capacity=len(pairs) + 1)
     return _best(lambda: model.resolve(bodies, pairs), repeats), model.resolve(bodies, pairs).count
@@ -55,9 +56,10 @@ def _poly_rows(n, variants):
     rows = []
     for name in names:
         cold = name in ("support-cold", "yan2010")
-        t, contacts = _timed(pp, pairs, name, warm=not cold, repeats=3 if name == "yan2010" else 7)
+        repeats = 3 if name == "yan2010" else 7
+        t, contacts = _timed(pp, pairs, name, warm=not cold, repeats=repeats)
         rows.append(dict(shape="poly-ellipsoid", cg=n, resolver=name, start="cold" if cold else "warm",
-                         pairs=len(pairs), contacts=contacts, us_per_pair=t / len(pairs) * 1e6,
+                         pairs=len(pairs), contacts=contacts, us_per_pair=t / len(pairs) * 1e6, repeats=repeats,
                          octant_pairs=_octant_pairs_solved(pp, pairs) if name == "yan2010" else None))
     return rows
 
@@ -89,26 +91,28 @@ def main():
             pairs = STRATEGIES["cells"]().pairs(sp.x, sp.r_bound)
             t, c = _timed(sp, pairs, "analytic", warm=False)
             rows.append(dict(shape="sphere", cg=n, resolver="analytic", start="-", pairs=len(pairs), contacts=c,
-                             us_per_pair=t / len(pairs) * 1e6))
+                             us_per_pair=t / len(pairs) * 1e6, repeats=7))
             _, ep, _ = settled_bed("ellipsoid", n, 1)
             pairs = STRATEGIES["cells"]().pairs(ep.x, ep.r_bound)
             for name, warm in (("yan2010", False), ("support", True), ("support", False)):
-                t, c = _timed(ep, pairs, name, warm, repeats=7 if name != "yan2010" else 3)
+                repeats = 7 if name != "yan2010" else 3
+                t, c = _timed(ep, pairs, name, warm, repeats=repeats)
                 rows.append(dict(shape="ellipsoid", cg=n, resolver=name, start="warm" if warm else "cold",
-                                 pairs=len(pairs), contacts=c, us_per_pair=t / len(pairs) * 1e6))
+                                 pairs=len(pairs), contacts=c, us_per_pair=t / len(pairs) * 1e6, repeats=repeats))
             if a.variants:          # the weaker variants of resolver_accuracy.py, labelled as there
                 for label, name, warm, paper in (("yan2010-f32", "yan2010-f32", False, False),
                                                  ("yan2010+paper-thresholds", "yan2010", False, True),
                                                  ("support-few", "support-few", True, False),
                                                  ("support-plain", "support-plain", True, False)):
-                    t, c = _timed(ep, pairs, name, warm, paper, repeats=3 if name.startswith("yan") else 7)
+                    repeats = 3 if name.startswith("yan") else 7
+                    t, c = _timed(ep, pairs, name, warm, paper, repeats=repeats)
                     rows.append(dict(shape="ellipsoid", cg=n, resolver=label, start="warm" if warm else "cold",
-                                     pairs=len(pairs), contacts=c, us_per_pair=t / len(pairs) * 1e6))
+                                     pairs=len(pairs), contacts=c, us_per_pair=t / len(pairs) * 1e6, repeats=repeats))
             if a.poly:
                 poly_rows = _poly_rows(n, a.variants)
                 rows.extend(poly_rows)
             for r in rows:
-                r.update(repeats=7, run=a.run, **metadata())
+                r.update(run=a.run, **metadata())
                 bar.note(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per "
                          f"candidate pair, {r['contacts']} contacts of {r['pairs']} pairs")
             append_rows(a.out, rows, COLUMNS)

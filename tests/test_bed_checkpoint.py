@@ -23,6 +23,7 @@ def uninterrupted():
 
 def test_an_interrupted_deposition_resumes_to_the_same_bits(tmp_path, monkeypatch, uninterrupted):
     scene, particles, info = uninterrupted
+    monkeypatch.setattr(beds, "git_commit", lambda: "abc1234")    # as on a clean tree (a dirty one never resumes)
     bed = tmp_path / beds.shipped_beds.bed_file(SHAPE, N, SEED, beds.BED_PROTOCOL)
     monkeypatch.setattr(beds, "CHECKPOINT_SECONDS", 0.0)          # a checkpoint after every chunk
     run, calls = Simulation.run, []
@@ -51,7 +52,8 @@ def test_an_interrupted_deposition_resumes_to_the_same_bits(tmp_path, monkeypatc
     assert bed.exists() and not bed.with_name(bed.stem + ".partial.h5").exists()
 
 
-def test_a_checkpoint_of_another_bed_or_commit_is_started_over(tmp_path, uninterrupted):
+def test_a_checkpoint_of_another_bed_or_commit_is_started_over(tmp_path, monkeypatch, uninterrupted):
+    monkeypatch.setattr(beds, "git_commit", lambda: "abc1234")
     bed = tmp_path / "sphere-n8-seed3-p1.h5"
     scene = beds.bed_scene(SHAPE, N, SEED)
     mine = beds.Checkpoint(bed, {"bed": bed.name, "protocol": beds.BED_PROTOCOL}, lambda m: None)
@@ -62,3 +64,8 @@ def test_a_checkpoint_of_another_bed_or_commit_is_started_over(tmp_path, uninter
     assert other.resume() is None and not mine.path.exists()
     assert "starting over" in said[0] and "0000000" in said[0]
     assert mine.resume() is None                                   # nothing left to resume
+    mine.key["git"] = "1234567+"                                   # uncommitted code: never resumed
+    mine.save(Simulation.from_dict(scene), 0, [])
+    said.clear()
+    mine.log = said.append
+    assert mine.resume() is None and "uncommitted code" in said[0]

@@ -37,3 +37,19 @@ def test_a_spread_between_bed_seeds_widens_the_interval():
 
 def test_verdict_reads_which_side_the_interval_excludes():
     assert verdict(1.01, 1.03) == "above" and verdict(0.9, 0.99) == "below" and verdict(0.99, 1.02) == "level"
+
+
+def test_three_repeats_give_the_envelope_and_say_so():
+    from dembench.report.intervals import interval_kind
+
+    a, b = _rows([2.0, 2.2, 1.9]), _rows([1.0, 1.1, 0.95])
+    assert interval_kind(a, b) == "range"
+    r, lo, hi = ratio_interval(a, b)
+    assert (lo, hi) == (1.9 / 1.1, 2.2 / 0.95) and r == 2.0 / 1.0
+
+
+def test_a_bed_effect_both_sides_share_cancels_in_the_ratio():
+    seeds = [1, 1, 1, 2, 2, 2, 3, 3, 3]
+    bed = [f * v for f in (1.0, 1.2, 1.4) for v in (1.0, 1.01, 0.99)]
+    _, lo, hi = ratio_interval(_rows([2 * x for x in bed], seeds), _rows(bed, seeds))
+    assert hi - lo < 0.1, (lo, hi)          # unpaired, the beds' 40% would widen it several times

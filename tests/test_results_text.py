@@ -34,8 +34,9 @@ def test_a_placeholder_may_run_over_lines(tmp_path):
 
 def test_measured_numbers_are_written_in_the_texts_forms():
     sig, sci, pct = results_text.sig, results_text.sci, results_text.pct
-    assert [sig(5.8), sig(297.01), sig(0.04501, 2), sig(84.5), sig(20816.0)] == \
-        ["5.80", "297", "0.045", "84.5", "20,816"]
+    assert [sig(5.8), sig(297.01), sig(0.04501, 2), sig(84.5), sig(20816.0), sig(999.7)] == \
+        ["5.80", "297", "0.045", "84.5", "20,816", "1,000"]
+    assert sci(99.99) == "1.0e2"
     assert [sci(5.46e-9), sci(1.93e9), sci(0.198), sci(-5.6e-6, sign=True), sci(2.7e-6, sign=True)] == \
         ["5.5e-9", "1.9e9", "0.20", "−5.6e-6", "+2.7e-6"]
     assert sci(0.015, exp=True) == "1.5e-2" and results_text.sci_span([5.3e-5, 1.5e-2], exp=True) == "5.3e-5–1.5e-2"

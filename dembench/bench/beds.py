@@ -39,7 +39,7 @@ import numpy as np
 from ..config import scene_from_dict
 from ..io.cache import cache_root
 from ..io.hdf5 import read_particles, write_particles
-from ..io.meta import metadata
+from ..io.meta import git_commit, metadata
 from ..particles import Particles
 from ..progress import Progress
 from ..quaternion import from_matrix, matrices, multiply
@@ -138,11 +138,12 @@ class Checkpoint:
     """A deposition's progress, saved to <bed>.partial.h5 (a snapshot, io/snapshot.py: particles, forces,
     contact history) at each stage's start and every CHECKPOINT_SECONDS, so an interrupted deposition
     resumes where it was and ends with the bits it would have had. A checkpoint is resumed only by the
-    same commit (another one may step differently) for the same bed; otherwise it is started over."""
+    same clean commit (another one, or uncommitted changes, may step differently) for the same bed; otherwise
+    it is started over."""
 
     def __init__(self, bed: Path, key: dict, log):
         self.path = bed.with_name(bed.stem + ".partial.h5")
-        self.key, self.log = dict(key, git=metadata()["git"]), log
+        self.key, self.log = dict(key, git=git_commit()), log
         self.t_last = time.perf_counter()
         self.t_start, self.seconds_before = self.t_last, 0.0
         self.stage, self.steps = 0, []
@@ -162,8 +163,10 @@ class Checkpoint:
             self.log(f"  checkpoint {self.path} unreadable ({exc}): starting over")
             self.path.unlink()
             return None
-        if done["key"] != self.key:
-            self.log(f"  checkpoint {self.path} is of {done['key']}, not {self.key}: starting over")
+        if done["key"] != self.key or self.key["git"].endswith("+"):
+            why = (f"is of {done['key']}, not {self.key}" if done["key"] != self.key else
+                   "was saved by uncommitted code (a commit ending in +), which may have changed since")
+            self.log(f"  checkpoint {self.path} {why}: starting over")
             self.path.unlink()
             return None
         self.stage, self.steps, self.seconds_before = done["stage"], list(done["steps"]), done["seconds"]
@@ -267,6 +270,7 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, sh
           bed: Path | None = None) -> tuple[dict, Particles, dict]:
     """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3); with
     `bed`, its settling checkpointed beside that file (deposit())."""
+    t0 = time.perf_counter()
     k = math.ceil(math.sqrt(n / TILE_MAX))
     base = math.ceil(n / (k * k))
     scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache, shipped=shipped)
@@ -294,11 +298,12 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, sh
                TILED_UNBALANCED_BOUND) for _, damping in STAGES[-2:]]
     checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL, "tiles": [k, base]},
                              log or (lambda m: None)) if bed is not None else None)
+    prepared = time.perf_counter() - t0                   # the tile (read, or deposited) and its copies
     sim, steps, seconds = _run_stages(stages, lambda sc: Simulation(scene_from_dict(sc), particles), checkpoint, log)
     info = {"shape": shape, "n": n, "seed": seed, "protocol": BED_PROTOCOL, "tiles": [k, k], "tile_n": base,
             "unbalanced_bound": TILED_UNBALANCED_BOUND,
             "stages": STAGES[-2:], "stage_steps": steps, "dt": scene["dt"],
-            "build_seconds": seconds,
+            "build_seconds": prepared + seconds,
             **bed_statistics(sim), **metadata()}
     return scene, sim.gather(), info
 

@@ -119,14 +119,6 @@ def _names(t: _Table, key: str, allowed, default=None) -> tuple:
     return tuple(dict.fromkeys(v))
 
 
-def _bool(t: _Table, key: str, default: bool) -> bool:
-    t.used.add(key)
-    v = t.data.get(key, default)
-    if not isinstance(v, bool):
-        raise SceneError(f"{key} = {v!r}: must be true or false")
-    return v
-
-
 def _ints(t: _Table, key: str, default=None, lo: int = 1) -> tuple:
     t.used.add(key)
     v = t.data.get(key, default)
@@ -170,7 +162,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         warmup=t.number("warmup", 20, lo=0, integer=True),
         repeats=t.number("repeats", 3, lo=1, integer=True),
         seeds=_ints(t, "seed", [1], lo=0),
-        interleave=_bool(t, "interleave", False),
+        interleave=t.boolean("interleave", False),
         timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
     )
     t.finish()

@@ -1,10 +1,12 @@
 """Bootstrap 95% intervals for the ratios the findings rest on (brute / cells at a CG, one shape's time over
 another's): a ratio of medians, its spread from resampling what was measured.
 
-Rows are grouped by bed seed when they carry one (`seed`): each resample draws seeds with replacement, then
-repeats within each drawn seed (a two-level bootstrap, so a spread between beds counts as well as the
-spread between repeats on one bed). With one seed it is the repeats' bootstrap alone, which understates
-the spread between beds: say so beside it.
+Rows are grouped by bed seed when they carry one (`seed`): each resample draws seeds with replacement, the
+same seeds for both sides of the ratio (brute and cells ran on the same beds, so the beds' effect cancels in
+it as in the measurement), then repeats within each drawn seed on each side. With one seed it is the
+repeats' bootstrap alone, which understates the spread between beds: say so beside it. With fewer than
+MIN_SAMPLES rows a side a percentile interval means nothing (with 3, the resampled median is the minimum
+over a quarter of the time): the interval is then the min-max envelope of the ratio, and `kind` says so.
 """
 from __future__ import annotations
 
@@ -13,14 +15,18 @@ import pandas as pd
 
 RESAMPLES = 4000
 LEVEL = 0.95
+MIN_SAMPLES = 5
 
 
-def _draws(rows: pd.DataFrame, value: str, rng, resamples: int) -> np.ndarray:
-    """(resamples,) medians of `value` over two-level bootstrap resamples of rows (seeds, then repeats)."""
-    groups = [g[value].to_numpy(float) for _, g in rows.groupby("seed")] if "seed" in rows.columns \
-        else [rows[value].to_numpy(float)]
-    k = len(groups)
-    picked = rng.integers(0, k, (resamples, k))                     # seeds drawn
+def _groups(rows: pd.DataFrame, value: str) -> dict:
+    return ({s: g[value].to_numpy(float) for s, g in rows.groupby("seed")} if "seed" in rows.columns
+            else {None: rows[value].to_numpy(float)})
+
+
+def _draws(groups: list, picked: np.ndarray, rng) -> np.ndarray:
+    """(resamples,) medians over two-level bootstrap resamples: the seeds `picked` (resamples, k) of
+    `groups` (k arrays of repeats), then repeats drawn within each."""
+    resamples, k = picked.shape
     if len({len(g) for g in groups}) == 1:                          # equal repeats: all resamples at once
         m = len(groups[0])
         data = np.stack(groups)                                     # (k, m)
@@ -33,20 +39,35 @@ def _draws(rows: pd.DataFrame, value: str, rng, resamples: int) -> np.ndarray:
     return out
 
 
+def interval_kind(a: pd.DataFrame, b: pd.DataFrame) -> str:
+    """'95%' when both sides have MIN_SAMPLES rows or more (a bootstrap interval), else 'range'."""
+    return "95%" if min(len(a), len(b)) >= MIN_SAMPLES else "range"
+
+
 def ratio_interval(a: pd.DataFrame, b: pd.DataFrame, value: str = "t_step", seed: int = 0,
                    resamples: int = RESAMPLES) -> tuple[float, float, float]:
     """(median(a) / median(b), lo, hi): the ratio of the medians of `value` over rows a and b and its
-    bootstrap 95% percentile interval (a and b resampled independently; fixed seed: the same rows give the
-    same interval)."""
+    bootstrap 95% percentile interval, seeds drawn alike for a and b (fixed seed: the same rows give the
+    same interval); with fewer than MIN_SAMPLES rows a side, the envelope min(a)/max(b) .. max(a)/min(b)."""
     if a.empty or b.empty:
         raise ValueError("a ratio of no rows")
+    ratio = float(a[value].median() / b[value].median())
+    if interval_kind(a, b) == "range":
+        return ratio, float(a[value].min() / b[value].max()), float(a[value].max() / b[value].min())
     rng = np.random.default_rng(seed)
-    ra = _draws(a, value, rng, resamples)
-    rb = _draws(b, value, rng, resamples)
-    ratios = ra / rb
+    ga, gb = _groups(a, value), _groups(b, value)
+    seeds = sorted(set(ga) & set(gb), key=str) or [None]
+    if set(ga) != set(gb):                              # not the same beds: resample each side's own
+        pa = rng.integers(0, len(ga), (resamples, len(ga)))
+        pb = rng.integers(0, len(gb), (resamples, len(gb)))
+        ra, rb = _draws(list(ga.values()), pa, rng), _draws(list(gb.values()), pb, rng)
+    else:
+        picked = rng.integers(0, len(seeds), (resamples, len(seeds)))
+        ra = _draws([ga[s] for s in seeds], picked, rng)
+        rb = _draws([gb[s] for s in seeds], picked, rng)
     tail = 100.0 * (1.0 - LEVEL) / 2.0
-    lo, hi = np.percentile(ratios, [tail, 100.0 - tail])
-    return float(a[value].median() / b[value].median()), float(lo), float(hi)
+    lo, hi = np.percentile(ra / rb, [tail, 100.0 - tail])
+    return ratio, float(lo), float(hi)
 
 
 def verdict(lo: float, hi: float, against: float = 1.0) -> str:

@@ -27,6 +27,7 @@ from .tables import split_by_machine, medians, model_table6
 
 TEMPLATE, OUTPUT = "RESULTS.in.md", "RESULTS.md"
 PLACEHOLDER = re.compile(r"\{\{(.+?)\}\}", re.S)
+FORMAT_SPEC = re.compile(r"^\s*(?:.?[<>=^])?[+\- ]?#?0?\d*[,_]?(?:\.\d+)?[bcdeEfFgGnosxX%]?\s*$")
 LITERAL = "\x00"                          # stands for an escaped "{{" while the placeholders are filled
 EN_DASH = "–"
 
@@ -54,7 +55,7 @@ def commits(rows: pd.DataFrame) -> str:
 def sig(x: float, digits: int = 3) -> str:
     """x to `digits` significant digits, trailing zeros kept (5.80, 0.0450, 297; 1,234 from 10**digits)."""
     x = float(x)
-    if abs(x) >= 10 ** digits:
+    if abs(float(f"{x:.{digits}g}")) >= 10 ** digits:    # rounded first: 999.7 is 1,000, not 1.00e+03
         return f"{x:,.0f}"
     return f"{x:#.{digits}g}".rstrip(".")
 
@@ -62,7 +63,7 @@ def sig(x: float, digits: int = 3) -> str:
 def sci(x: float, digits: int = 2, sign: bool = False, exp: bool = False) -> str:
     """x as the text writes measured errors: fixed from 0.01 to 100 (0.20, 5.2), else (or always, with
     `exp`) 5.5e-9 or 1.9e9; with `sign`, a leading + or −."""
-    x = float(x)
+    x = float(f"{float(x):.{digits}g}")                   # rounded first: 99.99 -> 100, then the branch
     a = abs(x)
     if a == 0 or (0.01 <= a < 100 and not exp):
         body = f"{a:#.{digits}g}".rstrip(".")
@@ -222,9 +223,6 @@ class Serial(Csv):
         """(min, max) NSF in % over CG."""
         return span(self.nsf(shape, resolver, search, c) for c in self.cgs(shape, resolver, search))
 
-    def ratio_span(self, shape, resolver, cgs, col="t_step") -> tuple[float, float]:
-        return span(self.ratio(shape, resolver, c, col) for c in cgs)
-
     def interval(self, shape, resolver, cg, col="t_step", a="brute", b="cells") -> tuple[float, float, float]:
         """(ratio, lo, hi): search a's over search b's median `col` at one CG and its bootstrap 95% interval
         (report/intervals.py)."""
@@ -261,19 +259,15 @@ class Serial(Csv):
         """" †" when a point of (shape, resolver, cg) was measured on another machine than most, else ""."""
         return " †" if any((shape, resolver, se, int(cg)) in self.elsewhere for se in searches) else ""
 
-    def last_cg(self, shape, resolver, search="brute") -> int:
-        """The largest CG measured for (shape, resolver, search)."""
-        return self.cgs(shape, resolver, search)[-1]
-
     def provenance(self) -> str:
         """Where the rows were measured (report.tables.provenance)."""
         from .tables import provenance
 
         return provenance(self.rows)
 
-    def missing(self) -> str:
+    def missing(self, why: str) -> str:
         """A sentence naming the spec's points (paper.SHAPES x paper.CG x paper's and fast resolvers, brute and
-        cells) not measured, or "" when all are."""
+        cells) not measured, and `why`, or "" when all are."""
         from ..particles import KIND_NAMES
         from ..shapes.resolvers import default_resolver
 
@@ -286,8 +280,7 @@ class Serial(Csv):
                     gaps.append(f"{shape} {resolver} at CG {', '.join(f'{c:,}' for c in cgs)}")
         if not gaps:
             return ""
-        return ("Not measured yet, their settled beds still being deposited (`dembench beds list`): "
-                + "; ".join(gaps) + ".")
+        return f"Not measured yet ({why}): " + "; ".join(gaps) + "."
 
     def ratio_table(self) -> str:
         """Table 2's brute / cells rows, the ratio's bootstrap 95% interval in square brackets, the paper's in
@@ -1040,7 +1033,8 @@ def render(template: str, results: Path, name: str = TEMPLATE) -> str:
 
     def fill(m: re.Match) -> str:
         body = m.group(1)
-        expr, _, spec = body.rpartition("|") if "|" in body else (body, "", None)
+        head, bar, tail = body.rpartition("|")
+        expr, spec = (head, tail) if bar and FORMAT_SPEC.match(tail) else (body, None)
         expr = " ".join(line.strip() for line in expr.strip().splitlines())     # a placeholder over lines
         try:
             value = eval(expr, ns)                                # noqa: S307  (our own template)

@@ -141,9 +141,10 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
     reps = int(med["repeats"].max())
     if k in (2, 3):
-        lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its bootstrap 95% interval "
-                  "(report/intervals.py: the repeats resampled; with one bed seed it understates the spread between "
-                  "beds)."]
+        lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its interval (report/intervals.py): "
+                  "a bootstrap 95% interval from 5 rows a side (bed seeds resampled alike for both searches, then "
+                  "repeats), below that the min-max envelope of the ratio; with one bed seed either understates "
+                  "the spread between beds."]
     if elsewhere:
         lines += ["", f"† measured on another machine than the rest ({main}): points whose settled beds are not yet "
                   "deposited where the rest was measured (`dembench beds list`); compare across † with care."]
@@ -172,7 +173,7 @@ def _machine_key(rows: pd.DataFrame) -> pd.Series:
 
 
 def split_by_machine(rows: pd.DataFrame) -> tuple[str, set]:
-    """(the machine most of the one-rank rows were measured on, the (shape, resolver, search, cg) points
+    """(the machine (host / CPU) most of the rows were measured on, the (shape, resolver, search, cg) points
     measured on another)."""
     rows = ok_rows(rows)
     key = _machine_key(rows)
@@ -188,16 +189,17 @@ def provenance(rows: pd.DataFrame) -> str:
     a machine being its host, CPU, cores, caches and memory bandwidth where the rows record them. Rows of
     several machines are said to be so, with the (shape, resolver) groups each measured."""
     rows = ok_rows(rows)
-    names = rows.apply(machine_of, axis=1)
+    key = _machine_key(rows)
     commits = ", ".join(sorted(set(rows["git"].astype(str))))
     tail = f", dembench {rows.iloc[0]['version']} @ {commits}"
-    if names.nunique() == 1:
-        return f"on {names.iloc[0]}{tail}"
+    if key.nunique() == 1:
+        return f"on {machine_of(rows.iloc[0])}{tail}"
     parts = []
-    for name, grp in rows.groupby(names, sort=True):
+    for _, grp in rows.groupby(key, sort=True):
         groups = sorted({f"{s} {r}" for s, r in zip(grp["shape"], grp["resolver"])}) if "resolver" in grp else []
+        name = machine_of(grp.iloc[0])
         parts.append(f"{name} ({', '.join(groups)})" if groups else name)
-    return f"on {names.nunique()} machines (not one: compare across them with care): {'; '.join(parts)}{tail}"
+    return f"on {key.nunique()} machines (not one: compare across them with care): {'; '.join(parts)}{tail}"
 
 
 def _footer(rows: pd.DataFrame, extra: str = "") -> str:

@@ -115,9 +115,7 @@ def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precis
                 dep, nx, ny, nz, px, py, pz, rs, ok = res[0], res[1], res[2], res[3], res[4], res[5], res[6], \
                     res[7], res[11]
                 code = 8 * res[8] + res[9]
-                if not ok:
-                    fallbacks += 1                # a root finder failed: support answers instead
-            if not ok:
+            if not ok:                            # support, or yan2010's root finder failed: support answers
                 p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
                 out = poly_support_pair(o[i], M[i], axes[i], o[j], M[j], axes[j], scale, warm, u, ws, few,
                                         compensated)
@@ -125,10 +123,10 @@ def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precis
                     out[7], out[10]
                 code = 8 * out[8] + out[9]
                 if not ok:
-                    if family == YAN2010:
-                        fallbacks -= 1
                     dropped += 1
                     continue
+                if family == YAN2010:
+                    fallbacks += 1
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
         elif family == SUPPORT:
