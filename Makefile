@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: results resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -75,6 +75,11 @@ resolver-cost:
 	rm -f results/resolver_cost.csv
 	$(PY) experiments/resolver_cost.py --cg 500 --poly --out results/resolver_cost.csv
 	$(PY) experiments/resolver_cost.py --cg 2000 --variants --poly --out results/resolver_cost.csv
+
+# The Hertz radius held over a rolling contact's life against the local one (issue 21, item 8).
+hertz-radius-life:
+	rm -f results/hertz_radius_life.csv
+	$(PY) experiments/hertz_radius_life.py --out results/hertz_radius_life.csv
 
 # The paper's poly-ellipsoid method (yan2010's octant pairs) beside the others, CG 500, in one process; two runs
 # into one CSV for their spread (issue 21: measured on a noisier machine than resolver_cost.csv's).

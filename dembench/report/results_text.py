@@ -918,6 +918,34 @@ class PeerEllipsoid(Csv):
         return "\n".join(lines).replace("e-06", "e-6").replace("e-05", "e-5")
 
 
+class RadiusLife(Csv):
+    """hertz_radius_life.csv: a rolling body's floor contact, its held Hertz radius against the local one."""
+
+    MIN_SAMPLES = 100            # a case that loses the floor at once (an unstable rest) says nothing
+
+    def cases(self):
+        r = self.rows
+        r = r.assign(err=r["stiffness_error"].abs())
+        g = r.groupby(["shape", "rests_on", "rolls_about"], sort=False)
+        out = g.agg(samples=("err", "size"), median=("err", "median"), worst=("stiffness_error", "max"),
+                    low=("stiffness_error", "min"), angle=("angle", "max")).reset_index()
+        return out[out["samples"] >= self.MIN_SAMPLES]
+
+    def table(self) -> str:
+        """The cases with at least MIN_SAMPLES samples in contact, as Markdown."""
+        lines = ["| body | rests on | rolls about | samples in contact | turned by | median error, absolute | worst |",
+                 "|---|---|---|---:|---:|---:|---:|"]
+        for c in self.cases().itertuples():
+            worst = c.worst if abs(c.worst) >= abs(c.low) else c.low
+            lines.append(f"| {c.shape} | {c.rests_on} | {c.rolls_about} | {c.samples:,} | {c.angle:.0f}° | "
+                         f"{100 * c.median:.1f}% | {100 * worst:+.1f}% |")
+        return "\n".join(lines)
+
+    def worst(self) -> float:
+        c = self.cases()
+        return float(max(c["worst"].max(), -c["low"].min()))
+
+
 def paper_value(k: int, shape: str, search: str, cg: int, col: str | None = None) -> float | None:
     """The paper's Table k value (s per step; NSF as a fraction), None where it has none."""
     from .tables import VALUE
@@ -1004,7 +1032,7 @@ def namespace(results: Path) -> dict:
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
           "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),
           "machines": lambda: machines(results)}
-    kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
+    kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "hertz_radius_life": RadiusLife, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
              "model_validation": ModelValidation, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
