@@ -116,14 +116,16 @@ class Csv:
             raise FileNotFoundError(f"{self.path} does not exist")
         return ok_rows(pd.read_csv(self.path))
 
-    def where(self, **match) -> pd.DataFrame:
-        """The rows whose columns equal `match` (column=value), at least one."""
-        r = self.rows
+    def _matching(self, rows: pd.DataFrame, match: dict) -> pd.DataFrame:
         for k, v in match.items():
-            r = r[r[k] == v]
-        if r.empty:
+            rows = rows[rows[k] == v]
+        if rows.empty:
             raise KeyError(f"{self.path.name}: no rows with {match}")
-        return r
+        return rows
+
+    def where(self, **match) -> pd.DataFrame:
+        """The ok rows whose columns equal `match` (column=value), at least one."""
+        return self._matching(self.rows, match)
 
     def one(self, column: str, **match):
         """The value of `column` in the one row matching (the median when several match)."""
@@ -137,12 +139,7 @@ class Csv:
 
     def where_any(self, **match) -> pd.DataFrame:
         """The rows of any status whose columns equal `match`, at least one."""
-        r = self.every
-        for k, v in match.items():
-            r = r[r[k] == v]
-        if r.empty:
-            raise KeyError(f"{self.path.name}: no rows with {match}")
-        return r
+        return self._matching(self.every, match)
 
     def row(self, **match) -> pd.Series:
         """The first row of any status matching (the one row of a point measured once)."""
