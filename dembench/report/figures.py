@@ -65,6 +65,15 @@ def _footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool =
              ha="left", va="bottom", wrap=True)
 
 
+def _note(fig, rows: pd.DataFrame, text: str, sep: str = "\n"):
+    """The footer of a study's figure: where its rows were measured (tables.provenance: several machines
+    said so), then `text`."""
+    from .tables import provenance
+
+    fig.text(0.01, 0.005, f"measured {provenance(rows)}{sep}{text}", fontsize=7, color="0.35", ha="left",
+             va="bottom")
+
+
 def _color(shape: str, resolver: str) -> str:
     return RESOLVER_COLOR.get((shape, resolver), COLOR[shape])
 
@@ -478,12 +487,9 @@ def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1
     ax.legend(fontsize=6)
     n_pairs = accuracy[~poly_pose].groupby(["pair", "seed"]).ngroups
     n_poly = accuracy[poly_pose].groupby(["pair", "seed"]).ngroups
-    r = accuracy.iloc[0]
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
-             f"accuracy: {n_pairs} ellipsoid poses (1:0.8:0.6, disks 1:1:0.1, needles 1:0.1:0.1, needle-disk) and "
-             f"{n_poly} poly-ellipsoid poses x {accuracy['overlap'].nunique()} overlaps against 50-digit references; "
-             f"cost: min of {int(cost['repeats'].max())} repeats; support-few measured from cold starts",
-             fontsize=7, color="0.35", ha="left", va="bottom")
+    _note(fig, accuracy, f"accuracy: {n_pairs} ellipsoid poses (1:0.8:0.6, disks 1:1:0.1, needles 1:0.1:0.1, needle-disk) and "
+          f"{n_poly} poly-ellipsoid poses x {accuracy['overlap'].nunique()} overlaps against 50-digit references; "
+          f"cost: min of {int(cost['repeats'].max())} repeats; support-few measured from cold starts")
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return fig
 
@@ -518,10 +524,7 @@ def timestep_accuracy(rows: pd.DataFrame):
     axes[0].set_title("Energy error against the time step (x: stopped by a guard)")
     axes[1].set_title("... against its cost")
     axes[0].legend(loc="lower right", fontsize=7)
-    r = rows.iloc[0]
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
-             "elastic, frictionless gas of 200 bodies, 1 m/s, no gravity; one run per point",
-             fontsize=7, color="0.35", ha="left", va="bottom")
+    _note(fig, rows, "elastic, frictionless gas of 200 bodies, 1 m/s, no gravity; one run per point")
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return fig
 
@@ -593,10 +596,7 @@ def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None, beds:
         ax2.grid(False)
         ax2.set_title("At rest? A body on another (overlap at rest / smallest semi-axis), and settled beds",
                       fontsize=9)
-    r = rows.iloc[0]
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
-             "restitution 1, friction 0 (gases), 0.5 and 0.5 (resting); one run per cell", fontsize=7,
-             color="0.35", ha="left", va="bottom")
+    _note(fig, rows, "restitution 1, friction 0 (gases), 0.5 and 0.5 (resting); one run per cell", sep="; ")
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig
 
@@ -637,10 +637,7 @@ def impact_energy(rows: pd.DataFrame):
     ax.set_title("Elastic impacts: energy kept? (dotted: 1e-3; top row: stopped by the energy guard; "
                  "hollow: 10 um grains)", fontsize=9)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
-    r = rows.iloc[0]
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
-             "two bodies, 1 m/s and 1 cm/s, restitution 1, friction 0, 0.2 dt_crit; one impact per point",
-             fontsize=7, color="0.35", ha="left", va="bottom")
+    _note(fig, rows, "two bodies, 1 m/s and 1 cm/s, restitution 1, friction 0, 0.2 dt_crit; one impact per point", sep="; ")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     return fig
 
@@ -689,10 +686,7 @@ def representation_ladder(rows: pd.DataFrame):
         axes[1].set_ylabel("|relative error| against the ellipsoid (floor 1e-4)")
         axes[1].set_title("Bulk outcome against cost", fontsize=10)
         axes[1].legend(fontsize=7)
-    r = rows.iloc[0]
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}; "
-             "grains 1.2 x 0.96 x 0.72 mm +- 1/6; clumps of k spheres fitted inside; one run per point",
-             fontsize=7, color="0.35", ha="left", va="bottom")
+    _note(fig, rows, "grains 1.2 x 0.96 x 0.72 mm +- 1/6; clumps of k spheres fitted inside; one run per point", sep="; ")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     return fig
 
@@ -732,9 +726,8 @@ def skin_rule(rows: pd.DataFrame):
         ax.set_xlabel("skin / largest radius")
     axes[0].legend(fontsize=7, loc="upper right")
     r = rows.iloc[0]
-    fig.text(0.01, 0.005, f"measured on {r['host']} ({r['cpu']}), dembench {r['version']} @ {r['git']}\n"
-             f"{int(r['n']):,} spheres in a rapid flow (5 m/s), {int(rows['steps'].max()):,} steps at 0.2 dt_crit; "
-             "one run per point", fontsize=7, color="0.35", ha="left", va="bottom")
+    _note(fig, rows, f"{int(r['n']):,} spheres in a rapid flow (5 m/s), {int(rows['steps'].max()):,} steps at 0.2 dt_crit; "
+          "one run per point")
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return fig
 
