@@ -78,8 +78,8 @@ resolver-cost:
 
 # The Hertz radius held over a rolling contact's life against the local one (issue 21, item 8).
 hertz-radius-life:
-	rm -f results/hertz_radius_life.csv
-	$(PY) experiments/hertz_radius_life.py --out results/hertz_radius_life.csv
+	rm -f results/hertz_radius_life.csv results/hertz_radius_energy.csv
+	$(PY) experiments/hertz_radius_life.py --out results/hertz_radius_life.csv --energy-out results/hertz_radius_energy.csv
 
 # The paper's poly-ellipsoid method (yan2010's octant pairs) beside the others, CG 500, in one process; two runs
 # into one CSV for their spread (issue 21: measured on a noisier machine than resolver_cost.csv's).

@@ -14,6 +14,7 @@ from .particles import KIND_NAMES, MAX_MEMBERS
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 SHAPES = tuple(KIND_NAMES.values())  # shapes the engine can run
+HERTZ_RADIUS = ("tracked", "first-touch", "local")   # the laws of R* over a contact's life (physics/forces.py)
 
 
 class SceneError(ValueError):
@@ -83,6 +84,7 @@ class Scene:
     max_travel: float = 0.1          # stop when a body moves more than this fraction of its smallest radius
                                      # in one step (faster bodies can pass through each other unseen)
     local_damping: float = 0.0       # Cundall local damping coefficient, for quasi-static preparation only
+    hertz_radius: str = "tracked"    # R* over a contact's life: tracked, first-touch or local (physics/forces.py)
     name: str = "scene"
 
 
@@ -325,6 +327,7 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
         max_overlap=t.number("max_overlap", 0.05, lo=0.0, hi=1.0, lo_open=True),
         max_travel=t.number("max_travel", 0.1, lo=0.0, hi=1.0, lo_open=True),
         local_damping=t.number("local_damping", 0.0, lo=0.0, hi=1.0, hi_open=True),
+        hertz_radius=t.choice("hertz_radius", HERTZ_RADIUS, "tracked"),
         name=str(name),
     )
     t.finish(allowed_tables=("box", "particle", "generate", "material"))   # first: a typo'd [generat] is named

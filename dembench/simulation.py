@@ -20,7 +20,7 @@ from .config import Scene, SceneError, scene_from_dict, scene_from_toml
 from .particles import CLUMP, KIND_NAMES, SPHERE, Particles, clump_ratios
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
-from .physics.forces import pair_forces, wall_forces
+from .physics.forces import HERTZ_RADIUS_LAWS, pair_forces, wall_forces
 from .physics.integrate import kick, kick_drift, largest_travel, reset_forces
 from .scene import build_particles, walls_of
 from .search import make_strategy
@@ -226,16 +226,18 @@ class Simulation:
         t2, c2 = time.perf_counter(), time.process_time()
         tangential = law.friction > 0.0
         track = tangential or not self.spheres_only     # springs, or R* held over a contact's life
+        law_r = HERTZ_RADIUS_LAWS[sc.hertz_radius]
         h = self.history
         while True:
             if reset:
                 reset_forces(self.f, self.t, p.mass, self.g, self.n_owned)
             reset = True                   # a retry with more history slots starts from scratch
-            nc, npart, nspring, nrad = h.next_buffers
+            nc, npart, nspring, nrad, noff = h.next_buffers
             e_pair, need, worst, worst_c = pair_forces(
                 p.id, p.x, p.v, p.w, p.mass, p.r_bound, self.n_owned, con.i, con.j, con.sub, con.depth, con.normal,
                 con.point, con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
-                h.count, h.partner, h.spring, h.radius, nc, npart, nspring, nrad, self.f, self.t, con.fn, con.ft)
+                law_r, h.count, h.partner, h.spring, h.radius, h.offset, nc, npart, nspring, nrad, noff, self.f, self.t,
+                con.fn, con.ft)
             if need <= npart.shape[1]:
                 break
             h.grow(2 * need)
@@ -243,7 +245,8 @@ class Simulation:
         e_wall, wworst, wworst_c = wall_forces(
             p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.sub, self.members, wcon.depth, wcon.normal,
             wcon.point, wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
-            self.step_count, h.wall_spring, h.wall_radius, h.wall_step, self.f, self.t, wcon.fn, wcon.ft)
+            law_r, self.step_count, h.wall_spring, h.wall_radius, h.wall_offset, h.wall_step, self.f, self.t, wcon.fn,
+            wcon.ft)
         t3, c3 = time.perf_counter(), time.process_time()
         tm, cm = self.timers, self.cpu_timers
         tm["neighbor"] += t1 - t0
@@ -431,8 +434,9 @@ class Simulation:
                "energy_start": np.float64(self._energy_start), "energy_scale": np.float64(self._energy_scale),
                "elastic": np.float64(self._elastic), "max_overlap": np.float64(self.max_overlap),
                "history/count": h.count, "history/partner": h.partner, "history/spring": h.spring,
-               "history/radius": h.radius, "history/wall_spring": h.wall_spring,
-               "history/wall_radius": h.wall_radius, "history/wall_step": h.wall_step}
+               "history/radius": h.radius, "history/offset": h.offset, "history/wall_spring": h.wall_spring,
+               "history/wall_radius": h.wall_radius, "history/wall_offset": h.wall_offset,
+               "history/wall_step": h.wall_step}
         for name, c in (("contacts", con), ("wall_contacts", wcon)):
             for f in self.STATE_CONTACT_FIELDS:
                 out[f"{name}/{f}"] = getattr(c, f)[:c.count]
@@ -453,6 +457,8 @@ class Simulation:
         h.spring, h.radius = np.array(state["history/spring"]), np.array(state["history/radius"])
         h.wall_spring, h.wall_radius = np.array(state["history/wall_spring"]), np.array(state["history/wall_radius"])
         h.wall_step = np.array(state["history/wall_step"])
+        h.offset, h.wall_offset = (np.array(state[f"history/{k}"]) if f"history/{k}" in state else np.zeros(a.shape)
+                                   for k, a in (("offset", h.radius), ("wall_offset", h.wall_radius)))
         h.grow(h.slots)
         for name in ("contacts", "wall_contacts"):
             c = getattr(self, name)

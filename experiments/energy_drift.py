@@ -22,8 +22,11 @@ COLUMNS = ["scene", "resolver", "steps", "contact_steps", "relative_energy_chang
            "cpu", "timestamp"]
 
 
+LAW = "first-touch"     # the Hertz radius law these resolvers were compared under (physics/forces.py)
+
+
 def collision(resolver):
-    return {"dt": 1e-7, "gravity": [0, 0, 0], "material": QUARTZ, "resolver": resolver,
+    return {"dt": 1e-7, "gravity": [0, 0, 0], "material": QUARTZ, "resolver": resolver, "hertz_radius": LAW,
             "particle": [{"axes": AXES, "position": [0, 0, 0], "velocity": [0.5, 0, 0],
                           "orientation": [0.9, 0.3, 0.2, 0.1], "angular_velocity": [30.0, -50.0, 20.0]},
                          {"axes": AXES, "position": [2.1e-3, 0.3e-3, 0], "velocity": [-0.5, 0, 0],
@@ -32,7 +35,7 @@ def collision(resolver):
 
 def gas(resolver):
     return {"dt": 1e-7, "gravity": [0, 0, 0], "seed": 3, "material": QUARTZ, "resolver": resolver,
-            "box": {"lo": [0, 0, 0], "hi": [0.016, 0.016, 0.016]},
+            "hertz_radius": LAW, "box": {"lo": [0, 0, 0], "hi": [0.016, 0.016, 0.016]},
             "generate": {"shape": "ellipsoid", "count": 200, "axes": AXES, "size_spread": 0.1, "speed": 1.0,
                          "spacing": 1.2}}, 20000
 

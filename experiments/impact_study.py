@@ -96,7 +96,7 @@ def impact_scene(ratios, size, speed, kind, seed, resolver, paper):
     centre = np.full(3, 4.0 * size)
     x1, x2 = centre - 0.5 * d * w, centre + 0.5 * d * w
     return {"dt": 1e-12, "gravity": [0, 0, 0], "resolver": resolver, "paper_thresholds": paper,
-            "material": QUARTZ, "max_overlap": 0.5,
+            "material": QUARTZ, "max_overlap": 0.5, "hertz_radius": "first-touch",     # radius_held measures it
             "particle": [{"axes": ax, "position": list(x1), "orientation": list(q1), "velocity": list(0.5 * speed * w)},
                          {"axes": ax, "position": list(x2), "orientation": list(q2), "velocity": list(-0.5 * speed * w)}]}, gap
 

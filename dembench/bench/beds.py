@@ -10,6 +10,8 @@ The paper times steps on a packed bed (≈ 3-4 contacts per particle). Protocol 
    and last at the real modulus with no local damping: the scene the timings run. Each stage runs until
    the mean kinetic energy per particle is below KE_BOUND * m g r (means over particles) and the
    unbalanced force (mean net force / mean contact force) is below UNBALANCED_BOUND: static equilibrium.
+   Contacts hold the Hertz radius of their first touch (BED_HERTZ_RADIUS, the law protocol 1 was made
+   with): a bed's scene, shipped, cached or new, carries it, so the timings run that law too.
    (A single jump from soft to stiff would release the soft overlaps' energy times the stiffening
    factor and blow the bed apart.)
 3. Beds of more than TILE_MAX particles are not deposited whole (a 20,000-ellipsoid column takes hours on
@@ -49,6 +51,7 @@ from ..simulation import Simulation
 from . import shipped_beds
 
 BED_PROTOCOL = 1
+BED_HERTZ_RADIUS = "first-touch"        # scene key hertz_radius of protocol 1 (physics/forces.py)
 STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
 DT_FRACTION = 0.2
 KE_BOUND = 1e-3
@@ -90,6 +93,7 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
     scene = {"dt": 1.0, "steps": 0, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": seed,
              "resolver": DEPOSITION_RESOLVER[shape],
              "material": material, "allow_unstable": True, "local_damping": local_damping,
+             "hertz_radius": BED_HERTZ_RADIUS,
              "box": {"lo": [0.0, 0.0, 0.0], "hi": [width, width, height]},
              "generate": {"shape": shape, "count": n, "axes": list(axes), "size_spread": SIZE_SPREAD,
                           "spacing": LATTICE_SPACING}}
@@ -359,16 +363,23 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
     shipped=False: skip the shipped set (tests of deposition)."""
     entry = shipped_beds.find(shape, n, seed, BED_PROTOCOL) if shipped else None
     if entry is not None:
-        return shipped_beds.read(shipped_beds.SHIPPED_DIR / entry["file"], entry)
+        scene, particles, info = shipped_beds.read(shipped_beds.SHIPPED_DIR / entry["file"], entry)
+        return _protocol_law(scene), particles, info
     path = (cache or cache_dir()) / shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL)
     if path.exists():
         try:
             particles, attrs = read_particles(path)
         except (OSError, KeyError, ValueError) as exc:
             raise RuntimeError(f"cached bed {path} is unreadable ({exc}): delete it to deposit it again") from None
-        return attrs["scene"], particles, attrs["info"]
+        return _protocol_law(attrs["scene"]), particles, attrs["info"]
     return _deposit_into(path, shape, n, seed, log, ": not shipped (dembench beds list) and not cached", cache,
                          shipped)
+
+
+def _protocol_law(scene: dict) -> dict:
+    """The bed's scene with the contact law it was settled under (beds stored before the scene key existed
+    were settled under BED_HERTZ_RADIUS)."""
+    return dict(scene, hertz_radius=scene.get("hertz_radius", BED_HERTZ_RADIUS))
 
 
 def _deposit_into(path: Path, shape: str, n: int, seed: int, log, why: str, cache: Path | None = None,

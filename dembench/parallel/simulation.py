@@ -358,7 +358,7 @@ class ParallelSimulation(Simulation):
             out = np.full((a.shape[0], width) + a.shape[2:], fill, dtype=a.dtype)
             out[:, :a.shape[1]] = a
             return out
-        hist = {key: np.concatenate([pad(q["history"][key], slots) if key in ("partner", "spring", "radius")
+        hist = {key: np.concatenate([pad(q["history"][key], slots) if key in ("partner", "spring", "radius", "offset")
                                      else q["history"][key] for q in parts])[order] for key in parts[0]["history"]}
         state = {"step": np.int64(self.step_count), "time": np.float64(self.time), "ids": particles.id,
                  "f": np.concatenate([q["f"] for q in parts])[order], "t": np.concatenate([q["t"] for q in parts])[order],
@@ -391,6 +391,8 @@ class ParallelSimulation(Simulation):
         self.f[:k], self.t[:k] = state["f"][own], state["t"][own]
         hist = {key: state[f"history/{key}"][own] for key in ("count", "partner", "spring", "radius", "wall_spring",
                                                                "wall_radius", "wall_step")}
+        for key, like in (("offset", "radius"), ("wall_offset", "wall_radius")):     # none in older snapshots
+            hist[key] = state[f"history/{key}"][own] if f"history/{key}" in state else np.zeros(hist[like].shape)
         self.history.rebuild([hist], p.n)
         here = np.full(total, -1, dtype=np.int64)
         here[row_of[ids]] = np.arange(p.n)

@@ -7,6 +7,18 @@ j's contact point relative to i's:
     xi    = rotated into the current tangent plane (length kept), then xi += v_t dt
     F_t   = -k_t xi - eta_t v_t,  capped at mu F_n (then xi = -F_t / k_t: the spring holds the cap)
 The force on j is F_n n + F_t, on i its opposite; torques are (point - x) x F.
+
+The Hertz radius R* over a contact's life (`law`, the scene's `hertz_radius`):
+    FIRST_TOUCH  R* fixed when the contact began: F = -dU/dd of one potential U = 8/15 E* sqrt(R*) d^2.5,
+                 energy-conserving, but as the contact rolls R* drifts from the curvature under it;
+    TRACKED      R* the local one every step, the stored elastic energy re-expressed at the new R*: the
+                 law runs on an elastic depth d_e = d + s whose offset s (history) is reset whenever R*
+                 changes so that U(d_e, R*) is unchanged, d_e^2.5 sqrt(R*) = const; between changes
+                 dd_e = dd, so F = dU/dd still and no energy is made. At the load F the stiffness is Hertz's
+                 for the local curvature, (6 F E*^2 R*)^(1/3). A contact that ends with s > 0 (R* fell while
+                 it lived) takes U(s, R*) with it: the law can lose energy, never gain it;
+    LOCAL        R* the local one every step at the geometric depth (the paper code's): U jumps by
+                 8/15 E* d^2.5 dsqrt(R*) at each change, so elastic contacts gain or lose energy.
 """
 import math
 
@@ -16,6 +28,19 @@ from numba import njit
 from ..particles import MAX_MEMBERS
 from .history import SUB_STRIDE
 
+FIRST_TOUCH, TRACKED, LOCAL = 0, 1, 2
+HERTZ_RADIUS_LAWS = {"first-touch": FIRST_TOUCH, "tracked": TRACKED, "local": LOCAL}   # scene key hertz_radius
+
+
+@njit(cache=True, inline="always")
+def elastic_offset(depth, offset, held, local):
+    """TRACKED: the offset s (m) that keeps U = 8/15 E* sqrt(R*) (depth + s)^2.5 when R* goes from `held`
+    to `local` (m) at this geometric depth (m); unchanged when R* is or when no elastic energy is stored."""
+    d_e = depth + offset
+    if held == local or d_e <= 0.0:
+        return offset
+    return d_e * (held / local) ** 0.2 - depth
+
 
 @njit(cache=True, inline="always")
 def contact_force(depth, nx, ny, nz, r_star, m_star, vx, vy, vz, xi, e_star, g_star, gamma, mu, dt,
@@ -23,7 +48,11 @@ def contact_force(depth, nx, ny, nz, r_star, m_star, vx, vy, vz, xi, e_star, g_s
     """Force on body j (fx, fy, fz), its normal part fn (N), and the elastic energy (J) of one contact.
     xi (3,) is the tangential spring (m), updated in place when `tangential`.
     Square roots are shared where the law allows (a = sqrt(R* d): F_el = 4/3 E* a d, S_n = 2 E* a,
-    k_t = 8 G* a, both dampers scale with sqrt(m* a)): three per sticking contact instead of eight."""
+    k_t = 8 G* a, both dampers scale with sqrt(m* a)): three per sticking contact instead of eight.
+    depth <= 0 (an elastic depth, TRACKED, that has run out): no force, the spring let go."""
+    if depth <= 0.0:
+        xi[0] = xi[1] = xi[2] = 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0
     a = math.sqrt(r_star * depth)
     sm = math.sqrt(m_star * a)
     vn = vx * nx + vy * ny + vz * nz
@@ -78,16 +107,17 @@ def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
 
 @njit(cache=True)
 def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal, point, radius, count,
-                e_star, g_star, gamma, mu, dt, tangential, track,
-                h_count, h_partner, h_spring, h_radius, n_count, n_partner, n_spring, n_radius,
+                e_star, g_star, gamma, mu, dt, tangential, track, law,
+                h_count, h_partner, h_spring, h_radius, h_offset, n_count, n_partner, n_spring, n_radius, n_offset,
                 f, t, fn_out, ft_out):
     """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows;
     sub: the touching members of clumps (contacts.py), part of the history key.
 
-    With `track`, history is read from (h_count, h_partner, h_spring, h_radius) and written to the n_
-    arrays (see history.py): a contact that existed last step keeps its R* (radius[c] is overwritten
-    with it) and its spring. Returns (elastic energy J, slots needed, largest overlap / smaller radius,
-    its contact)."""
+    With `track`, history is read from (h_count, h_partner, h_spring, h_radius, h_offset) and written to
+    the n_ arrays (see history.py): a contact that existed last step keeps its spring and, by `law` (the
+    module's docstring), its R* (FIRST_TOUCH: radius[c] is overwritten with it) or its elastic energy
+    (TRACKED: the offset re-expressed at the resolver's R*). Returns (elastic energy J, slots needed,
+    largest overlap / smaller radius, its contact)."""
     slots = n_partner.shape[1]
     for k in range(n_count.shape[0]):
         n_count[k] = 0
@@ -114,15 +144,19 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal
         pair = sub[c] if low == i else (sub[c] % MAX_MEMBERS) * MAX_MEMBERS + sub[c] // MAX_MEMBERS    # members in (low, high) order
         other = (ids[high] if owner == low else ids[low]) * SUB_STRIDE + pair
         xi[0] = xi[1] = xi[2] = 0.0
+        offset = 0.0
         if track:
             for s in range(h_count[owner]):
                 if h_partner[owner, s] == other:
                     xi[0] = sign * h_spring[owner, s, 0]
                     xi[1] = sign * h_spring[owner, s, 1]
                     xi[2] = sign * h_spring[owner, s, 2]
-                    radius[c] = h_radius[owner, s]
+                    if law == FIRST_TOUCH:
+                        radius[c] = h_radius[owner, s]
+                    elif law == TRACKED:
+                        offset = elastic_offset(depth[c], h_offset[owner, s], h_radius[owner, s], radius[c])
                     break
-        fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], m_star, vx, vy, vz, xi,
+        fx, fy, fz, fn, e = contact_force(depth[c] + offset, nx, ny, nz, radius[c], m_star, vx, vy, vz, xi,
                                           e_star, g_star, gamma, mu, dt, tangential)
         energy += e if (i < n_owned and j < n_owned) else 0.5 * e    # a halo pair is also counted next door
         if track:
@@ -136,6 +170,7 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal
                 n_spring[owner, s, 1] = sign * xi[1]
                 n_spring[owner, s, 2] = sign * xi[2]
                 n_radius[owner, s] = radius[c]
+                n_offset[owner, s] = offset
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx
         ft_out[c, 1] = fy - fn * ny
@@ -152,11 +187,12 @@ def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal
 
 @njit(cache=True)
 def wall_forces(x, v, w, mass, r_bound, ci, cj, sub, members, depth, normal, point, radius, count,
-                e_star, g_star, gamma, mu, dt, tangential, step, wall_spring, wall_radius, wall_step,
-                f, t, fn_out, ft_out):
+                e_star, g_star, gamma, mu, dt, tangential, law, step, wall_spring, wall_radius, wall_offset,
+                wall_step, f, t, fn_out, ft_out):
     """Accumulate the forces of `count` particle-wall contacts (cj = wall index, sub = a clump's member)
     into f, t; history slot wall * members + sub (members: the most a body has, 1 without clumps).
-    The wall is body j, at rest; a contact that existed last step keeps its spring and R*.
+    The wall is body j, at rest; a contact that existed last step keeps its spring and, by `law`, its R*
+    or its elastic energy (pair_forces).
     Returns (elastic energy J, largest overlap / radius, its contact)."""
     energy = 0.0
     worst, worst_k = 0.0, -1
@@ -169,16 +205,21 @@ def wall_forces(x, v, w, mass, r_bound, ci, cj, sub, members, depth, normal, poi
         vx = -(v[i, 0] + w[i, 1] * rz - w[i, 2] * ry)
         vy = -(v[i, 1] + w[i, 2] * rx - w[i, 0] * rz)
         vz = -(v[i, 2] + w[i, 0] * ry - w[i, 1] * rx)
+        offset = 0.0
         if wall_step[i, wall] == step - 1:
             xi[0], xi[1], xi[2] = wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2]
-            radius[c] = wall_radius[i, wall]
+            if law == FIRST_TOUCH:
+                radius[c] = wall_radius[i, wall]
+            elif law == TRACKED:
+                offset = elastic_offset(depth[c], wall_offset[i, wall], wall_radius[i, wall], radius[c])
         else:
             xi[0] = xi[1] = xi[2] = 0.0
-        fx, fy, fz, fn, e = contact_force(depth[c], nx, ny, nz, radius[c], mass[i], vx, vy, vz, xi,
+        fx, fy, fz, fn, e = contact_force(depth[c] + offset, nx, ny, nz, radius[c], mass[i], vx, vy, vz, xi,
                                           e_star, g_star, gamma, mu, dt, tangential)
         energy += e
         wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2] = xi[0], xi[1], xi[2]
         wall_radius[i, wall] = radius[c]
+        wall_offset[i, wall] = offset
         wall_step[i, wall] = step
         fn_out[c] = fn
         ft_out[c, 0] = fx - fn * nx

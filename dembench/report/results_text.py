@@ -916,31 +916,49 @@ class PeerEllipsoid(Csv):
 
 
 class RadiusLife(Csv):
-    """hertz_radius_life.csv: a rolling body's floor contact, its held Hertz radius against the local one."""
+    """hertz_radius_life.csv: a rolling body's floor contact under each Hertz radius law, its stiffness and
+    approach at its load against Hertz's for the curvature under it."""
 
     MIN_SAMPLES = 100            # a case that loses the floor at once (an unstable rest) says nothing
 
-    def cases(self):
-        r = self.rows
-        r = r.assign(err=r["stiffness_error"].abs())
-        g = r.groupby(["shape", "rests_on", "rolls_about"], sort=False)
-        out = g.agg(samples=("err", "size"), median=("err", "median"), worst=("stiffness_error", "max"),
-                    low=("stiffness_error", "min"), angle=("angle", "max")).reset_index()
+    def cases(self, law: str | None = None):
+        r = self.rows if law is None else self.where(law=law)
+        r = r.assign(err=r["stiffness_error"].abs(), app=r["approach_error"].abs())
+        g = r.groupby(["law", "shape", "rests_on", "rolls_about"], sort=False)
+        out = g.agg(samples=("err", "size"), median=("err", "median"), worst=("err", "max"),
+                    approach=("app", "max"), angle=("angle", "max")).reset_index()
         return out[out["samples"] >= self.MIN_SAMPLES]
 
     def table(self) -> str:
-        """The cases with at least MIN_SAMPLES samples in contact, as Markdown."""
-        lines = ["| body | rests on | rolls about | samples in contact | turned by | median error, absolute | worst |",
-                 "|---|---|---|---:|---:|---:|---:|"]
+        """The cases with at least MIN_SAMPLES samples in contact, by law, as Markdown."""
+        lines = ["| law | body | rests on | rolls about | samples in contact | turned by | stiffness error: "
+                 "median | worst | approach error: worst |", "|---|---|---|---|---:|---:|---:|---:|---:|"]
         for c in self.cases().itertuples():
-            worst = c.worst if abs(c.worst) >= abs(c.low) else c.low
-            lines.append(f"| {c.shape} | {c.rests_on} | {c.rolls_about} | {c.samples:,} | {c.angle:.0f}° | "
-                         f"{100 * c.median:.1f}% | {100 * worst:+.1f}% |")
+            lines.append(f"| {c.law} | {c.shape} | {c.rests_on} | {c.rolls_about} | {c.samples:,} | {c.angle:.0f}° | "
+                         f"{sci(100 * c.median)}% | {sci(100 * c.worst)}% | {100 * c.approach:.1f}% |")
         return "\n".join(lines)
 
-    def worst(self) -> float:
-        c = self.cases()
-        return float(max(c["worst"].max(), -c["low"].min()))
+    def worst(self, law: str = "first-touch", column: str = "worst") -> float:
+        """The largest error (a fraction) of `column` (worst: stiffness, approach) over the law's cases."""
+        return float(self.cases(law)[column].max())
+
+
+class RadiusEnergy(Csv):
+    """hertz_radius_energy.csv: an elastic frictionless ellipsoid spinning on a floor, each law's largest
+    change of the total energy relative to its starting kinetic energy."""
+
+    def change(self, law: str, spin: float | None = None) -> float:
+        """The largest |energy change| of the law's runs (at `spin` rad/s, or any)."""
+        r = self.where(law=law) if spin is None else self.where(law=law, spin=spin)
+        return float(r["energy_change"].abs().max())
+
+    def table(self) -> str:
+        lines = ["| law | spin (rad/s) | samples in contact | R* over the run (mm) | largest energy change / "
+                 "starting kinetic |", "|---|---:|---:|---:|---:|"]
+        for r in self.rows.itertuples():
+            lines.append(f"| {r.law} | {r.spin:.0f} | {r.in_contact} of {r.samples} | {1e3 * r.radius_min:.2f}–"
+                         f"{1e3 * r.radius_max:.2f} | {sci(abs(r.energy_change))} |")
+        return "\n".join(lines)
 
 
 def paper_value(k: int, shape: str, search: str, cg: int, col: str | None = None) -> float | None:
@@ -1029,7 +1047,8 @@ def namespace(results: Path) -> dict:
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
           "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),
           "machines": lambda: machines(results)}
-    kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "hertz_radius_life": RadiusLife, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
+    kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "hertz_radius_life": RadiusLife,
+             "hertz_radius_energy": RadiusEnergy, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
              "model_validation": ModelValidation, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
