@@ -932,7 +932,7 @@ class RadiusLife(Csv):
     def table(self) -> str:
         """The cases with at least MIN_SAMPLES samples in contact, by law, as Markdown."""
         lines = ["| law | body | rests on | rolls about | samples in contact | turned by | stiffness error: "
-                 "median | worst | approach error: worst |", "|---|---|---|---|---:|---:|---:|---:|---:|"]
+                 "median | worst | approach error: worst, of the depth at rest |", "|---|---|---|---|---:|---:|---:|---:|---:|"]
         for c in self.cases().itertuples():
             lines.append(f"| {c.law} | {c.shape} | {c.rests_on} | {c.rolls_about} | {c.samples:,} | {c.angle:.0f}° | "
                          f"{sci(100 * c.median)}% | {sci(100 * c.worst)}% | {100 * c.approach:.1f}% |")
