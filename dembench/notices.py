@@ -79,6 +79,10 @@ def resolver_notices(sim) -> list[str]:
                 out.append(f"notice: paper_thresholds = true rounds overlaps to {PAPER_OVERLAP_QUANTUM:g} m, above the "
                            f"self-weight overlap of the lightest body (~{rest:.1g} m): resting contacts are lost "
                            "and chatter (results/resting.csv)")
+    if sim.scene.hertz_radius == "local" and not sim.spheres_only:
+        out.append("notice: hertz_radius = 'local' re-evaluates R* at the geometric depth every step, so elastic "
+                   "contacts that roll make or lose energy (25-200x 'tracked' and 'first-touch' on a rocking "
+                   "ellipsoid, results/hertz_radius_energy.csv); 'tracked' follows the curvature and keeps it")
     return out
 
 

@@ -40,6 +40,17 @@ def test_the_laws_are_the_scene_keys_and_a_wrong_one_is_refused_in_one_line():
         scene_from_dict(dict(base, hertz_radius="held"))
 
 
+def test_the_local_law_on_non_spheres_gets_a_notice():
+    from dembench.notices import run_notices
+
+    def notices(law, axes):
+        return [n for n in run_notices(Simulation.from_dict({
+            "dt": 1e-7, "hertz_radius": law, "particle": [{"axes": axes, "position": [0, 0, 0]}]}))
+            if "hertz_radius" in n]
+    assert len(notices("local", AXES)) == 1 and "make or lose energy" in notices("local", AXES)[0]
+    assert notices("tracked", AXES) == [] and notices("local", [1e-3]) == []
+
+
 @settings(max_examples=200, deadline=None)
 @given(depth=st.floats(1e-12, 1e-6), offset=st.floats(-5e-7, 5e-7), held=st.floats(1e-5, 1e-2),
        local=st.floats(1e-5, 1e-2))
