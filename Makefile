@@ -16,6 +16,8 @@ $(VENV)/bin/activate:
 # The test suite (one worker per core; the end-to-end `long` tests are in test-long), then the performance
 # gate on timing ratios (bands: results/baseline/ratios.toml), measured after the suite on a quiet machine.
 test:
+	@echo "== the numba kernels, compiled once in parallel before the workers need them (dembench compile)"
+	$(VENV)/bin/dembench compile
 	@echo "== tests: physics, geometry, searches, MPI, the CLI (pytest -m 'not long', one worker per core)"
 	$(PY) -m pytest -q -n auto -m "not long"
 	@echo "== the performance gate: 7 timing ratios against results/baseline/ratios.toml (seconds)"

@@ -401,6 +401,26 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
     click.echo(f"(from {', '.join(map(str, sources))}; written to {path})", err=True)
 
 
+@main.command("compile")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="processes at a time [default: one per kernel group, 2]")
+def compile_cmd(jobs):
+    """Compile the numba kernels into numba's cache ahead of a run, the kernel groups in parallel processes
+    (a kernel already cached is loaded: seconds). Worth it before the first run of a fresh checkout, the test
+    suite (make test does it) or an mpiexec job, whose every process would otherwise compile its own copy.
+
+    Example: dembench compile
+    """
+    from .compile import compile_kernels
+
+    click.echo("compiling the numba kernels (a fresh checkout: ~2 min; cached: seconds)", err=True)
+    try:
+        seconds = compile_kernels(jobs, log=lambda m: click.echo(m, err=True))
+    except RuntimeError as exc:
+        _err(str(exc), 1)
+    click.echo(f"kernels ready in {seconds:.0f} s", err=True)
+
+
 @main.command()
 @click.option("--quick", is_flag=True, help="smaller inputs and 7 repeats (CI: well under a minute)")
 @click.option("--update", is_flag=True, help="measure afresh and rewrite the bands")

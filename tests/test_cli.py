@@ -1,6 +1,7 @@
 """The command line as a user meets it: every option says what it does, every command's help ends with
 an example, and a mistyped [generate] key is answered with every key the scene docs name."""
 import click
+import pytest
 from click.testing import CliRunner
 
 from dembench.cli import main
@@ -39,3 +40,12 @@ def test_an_unknown_generate_key_lists_every_key_the_scene_docs_name():
     assert documented <= listed, documented - listed
     with pytest.raises(SceneError, match="generate.ratios: only for shape ellipsoid or clump"):
         scene_from_dict({**scene, "generate": {"shape": "sphere", "count": 3, "axes": [1e-3], "ratios": [0.5, 0.5]}})
+
+
+def test_compile_loads_every_group_and_names_a_failing_one(monkeypatch):
+    from dembench import compile as kernels
+
+    assert kernels.compile_kernels() > 0                  # warm here: every group's kernels load
+    monkeypatch.setitem(kernels.GROUPS, "missing", [])    # the child process does not know this group
+    with pytest.raises(RuntimeError, match=r"compiling the 'missing' kernels failed \(exit 1\): KeyError"):
+        kernels.compile_kernels()

@@ -16,10 +16,11 @@ overlap (the deepest points of the full octant ellipsoids may fall outside their
 plane): the method's own misses, which the studies count against `support`. Cost: one to 64 pairs of
 sextics (each ~5 us) per candidate pair.
 """
+import numpy as np
 from numba import njit
 
 from .polyellipsoid import octant_semi_axes
-from .yan2010 import yan2010_pair
+from .yan2010 import DOUBLE, yan2010_pair
 
 # the paper code's octants 1..8, (+++), (-++), (--+), (+-+), (++-), (-+-), (---), (+--), as our octant codes
 # (bit k set: negative along axis k)
@@ -108,7 +109,7 @@ def poly_octant_pair(o1, M1, ax1, o2, M2, ax2, scale, ws, paper_thresholds):
             octant_semi_axes(ax1, a, e1)
             octant_semi_axes(ax2, b, e2)
             solved += 1
-            dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(o1, M1, e1, o2, M2, e2, scale, ws, paper_thresholds)
+            dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(o1, M1, e1, o2, M2, e2, scale, ws, paper_thresholds, np.int64(DOUBLE))
             if not ok:
                 failed = True
                 continue

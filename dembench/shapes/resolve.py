@@ -18,7 +18,7 @@ from .polyellipsoid import poly_plane_support, poly_support_pair
 from .octant_pairs import poly_octant_pair
 from .resolvers import SUPPORT, YAN2010
 from .support import support_pair
-from .yan2010 import yan2010_pair
+from .yan2010 import DOUBLE, yan2010_pair
 from .sphere import sphere_gap
 
 
@@ -129,38 +129,33 @@ def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precis
                     fallbacks += 1
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
-        elif family == SUPPORT:
-            p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
+        else:                                     # ellipsoids (a sphere among them as one with equal axes)
             scale = max(r_bound[i], r_bound[j])
             ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
             ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
-            dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2, Q[j],
-                                                               A[j], scale, warm, u, ws,
-                                                               3 if few else 30, compensated)
-            if not ok:
+            ok = False
+            if family != SUPPORT:
                 dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
-                                                                   False)
-                if not ok:
-                    dropped += 1
-                    continue
-                fallbacks += 1
-            if dep <= 0.0 or not math.isfinite(rs):
-                continue
-            code = 0
-        else:
-            scale = max(r_bound[i], r_bound[j])
-            ax1[0], ax1[1], ax1[2] = axes[i, 0], axes[i, 2], axes[i, 4]
-            ax2[0], ax2[1], ax2[2] = axes[j, 0], axes[j, 2], axes[j, 4]
-            dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
-                                                               paper_thresholds, precision)
-            if not ok:
-                warm[0] = warm[1] = warm[2] = 0.0
+                                                                   paper_thresholds, np.int64(precision))
+            if not ok:                            # support, or yan2010's root finder failed: support answers
+                if family == SUPPORT:
+                    p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
+                    iters, full = np.int64(3 if few else 30), compensated
+                else:
+                    warm[0] = warm[1] = warm[2] = 0.0
+                    iters, full = np.int64(30), np.bool_(True)
+                # the one inlined copy of support_pair (called, it costs 1.8x per pair: its array arguments)
                 dep, nx, ny, nz, px, py, pz, rs, ok = support_pair(x[i], R[i], ax1, Q[i], A[i], x[j], R[j], ax2,
-                                                                   Q[j], A[j], scale, warm, u, ws, 30, True)
+                                                                   Q[j], A[j], scale, warm, u, ws, iters, full)
+                if ok and family != SUPPORT:
+                    fallbacks += 1
+                elif not ok and family == SUPPORT:          # no support start converged: yan2010 answers
+                    dep, nx, ny, nz, px, py, pz, rs, ok = yan2010_pair(x[i], R[i], ax1, x[j], R[j], ax2, scale, ws,
+                                                                       np.bool_(False), np.int64(DOUBLE))
+                    fallbacks += 1 if ok else 0
                 if not ok:
                     dropped += 1
                     continue
-                fallbacks += 1
             if dep <= 0.0 or not math.isfinite(rs):
                 continue
             code = 0

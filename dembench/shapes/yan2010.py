@@ -258,7 +258,7 @@ def deepest_point(P, Q, d, Rq, sq, y, ws, paper_thresholds, low_precision):
     return best, best_lam, found, False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)            # called, not inlined: one compiled copy for its three callers, no slower per pair
 def yan2010_pair(x1, R1, ax1, x2, R2, ax2, scale, ws, paper_thresholds, precision=DOUBLE):
     """Resolve bodies 1, 2 (centres x (3,), orientations R (3,3), semi-axes ax (3,), m); scale (m): the
     pair's largest semi-axis; precision: DOUBLE, F32 or F32_WORLD (module docstring). Returns (depth m,
