@@ -298,10 +298,13 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
 
     studies = [p for p in map(reference_csv, ("paper_serial.csv", "parallel_strong.csv", "parallel_weak.csv")) if p]
     reference = pd.concat([read_sweep_rows(p) for p in studies], ignore_index=True) if studies else None
-    seconds = estimate_seconds(spec, reference)
-    guess = ((f"about {seconds / 60:.0f} min" if seconds >= 90 else f"about {seconds:.0f} s")
-             + f" (from the committed studies' step times in {studies[0].parent}, once the beds are there)"
-             if seconds else "no estimate (no committed point of this kind)")
+    seconds, unknown = estimate_seconds(spec, reference)
+    guess = "no estimate (no committed point of this kind)"
+    if unknown < len(points):
+        guess = ((f"about {seconds / 60:.0f} min" if seconds >= 90 else f"about {seconds:.0f} s")
+                 + f" (from the committed studies' step times in {studies[0].parent}, once the beds are there)")
+        if unknown:
+            guess += f" for {len(points) - unknown} points, and {unknown} with no committed point of their kind"
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
     from .bench.beds import to_deposit
 

@@ -146,3 +146,17 @@ def test_a_bad_interleave_or_seed_is_refused_in_one_line(tmp_path):
         spec_from_dict({**base, "interleave": "yes"})
     with pytest.raises(SceneError, match=r"seed = -1: must be >= 0"):
         spec_from_dict({**base, "seed": [1, -1]})
+
+
+def test_the_estimate_covers_the_points_it_has_a_reference_for_and_counts_the_rest(tmp_path):
+    import pandas as pd
+
+    from dembench.bench.runner import estimate_seconds
+    spec = spec_from_dict({"name": "s", "out": str(tmp_path / "rows.csv"), "shapes": ["sphere", "ellipsoid"],
+                           "cg": [50, 150], "search": ["cells"], "steps": 10, "warmup": 0, "repeats": 2})
+    reference = pd.DataFrame([{"shape": "sphere", "search": "cells", "resolver": "analytic", "ranks": 1, "cg": 50,
+                               "n": 50, "t_step": 1e-3, "status": "ok"}])
+    seconds, unknown = estimate_seconds(spec, reference)
+    assert unknown == 2                                     # the ellipsoid points: no row of their kind
+    assert seconds > 2 * 10 * (1e-3 + 3e-3)                 # CG 50 and CG 150 (scaled by n) spheres
+    assert estimate_seconds(spec, None) == (0.0, 4)

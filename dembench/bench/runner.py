@@ -195,25 +195,28 @@ def _failed(spec, point, repeats, reason):
 POINT_START_SECONDS = 4.0     # a point's process: start, imports, cached kernels, bed read (3-5 s measured here)
 
 
-def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> float | None:
-    """Wall seconds the sweep should take: per point, its start plus repeats x (warm-up + timed steps) x a
-    step's time taken from `reference` rows (a committed study: the median t_step of the same shape, search,
-    resolver and ranks at the nearest CG, scaled by n). None when a point has no such reference row."""
+def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> tuple[float, int]:
+    """(wall seconds, points left out): what the sweep should take, per point its start plus repeats x
+    (warm-up + timed steps) x a step's time taken from `reference` rows (a committed study: the median t_step
+    of the same shape, search, resolver and ranks at the nearest CG, scaled by n), over the points that
+    have such a row; the others are counted, not guessed."""
+    points = spec.points()
     if reference is None or not len(reference):
-        return None
+        return 0.0, len(points)
     ok = ok_rows(reference)
-    total = 0.0
-    for point in spec.points():
+    total, unknown = 0.0, 0
+    for point in points:
         same = ok[(ok["shape"] == point.shape) & (ok["search"] == point.search) & (ok["resolver"] == point.resolver)
                   & (ok["ranks"] == point.ranks)]
         if not len(same):
-            return None
+            unknown += 1
+            continue
         cg = same["cg"].iloc[(same["cg"] - point.cg).abs().argsort().iloc[0]]
         near = same[same["cg"] == cg]
         t_step = float(near["t_step"].median()) * point.n / float(near["n"].median())
         steps = spec.steps or auto_steps(point.shape, point.cg)
         total += POINT_START_SECONDS + spec.repeats * (spec.warmup + steps) * t_step
-    return total
+    return total, unknown
 
 
 def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -> pd.DataFrame:
