@@ -457,8 +457,7 @@ class Simulation:
         h.spring, h.radius = np.array(state["history/spring"]), np.array(state["history/radius"])
         h.wall_spring, h.wall_radius = np.array(state["history/wall_spring"]), np.array(state["history/wall_radius"])
         h.wall_step = np.array(state["history/wall_step"])
-        h.offset, h.wall_offset = (np.array(state[f"history/{k}"]) if f"history/{k}" in state else np.zeros(a.shape)
-                                   for k, a in (("offset", h.radius), ("wall_offset", h.wall_radius)))
+        h.offset, h.wall_offset = np.array(state["history/offset"]), np.array(state["history/wall_offset"])
         h.grow(h.slots)
         for name in ("contacts", "wall_contacts"):
             c = getattr(self, name)

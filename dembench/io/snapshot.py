@@ -87,6 +87,8 @@ def read_snapshot(path) -> tuple[Particles, dict, dict]:
                 raise SnapshotError(f"{path}: no dataset /state/{name}: not a complete snapshot")
         state = {name: read_dataset(h, f"state/{name}", path) for name in names}
         attrs = read_attrs(h, path)
+    for key, like in (("offset", "radius"), ("wall_offset", "wall_radius")):   # none before the tracked law
+        state.setdefault(f"history/{key}", np.zeros(state[f"history/{like}"].shape))
     return p, state, attrs
 
 
@@ -124,12 +126,12 @@ def check_continues(path, particles: Particles, state: dict, attrs: dict, scene,
     walls = len(scene.box.walls) if scene.box is not None else 0
     slots = max(walls * members, 1)            # wall springs per body (physics/history.py)
     shapes = {"ids": (n,), "f": (n, 3), "t": (n, 3), "history/count": (n,), "history/wall_spring": (n, slots, 3),
-              "history/wall_radius": (n, slots), "history/wall_step": (n, slots)}
+              "history/wall_radius": (n, slots), "history/wall_offset": (n, slots), "history/wall_step": (n, slots)}
     for name, shape in shapes.items():
         if state[name].shape != shape:
             differ(f"/state/{name}'s shape", state[name].shape, f"needs {shape} ({n} bodies, {walls} walls)")
     held = state["history/partner"].shape
-    for name in ("history/partner", "history/spring", "history/radius"):
+    for name in ("history/partner", "history/spring", "history/radius", "history/offset"):
         if len(held) != 2 or state[name].shape[:2] != held or held[0] != n:
             differ(f"/state/{name}'s shape", state[name].shape, f"needs {n} rows of {held[1:2]} slots")
     for name, bound in (("contacts", n), ("wall_contacts", walls)):

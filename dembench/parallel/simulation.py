@@ -389,10 +389,9 @@ class ParallelSimulation(Simulation):
         own = row_of[ids[:k]]
         self.step_count, self.time = int(state["step"]), float(state["time"])
         self.f[:k], self.t[:k] = state["f"][own], state["t"][own]
-        hist = {key: state[f"history/{key}"][own] for key in ("count", "partner", "spring", "radius", "wall_spring",
-                                                               "wall_radius", "wall_step")}
-        for key, like in (("offset", "radius"), ("wall_offset", "wall_radius")):     # none in older snapshots
-            hist[key] = state[f"history/{key}"][own] if f"history/{key}" in state else np.zeros(hist[like].shape)
+        hist = {key: state[f"history/{key}"][own] for key in ("count", "partner", "spring", "radius", "offset",
+                                                               "wall_spring", "wall_radius", "wall_offset",
+                                                               "wall_step")}
         self.history.rebuild([hist], p.n)
         here = np.full(total, -1, dtype=np.int64)
         here[row_of[ids]] = np.arange(p.n)
