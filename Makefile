@@ -33,10 +33,12 @@ test-long:
 check-update:
 	$(VENV)/bin/dembench check --quick --update
 
-# The paper's serial Tables 1-5 (issue 6): the sweep of experiments/paper_serial.toml (resumes; delete
-# results/paper_serial.csv to remeasure) and the five tables under results/tables/.
+# The paper's serial Tables 1-5 (issue 6): the sweeps of experiments/paper_serial.toml and its seeds 2 and 3
+# (paper_serial_seeds.toml; both resume: delete results/paper_serial.csv to remeasure) and the five tables
+# under results/tables/.
 tables:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_serial.toml
+	$(VENV)/bin/dembench sweep --spec experiments/paper_serial_seeds.toml
 	for k in 1 2 3 4 5; do $(VENV)/bin/dembench table $$k > /dev/null; done
 
 # Strong and weak scaling on 1 and 2 ranks (issue 8): the sweeps of experiments/parallel_strong.toml and
@@ -62,6 +64,7 @@ results:
 REPRO ?= reproduced
 reproduce:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_serial.toml --out $(REPRO)/paper_serial.csv
+	$(VENV)/bin/dembench sweep --spec experiments/paper_serial_seeds.toml --out $(REPRO)/paper_serial.csv
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong.toml --out $(REPRO)/parallel_strong.csv
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak.toml --out $(REPRO)/parallel_weak.csv
 	for k in 1 2 3 4 5 6 7; do $(VENV)/bin/dembench table $$k --results $(REPRO) > /dev/null; done

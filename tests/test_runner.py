@@ -160,3 +160,16 @@ def test_the_estimate_covers_the_points_it_has_a_reference_for_and_counts_the_re
     assert unknown == 2                                     # the ellipsoid points: no row of their kind
     assert seconds > 2 * 10 * (1e-3 + 3e-3)                 # CG 50 and CG 150 (scaled by n) spheres
     assert estimate_seconds(spec, None) == (0.0, 4)
+
+
+def test_an_interleaved_sweep_is_estimated_with_a_process_start_per_repeat(tmp_path):
+    import pandas as pd
+
+    from dembench.bench.runner import POINT_START_SECONDS, estimate_seconds
+    base = {"name": "s", "out": str(tmp_path / "rows.csv"), "shapes": ["sphere"], "cg": [50], "search": ["cells"],
+            "steps": 10, "warmup": 0, "repeats": 3}
+    reference = pd.DataFrame([{"shape": "sphere", "search": "cells", "resolver": "analytic", "ranks": 1, "cg": 50,
+                               "n": 50, "t_step": 1e-3, "status": "ok"}])
+    once, _ = estimate_seconds(spec_from_dict(base), reference)
+    each, _ = estimate_seconds(spec_from_dict({**base, "interleave": True}), reference)
+    assert each - once == pytest.approx(2 * POINT_START_SECONDS)

@@ -196,8 +196,8 @@ POINT_START_SECONDS = 4.0     # a point's process: start, imports, cached kernel
 
 
 def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> tuple[float, int]:
-    """(wall seconds, points left out): what the sweep should take, per point its start plus repeats x
-    (warm-up + timed steps) x a step's time taken from `reference` rows (a committed study: the median t_step
+    """(wall seconds, points left out): what the sweep should take, per point its start (one per repeat when
+    the spec interleaves) plus repeats x (warm-up + timed steps) x a step's time taken from `reference` rows (a committed study: the median t_step
     of the same shape, search, resolver and ranks at the nearest CG, scaled by n), over the points that
     have such a row; the others are counted, not guessed."""
     points = spec.points()
@@ -205,6 +205,7 @@ def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> tuple[float,
         return 0.0, len(points)
     ok = ok_rows(reference)
     total, unknown = 0.0, 0
+    starts = spec.repeats if spec.interleave else 1
     for point in points:
         same = ok[(ok["shape"] == point.shape) & (ok["search"] == point.search) & (ok["resolver"] == point.resolver)
                   & (ok["ranks"] == point.ranks)]
@@ -215,7 +216,7 @@ def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> tuple[float,
         near = same[same["cg"] == cg]
         t_step = float(near["t_step"].median()) * point.n / float(near["n"].median())
         steps = spec.steps or auto_steps(point.shape, point.cg)
-        total += POINT_START_SECONDS + spec.repeats * (spec.warmup + steps) * t_step
+        total += starts * POINT_START_SECONDS + spec.repeats * (spec.warmup + steps) * t_step
     return total, unknown
 
 
