@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: paper-protocol results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -40,6 +40,11 @@ tables:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_serial.toml
 	$(VENV)/bin/dembench sweep --spec experiments/paper_serial_seeds.toml
 	for k in 1 2 3 4 5; do $(VENV)/bin/dembench table $$k > /dev/null; done
+
+# Like-for-like beds (issue 21, item 2): the serial ellipsoid points again on beds of the paper code's
+# deposition (bench/beds.py protocol 2), beside the same points on ours in RESULTS.md (make results).
+paper-protocol:
+	$(VENV)/bin/dembench sweep --spec experiments/paper_protocol.toml
 
 # Strong and weak scaling on 1 and 2 ranks (issue 8): the sweeps of experiments/parallel_strong.toml and
 # parallel_weak.toml (they resume) and Tables 6 and 7 under results/tables/.

@@ -217,6 +217,9 @@ def run(scene, steps, search, output, every, restart):
 @click.option("--repeats", type=click.IntRange(min=1), default=None, help="[default: 3]")
 @click.option("--seed", "seed", callback=_split_ints, default=None,
               help="bed seeds, comma-separated: every point on each seed's settled bed [default: 1]")
+@click.option("--protocol", type=click.IntRange(min=1, max=2), default=None,
+              help="the beds' protocol: 1 settled to static equilibrium, 2 the paper code's deposition "
+                   "(docs/beds.md) [default: the spec's, or 1]")
 @click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or adhoc]")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "
@@ -225,8 +228,8 @@ def run(scene, steps, search, output, every, restart):
 @click.option("--timeout", type=click.FloatRange(min=0.0, min_open=True), default=None,
               help="wall-clock seconds a point may run before it is killed and stored as failed [default: the "
                    "spec's, or 3600]")
-def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
-          force, timeout):
+def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, protocol, experiment,
+          out, force, timeout):
     """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
     point; write sweep rows. Under mpiexec, rank 0 drives the sweep and the other ranks sleep until it
     ends (each point is still a job of its own, with its own ranks).
@@ -240,8 +243,8 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
         wait_for_all(comm)
         return
     try:
-        _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment,
-               out, force, timeout)
+        _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, protocol,
+               experiment, out, force, timeout)
     except SystemExit as exc:
         if comm is not None and exc.code:
             sys.stderr.flush()
@@ -255,8 +258,8 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
         wait_for_all(comm)
 
 
-def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, experiment, out,
-           force, timeout):
+def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, protocol, experiment,
+           out, force, timeout):
     from .bench.runner import summarize
     from .bench.runner import sweep as run_sweep
     from .bench.spec import spec_from_dict
@@ -272,7 +275,8 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
         data.pop("n", None)
     flags = {"shapes": shapes, "cg": cgs, "n": ns, "ranks": ranks, "search": searches, "resolver": resolvers,
              "warmup": warmup,
-             "repeats": repeats, "seed": seed, "name": experiment, "out": out, "timeout": timeout}
+             "repeats": repeats, "seed": seed, "protocol": protocol, "name": experiment, "out": out,
+             "timeout": timeout}
     data = {**data, **{k: v for k, v in flags.items() if v is not None}}
     if steps is not None:
         data["steps"] = steps
@@ -308,7 +312,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
     from .bench.beds import to_deposit
 
-    beds_first = to_deposit((p.shape, p.n, p.seed) for p in points)
+    beds_first = to_deposit((p.shape, p.n, p.seed, p.protocol) for p in points)
     if beds_first:
         click.echo(f"  first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}",
                    err=True)
@@ -615,15 +619,15 @@ def beds_list():
     from .bench.beds import cache_dir
 
     shipped = shipped_beds.manifest()
-    click.echo(f"{'shape':15s} {'n':>7s} {'seed':>4s} {'MB':>6s} {'packing':>8s} {'coord.':>7s} {'pairs/p':>7s} "
-               f"{'walls':>6s}  deposited")
+    click.echo(f"{'shape':15s} {'n':>7s} {'seed':>4s} {'prot.':>5s} {'MB':>6s} {'packing':>8s} {'coord.':>7s} "
+               f"{'pairs/p':>7s} {'walls':>6s}  deposited")
     for b in shipped.values():
         st, dep = b["statistics"], b["deposited"]
         made = f"{dep['git']} on {dep['host']}, {dep['build_seconds'] / 60:.1f} min"
         if dep.get("tiles"):
             made += f" ({dep['tiles'][0]}x{dep['tiles'][1]} tiles of {dep['tile_n']:,})"
-        click.echo(f"{b['shape']:15s} {b['n']:7d} {b['seed']:4d} {b['bytes'] / 1e6:6.2f} {st['packing_fraction']:8.4f} "
-                   f"{st['coordination']:7.3f} {st['pairs_per_particle']:7.3f} {st['wall_contacts']:6d}  {made}")
+        click.echo(f"{b['shape']:15s} {b['n']:7d} {b['seed']:4d} {b['protocol']:5d} {b['bytes'] / 1e6:6.2f} "
+                   f"{st['packing_fraction']:8.4f} {st['coordination']:7.3f} {st['pairs_per_particle']:7.3f} {st['wall_contacts']:6d}  {made}")
     click.echo(f"{len(shipped)} shipped beds, {shipped_beds.sizes() / 1e6:.1f} MB in {shipped_beds.SHIPPED_DIR}")
     files = sorted(p.name for p in cache_dir().glob("*.h5") if p.name not in shipped)
     cached = [f for f in files if not f.endswith(".partial.h5")]
@@ -661,7 +665,9 @@ def beds_verify(no_statistics):
 @click.option("--shape", type=click.Choice(_SHAPES), required=True, help="the bodies' shape")
 @click.option("--n", type=click.IntRange(min=2), required=True, help="bodies in the bed")
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="the bed's seed")
-def beds_deposit(shape, n, seed):
+@click.option("--protocol", type=click.IntRange(min=1, max=2), default=1, show_default=True,
+              help="1 settled to static equilibrium, 2 the paper code's deposition (docs/beds.md)")
+def beds_deposit(shape, n, seed, protocol):
     """Deposit one bed afresh from the bed protocol (into the cache, replacing a cached one) and compare its
     statistics with the shipped bed's. Across machines (another CPU, numba or libm) the deposition, a chaotic
     process, takes another path: expect statistics within a few percent, not the same bits.
@@ -669,10 +675,10 @@ def beds_deposit(shape, n, seed):
     \b
     Example: dembench beds deposit --shape sphere --n 150"""
     from .bench import shipped_beds
-    from .bench.beds import BED_PROTOCOL, rebuild
+    from .bench.beds import rebuild
 
-    scene, particles, info = rebuild(shape, n, seed, log=lambda m: click.echo(m, err=True))
-    entry = shipped_beds.find(shape, n, seed, BED_PROTOCOL)
+    scene, particles, info = rebuild(shape, n, seed, log=lambda m: click.echo(m, err=True), protocol=protocol)
+    entry = shipped_beds.find(shape, n, seed, protocol)
     now = shipped_beds.loaded_statistics(scene, particles)
     click.echo(f"deposited in {info['build_seconds'] / 60:.1f} min -> the cache")
     click.echo(f"{'statistic':20s} {'deposited':>10s} {'shipped':>10s} {'difference':>10s}")
@@ -684,14 +690,16 @@ def beds_deposit(shape, n, seed):
         diff = f"{100 * (now[k] / want - 1):+9.2f}%" if want else f"{now[k] - want:+10.4g}"
         click.echo(f"{k:20s} {now[k]:10.4f} {want:10.4f} {diff:>10s}")
     if entry is None:
-        click.echo(f"no shipped {shape} bed of {n} (seed {seed}) to compare with")
+        click.echo(f"no shipped {shape} bed of {n} (seed {seed}, protocol {protocol}) to compare with")
 
 
 @beds.command("ship")
 @click.option("--shape", type=click.Choice(_SHAPES), required=True, help="the bodies' shape")
 @click.option("--n", type=click.IntRange(min=2), required=True, help="bodies in the bed")
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="the bed's seed")
-def beds_ship(shape, n, seed):
+@click.option("--protocol", type=click.IntRange(min=1, max=2), default=1, show_default=True,
+              help="the bed's protocol (dembench beds deposit --help)")
+def beds_ship(shape, n, seed, protocol):
     """Add a cached bed to the shipped set and its manifest (for maintainers: commit dembench/data/beds after).
     Refused when the bed was deposited by a source tree with uncommitted changes.
 
@@ -700,7 +708,8 @@ def beds_ship(shape, n, seed):
     from .bench import shipped_beds
     from .bench.beds import settled_bed
 
-    scene, particles, info = settled_bed(shape, n, seed, shipped=False, log=lambda m: click.echo(m, err=True))
+    scene, particles, info = settled_bed(shape, n, seed, shipped=False, log=lambda m: click.echo(m, err=True),
+                                         protocol=protocol)
     if str(info.get("git", "")).endswith("+") or info.get("git") in (None, "unknown"):
         _err(f"the cached {shape} bed of {n} was deposited at commit {info.get('git')!r}, not a clean tree: "
              "deposit it again from a clean checkout (dembench beds deposit)", 1)

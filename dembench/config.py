@@ -14,6 +14,7 @@ from .particles import KIND_NAMES, MAX_MEMBERS
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 SHAPES = tuple(KIND_NAMES.values())  # shapes the engine can run
+SIEVING = ("linear", "discrete")      # how [generate] gradation draws a size (scene.sieve_sizes)
 HERTZ_RADIUS = ("tracked", "first-touch", "local")   # the laws of R* over a contact's life (physics/forces.py)
 
 
@@ -55,6 +56,7 @@ class Generate:
     size_spread: float = 0.0         # sizes uniform in axes * [1 - s, 1 + s]
     speed: float = 0.0               # each velocity component uniform in [-speed, speed], m/s
     spacing: float = 1.05            # lattice spacing as a multiple of the largest diameter
+    jitter: float = 0.25             # each centre moved uniformly by +-jitter of its free gap (0: on its site)
     lo: tuple[float, float, float] | None = None   # region filled by the lattice (default: the box)
     hi: tuple[float, float, float] | None = None
     orientation: tuple[float, float, float, float] | None = None   # None: uniformly random
@@ -63,6 +65,7 @@ class Generate:
     # passing 1; a body's first semi-axis is drawn from it (linear between sieves, the fraction passing the
     # smallest sieve at its size) and its other semi-axes scaled with it
     gradation: tuple[tuple[float, float], ...] = ()
+    sieving: str = "linear"          # "linear" between sieves, or "discrete": a sieve's own size (the paper code's)
 
 
 @dataclass(frozen=True)
@@ -157,7 +160,7 @@ class _Table:
             return default
         v = self.data[key]
         if v not in allowed:
-            raise SceneError(f"{self._name(key)} = {v!r}: allowed: {', '.join(allowed)}")
+            raise SceneError(f"{self._name(key)} = {v!r}: allowed: {', '.join(map(str, allowed))}")
         return v
 
     def boolean(self, key, default):
@@ -265,13 +268,17 @@ def _generate(data, box: Box | None) -> Generate:
         size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
         speed=t.number("speed", 0.0, lo=0.0),
         spacing=t.number("spacing", 1.05, lo=1.0, hi=10.0),
+        jitter=t.number("jitter", 0.25, lo=0.0, hi=0.5),
         lo=t.vector("lo", 3) if t.has("lo") else None,
         hi=t.vector("hi", 3) if t.has("hi") else None,
         orientation=orientation,
         members=members,
         gradation=_gradation(t.raw("gradation", [])),
+        sieving=t.choice("sieving", SIEVING, "linear"),
     )
-    t.finish(documented=("ratios", "members", "lo", "hi", "gradation"))
+    t.finish(documented=("ratios", "members", "lo", "hi", "gradation", "sieving"))
+    if t.has("sieving") and not g.gradation:
+        raise SceneError("generate.sieving: only with a generate.gradation (it says how sizes are drawn from it)")
     if g.gradation and g.size_spread:
         raise SceneError("generate.gradation and generate.size_spread: give one of them (both set the sizes)")
     if (g.lo is None or g.hi is None) and box is None:

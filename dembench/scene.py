@@ -26,11 +26,15 @@ def lattice_sites(lo, hi, spacing: float) -> np.ndarray:
     return np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
 
 
-def sieve_sizes(gradation, u: np.ndarray) -> np.ndarray:
-    """Sizes (m) at quantiles u (k,) in [0, 1) of a sieve curve ((size, fraction passing), ...): linear
-    between sieves, the fraction passing the smallest sieve at its size."""
+def sieve_sizes(gradation, u: np.ndarray, sieving: str = "linear") -> np.ndarray:
+    """Sizes (m) at quantiles u (k,) in [0, 1) of a sieve curve ((size, fraction passing), ...). linear:
+    interpolated between sieves, the fraction passing the smallest sieve at its size; discrete: the size of
+    the smallest sieve whose fraction passing is at least u (the paper code's Particle(Gradation): only the
+    sieves' own sizes occur, each with its step of the curve)."""
     sizes = np.array([a for a, _ in gradation])
     passing = np.array([f for _, f in gradation])
+    if sieving == "discrete":
+        return sizes[np.minimum(np.searchsorted(passing, u, side="left"), len(sizes) - 1)]
     return np.interp(u, passing, sizes)             # below the smallest sieve's fraction: its size
 
 
@@ -48,7 +52,7 @@ def build_particles(scene: Scene) -> Particles:
     g = scene.generate
     if g is not None and g.count > 0:
         base = expand_axes(g.axes)
-        scale = (sieve_sizes(g.gradation, rng.uniform(0.0, 1.0, g.count)) / base[0] if g.gradation
+        scale = (sieve_sizes(g.gradation, rng.uniform(0.0, 1.0, g.count), g.sieving) / base[0] if g.gradation
                  else rng.uniform(1.0 - g.size_spread, 1.0 + g.size_spread, g.count))
         gen_axes = base[None, :] * scale[:, None]
         spacing = g.spacing * 2.0 * float(gen_axes.max())
@@ -60,7 +64,7 @@ def build_particles(scene: Scene) -> Particles:
                              f"{list(lo)} .. {list(hi)} at spacing {spacing:.4g} m (allowed: <= {sites.shape[0]})")
         pos = sites[: g.count]
         gap = spacing - 2.0 * gen_axes.max(axis=1)
-        pos = pos + rng.uniform(-0.25, 0.25, pos.shape) * gap[:, None]
+        pos = pos + rng.uniform(-g.jitter, g.jitter, pos.shape) * gap[:, None]
         axes.extend(gen_axes)
         members.extend([g.members] * g.count)
         x.extend(pos)

@@ -105,3 +105,26 @@ def test_a_sieve_gradation_draws_the_sizes_it_describes():
     with pytest.raises(SceneError, match="give one of them"):
         scene_from_dict({**base, "generate": {"shape": "sphere", "count": 5, "axes": [1e-3], "gradation": sieves,
                                               "size_spread": 0.1}})
+    with pytest.raises(SceneError, match="generate.sieving = 'steps': allowed: linear, discrete"):
+        scene_from_dict({**base, "generate": {"shape": "sphere", "count": 5, "axes": [1e-3], "gradation": sieves,
+                                              "sieving": "steps"}})
+    with pytest.raises(SceneError, match="generate.sieving: only with a generate.gradation"):
+        scene_from_dict({**base, "generate": {"shape": "sphere", "count": 5, "axes": [1e-3], "sieving": "discrete"}})
+
+
+def test_discrete_sieving_draws_only_the_sieves_sizes_each_with_its_step_of_the_curve():
+    """The paper code's draw: 10% of bodies at 1.0 mm, 20% at 1.15, 30% at 1.2, 20% at 1.3, 20% at 1.4."""
+    import numpy as np
+
+    from dembench.scene import build_particles, sieve_sizes
+
+    sieves = [[1.0e-3, 0.1], [1.15e-3, 0.3], [1.2e-3, 0.6], [1.3e-3, 0.8], [1.4e-3, 1.0]]
+    assert sieve_sizes(sieves, np.array([0.0, 0.1, 0.1001, 0.3, 0.59, 0.61, 0.999]), "discrete").tolist() == [
+        1.0e-3, 1.0e-3, 1.15e-3, 1.15e-3, 1.2e-3, 1.3e-3, 1.4e-3]
+    base = {"dt": 1e-7, "steps": 1, "box": {"lo": [0, 0, 0], "hi": [0.1, 0.1, 0.1]}}
+    sc = scene_from_dict({**base, "generate": {"shape": "ellipsoid", "count": 4000, "axes": [1.4e-3, 1.12e-3, 0.84e-3],
+                                               "gradation": sieves, "sieving": "discrete", "spacing": 1.0}})
+    a = build_particles(sc).axes[:, 0]
+    sizes, counts = np.unique(np.round(a, 12), return_counts=True)
+    assert np.allclose(sizes, [s for s, _ in sieves])
+    assert np.allclose(counts / len(a), [0.1, 0.2, 0.3, 0.2, 0.2], atol=0.03)

@@ -23,6 +23,17 @@ The paper times steps on a packed bed (≈ 3-4 contacts per particle). Protocol 
    TILED_UNBALANCED_BOUND: the seams' last relaxation from 0.05 to 0.01 takes ~10^5 steps, and is undone
    anyway each time a bed is loaded (the tangential springs are not stored, so every bed, tiled or not,
    starts a timing run near 0.5 and relaxes by micro-slips while it is timed).
+Protocol PAPER_CODE_PROTOCOL (2) is the paper code's deposition instead (ParaEllip3d's generateParticle and
+deposit with its reference input, ../shared/research/contact.md section 1.7), for beds like the paper's:
+the same k x k column, bodies on the sites (no jitter) of a lattice of spacing exactly the largest diameter,
+random orientations, major semi-axes from the reference input's five sieves drawn as that code
+draws them (PAPER_CODE_SIEVES, discrete), the real modulus from the start, contact damping ratio 0.55 (its
+contactDamp: restitution 0.126), no local damping, gravity amplified PAPER_CODE_GRAVITY times, run until
+the translational kinetic energy has fallen PAPER_CODE_DECADES decades below its peak; then gravity back to
+g, run until it is below that bound again. Translational, not total: spins about a contact normal meet
+no twisting resistance in either code and keep a loose bed's total kinetic energy within 2.5 decades of its
+peak after 400,000 steps (60 ellipsoids, measured), while the positions stopped changing long before.
+Such a bed is not in static equilibrium (protocol 1's bounds); it is what the paper's timings ran on.
 A deposition saves a checkpoint beside the bed's file (Checkpoint) at each stage's start and every
 CHECKPOINT_SECONDS: an interrupted one resumes there and ends bit-identical to one never interrupted.
 Beds are keyed by (shape, n, seed, protocol) and stored with their provenance (steps, time, coordination
@@ -50,8 +61,11 @@ from ..shapes import body_frames, shape_frames
 from ..simulation import Simulation
 from . import shipped_beds
 
-BED_PROTOCOL = 1
-BED_HERTZ_RADIUS = "first-touch"        # scene key hertz_radius of protocol 1 (physics/forces.py)
+BED_PROTOCOL = 1                        # the default: staged settling to static equilibrium
+PAPER_CODE_PROTOCOL = 2                 # the paper code's deposition
+PROTOCOLS = {BED_PROTOCOL: "settled to static equilibrium (E/1000 to E, then undamped)",
+             PAPER_CODE_PROTOCOL: "the paper code's deposition (10 g, real E, until kinetic energy falls 3 decades)"}
+BED_HERTZ_RADIUS = "first-touch"        # scene key hertz_radius of every protocol's beds (physics/forces.py)
 STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
 DT_FRACTION = 0.2
 KE_BOUND = 1e-3
@@ -70,33 +84,54 @@ SHAPE_AXES = {"sphere": [1.2e-3], "ellipsoid": [1.2e-3, 0.96e-3, 0.72e-3],
 DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support", "poly-ellipsoid": "support"}
 SIZE_SPREAD = 1.0 / 6.0
 LATTICE_SPACING = 1.05
+# protocol 2: the reference input's sieves (major semi-axis m, fraction passing), drawn discretely; its
+# gravity amplification, contact damping ratio and stopping rule
+PAPER_CODE_SIEVES = ((1.0e-3, 0.1), (1.15e-3, 0.3), (1.2e-3, 0.6), (1.3e-3, 0.8), (1.4e-3, 1.0))
+PAPER_CODE_GRAVITY = 10.0
+PAPER_CODE_DAMPING_RATIO = 0.55
+PAPER_CODE_DECADES = 3.0
 
 
 def cache_dir() -> Path:
     return cache_root() / "beds"
 
 
+def paper_code_restitution(zeta: float = PAPER_CODE_DAMPING_RATIO) -> float:
+    """The restitution of a linear contact of damping ratio zeta: exp(-pi zeta / sqrt(1 - zeta^2))."""
+    return math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta * zeta))
+
+
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
-              local_damping: float = 0.0) -> dict:
-    """The bed's scene as a dict: box, material (modulus divided by `softening`), generator; dt is set to
-    0.2 of the critical step."""
+              local_damping: float = 0.0, protocol: int = BED_PROTOCOL, gravity_factor: float = 1.0) -> dict:
+    """The bed's scene as a dict: box, material (modulus divided by `softening`), generator (protocol 2:
+    the paper code's sieves, spacing and damping), gravity times `gravity_factor`; dt is set to 0.2 of the
+    critical step."""
     if shape not in SHAPE_AXES:
         raise ValueError(f"shape = {shape!r}: allowed: {', '.join(SHAPE_AXES)}")
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"protocol = {protocol!r}: allowed: {', '.join(map(str, PROTOCOLS))}")
+    paper_code = protocol == PAPER_CODE_PROTOCOL
     axes = SHAPE_AXES[shape]
-    spacing = LATTICE_SPACING * 2.0 * max(axes) * (1.0 + SIZE_SPREAD)
+    if paper_code:                       # the sieves give the major semi-axis; the others keep their ratios
+        axes = [a * PAPER_CODE_SIEVES[-1][0] / axes[0] for a in axes]
+    spacing = (2.0 * max(axes) if paper_code else LATTICE_SPACING * 2.0 * max(axes) * (1.0 + SIZE_SPREAD))
     k = max(math.ceil(n ** (1.0 / 3.0)), 1)
     layers = math.ceil(n / (k * k))
     width = k * spacing
     height = (layers + 1) * spacing
     material = dict(PAPER_MATERIAL)
     material["youngs_modulus"] /= softening
-    scene = {"dt": 1.0, "steps": 0, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": seed,
-             "resolver": DEPOSITION_RESOLVER[shape],
+    sizes = ({"gradation": [list(sieve) for sieve in PAPER_CODE_SIEVES], "sieving": "discrete", "spacing": 1.0,
+              "jitter": 0.0}
+             if paper_code else {"size_spread": SIZE_SPREAD, "spacing": LATTICE_SPACING})
+    if paper_code:
+        material["restitution"] = paper_code_restitution()
+    scene = {"dt": 1.0, "steps": 0, "gravity": [0.0, 0.0, -9.81 * gravity_factor], "search": search,
+             "seed": seed, "resolver": DEPOSITION_RESOLVER[shape],
              "material": material, "allow_unstable": True, "local_damping": local_damping,
              "hertz_radius": BED_HERTZ_RADIUS,
              "box": {"lo": [0.0, 0.0, 0.0], "hi": [width, width, height]},
-             "generate": {"shape": shape, "count": n, "axes": list(axes), "size_spread": SIZE_SPREAD,
-                          "spacing": LATTICE_SPACING}}
+             "generate": {"shape": shape, "count": n, "axes": list(axes), **sizes}}
     probe = Simulation.from_dict(scene)
     scene["dt"] = DT_FRACTION * probe.critical.dt
     scene["allow_unstable"] = False
@@ -138,6 +173,32 @@ def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANC
     raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
 
 
+def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> int:
+    """Protocol 2's rule: run until the translational kinetic energy is PAPER_CODE_DECADES decades below its
+    peak over the whole deposition (memory["peak"], J, carried from stage to stage and in checkpoints), at
+    least two chunks; returns the steps taken (counting those of a restored `sim`)."""
+    chunk = 500
+    steps, first = sim.step_count, sim.step_count
+    factor = 10.0 ** -PAPER_CODE_DECADES
+    with Progress(None, label, unit="steps", echo=log) as bar:
+        while steps < MAX_STEPS:
+            sim.run(chunk)
+            steps += chunk
+            ke = sim.energy()["translational"]
+            memory["peak"] = max(memory.get("peak", 0.0), ke)
+            fallen = math.log10(memory["peak"] / ke) if ke > 0 else math.inf
+            bar.update(steps, f"{label}: translational kinetic energy {fallen:.2f} decades below its peak "
+                              f"(until {PAPER_CODE_DECADES:g})")
+            if ke <= factor * memory["peak"] and steps - first >= 2 * chunk:
+                bar.stage(f"  {label}: {fallen:.2f} decades below the peak in {steps:,} steps, "
+                          f"{time.perf_counter() - bar.t0:.0f} s")
+                return steps
+            if checkpoint is not None:
+                checkpoint(sim)
+    raise RuntimeError(f"bed did not come to rest in {MAX_STEPS} steps ({label}): the translational kinetic "
+                       f"energy fell {fallen:.2f} of the {PAPER_CODE_DECADES:g} decades below its peak")
+
+
 class Checkpoint:
     """A deposition's progress, saved to <bed>.partial.h5 (a snapshot, io/snapshot.py: particles, forces,
     contact history) at each stage's start and every CHECKPOINT_SECONDS, so an interrupted deposition
@@ -151,6 +212,7 @@ class Checkpoint:
         self.t_last = time.perf_counter()
         self.t_start, self.seconds_before = self.t_last, 0.0
         self.stage, self.steps = 0, []
+        self.memory = {}            # what a stopping rule carries across stages (protocol 2: the peak)
 
     def resume(self):
         """(stage, its Particles, state) of a checkpoint this deposition can continue, else None (and an
@@ -174,6 +236,7 @@ class Checkpoint:
             self.path.unlink()
             return None
         self.stage, self.steps, self.seconds_before = done["stage"], list(done["steps"]), done["seconds"]
+        self.memory.update(done.get("memory", {}))
         self.log(f"  resuming from {self.path}: stage {self.stage + 1} of the deposition, step "
                  f"{int(state['step']):,} ({self.seconds_before / 60:.1f} min of work kept)")
         return self.stage, particles, state
@@ -186,7 +249,7 @@ class Checkpoint:
 
         self.stage, self.steps = stage, list(steps)
         write_snapshot(self.path, sim, {"deposition": {"key": self.key, "stage": stage, "steps": self.steps,
-                                                        "seconds": self.seconds()}})
+                                                        "seconds": self.seconds(), "memory": self.memory}})
         self.t_last = time.perf_counter()
 
     def __call__(self, sim: Simulation):
@@ -195,7 +258,8 @@ class Checkpoint:
 
 
 def _run_stages(stages, start, checkpoint: Checkpoint | None, log) -> tuple[Simulation, list[int], float]:
-    """Settle through `stages` ((scene dict, label, unbalanced bound) each); the first stage's simulation is
+    """Settle through `stages` ((scene dict, label, rule) each: rule(sim, checkpoint) runs the stage to its
+    end and returns the steps taken); the first stage's simulation is
     start(scene dict), each next one continues from the last one's particles; from a checkpoint when there
     is one to resume. Returns the last simulation, the steps of each stage and the seconds spent in all."""
     t0 = time.perf_counter()
@@ -203,14 +267,14 @@ def _run_stages(stages, start, checkpoint: Checkpoint | None, log) -> tuple[Simu
     first, steps = (resumed[0], checkpoint.steps) if resumed else (0, [])
     sim = None
     for k in range(first, len(stages)):
-        scene, label, bound = stages[k]
+        scene, label, rule = stages[k]
         if resumed and k == first:
             sim = Simulation(scene_from_dict(scene), resumed[1]).restore(resumed[2])
         else:
             sim = start(scene) if sim is None else Simulation(scene_from_dict(scene), sim.particles)
             if checkpoint is not None:
                 checkpoint.save(sim, k, steps)
-        steps.append(_settle(sim, log, label, bound, checkpoint))
+        steps.append(rule(sim, checkpoint))
     return sim, steps, checkpoint.seconds() if checkpoint is not None else time.perf_counter() - t0
 
 
@@ -244,17 +308,35 @@ def bed_statistics(sim: Simulation) -> dict:
             "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}
 
 
-def deposit(shape: str, n: int, seed: int, log=None, bed: Path | None = None) -> tuple[dict, Particles, dict]:
-    """Build a settled bed from scratch (the protocol of this module's docstring); with `bed` (the file it
+def _static(label: str, bound: float, log):
+    return lambda sim, checkpoint: _settle(sim, log, label, bound, checkpoint)
+
+
+def deposit(shape: str, n: int, seed: int, log=None, bed: Path | None = None,
+            protocol: int = BED_PROTOCOL) -> tuple[dict, Particles, dict]:
+    """Build a settled bed from scratch (the protocols of this module's docstring); with `bed` (the file it
     will be cached in), checkpointed beside it and resumed from there."""
-    stages = [(bed_scene(shape, n, seed, softening=softening, local_damping=damping),
-               f"E/{softening:g}, local damping {damping:g}", UNBALANCED_BOUND) for softening, damping in STAGES]
-    checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL}, log or (lambda m: None))
+    checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": protocol}, log or (lambda m: None))
                   if bed is not None else None)
+    if protocol == PAPER_CODE_PROTOCOL:
+        memory = checkpoint.memory if checkpoint is not None else {}
+        plan = ((PAPER_CODE_GRAVITY, f"{PAPER_CODE_GRAVITY:g} g"), (1.0, "1 g"))
+        stages = [(bed_scene(shape, n, seed, protocol=protocol, gravity_factor=factor), label,
+                   lambda sim, cp, label=label: _fall(sim, log, label, memory, cp)) for factor, label in plan]
+        described = [list(step) for step in plan]
+    else:
+        stages = [(bed_scene(shape, n, seed, softening=softening, local_damping=damping),
+                   f"E/{softening:g}, local damping {damping:g}",
+                   _static(f"E/{softening:g}, local damping {damping:g}", UNBALANCED_BOUND, log))
+                  for softening, damping in STAGES]
+        described = STAGES
     sim, steps, seconds = _run_stages(stages, Simulation.from_dict, checkpoint, log)
-    info = {"shape": shape, "n": n, "seed": seed, "protocol": BED_PROTOCOL, "stages": STAGES,
+    info = {"shape": shape, "n": n, "seed": seed, "protocol": protocol, "stages": described,
             "stage_steps": steps, "dt": stages[-1][0]["dt"], "build_seconds": seconds,
             **bed_statistics(sim), **metadata()}
+    if protocol == PAPER_CODE_PROTOCOL:           # the stopping rule's record: J, the peak and the end
+        info["translational_peak"] = memory["peak"]
+        info["translational_end"] = sim.energy()["translational"]
     return stages[-1][0], sim.gather(), info
 
 
@@ -299,7 +381,8 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, sh
     scene = dict(scene, box={"lo": lo.tolist(), "hi": (lo + width * np.array([k, k, 1.0])).tolist()},
                  generate=dict(scene["generate"], count=n))
     stages = [(dict(scene, local_damping=damping), f"{k}x{k} tiles of {base}, local damping {damping:g}",
-               TILED_UNBALANCED_BOUND) for _, damping in STAGES[-2:]]
+               _static(f"{k}x{k} tiles of {base}, local damping {damping:g}", TILED_UNBALANCED_BOUND, log))
+              for _, damping in STAGES[-2:]]
     checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL, "tiles": [k, base]},
                              log or (lambda m: None)) if bed is not None else None)
     prepared = time.perf_counter() - t0                   # the tile (read, or deposited) and its copies
@@ -312,7 +395,7 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, sh
     return scene, sim.gather(), info
 
 
-def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True) -> str:
+def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True, protocol: int = BED_PROTOCOL) -> str:
     """How long depositing (or tiling) a bed of n bodies should take, from the largest deposited (not tiled)
     bed of the same shape, shipped or in `cache`, no larger than n (its recorded build time, scaled by
     n^(4/3): bodies times the settling steps, which grow with the column's height), in words."""
@@ -321,8 +404,8 @@ def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True) -> s
     if n > TILE_MAX:
         return f"tiled from a settled bed of at most {TILE_MAX:,} and settled again: tens of minutes"
     known = [(b["n"], b["deposited"]["build_seconds"]) for b in shipped_beds.manifest().values()
-             if shipped and b["shape"] == shape and not b["deposited"].get("tiles")]
-    for p in cache.glob(f"{shape}-n*-p{BED_PROTOCOL}.h5"):
+             if shipped and b["shape"] == shape and b["protocol"] == protocol and not b["deposited"].get("tiles")]
+    for p in cache.glob(f"{shape}-n*-p{protocol}.h5"):
         try:
             with h5py.File(p, "r") as h:
                 info = json.loads(h.attrs["info"])
@@ -340,32 +423,37 @@ def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True) -> s
 
 
 def to_deposit(needed, cache: Path | None = None) -> list[str]:
-    """Of the beds `needed` ((shape, n, seed) triples), those neither shipped nor cached, each as
-    "shape n (estimate)": what a job will deposit before it starts its own work."""
+    """Of the beds `needed` ((shape, n, seed) or (shape, n, seed, protocol) tuples), those neither shipped
+    nor cached, each as "shape n (estimate)": what a job will deposit before it starts its own work."""
     cache = cache or cache_dir()
     out = []
-    for shape, n, seed in sorted(set(needed)):
-        name = shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL)
-        if shipped_beds.find(shape, n, seed, BED_PROTOCOL) is None and not (cache / name).exists():
-            out.append(f"{shape} {n:,} ({deposit_estimate(shape, n, cache)})")
+    for shape, n, seed, protocol in sorted({tuple(b) + (BED_PROTOCOL,) * (4 - len(b)) for b in needed}):
+        name = shipped_beds.bed_file(shape, n, seed, protocol)
+        if shipped_beds.find(shape, n, seed, protocol) is None and not (cache / name).exists():
+            which = "" if protocol == BED_PROTOCOL else f", protocol {protocol}"
+            out.append(f"{shape} {n:,}{which} ({deposit_estimate(shape, n, cache, protocol=protocol)})")
     return out
 
 
-def rebuild(shape: str, n: int, seed: int = 1, log=None) -> tuple[dict, Particles, dict]:
+def rebuild(shape: str, n: int, seed: int = 1, log=None, protocol: int = BED_PROTOCOL) -> tuple[dict, Particles, dict]:
     """Deposit (or tile) the bed afresh, whatever is shipped or cached, and cache it (replacing a cached one);
     a tiled bed's tile comes from the shipped set when it is there."""
-    return _deposit_into(cache_dir() / shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL), shape, n, seed, log, "")
+    return _deposit_into(cache_dir() / shipped_beds.bed_file(shape, n, seed, protocol), shape, n, seed, log, "",
+                         protocol=protocol)
 
 
-def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None, shipped: bool = True):
-    """(scene dict, Particles, info) of the settled bed: the shipped one (dembench/data/beds, checked against
-    its manifest), else the cached one, else deposited now (announced with an estimate) and cached.
-    shipped=False: skip the shipped set (tests of deposition)."""
-    entry = shipped_beds.find(shape, n, seed, BED_PROTOCOL) if shipped else None
+def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None = None, shipped: bool = True,
+                protocol: int = BED_PROTOCOL):
+    """(scene dict, Particles, info) of the settled bed of `protocol`: the shipped one (dembench/data/beds,
+    checked against its manifest), else the cached one, else deposited now (announced with an estimate) and
+    cached. shipped=False: skip the shipped set (tests of deposition)."""
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"protocol = {protocol!r}: allowed: {', '.join(map(str, PROTOCOLS))}")
+    entry = shipped_beds.find(shape, n, seed, protocol) if shipped else None
     if entry is not None:
         scene, particles, info = shipped_beds.read(shipped_beds.SHIPPED_DIR / entry["file"], entry)
         return _protocol_law(scene), particles, info
-    path = (cache or cache_dir()) / shipped_beds.bed_file(shape, n, seed, BED_PROTOCOL)
+    path = (cache or cache_dir()) / shipped_beds.bed_file(shape, n, seed, protocol)
     if path.exists():
         try:
             particles, attrs = read_particles(path)
@@ -373,7 +461,7 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
             raise RuntimeError(f"cached bed {path} is unreadable ({exc}): delete it to deposit it again") from None
         return _protocol_law(attrs["scene"]), particles, attrs["info"]
     return _deposit_into(path, shape, n, seed, log, ": not shipped (dembench beds list) and not cached", cache,
-                         shipped)
+                         shipped, protocol)
 
 
 def _protocol_law(scene: dict) -> dict:
@@ -383,11 +471,15 @@ def _protocol_law(scene: dict) -> dict:
 
 
 def _deposit_into(path: Path, shape: str, n: int, seed: int, log, why: str, cache: Path | None = None,
-                  shipped: bool = True):
+                  shipped: bool = True, protocol: int = BED_PROTOCOL):
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))     # a deposition is never silent
-    log(f"depositing a {shape} bed of {n} particles (seed {seed}) -> {path}{why}; "
-        f"{deposit_estimate(shape, n, path.parent, shipped)}")
-    scene, particles, info = (deposit(shape, n, seed, log, bed=path) if n <= TILE_MAX
+    if n > TILE_MAX and protocol != BED_PROTOCOL:
+        raise ValueError(f"n = {n}: protocol {protocol} beds are deposited whole, up to {TILE_MAX:,} bodies "
+                         f"(only protocol {BED_PROTOCOL} tiles larger ones)")
+    which = "" if protocol == BED_PROTOCOL else f", protocol {protocol}: {PROTOCOLS[protocol]}"
+    log(f"depositing a {shape} bed of {n} particles (seed {seed}{which}) -> {path}{why}; "
+        f"{deposit_estimate(shape, n, path.parent, shipped, protocol)}")
+    scene, particles, info = (deposit(shape, n, seed, log, bed=path, protocol=protocol) if n <= TILE_MAX
                               else tiled(shape, n, seed, log, cache, shipped, bed=path))
     write_particles(path, particles, {"scene": scene, "info": info})
     path.with_name(path.stem + ".partial.h5").unlink(missing_ok=True)

@@ -33,7 +33,7 @@ from ..simulation import Simulation
 from .scaling import with_scaling
 from .spec import Point, Spec
 
-COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "repeat", "steps", "t_neighbor",
+COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "repeat", "steps", "t_neighbor",
            "t_resolution", "t_force", "t_integrate", "t_comm", "t_step", "nsf", "pairs", "contacts",
            "version", "git", "host", "cpu", "timestamp", "cpu_caches", "mem_bw_gbs",
            # beyond the contract: outcome, CPU time per step and phase, wall contacts, the bed and time step,
@@ -53,8 +53,9 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "see
            # pairs over the timed steps that the resolver's other method resolved, and that none resolved
            # (left out of the contacts; shapes/resolve.py)
            "fallbacks", "dropped"]
-KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "repeat", "steps"]
+KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "repeat", "steps"]
 LEGACY_SEED = 1        # the bed seed of rows stored before rows recorded theirs (every committed spec's)
+LEGACY_PROTOCOL = 1    # and the bed protocol (beds.BED_PROTOCOL: the only one there was)
 
 
 AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000, "poly-ellipsoid": 50_000}   # --steps auto
@@ -114,7 +115,7 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
     rank = comm.Get_rank() if comm else 0
     scene = particles = info = None
     if rank == 0:                 # the bed is read (or deposited) once; the particles are scattered later
-        scene, particles, info = settled_bed(point.shape, point.n, point.seed, log=log)
+        scene, particles, info = settled_bed(point.shape, point.n, point.seed, log=log, protocol=point.protocol)
     if comm:
         scene, info = comm.bcast((scene, info), root=0)
     steps = spec.steps or auto_steps(point.shape, point.cg)
@@ -146,14 +147,15 @@ def _scaling(spec: Spec) -> str:
 
 def _key(spec: Spec, point: Point, repeat: int) -> dict:
     return dict(experiment=spec.name, shape=point.shape, search=point.search, resolver=point.resolver,
-                n=point.n, ranks=point.ranks, cg=point.cg, seed=point.seed, repeat=repeat,
+                n=point.n, ranks=point.ranks, cg=point.cg, seed=point.seed, protocol=point.protocol, repeat=repeat,
                 steps=spec.steps or auto_steps(point.shape, point.cg))
 
 
 def _label(point: Point) -> str:
     ranks = f" ranks={point.ranks}" if point.ranks > 1 else ""
     seed = f" seed={point.seed}" if point.seed != LEGACY_SEED else ""
-    return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}{seed}"
+    protocol = f" protocol={point.protocol}" if point.protocol != LEGACY_PROTOCOL else ""
+    return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}{seed}{protocol}"
 
 
 def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
@@ -226,8 +228,8 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -
     deposition); note(line): each repeat's time; progress(done, total, label) after each point."""
     have = set()
     done = read_rows(spec.out)
-    if len(done) and "seed" not in done.columns:     # rows from before rows recorded their bed's seed
-        update_rows(spec.out, lambda stored: stored.assign(seed=LEGACY_SEED) if len(stored) else stored)
+    if len(done) and not {"seed", "protocol"} <= set(done.columns):   # rows from before rows recorded the bed's
+        update_rows(spec.out, with_legacy_key)
         done = read_rows(spec.out)
     if len(done) and not force:
         done = ok_rows(done)      # failed repeats are tried again
@@ -250,6 +252,14 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -
             if progress:
                 progress(p * len(points) + k, len(points) * len(passes), label)
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def with_legacy_key(rows: pd.DataFrame) -> pd.DataFrame:
+    """Rows stored before rows recorded their bed's seed and protocol, with the ones they were measured on."""
+    if not len(rows):
+        return rows
+    fill = {c: v for c, v in (("seed", LEGACY_SEED), ("protocol", LEGACY_PROTOCOL)) if c not in rows.columns}
+    return rows.assign(**fill)
 
 
 def _fill_scaling(path):

@@ -13,6 +13,7 @@
     warmup = 20                            # untimed steps before them (after JIT warm-up)
     repeats = 3
     seed = [1, 2, 3]                       # the settled beds' seeds (one, or several: every point on each)
+    protocol = 1                           # the beds' protocol (bench/beds.py): 1 settled, 2 the paper code's
     interleave = true                      # repeat k of every point before repeat k + 1 of any (default false)
     timeout = 3600                         # wall-clock seconds a point may run before it is killed (failed)
 
@@ -43,6 +44,7 @@ class Point:
     resolver: str
     ranks: int = 1
     seed: int = 1       # the settled bed's seed
+    protocol: int = 1   # the settled bed's protocol (bench/beds.py PROTOCOLS)
 
     @property
     def cg(self) -> int:
@@ -63,6 +65,7 @@ class Spec:
     warmup: int = 20
     repeats: int = 3
     seeds: tuple[int, ...] = (1,)       # settled beds of these seeds, each point on each
+    protocol: int = 1                   # the beds' protocol (bench/beds.py PROTOCOLS)
     interleave: bool = False            # repeat k of every point before repeat k + 1 of any (drift spreads evenly)
     ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
     timeout: float = DEFAULT_TIMEOUT    # s of wall clock per point (all its repeats) before it is killed
@@ -84,7 +87,7 @@ class Spec:
                         for ranks in self.ranks:
                             for seed in self.seeds:
                                 out.append(Point(shape, n if n is not None else cg * ranks, search, resolver, ranks,
-                                                 seed))
+                                                 seed, self.protocol))
         return out
 
 
@@ -162,6 +165,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         warmup=t.number("warmup", 20, lo=0, integer=True),
         repeats=t.number("repeats", 3, lo=1, integer=True),
         seeds=_ints(t, "seed", [1], lo=0),
+        protocol=t.choice("protocol", _protocols(), 1),
         interleave=t.boolean("interleave", False),
         timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
     )
@@ -171,6 +175,12 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         raise SceneError(f"resolver = {list(spec.resolvers)}: none of them resolves "
                          f"{', '.join(spec.shapes)}")
     return spec
+
+
+def _protocols() -> tuple[int, ...]:
+    from .beds import PROTOCOLS
+
+    return tuple(PROTOCOLS)
 
 
 def _check_memory(spec: Spec):

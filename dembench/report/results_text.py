@@ -961,6 +961,47 @@ class RadiusEnergy(Csv):
         return "\n".join(lines)
 
 
+def protocol_table(ours: Serial, theirs: Serial, shape: str = "ellipsoid") -> str:
+    """The same serial points on beds of protocol 1 (`ours`, paper_serial.csv) and protocol 2 (`theirs`,
+    paper_protocol.csv, the paper code's deposition), at the CGs both have, as Markdown: the beds (packing,
+    coordination, candidate pairs per body), the step (cells) and its resolution per candidate pair and per
+    contact with each resolver, and brute / cells with the paper's method."""
+    cgs = sorted({c for (s, r, se, c) in theirs.med if s == shape} & {c for (s, r, se, c) in ours.med if s == shape})
+    resolvers = [r for r in ("yan2010", "support") if any((shape, r, "cells", c) in theirs.med for c in cgs)]
+    head = "| | protocol | " + " | ".join(f"CG {c:,}" for c in cgs) + " |"
+    lines = [head, "|---|---|" + "---:|" * len(cgs)]
+
+    def bed(serial, c, col):
+        rows = serial.where(shape=shape, cg=c)
+        return float((rows["pairs"] / rows["n"]).median()) if col == "pairs" else float(rows[col].median())
+
+    for label, col, fmt in (("packing fraction", "bed_packing_fraction", ".3f"),
+                            ("coordination", "bed_coordination", ".2f"),
+                            ("candidate pairs per body", "pairs", ".2f")):
+        for k, serial in ((1, ours), (2, theirs)):
+            lines.append(f"| {label} | {k} | " + " | ".join(format(bed(serial, c, col), fmt) for c in cgs) + " |")
+    for resolver in resolvers:
+        for label, col, scale, fmt in (("ms per step, cells", "t_step", 1e3, ".3g"),
+                                       ("µs per candidate pair", "pairs", 1e6, ".3g"),
+                                       ("µs per contact", "contacts", 1e6, ".3g")):
+            for k, serial in ((1, ours), (2, theirs)):
+                cells = []
+                for c in cgs:
+                    if col == "t_step":
+                        v = serial.v(shape, resolver, "cells", c)
+                    else:
+                        v = serial.v(shape, resolver, "cells", c, "t_resolution") / serial.v(shape, resolver, "cells", c, col)
+                    cells.append(format(scale * v, fmt))
+                lines.append(f"| {resolver}: {label} | {k} | " + " | ".join(cells) + " |")
+    for k, serial in ((1, ours), (2, theirs)):
+        cells = []
+        for c in cgs:
+            r, lo, hi = serial.interval(shape, "yan2010", c)
+            cells.append(f"{r:.3f} [{lo:.3f}, {hi:.3f}]")
+        lines.append(f"| yan2010: brute / cells | {k} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def paper_value(k: int, shape: str, search: str, cg: int, col: str | None = None) -> float | None:
     """The paper's Table k value (s per step; NSF as a fraction), None where it has none."""
     from .tables import VALUE
@@ -1043,6 +1084,7 @@ def namespace(results: Path) -> dict:
           "span": span, "sig": sig, "sci": sci, "sci_span": sci_span, "pct": pct, "signed": signed, "paper_value": paper_value, "paper_ms": paper_ms,
           "paper_nsf": paper_nsf, "paper_ratio": paper_ratio, "paper": paper, "search_crossover": search_crossover,
           "serial": Serial(results / "paper_serial.csv"), "verlet_sweep": Serial(results / "verlet_sweep.csv"),
+          "paper_protocol": Serial(results / "paper_protocol.csv"), "protocol_table": protocol_table,
           "gate": Gate(results / "baseline" / "ratios.toml"),
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
           "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),

@@ -20,7 +20,7 @@ import pandas as pd
 
 from .. import paper
 from ..io.store import ok_rows
-from .intervals import ratio_interval
+from .intervals import MIN_SAMPLES, ratio_interval
 
 TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, parallel overhead %)",
           7: "Table 7: weak scaling at fixed CG (ms per step, efficiency, overhead %, throughput per rank)",
@@ -139,25 +139,77 @@ def table(k: int, rows: pd.DataFrame) -> str:
                     cells.append(_cell(ours, theirs, lambda v: "–" if v is None else f"{v:.2f}")
                                  + dagger((a, paper.PAPER_RESOLVER[a], search, c), (b, paper.PAPER_RESOLVER[b], search, c)))
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
+    if k == 4:
+        lines += _per_pair_block(get, groups, cgs, dagger)
     reps = int(med["repeats"].max())
     if k in (2, 3):
         lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its interval (report/intervals.py): "
-                  "a bootstrap 95% interval from 5 rows a side (bed seeds resampled alike for both searches, then "
-                  "repeats), below that the min-max envelope of the ratio; with one bed seed either understates "
-                  "the spread between beds."]
+                  f"with {MIN_SAMPLES} rows a side or more, a bootstrap 95% interval (bed seeds resampled alike for "
+                  "both searches, then repeats within each); with fewer, the min–max envelope of the ratio. Where "
+                  "the points ran on one bed seed, either understates the spread between beds."]
     if elsewhere:
         lines += ["", f"† measured on another machine than the rest ({main}): points whose settled beds are not yet "
                   "deposited where the rest was measured (`dembench beds list`); compare across † with care."]
     lines += ["", f"Measured {provenance(rows)}; "
-              f"median of {reps} repeats per point, each point in its own process on the settled bed of its "
-              "size; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
+              f"median of {reps} rows per point (repeats × bed seeds), each repeat in its own process on the "
+              f"settled bed of its size: {beds_used(_one_rank(rows))}; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
               "ellipsoids yan2010, poly-ellipsoids yan2010's octant pairs) are for its code on its machine."]
     return "\n".join(lines)
+
+
+def _per_pair_block(get, groups, cgs, dagger) -> list[str]:
+    """Table 4's second part: resolution time per candidate pair and per contact (us, cells search; the
+    pairs and contacts are the step's mean), and the candidate pairs per body and the coordination (2 x
+    particle contacts per body), so that a
+    difference of packing between beds is not read as a difference of method."""
+    lines = ["", "Resolution per candidate pair and per contact (µs, cells search), and the beds' candidate pairs "
+             "per body and coordination (2 × particle contacts per body; wall contacts left out):", "",
+             "| shape | resolver | per | " + " | ".join(f"CG {c:,}" for c in cgs) + " |",
+             "|---|---|---|" + "---:|" * len(cgs)]
+    for shape, resolver in groups:
+        for per, count in (("candidate pair", "pairs"), ("contact", "contacts")):
+            cells = []
+            for c in cgs:
+                r = get.get((shape, resolver, "cells", c))
+                v = _ratio(getattr(r, "t_resolution", None), getattr(r, count, None))
+                cells.append(("–" if v is None else f"{1e6 * v:.3g}") + dagger((shape, resolver, "cells", c)))
+            lines.append(f"| {shape} | {resolver} | {per} | " + " | ".join(cells) + " |")
+    for shape in sorted({s for s, _ in groups}, key=SHAPE_ORDER.get):
+        resolver = next(rv for s, rv in groups if s == shape)
+        for what, count, times in (("candidate pairs per body", "pairs", 1), ("coordination", "contacts", 2)):
+            cells = []
+            for c in cgs:
+                r = get.get((shape, resolver, "cells", c))
+                cells.append("–" if r is None else f"{times * getattr(r, count) / r.n:.2f}")
+            lines.append(f"| {shape} | | {what} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def _paper_resolver_rows(get, shape, search):
     res = paper.PAPER_RESOLVER[shape]
     return {c: r for (s, rv, se, c), r in get.items() if s == shape and rv == res and se == search}
+
+
+def beds_used(rows: pd.DataFrame) -> str:
+    """The beds rows ran on, in words: their protocol (bench/beds.py PROTOCOLS; rows that do not record it
+    ran on protocol 1) and their seeds, by CG where they differ."""
+    from ..bench.beds import PROTOCOLS
+
+    rows = ok_rows(rows)
+    protocol = rows["protocol"].fillna(1).astype(int) if "protocol" in rows.columns else pd.Series(1, rows.index)
+    seed = rows["seed"].fillna(1).astype(int) if "seed" in rows.columns else pd.Series(1, rows.index)
+    said = "; ".join(f"protocol {k}, {PROTOCOLS[k]}" for k in sorted(set(protocol)))
+    by_cg = {int(c): tuple(sorted(set(g))) for c, g in seed.groupby(rows["cg"])}
+    runs = []                                  # consecutive CGs with the same seeds
+    for c in sorted(by_cg):
+        if runs and runs[-1][1] == by_cg[c]:
+            runs[-1][0].append(c)
+        else:
+            runs.append(([c], by_cg[c]))
+    words = [f"seed{'s' if len(sd) > 1 else ''} {', '.join(map(str, sd))}"
+             + (f" at CG {cs[0]:,}" + (f"–{cs[-1]:,}" if len(cs) > 1 else "") if len(runs) > 1 else "")
+             for cs, sd in runs]
+    return f"{said}; {'; '.join(words)}"
 
 
 def machine_of(r) -> str:
