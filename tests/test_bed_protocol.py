@@ -39,8 +39,8 @@ def test_the_paper_code_scene_has_its_lattice_sieves_damping_and_gravity():
 
 def test_a_paper_code_bed_falls_until_its_translational_energy_is_three_decades_below_the_peak(cache):
     scene, particles, info = beds.settled_bed("sphere", 12, seed=1, shipped=False, protocol=beds.PAPER_CODE_PROTOCOL)
-    assert info["protocol"] == 2 and len(info["stage_steps"]) == 2
-    assert scene["gravity"][2] == pytest.approx(-9.81)                     # the timing scene: g again
+    assert info["protocol"] == 2 and len(info["stage_steps"]) == 1
+    assert scene["gravity"][2] == pytest.approx(-98.1)                     # timed under the load it settled in
     assert (cache / "beds" / "sphere-n12-seed1-p2.h5").exists()
     ke = 0.5 * float(np.dot(particles.mass, (particles.v ** 2).sum(axis=1)))
     assert ke == pytest.approx(info["translational_end"], rel=1e-9)

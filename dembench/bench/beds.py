@@ -29,8 +29,10 @@ the same k x k column, bodies on the sites (no jitter) of a lattice of spacing e
 random orientations, major semi-axes from the reference input's five sieves drawn as that code
 draws them (PAPER_CODE_SIEVES, discrete), the real modulus from the start, contact damping ratio 0.55 (its
 contactDamp: restitution 0.126), no local damping, gravity amplified PAPER_CODE_GRAVITY times, run until
-the translational kinetic energy has fallen PAPER_CODE_DECADES decades below its peak; then gravity back to
-g, run until it is below that bound again. Translational, not total: spins about a contact normal meet
+the translational kinetic energy has fallen PAPER_CODE_DECADES decades below its peak. The bed's scene keeps
+that gravity, so it is timed as the paper code's deposition ran, packed under its own load: set back to g,
+the bed springs loose (the 10 g overlaps release) and its coordination fell from ~3 to 0.96 in the first
+1,000 steps, recovering only over ~10^4 (ellipsoids, 150, measured). Translational, not total: spins about a contact normal meet
 no twisting resistance in either code and keep a loose bed's total kinetic energy within 2.5 decades of its
 peak after 400,000 steps (60 ellipsoids, measured), while the positions stopped changing long before.
 Such a bed is not in static equilibrium (protocol 1's bounds); it is what the paper's timings ran on.
@@ -64,7 +66,8 @@ from . import shipped_beds
 BED_PROTOCOL = 1                        # the default: staged settling to static equilibrium
 PAPER_CODE_PROTOCOL = 2                 # the paper code's deposition
 PROTOCOLS = {BED_PROTOCOL: "settled to static equilibrium (E/1000 to E, then undamped)",
-             PAPER_CODE_PROTOCOL: "the paper code's deposition (10 g, real E, until kinetic energy falls 3 decades)"}
+             PAPER_CODE_PROTOCOL: "the paper code's deposition (10 g, real E, until the kinetic energy falls 3 "
+                                  "decades; timed at 10 g)"}
 BED_HERTZ_RADIUS = "first-touch"        # scene key hertz_radius of every protocol's beds (physics/forces.py)
 STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
 DT_FRACTION = 0.2
@@ -175,8 +178,8 @@ def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANC
 
 def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> int:
     """Protocol 2's rule: run until the translational kinetic energy is PAPER_CODE_DECADES decades below its
-    peak over the whole deposition (memory["peak"], J, carried from stage to stage and in checkpoints), at
-    least two chunks; returns the steps taken (counting those of a restored `sim`)."""
+    peak over the deposition (memory["peak"], J, kept in checkpoints), at least two chunks; returns the steps
+    taken (counting those of a restored `sim`)."""
     chunk = 500
     steps, first = sim.step_count, sim.step_count
     factor = 10.0 ** -PAPER_CODE_DECADES
@@ -320,10 +323,10 @@ def deposit(shape: str, n: int, seed: int, log=None, bed: Path | None = None,
                   if bed is not None else None)
     if protocol == PAPER_CODE_PROTOCOL:
         memory = checkpoint.memory if checkpoint is not None else {}
-        plan = ((PAPER_CODE_GRAVITY, f"{PAPER_CODE_GRAVITY:g} g"), (1.0, "1 g"))
-        stages = [(bed_scene(shape, n, seed, protocol=protocol, gravity_factor=factor), label,
-                   lambda sim, cp, label=label: _fall(sim, log, label, memory, cp)) for factor, label in plan]
-        described = [list(step) for step in plan]
+        label = f"{PAPER_CODE_GRAVITY:g} g, real E"
+        stages = [(bed_scene(shape, n, seed, protocol=protocol, gravity_factor=PAPER_CODE_GRAVITY), label,
+                   lambda sim, cp: _fall(sim, log, label, memory, cp))]
+        described = [[PAPER_CODE_GRAVITY, label]]
     else:
         stages = [(bed_scene(shape, n, seed, softening=softening, local_damping=damping),
                    f"E/{softening:g}, local damping {damping:g}",
