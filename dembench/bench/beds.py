@@ -75,6 +75,7 @@ KE_BOUND = 1e-3
 UNBALANCED_BOUND = 0.01
 TILED_UNBALANCED_BOUND = 0.05
 MAX_STEPS = 400_000
+PAPER_CODE_MAX_STEPS = 2_000_000        # protocol 2 runs at the real modulus: 268,000 steps for 150 ellipsoids
 CHECKPOINT_SECONDS = 300.0
 TILE_MAX = 5000
 PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
@@ -184,7 +185,7 @@ def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> in
     steps, first = sim.step_count, sim.step_count
     factor = 10.0 ** -PAPER_CODE_DECADES
     with Progress(None, label, unit="steps", echo=log) as bar:
-        while steps < MAX_STEPS:
+        while steps < PAPER_CODE_MAX_STEPS:
             sim.run(chunk)
             steps += chunk
             ke = sim.energy()["translational"]
@@ -198,7 +199,7 @@ def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> in
                 return steps
             if checkpoint is not None:
                 checkpoint(sim)
-    raise RuntimeError(f"bed did not come to rest in {MAX_STEPS} steps ({label}): the translational kinetic "
+    raise RuntimeError(f"bed did not come to rest in {PAPER_CODE_MAX_STEPS} steps ({label}): the translational kinetic "
                        f"energy fell {fallen:.2f} of the {PAPER_CODE_DECADES:g} decades below its peak")
 
 
