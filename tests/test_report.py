@@ -132,3 +132,16 @@ def test_table6_has_speedups_efficiencies_the_pair_argument_and_the_papers_table
     weak = table(7, _scaling_rows("weak"))
     line = next(l for l in weak.splitlines() if l.startswith("| ellipsoid | support | 5,000 | 2 |"))
     assert "| 10,000 | 12.8 | 6.4 | 0.625 | 0.625 |" in line
+
+
+def test_the_committed_tables_are_what_the_committed_csvs_give():
+    """results/tables/table1.md ... table7.md: rebuilt from the study that defines each (make tables, make
+    parallel); a table edited by hand, or left behind by a changed CSV or table builder, fails here."""
+    from dembench import paths
+    from dembench.io.store import read_sweep_rows
+
+    results = paths.CHECKOUT / "results"
+    for k in range(1, 8):
+        rows = read_sweep_rows(paths.study_csv(paths.TABLE_STUDY[k], results))
+        committed = (results / "tables" / f"table{k}.md").read_text()
+        assert committed == table(k, rows) + "\n", f"table{k}.md differs from what its CSV gives: make tables"

@@ -31,7 +31,7 @@ draws them (PAPER_CODE_SIEVES, discrete), the real modulus from the start, conta
 contactDamp: restitution 0.126), no local damping, gravity amplified PAPER_CODE_GRAVITY times, run until
 the translational kinetic energy has fallen PAPER_CODE_DECADES decades below its peak. The bed's scene keeps
 that gravity, so it is timed as the paper code's deposition ran, packed under its own load: set back to g,
-the bed springs loose (the 10 g overlaps release) and its coordination fell from ~3 to 0.96 in the first
+the bed springs loose (the 10 g overlaps release) and its coordination fell from 3.44 to 0.96 in the first
 1,000 steps, recovering only over ~10^4 (ellipsoids, 150, measured). Translational, not total: spins about a contact normal meet
 no twisting resistance in either code and keep a loose bed's total kinetic energy within 2.5 decades of its
 peak after 400,000 steps (60 ellipsoids, measured), while the positions stopped changing long before.
@@ -177,7 +177,7 @@ def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANC
     raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
 
 
-def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> int:
+def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None, max_steps: int = PAPER_CODE_MAX_STEPS) -> int:
     """Protocol 2's rule: run until the translational kinetic energy is PAPER_CODE_DECADES decades below its
     peak over the deposition (memory["peak"], J, kept in checkpoints), at least two chunks; returns the steps
     taken (counting those of a restored `sim`)."""
@@ -185,7 +185,7 @@ def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> in
     steps, first = sim.step_count, sim.step_count
     factor = 10.0 ** -PAPER_CODE_DECADES
     with Progress(None, label, unit="steps", echo=log) as bar:
-        while steps < PAPER_CODE_MAX_STEPS:
+        while steps < max_steps:
             sim.run(chunk)
             steps += chunk
             ke = sim.energy()["translational"]
@@ -199,7 +199,7 @@ def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None) -> in
                 return steps
             if checkpoint is not None:
                 checkpoint(sim)
-    raise RuntimeError(f"bed did not come to rest in {PAPER_CODE_MAX_STEPS} steps ({label}): the translational kinetic "
+    raise RuntimeError(f"bed did not come to rest in {max_steps} steps ({label}): the translational kinetic "
                        f"energy fell {fallen:.2f} of the {PAPER_CODE_DECADES:g} decades below its peak")
 
 

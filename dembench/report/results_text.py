@@ -213,6 +213,23 @@ class Serial(Csv):
         v = r["pairs"] / r["n"] if col == "pairs_per_particle" else r[col]
         return span(v)
 
+    def bed(self, shape: str, cg: int, col: str) -> float:
+        """The median over a shape's rows at one CG of a bed column, or of "pairs" per body."""
+        rows = self.where(shape=shape, cg=cg)
+        return float((rows["pairs"] / rows["n"]).median() if col == "pairs" else rows[col].median())
+
+    def per_pair(self, shape: str, resolver: str, cg: int, count: str = "pairs", search: str = "cells") -> float:
+        """Resolution time per candidate pair (count "pairs") or per contact ("contacts"), s."""
+        return self.v(shape, resolver, search, cg, "t_resolution") / self.v(shape, resolver, search, cg, count)
+
+    def seed_spread(self, col: str = "bed_packing_fraction") -> float:
+        """The largest difference of a bed column (packing fraction, coordination) between the bed seeds of
+        one shape and CG; 0 where every point has one seed."""
+        if "seed" not in self.rows.columns:
+            return 0.0
+        beds = self.rows.groupby(["shape", "cg", "seed"])[col].first()
+        return float((beds.groupby(["shape", "cg"]).max() - beds.groupby(["shape", "cg"]).min()).max())
+
     def cgs(self, shape, resolver, search) -> list[int]:
         return sorted(c for (s, r, se, c) in self.med if (s, r, se) == (shape, resolver, search))
 
@@ -971,15 +988,11 @@ def protocol_table(ours: Serial, theirs: Serial, shape: str = "ellipsoid") -> st
     head = "| | protocol | " + " | ".join(f"CG {c:,}" for c in cgs) + " |"
     lines = [head, "|---|---|" + "---:|" * len(cgs)]
 
-    def bed(serial, c, col):
-        rows = serial.where(shape=shape, cg=c)
-        return float((rows["pairs"] / rows["n"]).median()) if col == "pairs" else float(rows[col].median())
-
     for label, col, fmt in (("packing fraction", "bed_packing_fraction", ".3f"),
                             ("coordination", "bed_coordination", ".2f"),
                             ("candidate pairs per body", "pairs", ".2f")):
         for k, serial in ((1, ours), (2, theirs)):
-            lines.append(f"| {label} | {k} | " + " | ".join(format(bed(serial, c, col), fmt) for c in cgs) + " |")
+            lines.append(f"| {label} | {k} | " + " | ".join(format(serial.bed(shape, c, col), fmt) for c in cgs) + " |")
     for resolver in resolvers:
         for label, col, scale, fmt in (("ms per step, cells", "t_step", 1e3, ".3g"),
                                        ("µs per candidate pair", "pairs", 1e6, ".3g"),
@@ -987,10 +1000,7 @@ def protocol_table(ours: Serial, theirs: Serial, shape: str = "ellipsoid") -> st
             for k, serial in ((1, ours), (2, theirs)):
                 cells = []
                 for c in cgs:
-                    if col == "t_step":
-                        v = serial.v(shape, resolver, "cells", c)
-                    else:
-                        v = serial.v(shape, resolver, "cells", c, "t_resolution") / serial.v(shape, resolver, "cells", c, col)
+                    v = serial.v(shape, resolver, "cells", c) if col == "t_step" else serial.per_pair(shape, resolver, c, col)
                     cells.append(format(scale * v, fmt))
                 lines.append(f"| {resolver}: {label} | {k} | " + " | ".join(cells) + " |")
     for k, serial in ((1, ours), (2, theirs)):
