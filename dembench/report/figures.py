@@ -60,8 +60,13 @@ def stats(rows: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
 def _footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool = True):
     from .tables import provenance
 
+    what = f"median of {repeats} repeats"
+    if "seed" in rows.columns and rows["seed"].nunique() > 1:      # points on several bed seeds
+        keys = [k for k in ("shape", "resolver", "search", "cg", "ranks", "n") if k in rows.columns]
+        n = ok_rows(rows).groupby(keys).size()
+        what = f"median of {n.min()}–{n.max()} rows per point (repeats × bed seeds)"
     fig.text(0.01, 0.005, f"measured {provenance(rows)}\n"
-             f"median of {repeats} repeats{', bars: min-max' if bars else ''}{extra}", fontsize=7, color="0.35",
+             f"{what}{', bars: min-max' if bars else ''}{extra}", fontsize=7, color="0.35",
              ha="left", va="bottom", wrap=True)
 
 

@@ -141,7 +141,7 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
     if k == 4:
         lines += _per_pair_block(get, groups, cgs, dagger)
-    reps = int(med["repeats"].max())
+    lo_reps, reps = int(med["repeats"].min()), int(med["repeats"].max())
     if k in (2, 3):
         lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its interval (report/intervals.py): "
                   f"with {MIN_SAMPLES} rows a side or more, a bootstrap 95% interval (bed seeds resampled alike for "
@@ -151,7 +151,7 @@ def table(k: int, rows: pd.DataFrame) -> str:
         lines += ["", f"† measured on another machine than the rest ({main}): points whose settled beds are not yet "
                   "deposited where the rest was measured (`dembench beds list`); compare across † with care."]
     lines += ["", f"Measured {provenance(rows)}; "
-              f"median of {reps} rows per point (repeats × bed seeds), each repeat in its own process on the "
+              f"median of {reps if lo_reps == reps else f'{lo_reps}–{reps}'} rows per point (repeats × bed seeds), each repeat in its own process on the "
               f"settled bed of its size: {beds_used(_one_rank(rows))}; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
               "ellipsoids yan2010, poly-ellipsoids yan2010's octant pairs) are for its code on its machine."]
     return "\n".join(lines)
