@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: paper-protocol results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -45,6 +45,11 @@ tables:
 # deposition (bench/beds.py protocol 2), beside the same points on ours in RESULTS.md (make results).
 paper-protocol:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_protocol.toml
+
+# A bed deposited under the paper code's contact thresholds and one without (issue 21, item 6): the contacts
+# each keeps (results/threshold_bed.csv; two processes, ~15 min here).
+threshold-bed:
+	$(PY) experiments/threshold_bed.py --n 150
 
 # Strong and weak scaling on 1 and 2 ranks (issue 8): the sweeps of experiments/parallel_strong.toml and
 # parallel_weak.toml (they resume) and Tables 6 and 7 under results/tables/.
