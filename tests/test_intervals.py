@@ -53,3 +53,19 @@ def test_a_bed_effect_both_sides_share_cancels_in_the_ratio():
     bed = [f * v for f in (1.0, 1.2, 1.4) for v in (1.0, 1.01, 0.99)]
     _, lo, hi = ratio_interval(_rows([2 * x for x in bed], seeds), _rows(bed, seeds))
     assert hi - lo < 0.1, (lo, hi)          # unpaired, the beds' 40% would widen it several times
+
+
+def test_seeds_of_unequal_repeats_are_resampled_as_a_plain_loop_would():
+    """The padded, vectorized two-level draw (seeds of 5, 3 and 3 repeats) has the distribution of the
+    obvious loop: seeds with replacement, then each drawn seed's repeats with replacement."""
+    from dembench.report.intervals import _draws
+
+    rng = np.random.default_rng(7)
+    groups = [rng.normal(1.0, 0.2, 5), rng.normal(1.3, 0.2, 3), rng.normal(0.8, 0.2, 3)]
+    picked = rng.integers(0, 3, (20000, 3))
+    fast = _draws(groups, picked, np.random.default_rng(1))
+    loop_rng = np.random.default_rng(2)
+    slow = np.array([np.median(np.concatenate([groups[p][loop_rng.integers(0, len(groups[p]), len(groups[p]))]
+                                               for p in row])) for row in picked])
+    assert np.allclose(np.percentile(fast, [2.5, 25, 50, 75, 97.5]), np.percentile(slow, [2.5, 25, 50, 75, 97.5]),
+                       atol=0.02)

@@ -32,11 +32,15 @@ def _draws(groups: list, picked: np.ndarray, rng) -> np.ndarray:
         data = np.stack(groups)                                     # (k, m)
         within = rng.integers(0, m, (resamples, k, m))              # repeats drawn within each drawn seed
         return np.median(data[picked[:, :, None], within].reshape(resamples, k * m), axis=1)
-    out = np.empty(resamples)
-    for r in range(resamples):
-        sample = np.concatenate([g[rng.integers(0, len(g), len(g))] for g in (groups[p] for p in picked[r])])
-        out[r] = np.median(sample)
-    return out
+    lens = np.array([len(g) for g in groups])            # unequal repeats: pad with NaN, drawn only below each length
+    m = int(lens.max())
+    data = np.full((len(groups), m), np.nan)
+    for i, g in enumerate(groups):
+        data[i, :len(g)] = g
+    have = lens[picked][:, :, None]                                  # (resamples, k, 1)
+    within = np.minimum((rng.random((resamples, k, m)) * have).astype(np.int64), have - 1)
+    drawn = np.where(np.arange(m)[None, None, :] < have, data[picked[:, :, None], within], np.nan)
+    return np.nanmedian(drawn.reshape(resamples, k * m), axis=1)
 
 
 def interval_kind(a: pd.DataFrame, b: pd.DataFrame) -> str:
