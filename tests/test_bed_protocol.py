@@ -26,7 +26,7 @@ def test_the_paper_code_scene_has_its_lattice_sieves_damping_and_gravity():
     assert [s for s, _ in g["gradation"]] == [1.0e-3, 1.15e-3, 1.2e-3, 1.3e-3, 1.4e-3]
     assert g["axes"] == pytest.approx([1.4e-3, 1.12e-3, 0.84e-3])          # b/a 0.8, c/a 0.6
     assert scene["gravity"][2] == pytest.approx(-98.1)
-    assert scene["material"]["restitution"] == pytest.approx(0.126, abs=5e-4)   # damping ratio 0.55
+    assert scene["material"]["restitution"] == pytest.approx(0.248, abs=1e-3)   # contactDamp 0.55 on Hertz
     assert scene["local_damping"] == 0.0 and scene["material"]["youngs_modulus"] == 4.5e10
     p = Simulation.from_dict(scene).particles
     sizes = set(np.round(p.axes[:, 0], 12))
@@ -69,6 +69,9 @@ def test_to_deposit_names_the_protocol_of_a_bed_it_would_deposit(cache):
     assert todo[0].startswith("sphere 50, protocol 2 (") and len(todo) == 1   # protocol 1's sphere 50 is shipped
 
 
-def test_the_restitution_of_the_paper_codes_damping_ratio():
-    assert beds.paper_code_restitution(0.55) == pytest.approx(math.exp(-math.pi * 0.55 / math.sqrt(1 - 0.55 ** 2)))
+def test_the_paper_codes_damping_is_its_contact_damp_on_the_hertz_tangent_stiffness():
+    from dembench.physics.material import damping_for_restitution
+
+    assert damping_for_restitution(beds.paper_code_restitution(0.55)) == pytest.approx(1.1, rel=1e-6)   # 2 zeta
+    assert beds.paper_code_restitution(0.55) > math.exp(-math.pi * 0.55 / math.sqrt(1 - 0.55 ** 2))   # not linear
     assert os.path.basename(beds.shipped_beds.bed_file("ellipsoid", 50, 1, 2)) == "ellipsoid-n50-seed1-p2.h5"

@@ -27,8 +27,9 @@ Protocol PAPER_CODE_PROTOCOL (2) is the paper code's deposition instead (ParaEll
 deposit with its reference input, ../shared/research/contact.md section 1.7), for beds like the paper's:
 the same k x k column, bodies on the sites (no jitter) of a lattice of spacing exactly the largest diameter,
 random orientations, major semi-axes from the reference input's five sieves drawn as that code
-draws them (PAPER_CODE_SIEVES, discrete), the real modulus from the start, contact damping ratio 0.55 (its
-contactDamp: restitution 0.126), no local damping, gravity amplified PAPER_CODE_GRAVITY times, run until
+draws them (PAPER_CODE_SIEVES, discrete), the real modulus from the start, its contactDamp 0.55 on the Hertz
+tangent stiffness (restitution 0.25 here; this engine also damps the tangential motion, which it does not),
+no local damping, gravity amplified PAPER_CODE_GRAVITY times, run until
 the translational kinetic energy has fallen PAPER_CODE_DECADES decades below its peak. The bed's scene keeps
 that gravity, so it is timed as the paper code's deposition ran, packed under its own load: set back to g,
 the bed springs loose (the 10 g overlaps release) and its coordination fell from 3.44 to 0.96 in the first
@@ -101,8 +102,12 @@ def cache_dir() -> Path:
 
 
 def paper_code_restitution(zeta: float = PAPER_CODE_DAMPING_RATIO) -> float:
-    """The restitution of a linear contact of damping ratio zeta: exp(-pi zeta / sqrt(1 - zeta^2))."""
-    return math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta * zeta))
+    """The restitution of the paper code's normal damping, contactDamp zeta times 2 sqrt(m* k_n) on the Hertz
+    tangent stiffness k_n (../shared/research/contact.md section 1.3): in this engine's form eta = gamma
+    sqrt(m* S_n), gamma = 2 zeta, and the restitution is that of the damped Hertz impact at that gamma."""
+    from ..physics.material import _hertz_restitution
+
+    return float(_hertz_restitution(2.0 * zeta, 1e-3))
 
 
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
@@ -182,7 +187,7 @@ def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None, max_s
     peak over the deposition (memory["peak"], J, kept in checkpoints), at least two chunks; returns the steps
     taken (counting those of a restored `sim`)."""
     chunk = 500
-    steps, first = sim.step_count, sim.step_count
+    steps = sim.step_count                        # a stage starts at step 0; a resumed one where it was saved
     factor = 10.0 ** -PAPER_CODE_DECADES
     with Progress(None, label, unit="steps", echo=log) as bar:
         while steps < max_steps:
@@ -193,7 +198,7 @@ def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None, max_s
             fallen = math.log10(memory["peak"] / ke) if ke > 0 else math.inf
             bar.update(steps, f"{label}: translational kinetic energy {fallen:.2f} decades below its peak "
                               f"(until {PAPER_CODE_DECADES:g})")
-            if ke <= factor * memory["peak"] and steps - first >= 2 * chunk:
+            if ke <= factor * memory["peak"] and steps >= 2 * chunk:
                 bar.stage(f"  {label}: {fallen:.2f} decades below the peak in {steps:,} steps, "
                           f"{time.perf_counter() - bar.t0:.0f} s")
                 return steps
