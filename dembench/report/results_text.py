@@ -213,6 +213,12 @@ class Serial(Csv):
         v = r["pairs"] / r["n"] if col == "pairs_per_particle" else r[col]
         return span(v)
 
+    def seed_only(self, seed: int = 1) -> "Serial":
+        """The same file's rows of one bed seed (a study on one seed compared with this one bed for bed)."""
+        one = Serial(self.path)
+        one.rows = self.rows[self.rows["seed"] == seed] if "seed" in self.rows.columns else self.rows
+        return one
+
     def bed(self, shape: str, cg: int, col: str) -> float:
         """The median over a shape's rows at one CG of a bed column, or of "pairs" per body."""
         rows = self.where(shape=shape, cg=cg)
@@ -979,10 +985,14 @@ class RadiusEnergy(Csv):
 
 
 def protocol_table(ours: Serial, theirs: Serial, shape: str = "ellipsoid") -> str:
-    """The same serial points on beds of protocol 1 (`ours`, paper_serial.csv) and protocol 2 (`theirs`,
-    paper_protocol.csv, the paper code's deposition), at the CGs both have, as Markdown: the beds (packing,
-    coordination, candidate pairs per body), the step (cells) and its resolution per candidate pair and per
-    contact with each resolver, and brute / cells with the paper's method."""
+    """The same serial points on beds of protocol 1 (`ours`, paper_serial.csv, its seed-1 rows) and protocol 2
+    (`theirs`, paper_protocol.csv, the paper code's deposition, seed 1), at the CGs both have, as Markdown:
+    the beds (packing, coordination, candidate pairs per body), the step (cells) and its resolution per
+    candidate pair and per contact with each resolver, and brute / cells with the paper's method with its
+    interval (a bootstrap 95% one with 5 rows a side or more, else the min-max envelope, marked "range")."""
+    from .intervals import interval_kind
+
+    ours = ours.seed_only(1)                     # bed for bed: protocol 2 has one seed
     cgs = sorted({c for (s, r, se, c) in theirs.med if s == shape} & {c for (s, r, se, c) in ours.med if s == shape})
     resolvers = [r for r in ("yan2010", "support") if any((shape, r, "cells", c) in theirs.med for c in cgs)]
     head = "| | protocol | " + " | ".join(f"CG {c:,}" for c in cgs) + " |"
@@ -1007,7 +1017,9 @@ def protocol_table(ours: Serial, theirs: Serial, shape: str = "ellipsoid") -> st
         cells = []
         for c in cgs:
             r, lo, hi = serial.interval(shape, "yan2010", c)
-            cells.append(f"{r:.3f} [{lo:.3f}, {hi:.3f}]")
+            rows = serial.where(shape=shape, resolver="yan2010", cg=c)
+            kind = interval_kind(rows[rows["search"] == "brute"], rows[rows["search"] == "cells"])
+            cells.append(f"{r:.3f} [{lo:.3f}, {hi:.3f}]" + (" range" if kind == "range" else ""))
         lines.append(f"| yan2010: brute / cells | {k} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
