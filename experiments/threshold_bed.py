@@ -3,7 +3,8 @@ contacts each keeps (issue 21, item 6: settle a bed with the thresholds on and c
 
 usage: python experiments/threshold_bed.py [--n 150] [--recheck 2000] [--out results/threshold_bed.csv]
 Scene: the paper code's deposition (bench/beds.py protocol 2: lattice at the largest diameter, five sieves,
-real modulus, damping ratio 0.55, 10 g, until the translational kinetic energy is 3 decades below its peak)
+real modulus, contactDamp 0.55 on the Hertz tangent stiffness, 10 g, until the translational kinetic
+energy is 3 decades below its peak)
 of n ellipsoids 1:0.8:0.6, resolved by `yan2010` (the paper's method) with and without `paper_thresholds`
 (its absolute sextic tolerances and 1e-8 m overlap quantum, docs/scene.md). Each variant deposits in a
 process of its own from the same lattice and seed; a run that has not met the rule in MAX_STEPS steps is

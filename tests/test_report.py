@@ -145,3 +145,11 @@ def test_the_committed_tables_are_what_the_committed_csvs_give():
         rows = read_sweep_rows(paths.study_csv(paths.TABLE_STUDY[k], results))
         committed = (results / "tables" / f"table{k}.md").read_text()
         assert committed == table(k, rows) + "\n", f"table{k}.md differs from what its CSV gives: make tables"
+
+
+def test_a_table_of_rows_on_two_bed_protocols_is_refused():
+    rows = pd.DataFrame(_rows())
+    mixed = pd.concat([rows.assign(protocol=1), rows.assign(protocol=2)], ignore_index=True)
+    with pytest.raises(ValueError, match="rows on beds of protocols 1, 2: a table is built from one protocol's rows"):
+        table(2, mixed)
+    assert table(2, rows.assign(protocol=2))

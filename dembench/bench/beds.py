@@ -33,9 +33,10 @@ no local damping, gravity amplified PAPER_CODE_GRAVITY times, run until
 the translational kinetic energy has fallen PAPER_CODE_DECADES decades below its peak. The bed's scene keeps
 that gravity, so it is timed as the paper code's deposition ran, packed under its own load: set back to g,
 the bed springs loose (the 10 g overlaps release) and its coordination fell from 3.44 to 0.96 in the first
-1,000 steps, recovering only over ~10^4 (ellipsoids, 150, measured). Translational, not total: spins about a contact normal meet
-no twisting resistance in either code and keep a loose bed's total kinetic energy within 2.5 decades of its
-peak after 400,000 steps (60 ellipsoids, measured), while the positions stopped changing long before.
+1,000 steps, recovering only over ~10^4 (150 ellipsoids). Translational, not total: spins about a contact
+normal meet no twisting resistance in either code and kept a loose bed's total kinetic energy within 2.5
+decades of its peak after 400,000 steps (60 ellipsoids), while the positions stopped changing long before.
+(Both measured with restitution 0.126, before the damping was corrected to the paper code's.)
 Such a bed is not in static equilibrium (protocol 1's bounds); it is what the paper's timings ran on.
 A deposition saves a checkpoint beside the bed's file (Checkpoint) at each stage's start and every
 CHECKPOINT_SECONDS: an interrupted one resumes there and ends bit-identical to one never interrupted.
@@ -90,7 +91,7 @@ DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support", "poly-ellip
 SIZE_SPREAD = 1.0 / 6.0
 LATTICE_SPACING = 1.05
 # protocol 2: the reference input's sieves (major semi-axis m, fraction passing), drawn discretely; its
-# gravity amplification, contact damping ratio and stopping rule
+# gravity amplification, contactDamp (times 2 sqrt(m* k_n), k_n the Hertz tangent stiffness) and stopping rule
 PAPER_CODE_SIEVES = ((1.0e-3, 0.1), (1.15e-3, 0.3), (1.2e-3, 0.6), (1.3e-3, 0.8), (1.4e-3, 1.0))
 PAPER_CODE_GRAVITY = 10.0
 PAPER_CODE_DAMPING_RATIO = 0.55

@@ -1102,7 +1102,7 @@ def machines(results: Path) -> str:
 
 def namespace(results: Path) -> dict:
     """The names a template's expressions may use."""
-    ns = {"np": np, "min": min, "max": max, "abs": abs, "all": all, "any": any, "round": round, "len": len, "sorted": sorted, "sum": sum,
+    ns = {"np": np, "min": min, "max": max, "abs": abs, "all": all, "any": any, "format": format, "round": round, "len": len, "sorted": sorted, "sum": sum,
           "span": span, "sig": sig, "sci": sci, "sci_span": sci_span, "pct": pct, "signed": signed, "paper_value": paper_value, "paper_ms": paper_ms,
           "paper_nsf": paper_nsf, "paper_ratio": paper_ratio, "paper": paper, "search_crossover": search_crossover,
           "serial": Serial(results / "paper_serial.csv"), "verlet_sweep": Serial(results / "verlet_sweep.csv"),

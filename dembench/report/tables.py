@@ -82,6 +82,10 @@ def table(k: int, rows: pd.DataFrame) -> str:
         raise ValueError(f"table = {k}: allowed: {', '.join(map(str, sorted(TITLES)))}")
     if k in (6, 7):
         return scaling_table(k, rows)
+    if "protocol" in rows.columns and rows["protocol"].fillna(1).nunique() > 1:
+        found = ", ".join(str(int(p)) for p in sorted(rows["protocol"].fillna(1).unique()))
+        raise ValueError(f"rows on beds of protocols {found}: a table is built from one protocol's rows "
+                         "(give --from a CSV of one)")
     med = medians(rows)
     if med.empty:
         raise ValueError("no finished sweep rows to build the table from")
