@@ -217,9 +217,9 @@ def run(scene, steps, search, output, every, restart):
 @click.option("--repeats", type=click.IntRange(min=1), default=None, help="[default: 3]")
 @click.option("--seed", "seed", callback=_split_ints, default=None,
               help="bed seeds, comma-separated: every point on each seed's settled bed [default: 1]")
-@click.option("--protocol", type=click.IntRange(min=1, max=2), default=None,
-              help="the beds' protocol: 1 settled to static equilibrium, 2 the paper code's deposition "
-                   "(docs/beds.md) [default: the spec's, or 1]")
+@click.option("--protocol", "protocol", callback=_split_ints, default=None,
+              help="bed protocols, comma-separated: 1 settled to static equilibrium, 2 the paper code's "
+                   "deposition (docs/beds.md); every point on each [default: the spec's, or 1]")
 @click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or adhoc]")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "

@@ -56,6 +56,8 @@ def test_a_spec_chooses_the_protocol_and_rows_record_it():
     base = {"name": "s", "out": "/tmp/unused.csv", "shapes": ["sphere"], "cg": [50], "search": ["cells"]}
     assert {p.protocol for p in spec_from_dict(base).points()} == {1}
     assert {p.protocol for p in spec_from_dict({**base, "protocol": 2}).points()} == {2}
+    both = spec_from_dict({**base, "protocol": [1, 2]}).points()
+    assert [p.protocol for p in both] == [1, 2]              # the same point on each protocol's bed, side by side
     with pytest.raises(SceneError, match="protocol = 3: allowed: 1, 2"):
         spec_from_dict({**base, "protocol": 3})
     import pandas as pd

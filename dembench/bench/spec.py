@@ -13,7 +13,7 @@
     warmup = 20                            # untimed steps before them (after JIT warm-up)
     repeats = 3
     seed = [1, 2, 3]                       # the settled beds' seeds (one, or several: every point on each)
-    protocol = 1                           # the beds' protocol (bench/beds.py): 1 settled, 2 the paper code's
+    protocol = [1, 2]                      # the beds' protocols (bench/beds.py): 1 settled, 2 the paper code's
     interleave = true                      # repeat k of every point before repeat k + 1 of any (default false)
     timeout = 3600                         # wall-clock seconds a point may run before it is killed (failed)
 
@@ -65,7 +65,7 @@ class Spec:
     warmup: int = 20
     repeats: int = 3
     seeds: tuple[int, ...] = (1,)       # settled beds of these seeds, each point on each
-    protocol: int = 1                   # the beds' protocol (bench/beds.py PROTOCOLS)
+    protocols: tuple[int, ...] = (1,)   # beds of these protocols (bench/beds.py PROTOCOLS), each point on each
     interleave: bool = False            # repeat k of every point before repeat k + 1 of any (drift spreads evenly)
     ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
     timeout: float = DEFAULT_TIMEOUT    # s of wall clock per point (all its repeats) before it is killed
@@ -85,9 +85,10 @@ class Spec:
                 for resolver in resolvers:
                     for search in self.searches:
                         for ranks in self.ranks:
-                            for seed in self.seeds:
-                                out.append(Point(shape, n if n is not None else cg * ranks, search, resolver, ranks,
-                                                 seed, self.protocol))
+                            for protocol in self.protocols:
+                                for seed in self.seeds:
+                                    out.append(Point(shape, n if n is not None else cg * ranks, search, resolver,
+                                                     ranks, seed, protocol))
         return out
 
 
@@ -165,7 +166,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         warmup=t.number("warmup", 20, lo=0, integer=True),
         repeats=t.number("repeats", 3, lo=1, integer=True),
         seeds=_ints(t, "seed", [1], lo=0),
-        protocol=t.choice("protocol", _protocols(), 1),
+        protocols=_protocols(t),
         interleave=t.boolean("interleave", False),
         timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
     )
@@ -177,10 +178,15 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
     return spec
 
 
-def _protocols() -> tuple[int, ...]:
+def _protocols(t: _Table) -> tuple[int, ...]:
+    """The spec's bed protocols (one, or a list), each one of bench/beds.py PROTOCOLS."""
     from .beds import PROTOCOLS
 
-    return tuple(PROTOCOLS)
+    protocols = _ints(t, "protocol", [1])
+    for p in protocols:
+        if p not in PROTOCOLS:
+            raise SceneError(f"protocol = {p}: allowed: {', '.join(map(str, PROTOCOLS))}")
+    return protocols
 
 
 def _check_memory(spec: Spec):

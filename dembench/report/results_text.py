@@ -213,10 +213,10 @@ class Serial(Csv):
         v = r["pairs"] / r["n"] if col == "pairs_per_particle" else r[col]
         return span(v)
 
-    def seed_only(self, seed: int = 1) -> "Serial":
-        """The same file's rows of one bed seed (a study on one seed compared with this one bed for bed)."""
+    def only(self, **match) -> "Serial":
+        """The same file's rows whose columns equal `match` (one bed seed, one protocol), as a Serial."""
         one = Serial(self.path)
-        one.rows = self.rows[self.rows["seed"] == seed] if "seed" in self.rows.columns else self.rows
+        one.rows = self._matching(self.rows, match)
         return one
 
     def bed(self, shape: str, cg: int, col: str) -> float:
@@ -984,15 +984,15 @@ class RadiusEnergy(Csv):
         return "\n".join(lines)
 
 
-def protocol_table(ours: Serial, theirs: Serial, shape: str = "ellipsoid") -> str:
-    """The same serial points on beds of protocol 1 (`ours`, paper_serial.csv, its seed-1 rows) and protocol 2
-    (`theirs`, paper_protocol.csv, the paper code's deposition, seed 1), at the CGs both have, as Markdown:
-    the beds (packing, coordination, candidate pairs per body), the step (cells) and its resolution per
-    candidate pair and per contact with each resolver, and brute / cells with the paper's method with its
-    interval (a bootstrap 95% one with 5 rows a side or more, else the min-max envelope, marked "range")."""
+def protocol_table(study: Serial, shape: str = "ellipsoid") -> str:
+    """The same serial points on beds of protocol 1 (ours) and protocol 2 (the paper code's deposition), seed
+    1, measured interleaved in one sweep (paper_protocol.csv), at the CGs both have, as Markdown: the beds
+    (packing, coordination, candidate pairs per body), the step (cells) and its resolution per candidate
+    pair and per contact with each resolver, and brute / cells with the paper's method with its interval (a
+    bootstrap 95% one with 5 rows a side or more, else the min-max envelope, marked "range")."""
     from .intervals import interval_kind
 
-    ours = ours.seed_only(1)                     # bed for bed: protocol 2 has one seed
+    ours, theirs = study.only(protocol=1), study.only(protocol=2)
     cgs = sorted({c for (s, r, se, c) in theirs.med if s == shape} & {c for (s, r, se, c) in ours.med if s == shape})
     resolvers = [r for r in ("yan2010", "support") if any((shape, r, "cells", c) in theirs.med for c in cgs)]
     head = "| | protocol | " + " | ".join(f"CG {c:,}" for c in cgs) + " |"
