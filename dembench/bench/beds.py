@@ -68,8 +68,8 @@ from . import shipped_beds
 BED_PROTOCOL = 1                        # the default: staged settling to static equilibrium
 PAPER_CODE_PROTOCOL = 2                 # the paper code's deposition
 PROTOCOLS = {BED_PROTOCOL: "settled to static equilibrium (E/1000 to E, then undamped)",
-             PAPER_CODE_PROTOCOL: "the paper code's deposition (10 g, real E, until the kinetic energy falls 3 "
-                                  "decades; timed at 10 g)"}
+             PAPER_CODE_PROTOCOL: "the paper code's deposition (10 g, real E, until the translational kinetic "
+                                  "energy falls 3 decades; timed at 10 g)"}
 BED_HERTZ_RADIUS = "first-touch"        # scene key hertz_radius of every protocol's beds (physics/forces.py)
 STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
 DT_FRACTION = 0.2
@@ -318,8 +318,9 @@ def bed_statistics(sim: Simulation) -> dict:
             "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}
 
 
-def _static(label: str, bound: float, log):
-    return lambda sim, checkpoint: _settle(sim, log, label, bound, checkpoint)
+def _static(scene: dict, label: str, bound: float, log) -> tuple:
+    """A protocol-1 stage for _run_stages: its scene, label, and the static-equilibrium rule (_settle)."""
+    return scene, label, lambda sim, checkpoint: _settle(sim, log, label, bound, checkpoint)
 
 
 def deposit(shape: str, n: int, seed: int, log=None, bed: Path | None = None,
@@ -335,9 +336,8 @@ def deposit(shape: str, n: int, seed: int, log=None, bed: Path | None = None,
                    lambda sim, cp: _fall(sim, log, label, memory, cp))]
         described = [[PAPER_CODE_GRAVITY, label]]
     else:
-        stages = [(bed_scene(shape, n, seed, softening=softening, local_damping=damping),
-                   f"E/{softening:g}, local damping {damping:g}",
-                   _static(f"E/{softening:g}, local damping {damping:g}", UNBALANCED_BOUND, log))
+        stages = [_static(bed_scene(shape, n, seed, softening=softening, local_damping=damping),
+                          f"E/{softening:g}, local damping {damping:g}", UNBALANCED_BOUND, log)
                   for softening, damping in STAGES]
         described = STAGES
     sim, steps, seconds = _run_stages(stages, Simulation.from_dict, checkpoint, log)
@@ -390,9 +390,8 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, sh
     particles.id = np.arange(n, dtype=np.int64)
     scene = dict(scene, box={"lo": lo.tolist(), "hi": (lo + width * np.array([k, k, 1.0])).tolist()},
                  generate=dict(scene["generate"], count=n))
-    stages = [(dict(scene, local_damping=damping), f"{k}x{k} tiles of {base}, local damping {damping:g}",
-               _static(f"{k}x{k} tiles of {base}, local damping {damping:g}", TILED_UNBALANCED_BOUND, log))
-              for _, damping in STAGES[-2:]]
+    stages = [_static(dict(scene, local_damping=damping), f"{k}x{k} tiles of {base}, local damping {damping:g}",
+                      TILED_UNBALANCED_BOUND, log) for _, damping in STAGES[-2:]]
     checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL, "tiles": [k, base]},
                              log or (lambda m: None)) if bed is not None else None)
     prepared = time.perf_counter() - t0                   # the tile (read, or deposited) and its copies
