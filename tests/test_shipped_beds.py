@@ -6,6 +6,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -30,12 +31,20 @@ def _bodies(axes_of_one, n=7, seed=0):
 
 @pytest.mark.parametrize("axes", [[1e-3], [1.2e-3, 0.9e-3, 0.7e-3], [1.2e-3, 1e-3, 0.9e-3, 0.8e-3, 0.7e-3, 0.6e-3]],
                          ids=["sphere", "ellipsoid", "poly-ellipsoid"])
-def test_a_bed_reads_back_to_the_same_bits(tmp_path, axes):
-    p = _bodies(axes)
+def test_a_bed_reads_back_to_the_same_bits_save_its_velocities_to_float32(tmp_path, axes):
+    p = _bodies(axes, n=12)
+    tile = np.arange(p.n) % 4                    # bodies that share semi-axes, as a tiled bed's copies do
+    p = Particles.build(p.id, p.axes[tile], p.x, 2650.0, v=p.v, w=p.w, q=p.q)
     shipped_beds.write(tmp_path / "b.h5", SCENE, p, {"n": p.n})
     scene, back, info = shipped_beds.read(tmp_path / "b.h5")
     assert scene == SCENE and info == {"n": p.n}
-    assert [f.name for f in fields(Particles) if not np.array_equal(getattr(p, f.name), getattr(back, f.name))] == []
+    differ = [f.name for f in fields(Particles) if not np.array_equal(getattr(p, f.name), getattr(back, f.name))]
+    assert differ == ["v", "w"]
+    for name in differ:
+        assert np.array_equal(getattr(back, name), getattr(p, name).astype(np.float32).astype(np.float64))
+        assert np.allclose(getattr(back, name), getattr(p, name), rtol=1e-7, atol=0.0)
+    with h5py.File(tmp_path / "b.h5") as h:
+        assert len(h["axes_rows"]) == 4 and h["v"].dtype == np.float32
 
 
 def test_a_damaged_bed_or_manifest_is_refused_in_one_line(tmp_path):

@@ -2,17 +2,22 @@
 manifest (manifest.json: per bed its file, sha256, size and statistics, and where it was deposited).
 
 A shipped bed file holds what the physics needs and nothing it can derive (format SHIPPED_FORMAT):
-    id    (n,)    int64    the bodies' ids
-    x     (n,3)   float64  centres of mass (m)
-    q     (n,4)   float64  principal frames, body -> world (w, x, y, z)
-    v, w  (n,3)   float64  velocity (m/s), angular velocity (rad/s)
-    axes  (n,k)   float64  semi-axes (m): k = 1 sphere (radius), 3 ellipsoid (a, b, c), 6 poly-ellipsoid
-                           (a+, a-, b+, b-, c+, c-)
+    id         (n,)    int64    the bodies' ids
+    x          (n,3)   float64  centres of mass (m)
+    q          (n,4)   float64  principal frames, body -> world (w, x, y, z)
+    v, w       (n,3)   float32  velocity (m/s), angular velocity (rad/s)
+    axes_rows  (u,k)   float64  the bed's distinct semi-axes (m): k = 1 sphere (radius), 3 ellipsoid
+                                (a, b, c), 6 poly-ellipsoid (a+, a-, b+, b-, c+, c-)
+    axes_index (n,)    int32    each body's row of axes_rows
 and, as JSON attributes, the bed's scene (the protocol's box, material and time step), its deposition
 record (`info`: protocol, seed, stage steps, build time, commit, host) and the format. Mass, inertia,
 bounding radius and a poly-ellipsoid's shape frame are rebuilt from the axes and the density, to the same
-bits as the deposited bed's. Every value is float64: an overlap is ~1e-7 of a grain's size, below float32's
-resolution of a position.
+bits as the deposited bed's. Positions, frames and semi-axes are float64: an overlap is ~1e-7 of a grain's
+size, below float32's resolution of a position. The residual velocities of a settled bed are float32
+(7 digits): the rounding moves a body by |v| 6e-8 dt a step, at most 4e-15 m in the shipped beds, against
+overlaps of ~1e-10 m (docs/beds.md).
+The axes are stored once per distinct row: a tiled bed repeats its tile's k x k times (lossless, a fifth
+of a tiled ellipsoid bed's bytes).
 """
 from __future__ import annotations
 
@@ -28,7 +33,7 @@ from ..particles import ELLIPSOID, SPHERE, Particles
 
 SHIPPED_DIR = Path(__file__).resolve().parents[1] / "data" / "beds"
 MANIFEST = "manifest.json"
-SHIPPED_FORMAT = 1
+SHIPPED_FORMAT = 2
 STATISTICS = ("packing_fraction", "coordination", "pairs_per_particle", "wall_contacts")
 
 
@@ -73,8 +78,9 @@ def write(path, scene: dict, particles: Particles, info: dict):
         raise ValueError("a shipped bed holds bodies of one kind and no clumps")
     axes = particles.axes
     axes = axes[:, :1] if kind == SPHERE else axes[:, ::2] if kind == ELLIPSOID else axes
-    packed = {"id": particles.id, "x": particles.x, "q": particles.q, "v": particles.v, "w": particles.w,
-              "axes": axes}
+    rows, index = np.unique(axes, axis=0, return_inverse=True)
+    packed = {"id": particles.id, "x": particles.x, "q": particles.q, "v": particles.v.astype(np.float32),
+              "w": particles.w.astype(np.float32), "axes_rows": rows, "axes_index": index.reshape(-1).astype(np.int32)}
     with atomic_h5(path) as h:
         for name, data in packed.items():
             write_dataset(h, name, data, compression="gzip", compression_opts=9, shuffle=True)
@@ -98,11 +104,14 @@ def read(path, entry: dict | None = None) -> tuple[dict, Particles, dict]:
         if attrs.get("format") != SHIPPED_FORMAT:
             raise ShippedBedError(f"{path}: not a shipped bed (format {attrs.get('format')!r}, expected "
                                   f"{SHIPPED_FORMAT})")
-        got = {name: read_dataset(h, name, path) for name in ("id", "x", "q", "v", "w", "axes")}
-    axes = got["axes"]
+        got = {name: read_dataset(h, name, path) for name in ("id", "x", "q", "v", "w", "axes_rows", "axes_index")}
+    rows, index = got["axes_rows"], got["axes_index"]
+    if index.shape != got["id"].shape or (len(index) and not 0 <= index.min() <= index.max() < len(rows)):
+        raise ShippedBedError(f"{path}: axes_index does not index axes_rows ({len(rows)} rows)")
+    axes = rows[index]
     axes6 = np.repeat(axes, 6 // axes.shape[1], axis=1) if axes.shape[1] in (1, 3) else axes
     particles = Particles.build(got["id"], axes6, got["x"], attrs["scene"]["material"]["density"],
-                                v=got["v"], w=got["w"])
+                                v=got["v"].astype(np.float64), w=got["w"].astype(np.float64))
     particles.q = got["q"]            # the stored principal frames, not rebuilt from the shape frames
     return attrs["scene"], particles, attrs["info"]
 
