@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -58,6 +58,17 @@ parallel:
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak.toml
 	$(VENV)/bin/dembench table 6 > /dev/null
 	$(VENV)/bin/dembench table 7 > /dev/null
+
+# Weak scaling with the same work on every rank (issue 21): one mirror copy of the CG bed per rank's block
+# (bench/beds.py replicated_bed), three bed seeds at CG 150; results/parallel_weak_replicated.csv (resumes).
+weak-replicated:
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak_replicated.toml
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak_replicated_seeds.toml
+
+# Strong-scaling speedups over three bed seeds (issue 21): 500 bodies on 1 and 2 ranks, every shape, seeds
+# 1-3; results/parallel_strong_seeds.csv (resumes).
+parallel-seeds:
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong_seeds.toml
 
 # Every figure (the paper's, redrawn, and ours) from the committed CSVs under results/; no simulation runs.
 figures:

@@ -228,8 +228,11 @@ def run(scene, steps, search, output, every, restart):
 @click.option("--timeout", type=click.FloatRange(min=0.0, min_open=True), default=None,
               help="wall-clock seconds a point may run before it is killed and stored as failed [default: the "
                    "spec's, or 3600]")
+@click.option("--replicate", is_flag=True, default=False,
+              help="weak scaling (--cg) on one mirror copy of the cg bed per rank, the same work on each, instead "
+                   "of a bed of cg x ranks deposited whole [default: the spec's, or off]")
 def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, protocol, experiment,
-          out, force, timeout):
+          out, force, timeout, replicate):
     """Time the step phases over shape, granularity, search and resolver on settled beds, one process per
     point; write sweep rows. Under mpiexec, rank 0 drives the sweep and the other ranks sleep until it
     ends (each point is still a job of its own, with its own ranks).
@@ -244,7 +247,7 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
         return
     try:
         _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, protocol,
-               experiment, out, force, timeout)
+               experiment, out, force, timeout, replicate)
     except SystemExit as exc:
         if comm is not None and exc.code:
             sys.stderr.flush()
@@ -259,7 +262,7 @@ def sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup,
 
 
 def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup, repeats, seed, protocol, experiment,
-           out, force, timeout):
+           out, force, timeout, replicate=False):
     from .bench.runner import summarize
     from .bench.runner import sweep as run_sweep
     from .bench.spec import spec_from_dict
@@ -276,7 +279,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     flags = {"shapes": shapes, "cg": cgs, "n": ns, "ranks": ranks, "search": searches, "resolver": resolvers,
              "warmup": warmup,
              "repeats": repeats, "seed": seed, "protocol": protocol, "name": experiment, "out": out,
-             "timeout": timeout}
+             "timeout": timeout, "replicate": True if replicate else None}
     data = {**data, **{k: v for k, v in flags.items() if v is not None}}
     if steps is not None:
         data["steps"] = steps
@@ -312,7 +315,7 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
     from .bench.beds import to_deposit
 
-    beds_first = to_deposit((p.shape, p.n, p.seed, p.protocol) for p in points)
+    beds_first = to_deposit(p.bed for p in points)
     if beds_first:
         click.echo(f"  first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}",
                    err=True)

@@ -161,7 +161,7 @@ def test_cli_sweep_writes_rows(cache, tmp_path):
     spec.write_text('shapes = ["sphere"]\ncg = [50]\nrepeat = 3\n')
     res = CliRunner().invoke(main, ["sweep", "--spec", str(spec)])
     assert res.output.strip() == "dembench: repeat: unknown key (allowed: cg, interleave, name, out, protocol, ranks, " \
-                                 "repeats, resolver, search, seed, shapes, steps, timeout, warmup)"
+                                 "repeats, replicate, resolver, search, seed, shapes, steps, timeout, warmup)"
 
 
 def test_spec_points_for_weak_and_strong_scaling():

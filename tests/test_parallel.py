@@ -138,6 +138,22 @@ def test_a_sweep_point_on_two_ranks_runs_under_mpiexec_and_records_its_comm_time
     assert two.t_step >= two.t_step_mean > 0.0
 
 
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_a_replicated_weak_point_gives_each_rank_one_copy_of_the_bed(tmp_path):
+    from dembench.bench.runner import sweep
+    from dembench.bench.spec import spec_from_dict
+
+    spec = spec_from_dict({"shapes": ["sphere"], "cg": [50], "ranks": [1, 2], "search": ["cells"], "steps": 10,
+                           "warmup": 2, "repeats": 1, "replicate": True, "out": str(tmp_path / "rows.csv")})
+    rows = sweep(spec)
+    assert list(rows.status) == ["ok", "ok"], rows.reason.tolist()
+    one, two = rows.iloc[0], rows.iloc[1]
+    assert (one.n, two.n, two.cg, bool(one.replicated), bool(two.replicated)) == (50, 100, 50, True, True)
+    assert two.halo_mean > 0 and two.t_comm > 0 and two.efficiency > 0
+    assert two.pairs >= 2 * one.pairs * 0.9 and two.bed_coordination > 0
+
+
 @pytest.mark.long
 @pytest.mark.mpi
 def test_a_sweep_launched_under_mpiexec_runs_its_points_once_with_their_own_ranks(tmp_path):

@@ -362,20 +362,16 @@ def mirrored(p: Particles, axis: int, density: float) -> Particles:
     return Particles.build(p.id, axes, p.x * P, density, v=p.v * P, w=-(p.w * P), q=q)
 
 
-def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, shipped: bool = True,
-          bed: Path | None = None) -> tuple[dict, Particles, dict]:
-    """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3); with
-    `bed`, its settling checkpointed beside that file (deposit())."""
-    t0 = time.perf_counter()
-    k = math.ceil(math.sqrt(n / TILE_MAX))
-    base = math.ceil(n / (k * k))
-    scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache, shipped=shipped)
-    lo, hi = np.asarray(scene["box"]["lo"]), np.asarray(scene["box"]["hi"])
+def mirror_copies(scene: dict, tile: Particles, kx: int, ky: int) -> tuple[dict, Particles]:
+    """(scene, bodies) of kx x ky copies of the bed `tile` (its scene's box) side by side in x and y, every
+    other copy mirrored so each seam is a plane of symmetry where a wall was; the box grows to hold them
+    all, ids run 0..n-1 copy by copy (x-major)."""
+    lo, hi = np.asarray(scene["box"]["lo"], float), np.asarray(scene["box"]["hi"], float)
     width = hi - lo
     density = scene["material"]["density"]
     copies = []
-    for a in range(k):
-        for b in range(k):
+    for a in range(kx):
+        for b in range(ky):
             c = tile.copy()
             for axis, flip in ((0, a % 2), (1, b % 2)):
                 if flip:
@@ -385,11 +381,50 @@ def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, sh
             c.x += np.array([a * width[0], b * width[1], 0.0])
             copies.append(c)
     whole = Particles.concat(copies)
+    whole.id = np.arange(whole.n, dtype=np.int64)
+    box = {"lo": lo.tolist(), "hi": (lo + width * np.array([kx, ky, 1.0])).tolist()}
+    return dict(scene, box=box, generate=dict(scene["generate"], count=whole.n)), whole
+
+
+def replica_layout(copies: int) -> tuple[int, int]:
+    """(px, py), px >= py, px py = copies, as near square as the factors allow (1 -> 1x1, 2 -> 2x1,
+    4 -> 2x2, 8 -> 4x2, 16 -> 4x4, 6 -> 3x2)."""
+    py = max(d for d in range(1, math.isqrt(copies) + 1) if copies % d == 0)
+    return copies // py, py
+
+
+def replicated_bed(shape: str, cg: int, copies: int, seed: int = 1, log=None,
+                   protocol: int = BED_PROTOCOL) -> tuple[dict, Particles, dict]:
+    """(scene dict, Particles, info) of a weak-scaling bed with the same work on every rank: `copies`
+    mirror copies (mirror_copies) of the settled bed of cg bodies, px x py of them (replica_layout), not
+    settled again. On the block grid (px, py, 1) (info["grid"]) each rank's block holds exactly one copy: the
+    bounding box of the centres is mirror-symmetric about every seam, so the equal blocks cut on the seams.
+    At a seam two mirror images touch where each touched the wall, with twice the wall overlap under the
+    pair law instead of the wall's, so the seams relax over the warm-up steps; that, and a wall contact
+    becoming a pair across a seam, are the work by which a rank differs from the one-rank bed.
+    Built in memory when a point needs it (nothing to ship or deposit beyond the cg bed)."""
+    scene, tile, info = settled_bed(shape, cg, seed, log=log, protocol=protocol)
+    px, py = replica_layout(copies)
+    if copies == 1:
+        return scene, tile, dict(info, replicas=[1, 1], grid=[1, 1, 1])
+    scene, whole = mirror_copies(scene, tile, px, py)
+    info = dict(info, n=whole.n, replicas=[px, py], grid=[px, py, 1], tile_n=cg)
+    return scene, whole, info
+
+
+def tiled(shape: str, n: int, seed: int, log=None, cache: Path | None = None, shipped: bool = True,
+          bed: Path | None = None) -> tuple[dict, Particles, dict]:
+    """A bed of n > TILE_MAX particles from k x k copies of a settled smaller one (protocol step 3); with
+    `bed`, its settling checkpointed beside that file (deposit())."""
+    t0 = time.perf_counter()
+    k = math.ceil(math.sqrt(n / TILE_MAX))
+    base = math.ceil(n / (k * k))
+    scene, tile, _ = settled_bed(shape, base, seed, log=log, cache=cache, shipped=shipped)
+    scene, whole = mirror_copies(scene, tile, k, k)
     keep = np.sort(np.argsort(whole.x[:, 2] + whole.r_bound, kind="stable")[:n])    # the top ones taken off
     particles = whole.take(keep)
     particles.id = np.arange(n, dtype=np.int64)
-    scene = dict(scene, box={"lo": lo.tolist(), "hi": (lo + width * np.array([k, k, 1.0])).tolist()},
-                 generate=dict(scene["generate"], count=n))
+    scene = dict(scene, generate=dict(scene["generate"], count=n))
     stages = [_static(dict(scene, local_damping=damping), f"{k}x{k} tiles of {base}, local damping {damping:g}",
                       TILED_UNBALANCED_BOUND, log) for _, damping in STAGES[-2:]]
     checkpoint = (Checkpoint(bed, {"bed": bed.name, "protocol": BED_PROTOCOL, "tiles": [k, base]},

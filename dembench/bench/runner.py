@@ -33,7 +33,8 @@ from ..simulation import Simulation
 from .scaling import with_scaling
 from .spec import Point, Spec
 
-COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "repeat", "steps", "t_neighbor",
+COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "replicated", "repeat",
+           "steps", "t_neighbor",
            "t_resolution", "t_force", "t_integrate", "t_comm", "t_step", "nsf", "pairs", "contacts",
            "version", "git", "host", "cpu", "timestamp", "cpu_caches", "mem_bw_gbs",
            # beyond the contract: outcome, CPU time per step and phase, wall contacts, the bed and time step,
@@ -53,9 +54,11 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "see
            # pairs over the timed steps that the resolver's other method resolved, and that none resolved
            # (left out of the contacts; shapes/resolve.py)
            "fallbacks", "dropped"]
-KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "repeat", "steps"]
+KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "replicated", "repeat",
+       "steps"]
 LEGACY_SEED = 1        # the bed seed of rows stored before rows recorded theirs (every committed spec's)
 LEGACY_PROTOCOL = 1    # and the bed protocol (beds.BED_PROTOCOL: the only one there was)
+LEGACY_REPLICATED = False   # and whether the bed was replicated per rank (none was)
 
 
 AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000, "poly-ellipsoid": 50_000}   # --steps auto
@@ -67,17 +70,22 @@ def auto_steps(shape: str, n: int) -> int:
     return max(20, -(-AUTO_PARTICLE_STEPS[shape] // max(n, 1)))
 
 
-def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None) -> dict:
+def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None,
+            grid=None) -> dict:
     """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps.
-    With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run;
-    the system's summary (ParallelSimulation.summary: times the slowest rank's, counts summed)."""
+    With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run,
+    its blocks refitted to the bodies, or with `grid` (px, py, pz) that grid splitting the scene's box for
+    the whole run (a replicated bed: one copy per block); the system's summary (ParallelSimulation.summary:
+    times the slowest rank's, counts summed)."""
     sc = scene_from_dict({**scene, "search": search, "resolver": resolver})
     if comm is None:
         sim = Simulation(sc, particles.copy())
     else:
         from ..parallel.simulation import ParallelSimulation
 
-        sim = ParallelSimulation(sc, particles.copy() if particles is not None else None, comm)
+        blocks = (sc.box.lo, sc.box.hi) if grid is not None else None
+        sim = ParallelSimulation(sc, particles.copy() if particles is not None else None, comm, dims=grid,
+                                 blocks=blocks)
     sim.run(warmup)
     sim.reset_timers()
     if comm is not None:
@@ -107,7 +115,7 @@ def _peak_mb() -> float:
 
 def point_rows(spec: Spec, point: Point, repeats, log=None):
     """Measure `repeats` (repeat indices) of one point in this process; yields one row per repeat."""
-    from .beds import settled_bed
+    from .beds import replicated_bed, settled_bed
 
     from ..parallel import world
 
@@ -115,13 +123,19 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
     rank = comm.Get_rank() if comm else 0
     scene = particles = info = None
     if rank == 0:                 # the bed is read (or deposited) once; the particles are scattered later
-        scene, particles, info = settled_bed(point.shape, point.n, point.seed, log=log, protocol=point.protocol)
+        scene, particles, info = (replicated_bed(point.shape, point.cg, point.ranks, point.seed, log, point.protocol)
+                                  if point.replicated else
+                                  settled_bed(point.shape, point.n, point.seed, log=log, protocol=point.protocol))
+        if point.replicated and point.ranks > 1:      # the copies' statistics, seams and all
+            from .shipped_beds import loaded_statistics
+
+            info = dict(info, **loaded_statistics(scene, particles))
     if comm:
         scene, info = comm.bcast((scene, info), root=0)
     steps = spec.steps or auto_steps(point.shape, point.cg)
     for repeat in repeats:
         start = machine()
-        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup, comm)
+        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup, comm, info.get("grid"))
         if rank != 0:
             continue
         denom = s["t_neighbor"] + s["t_resolution"]
@@ -147,7 +161,8 @@ def _scaling(spec: Spec) -> str:
 
 def _key(spec: Spec, point: Point, repeat: int) -> dict:
     return dict(experiment=spec.name, shape=point.shape, search=point.search, resolver=point.resolver,
-                n=point.n, ranks=point.ranks, cg=point.cg, seed=point.seed, protocol=point.protocol, repeat=repeat,
+                n=point.n, ranks=point.ranks, cg=point.cg, seed=point.seed, protocol=point.protocol,
+                replicated=point.replicated, repeat=repeat,
                 steps=spec.steps or auto_steps(point.shape, point.cg))
 
 
@@ -155,7 +170,8 @@ def _label(point: Point) -> str:
     ranks = f" ranks={point.ranks}" if point.ranks > 1 else ""
     seed = f" seed={point.seed}" if point.seed != LEGACY_SEED else ""
     protocol = f" protocol={point.protocol}" if point.protocol != LEGACY_PROTOCOL else ""
-    return f"{point.shape} cg={point.cg}{ranks} {point.search} {point.resolver}{seed}{protocol}"
+    copies = " replicated" if point.replicated else ""
+    return f"{point.shape} cg={point.cg}{ranks}{copies} {point.search} {point.resolver}{seed}{protocol}"
 
 
 def _child_command(spec: Spec, point: Point, repeats) -> list[str]:
@@ -228,7 +244,7 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -
     deposition); note(line): each repeat's time; progress(done, total, label) after each point."""
     have = set()
     done = read_rows(spec.out)
-    if len(done) and not {"seed", "protocol"} <= set(done.columns):   # rows from before rows recorded the bed's
+    if len(done) and not {"seed", "protocol", "replicated"} <= set(done.columns):   # rows older than the bed's key
         update_rows(spec.out, with_legacy_key)
         done = read_rows(spec.out)
     if len(done) and not force:
@@ -255,10 +271,12 @@ def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -
 
 
 def with_legacy_key(rows: pd.DataFrame) -> pd.DataFrame:
-    """Rows stored before rows recorded their bed's seed and protocol, with the ones they were measured on."""
+    """Rows stored before rows recorded their bed's seed, protocol and replication, with the ones they were
+    measured on."""
     if not len(rows):
         return rows
-    fill = {c: v for c, v in (("seed", LEGACY_SEED), ("protocol", LEGACY_PROTOCOL)) if c not in rows.columns}
+    fill = {c: v for c, v in (("seed", LEGACY_SEED), ("protocol", LEGACY_PROTOCOL), ("replicated", LEGACY_REPLICATED))
+            if c not in rows.columns}
     return rows.assign(**fill)
 
 

@@ -5,7 +5,8 @@
     parallel overhead % = 100 T_comm / (T_comm + T_compute) = 100 t_comm_mean / t_step_mean
 
 T is the wall time per step (the slowest rank's, `t_step`); T(., 1) the median over the one-rank point's
-repeats. T_comm holds the halo refresh, the migrations and the waiting for the other ranks they include.
+repeats on the same bed (seed, protocol, and for weak scaling whether the bed is replicated per rank).
+T_comm holds the halo refresh, the migrations and the waiting for the other ranks they include.
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 GROUP = ["experiment", "scaling", "shape", "search", "resolver"]
+BED = [("seed", 1), ("protocol", 1), ("replicated", False)]    # the bed's key columns, as rows without them ran
 
 
 def size_column(scaling: str) -> str:
@@ -33,6 +35,10 @@ def with_scaling(rows: pd.DataFrame) -> pd.DataFrame:
     if "scaling" not in out.columns:
         out["scaling"] = "weak"
     out["scaling"] = out["scaling"].fillna("weak")
+    for column, legacy in BED:
+        out[column] = out[column].fillna(legacy) if column in out.columns else legacy
+    if out["replicated"].dtype != bool:
+        out["replicated"] = out["replicated"].map(lambda v: str(v).lower() in ("true", "1", "1.0"))
     ok = out["status"].fillna("ok") == "ok" if "status" in out.columns else pd.Series(True, index=out.index)
     comm = next((out[c].fillna(0.0) for c in ("t_comm_mean", "t_comm") if c in out.columns), 0.0)
     step = out["t_step_mean"].fillna(out["t_step"]) if "t_step_mean" in out.columns else out["t_step"]
@@ -41,7 +47,7 @@ def with_scaling(rows: pd.DataFrame) -> pd.DataFrame:
     out["efficiency"] = np.nan
     for scaling in ("strong", "weak"):
         mode = ok & (out["scaling"] == scaling)
-        keys = GROUP + [size_column(scaling)]
+        keys = GROUP + [c for c, _ in BED] + [size_column(scaling)]
         base = out[mode & (out["ranks"] == 1)].groupby(keys)["t_step"].median().rename("t_one")
         if base.empty:
             continue

@@ -15,10 +15,13 @@
     seed = [1, 2, 3]                       # the settled beds' seeds (one, or several: every point on each)
     protocol = [1, 2]                      # the beds' protocols (bench/beds.py): 1 settled, 2 the paper code's
     interleave = true                      # repeat k of every point before repeat k + 1 of any (default false)
+    replicate = true                       # weak scaling: ranks mirror copies of the cg bed, one per rank,
+                                           # instead of a bed of cg x ranks deposited whole (default false)
     timeout = 3600                         # wall-clock seconds a point may run before it is killed (failed)
 
 Every point (shape, cg, search, resolver, ranks) runs on the settled bed of its shape and size
-(bench/beds.py: the paper's deposition scene) in a process of its own. Bad fields raise SceneError
+(bench/beds.py: the paper's deposition scene), or with `replicate` on its ranks' mirror copies of the cg bed
+(beds.replicated_bed), in a process of its own. Bad fields raise SceneError
 with one line naming the field and what is allowed.
 """
 from __future__ import annotations
@@ -45,11 +48,17 @@ class Point:
     ranks: int = 1
     seed: int = 1       # the settled bed's seed
     protocol: int = 1   # the settled bed's protocol (bench/beds.py PROTOCOLS)
+    replicated: bool = False   # the bed: `ranks` mirror copies of the settled cg bed (beds.replicated_bed)
 
     @property
     def cg(self) -> int:
         """Particles per rank."""
         return self.n // self.ranks
+
+    @property
+    def bed(self) -> tuple[str, int, int, int]:
+        """(shape, n, seed, protocol) of the settled bed the point reads: its own, or the cg bed it replicates."""
+        return self.shape, self.cg if self.replicated else self.n, self.seed, self.protocol
 
 
 @dataclass(frozen=True)
@@ -69,6 +78,7 @@ class Spec:
     interleave: bool = False            # repeat k of every point before repeat k + 1 of any (drift spreads evenly)
     ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
     timeout: float = DEFAULT_TIMEOUT    # s of wall clock per point (all its repeats) before it is killed
+    replicate: bool = False             # weak scaling on mirror copies of the cg bed, one per rank
 
     def points(self) -> list[Point]:
         """Every point of the sweep, in order: shape, cg, resolver, search, ranks, seed (aliases resolved per
@@ -88,7 +98,7 @@ class Spec:
                             for protocol in self.protocols:
                                 for seed in self.seeds:
                                     out.append(Point(shape, n if n is not None else cg * ranks, search, resolver,
-                                                     ranks, seed, protocol))
+                                                     ranks, seed, protocol, self.replicate))
         return out
 
 
@@ -169,8 +179,11 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         protocols=_protocols(t),
         interleave=t.boolean("interleave", False),
         timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
+        replicate=t.boolean("replicate", False),
     )
     t.finish()
+    if spec.replicate and spec.ns:
+        raise SceneError("replicate = true: weak scaling only (give cg, not n: each rank holds one copy of the cg bed)")
     _check_memory(spec)
     if not spec.points():
         raise SceneError(f"resolver = {list(spec.resolvers)}: none of them resolves "

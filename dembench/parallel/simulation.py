@@ -66,8 +66,11 @@ class ParallelSimulation(Simulation):
     """A Simulation over MPI ranks: rank 0 splits the bodies into blocks (parallel.decomposition), each rank
     steps its own and a halo of copies (parallel.decomposition.halo_width) refreshed every step, bodies
     migrate when the Verlet displacement bound allows a relayout; one Allreduce per step carries the
-    largest displacement and the guards' faults. Every rank calls every method (they are collective)."""
-    def __init__(self, scene, particles: Particles | None, comm, dims=None):
+    largest displacement and the guards' faults. Every rank calls every method (they are collective).
+    dims: the block grid (None: MPI's balanced one); blocks: (lo, hi) m, a fixed box the blocks split for the
+    whole run (a replicated bed's, whose copies meet on the block faces), instead of the bodies' bounding box
+    refitted at each relayout."""
+    def __init__(self, scene, particles: Particles | None, comm, dims=None, blocks=None):
         from mpi4py import MPI
 
         self._MPI = MPI
@@ -77,7 +80,8 @@ class ParallelSimulation(Simulation):
             resolver = scene_resolver(scene, set(system.kinds)).name
             skin = scene.skin or default_skin(particles.r_bound)
             width = halo_width(float(particles.r_bound.max()), skin)
-            grid = BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width)
+            grid = (BlockGrid(grid_dims(self.size, dims), tuple(map(float, blocks[0])), tuple(map(float, blocks[1])))
+                    if blocks is not None else BlockGrid.around(particles.x, grid_dims(self.size, dims), margin=width))
             grid.check_width(width)
             owner = grid.owner(particles.x)
             parts = [particles.take(np.nonzero(owner == r)[0]) for r in range(self.size)]
@@ -85,6 +89,7 @@ class ParallelSimulation(Simulation):
 
         parts, shared = collectively(comm, decompose) or (None, None)
         resolver, system, self.width, self.halo_skin, self.grid = comm.bcast(shared, root=0)
+        self.fixed_blocks = blocks is not None
         owned = comm.scatter(parts, root=0)
         try:             # the system's kinds choose the kernels: the same on every rank, whatever it holds now
             super().__init__(replace(scene, resolver=resolver), owned, comm=comm, system=system)
@@ -192,7 +197,7 @@ class ParallelSimulation(Simulation):
         self.comm.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
         grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
         edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
-        if all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
+        if not self.fixed_blocks and all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
             self.grid = grid                      # else keep the old blocks: they are still valid
         owner = self.grid.owner(p.x[:k])
         out = []

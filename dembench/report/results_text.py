@@ -596,6 +596,63 @@ class Scaling(Csv):
                          f"{sig(self.over(s, r, 1))} → {sig(self.over(s, r, 2))} |")
         return "\n".join(lines)
 
+    def one_over(self, shape, resolver, search, size, ranks: int = 2) -> tuple[float, float, float]:
+        """(T(1) / T(p), lo, hi): the one-rank point's median step over the p-rank point's (strong: the
+        speedup; weak: the efficiency) and its bootstrap 95% interval, bed seeds drawn alike on both sides
+        (report/intervals.py; with fewer than 5 repeats a side, their envelope)."""
+        from .intervals import ratio_interval
+
+        r = self.where(shape=shape, resolver=resolver, search=search)
+        r = r[r["n" if self.mode == "strong" else "cg"] == size]
+        return ratio_interval(r[r["ranks"] == 1], r[r["ranks"] == ranks])
+
+    def seeds(self, shape, resolver, size) -> list[int]:
+        """The bed seeds measured at one size."""
+        r = self.where(shape=shape, resolver=resolver)
+        return sorted(int(v) for v in r[r["n" if self.mode == "strong" else "cg"] == size]["seed"].unique())
+
+    def speedup_table(self, ranks: int = 2) -> str:
+        """Strong scaling's speedup T(n, 1) / T(n, p) per shape, resolver, n and search with its 95% interval
+        over beds and repeats, and whether the interval lies above p (superlinear), below it, or holds it."""
+        lines = ["| shape | resolver | n | search | speedup on 2 ranks [95%] | against 2 | seeds |",
+                 "|---|---|---:|---|---:|---|---|"]
+        for s, r in self.groups:
+            for z in self.sizes(s, r):
+                for search in ("brute", "cells"):
+                    x, lo, hi = self.one_over(s, r, search, z, ranks)
+                    word = "superlinear" if lo > ranks else "sublinear" if hi < ranks else "not told apart"
+                    lines.append(f"| {s} | {r} | {z:,} | {search} | {x:.2f} [{lo:.2f}, {hi:.2f}] | {word} | "
+                                 f"{', '.join(map(str, self.seeds(s, r, z)))} |")
+        return "\n".join(lines)
+
+    def flat_words(self, size, search: str = "cells") -> str:
+        """Per (shape, resolver) at `size` (weak), whether the time per step stays flat from 1 to 2 ranks by
+        the interval of T(CG, 1) / T(2 CG, 2): flat (it holds 1), slower or faster on 2 ranks, in words."""
+        out = []
+        for s, r in self.groups:
+            if size in self.sizes(s, r):
+                e, lo, hi = self.one_over(s, r, search, size)
+                word = "flat" if lo <= 1 <= hi else "slower on 2 ranks" if hi < 1 else "faster on 2 ranks"
+                out.append(f"{s}s {e:.2f} [{lo:.2f}, {hi:.2f}], {word}")
+        return "; ".join(out)
+
+    def replicated_table(self, deposited: "Scaling") -> str:
+        """Weak scaling on replicated beds (these rows) beside the same points on beds deposited whole
+        (`deposited`): per shape, CG and search the two-rank bed's coordination over the one-rank bed's,
+        and the efficiency T(CG, 1) / T(2 CG, 2) of each, the replicated one with its 95% interval."""
+        lines = ["| shape | CG | search | coordination 2 ranks / 1, deposited | coordination, replicated | "
+                 "efficiency, deposited | efficiency, replicated [95%] | seeds |",
+                 "|---|---:|---|---:|---:|---:|---:|---|"]
+        for s, r in self.groups:
+            for z in self.sizes(s, r):
+                for search in ("brute", "cells"):
+                    eff, lo, hi = self.one_over(s, r, search, z)
+                    dep = deposited.v(s, r, search, 2, "efficiency", z)
+                    lines.append(f"| {s} | {z:,} | {search} | {1 + deposited.denser(s, r, z):.3f} | "
+                                 f"{1 + self.denser(s, r, z):.3f} | {dep:.2f} | {eff:.2f} [{lo:.2f}, {hi:.2f}] | "
+                                 f"{', '.join(map(str, self.seeds(s, r, z)))} |")
+        return "\n".join(lines)
+
     def weak_table(self) -> str:
         """The weak-scaling summary as Markdown: cells' ms per step 1 → 2 ranks, efficiencies, overheads,
         halo rows per rank, by shape and CG."""
@@ -1121,6 +1178,8 @@ def namespace(results: Path) -> dict:
         ns[name] = kind(results / f"{name}.csv")
     ns["parallel_strong"] = Scaling(results / "parallel_strong.csv", "strong")
     ns["parallel_weak"] = Scaling(results / "parallel_weak.csv", "weak")
+    ns["parallel_weak_replicated"] = Scaling(results / "parallel_weak_replicated.csv", "weak")
+    ns["parallel_strong_seeds"] = Scaling(results / "parallel_strong_seeds.csv", "strong")
     for path in sorted(results.glob("*.csv")):
         ns.setdefault(path.stem, Csv(path))
     return ns

@@ -275,6 +275,10 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
     if "ranks" not in rows.columns or not (rows["ranks"] > 1).any():
         raise ValueError(f"table = {k}: no {mode}-scaling rows (run `dembench sweep "
                          + ("--n 20000" if k == 6 else "--cg 2500") + " --ranks 1,2` first)")
+    copies = rows["replicated"].fillna(False).astype(bool) if "replicated" in rows.columns else pd.Series(False, rows.index)
+    if copies.nunique() > 1:
+        raise ValueError(f"table = {k}: rows on beds deposited whole and on replicated ones: a table is built from "
+                         "one kind (give --from a CSV of one)")
     size = size_column(mode)
     cols = ["t_step", "t_neighbor", "speedup", "efficiency", "overhead_pct", "halo_mean", "t_comm"]
     med = rows.groupby(["shape", "resolver", size, "ranks", "search"])[cols].median()
@@ -338,8 +342,12 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
                          f"{r.wall_cells:,.1f} | {r.speedup_brute:g} | {r.speedup_cells:g} | "
                          f"{r.efficiency_brute:g} | {r.efficiency_cells:g} | {r.wall_brute / r.wall_cells:.2f} |")
     else:
+        beds = (" Beds: p mirror copies of the settled CG bed side by side, one per rank's block (the same work on "
+                "each rank; bench/beds.py replicated_bed)." if copies.any() else
+                " Beds: a settled bed of CG p bodies for p ranks, each deposited whole (its packing and "
+                "coordination differ from the CG bed's: bed_coordination in the rows).")
         note = (" Efficiency = T(CG, 1) / T(CG p, p); throughput = CG / T (particle-steps per second per "
-                "rank); constant time per step means perfect weak scaling (the paper's Figs. 17-18).")
+                "rank); constant time per step means perfect weak scaling (the paper's Figs. 17-18)." + beds)
         lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note)]
     return "\n".join(lines)
 
