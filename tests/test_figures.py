@@ -74,3 +74,14 @@ def test_render_colours_by_contacts_or_speed_and_refuses_other_fields(tmp_path):
     assert a == b
     res = CliRunner().invoke(main, ["render", str(snap), "-o", str(tmp_path / "c.png"), "--color-by", "mass"])
     assert res.exit_code == 2 and "mass" in res.output
+
+
+def test_a_figure_is_not_drawn_from_rows_of_two_kinds_of_bed(tmp_path):
+    """A user's CSV with rows on beds of both protocols: the serial figures are skipped, saying why."""
+    serial = pd.read_csv(RESULTS / "paper_serial.csv")
+    rows = serial[(serial["cg"] == 150) & (serial["shape"] == "ellipsoid")]
+    both = pd.concat([rows.assign(protocol=1), rows.assign(protocol=2)])
+    both.to_csv(tmp_path / "mine.csv", index=False)
+    res = CliRunner().invoke(main, ["figures", "--from", str(tmp_path / "mine.csv"), "--out", str(tmp_path / "f")])
+    assert res.exit_code != 0 or "fig06_nsf.png" not in res.output, res.output
+    assert "rows on beds of protocols 1, 2; a figure is drawn from one kind" in res.output, res.output

@@ -767,12 +767,30 @@ def png_bytes(fig) -> bytes:
     return buf.getvalue()
 
 
+def mixed_beds(rows: pd.DataFrame | None) -> str:
+    """What sets rows apart that one curve must not pool, in words: beds of several protocols (bench/beds.py)
+    or weak-scaling beds both deposited whole and replicated; empty when the rows are of one kind."""
+    if rows is None or not len(rows):
+        return ""
+    said = []
+    if "protocol" in rows.columns and rows["protocol"].fillna(1).nunique() > 1:
+        said.append("beds of protocols " + ", ".join(str(int(v)) for v in sorted(rows["protocol"].fillna(1).unique())))
+    if "replicated" in rows.columns and rows["replicated"].fillna(False).astype(bool).nunique() > 1:
+        said.append("weak-scaling beds deposited whole and replicated")
+    return " and ".join(said)
+
+
 def _drawn(name, draw, tables, files):
-    """(out name, PNG bytes) of one figure; rows it cannot be drawn from raise ResultsError naming the files."""
+    """(out name, PNG bytes) of one figure; rows it cannot be drawn from raise ResultsError naming the files,
+    and so do rows of two kinds of bed (mixed_beds)."""
     import matplotlib.pyplot as plt
 
     from ..io.store import ResultsError
 
+    mixed = "; ".join(filter(None, map(mixed_beds, tables)))
+    if mixed:
+        raise ResultsError(f"{', '.join(map(str, files))}: figure {name}: rows on {mixed}; a figure is drawn from "
+                           "one kind (give --from a CSV of one)")
     try:
         fig = draw(*tables)
     except (KeyError, ValueError, TypeError, IndexError) as exc:
