@@ -123,6 +123,12 @@ class Csv:
             raise KeyError(f"{self.path.name}: no rows with {match}")
         return rows
 
+    def provenance(self) -> str:
+        """Where the rows were measured (report.tables.provenance)."""
+        from .tables import provenance
+
+        return provenance(self.rows)
+
     def where(self, **match) -> pd.DataFrame:
         """The ok rows whose columns equal `match` (column=value), at least one."""
         return self._matching(self.rows, match)
@@ -278,12 +284,6 @@ class Serial(Csv):
     def dag(self, shape, resolver, cg, searches=("brute", "cells")) -> str:
         """" †" when a point of (shape, resolver, cg) was measured on another machine than most, else ""."""
         return " †" if any((shape, resolver, se, int(cg)) in self.elsewhere for se in searches) else ""
-
-    def provenance(self) -> str:
-        """Where the rows were measured (report.tables.provenance)."""
-        from .tables import provenance
-
-        return provenance(self.rows)
 
     def missing(self, why: str) -> str:
         """A sentence naming the spec's points (paper.SHAPES x paper.CG x paper's and fast resolvers, brute and
@@ -728,6 +728,16 @@ class Model(Csv):
                 cells.append("never" if ranks != ranks else f"{ranks:,.0f} ranks (CG {cg:.0f})")
             lines.append(f"| {shape} ({resolver}) | " + " | ".join(cells) + " |")
         return "\n".join(lines)
+
+    def crossover_words(self, shape, resolver, n) -> str:
+        """Where the model's brute overtakes cells for a bed of n, in words."""
+        from ..model.scales import crossovers
+
+        c = crossovers(self.rows).set_index(["shape", "resolver", "n"])
+        ranks, cg = c.loc[(shape, resolver, n), ["ranks", "cg"]]
+        if ranks != ranks:
+            return "cells stays faster than brute at every rank count modelled"
+        return f"brute overtakes cells from {ranks:,.0f} ranks ({ranks / 16:,.0f} nodes, CG {cg:,.0f})"
 
     def table6(self, **kw) -> str:
         """tables.model_table6 of these predictions (Table 6 at the paper's scale, beside the paper's ratio)."""
