@@ -273,6 +273,17 @@ class Serial(Csv):
         words = {"below": "brute faster", "level": "level (the interval holds 1)", "above": "brute slower"}
         return "; ".join(f"{words[k]}: {', '.join(v)}" for k, v in sides.items() if v)
 
+    def side(self, shape, resolver, cg) -> str:
+        """'below', 'level' or 'above': brute / cells at `cg` by its bootstrap interval (intervals.verdict)."""
+        from .intervals import verdict
+
+        _, lo, hi = self.interval(shape, resolver, cg)
+        return verdict(lo, hi)
+
+    def named(self, groups, cg, side: str) -> str:
+        """The groups (shape, resolver) whose brute / cells at `cg` lies on `side`, in words ('none' if none)."""
+        return ", ".join(f"{s} {r}" for s, r in groups if self.side(s, r, cg) == side) or "none"
+
     def has(self, shape, resolver, search, cg) -> bool:
         return (shape, resolver, search, int(cg)) in self.med
 
