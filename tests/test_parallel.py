@@ -1,6 +1,7 @@
 """The same deposition serially and on 2, 3 and 4 ranks (oversubscribed here): identical contact counts
 at every step, positions and energy equal to round-off. MPI runs go through mpiexec in a subprocess with
 a timeout (a hung rank is killed, never waited for)."""
+import json
 import os
 import signal
 import subprocess
@@ -152,6 +153,19 @@ def test_a_replicated_weak_point_gives_each_rank_one_copy_of_the_bed(tmp_path):
     assert (one.n, two.n, two.cg, bool(one.replicated), bool(two.replicated)) == (50, 100, 50, True, True)
     assert two.halo_mean > 0 and two.t_comm > 0 and two.efficiency > 0
     assert two.pairs >= 2 * one.pairs * 0.9 and two.bed_coordination > 0
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_three_replicas_keep_one_copy_per_rank_through_a_relayout():
+    """3 x 1 copies: the centres' bounding box is not symmetric about the seams (a tile's gaps to its two walls
+    differ), so only blocks fixed to the box give each rank exactly one copy, before and after a migration."""
+    cmd = [str(MPIEXEC), "-n", "3", sys.executable, "-m", "tests.mpi_replicated", "sphere", "50", "20"]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert got["start"] == [50, 50, 50] and got["after"] == [50, 50, 50], got
+    assert got["grid_start"] == got["grid_after"] == got["box"], got
 
 
 @pytest.mark.long

@@ -17,7 +17,7 @@ def test_the_copies_are_laid_out_as_near_square_as_their_factors_allow(copies, l
 
 
 @pytest.mark.parametrize("shape", ["sphere", "poly-ellipsoid"])
-@pytest.mark.parametrize("copies", [2, 8])
+@pytest.mark.parametrize("copies", [2, 3, 8])
 def test_each_block_of_the_fixed_grid_holds_one_whole_copy_of_the_bed(shape, copies):
     scene, tile, _ = beds.settled_bed(shape, 50, 1)
     big, bodies, info = beds.replicated_bed(shape, 50, copies, 1)

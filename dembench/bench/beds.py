@@ -397,8 +397,9 @@ def replicated_bed(shape: str, cg: int, copies: int, seed: int = 1, log=None,
                    protocol: int = BED_PROTOCOL) -> tuple[dict, Particles, dict]:
     """(scene dict, Particles, info) of a weak-scaling bed with the same work on every rank: `copies`
     mirror copies (mirror_copies) of the settled bed of cg bodies, px x py of them (replica_layout), not
-    settled again. On the block grid (px, py, 1) (info["grid"]) each rank's block holds exactly one copy: the
-    bounding box of the centres is mirror-symmetric about every seam, so the equal blocks cut on the seams.
+    settled again. The block grid (px, py, 1) (info["grid"]) over the box itself (info["blocks"], the box's lo
+    and hi: the seams are its block faces) gives each rank exactly one copy; blocks over the centres' bounding
+    box would not, since a tile's gaps to its two walls differ.
     At a seam two mirror images touch where each touched the wall, with twice the wall overlap under the
     pair law instead of the wall's, so the seams relax over the warm-up steps; that, and a wall contact
     becoming a pair across a seam, are the work by which a rank differs from the one-rank bed.
@@ -406,9 +407,10 @@ def replicated_bed(shape: str, cg: int, copies: int, seed: int = 1, log=None,
     scene, tile, info = settled_bed(shape, cg, seed, log=log, protocol=protocol)
     px, py = replica_layout(copies)
     if copies == 1:
-        return scene, tile, dict(info, replicas=[1, 1], grid=[1, 1, 1])
+        return scene, tile, dict(info, replicas=[1, 1], grid=[1, 1, 1], blocks=[scene["box"]["lo"], scene["box"]["hi"]])
     scene, whole = mirror_copies(scene, tile, px, py)
-    info = dict(info, n=whole.n, replicas=[px, py], grid=[px, py, 1], tile_n=cg)
+    info = dict(info, n=whole.n, replicas=[px, py], grid=[px, py, 1], blocks=[scene["box"]["lo"], scene["box"]["hi"]],
+                tile_n=cg)
     return scene, whole, info
 
 

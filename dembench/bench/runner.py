@@ -71,19 +71,18 @@ def auto_steps(shape: str, n: int) -> int:
 
 
 def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None,
-            grid=None) -> dict:
+            grid=None, blocks=None) -> dict:
     """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps.
-    With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run,
-    its blocks refitted to the bodies, or with `grid` (px, py, pz) that grid splitting the scene's box for
-    the whole run (a replicated bed: one copy per block); the system's summary (ParallelSimulation.summary:
-    times the slowest rank's, counts summed)."""
+    With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run on
+    the block grid `grid` (px, py, pz; None: MPI's), its blocks refitted to the bodies, or with `blocks`
+    ((lo, hi), m) splitting that fixed box for the whole run (a replicated bed: one copy per block); the
+    system's summary (ParallelSimulation.summary: times the slowest rank's, counts summed)."""
     sc = scene_from_dict({**scene, "search": search, "resolver": resolver})
     if comm is None:
         sim = Simulation(sc, particles.copy())
     else:
         from ..parallel.simulation import ParallelSimulation
 
-        blocks = (sc.box.lo, sc.box.hi) if grid is not None else None
         sim = ParallelSimulation(sc, particles.copy() if particles is not None else None, comm, dims=grid,
                                  blocks=blocks)
     sim.run(warmup)
@@ -135,7 +134,8 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
     steps = spec.steps or auto_steps(point.shape, point.cg)
     for repeat in repeats:
         start = machine()
-        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup, comm, info.get("grid"))
+        s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup, comm, info.get("grid"),
+                    info.get("blocks"))
         if rank != 0:
             continue
         denom = s["t_neighbor"] + s["t_resolution"]

@@ -17,6 +17,11 @@ GROUP = ["experiment", "scaling", "shape", "search", "resolver"]
 BED = [("seed", 1), ("protocol", 1), ("replicated", False)]    # the bed's key columns, as rows without them ran
 
 
+def replicated_flags(column: pd.Series) -> pd.Series:
+    """A `replicated` column as booleans, however it was read back (bool, 'True'/'False', 1/0, empty: False)."""
+    return column.map(lambda v: False if pd.isna(v) else str(v).strip().lower() in ("true", "1", "1.0")).astype(bool)
+
+
 def size_column(scaling: str) -> str:
     """The column held fixed across ranks: the bed size n (strong) or the particles per rank cg (weak)."""
     return "n" if scaling == "strong" else "cg"
@@ -35,10 +40,9 @@ def with_scaling(rows: pd.DataFrame) -> pd.DataFrame:
     if "scaling" not in out.columns:
         out["scaling"] = "weak"
     out["scaling"] = out["scaling"].fillna("weak")
-    for column, legacy in BED:
+    for column, legacy in BED[:2]:
         out[column] = out[column].fillna(legacy) if column in out.columns else legacy
-    if out["replicated"].dtype != bool:
-        out["replicated"] = out["replicated"].map(lambda v: str(v).lower() in ("true", "1", "1.0"))
+    out["replicated"] = replicated_flags(out["replicated"]) if "replicated" in out.columns else False
     ok = out["status"].fillna("ok") == "ok" if "status" in out.columns else pd.Series(True, index=out.index)
     comm = next((out[c].fillna(0.0) for c in ("t_comm_mean", "t_comm") if c in out.columns), 0.0)
     step = out["t_step_mean"].fillna(out["t_step"]) if "t_step_mean" in out.columns else out["t_step"]

@@ -188,17 +188,18 @@ class ParallelSimulation(Simulation):
         self.comm_timers["halo"] += time.perf_counter() - t0
 
     def _migrate(self):
-        """Blocks refitted to the particles' bounding box; own rows whose centre left the block go to its
-        owner with their history. Returns the new own particles and their history parts."""
+        """Blocks refitted to the particles' bounding box (unless fixed); own rows whose centre left the block
+        go to its owner with their history. Returns the new own particles and their history parts."""
         p, k = self.particles, self.n_owned
         self.history.share_own_pairs(p.id, k)
-        lo, hi = np.empty(3), np.empty(3)
-        self.comm.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
-        self.comm.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
-        grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
-        edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
-        if not self.fixed_blocks and all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
-            self.grid = grid                      # else keep the old blocks: they are still valid
+        if not self.fixed_blocks:
+            lo, hi = np.empty(3), np.empty(3)
+            self.comm.Allreduce(p.x[:k].min(axis=0) if k else np.full(3, np.inf), lo, op=self._MPI.MIN)
+            self.comm.Allreduce(p.x[:k].max(axis=0) if k else np.full(3, -np.inf), hi, op=self._MPI.MAX)
+            grid = BlockGrid.around(np.stack([lo, hi]), self.grid.dims, margin=self.width)
+            edge = (np.array(grid.hi) - np.array(grid.lo)) / np.array(grid.dims)
+            if all(edge[a] >= self.width or grid.dims[a] == 1 for a in range(3)):
+                self.grid = grid                  # else keep the old blocks: they are still valid
         owner = self.grid.owner(p.x[:k])
         out = []
         for r in range(self.size):

@@ -775,8 +775,12 @@ def mixed_beds(rows: pd.DataFrame | None) -> str:
     said = []
     if "protocol" in rows.columns and rows["protocol"].fillna(1).nunique() > 1:
         said.append("beds of protocols " + ", ".join(str(int(v)) for v in sorted(rows["protocol"].fillna(1).unique())))
-    if "replicated" in rows.columns and rows["replicated"].fillna(False).astype(bool).nunique() > 1:
-        said.append("weak-scaling beds deposited whole and replicated")
+    if "replicated" in rows.columns:
+        from ..bench.scaling import replicated_flags
+
+        many = rows[rows["ranks"] > 1] if "ranks" in rows.columns else rows   # one rank: the same bed either way
+        if replicated_flags(many["replicated"]).nunique() > 1:
+            said.append("weak-scaling beds deposited whole and replicated")
     return " and ".join(said)
 
 

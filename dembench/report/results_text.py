@@ -748,7 +748,8 @@ class Model(Csv):
         ranks, cg = c.loc[(shape, resolver, n), ["ranks", "cg"]]
         if ranks != ranks:
             return "cells stays faster than brute at every rank count modelled"
-        return f"brute overtakes cells from {ranks:,.0f} ranks ({ranks / 16:,.0f} nodes, CG {cg:,.0f})"
+        nodes = self.one("nodes", shape=shape, resolver=resolver, search="cells", n=n, ranks=int(ranks))
+        return f"brute overtakes cells from {ranks:,.0f} ranks ({nodes:,.0f} nodes, CG {cg:,.0f})"
 
     def table6(self, **kw) -> str:
         """tables.model_table6 of these predictions (Table 6 at the paper's scale, beside the paper's ratio)."""

@@ -265,7 +265,7 @@ def _footer(rows: pd.DataFrame, extra: str = "") -> str:
 
 def scaling_table(k: int, rows: pd.DataFrame) -> str:
     """Table 6 (strong scaling, the `scaling = strong` rows) or 7 (weak) as Markdown."""
-    from ..bench.scaling import size_column, with_scaling
+    from ..bench.scaling import replicated_flags, size_column, with_scaling
 
     mode = "strong" if k == 6 else "weak"
     rows = ok_rows(rows)
@@ -275,7 +275,7 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
     if "ranks" not in rows.columns or not (rows["ranks"] > 1).any():
         raise ValueError(f"table = {k}: no {mode}-scaling rows (run `dembench sweep "
                          + ("--n 20000" if k == 6 else "--cg 2500") + " --ranks 1,2` first)")
-    copies = rows["replicated"].fillna(False).astype(bool) if "replicated" in rows.columns else pd.Series(False, rows.index)
+    copies = replicated_flags(rows["replicated"]) if "replicated" in rows.columns else pd.Series(False, rows.index)
     if copies.nunique() > 1:
         raise ValueError(f"table = {k}: rows on beds deposited whole and on replicated ones: a table is built from "
                          "one kind (give --from a CSV of one)")
