@@ -43,7 +43,8 @@ SHORT = {"sphere": "sphere", "ellipsoid": "ellipsoid", "poly-ellipsoid": "poly"}
 STYLE = {"brute": "-", "cells": "--"}
 MARK = {"brute": "o", "cells": "s"}
 PHASES = ("neighbor", "resolution", "force", "integrate")
-RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e"}      # the fast resolver beside the paper's (red)
+RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e",      # the fast resolver beside the paper's (red, green)
+                  ("poly-ellipsoid", "support"): "#bcbd22"}
 PAPER_RESOLVER = paper.PAPER_RESOLVER
 MODEL = {"ls": ":", "lw": 1.3, "alpha": 0.9}          # the performance model's lines: never a measurement's style
 RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
