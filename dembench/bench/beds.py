@@ -157,56 +157,67 @@ def unbalanced_force(sim: Simulation) -> float:
     return float(np.sqrt((sim.f ** 2).sum(axis=1)).mean() / fn.mean())
 
 
+CHUNK = 500        # steps between two looks at a deposition stage's stopping rule (and its checkpoints)
+
+
+def _run_until(sim: Simulation, log, label: str, look, max_steps: int, checkpoint=None) -> tuple[int | None, str]:
+    """Run `sim` CHUNK steps at a time until look() -> (done, words) says done, at least two chunks; after each
+    chunk `checkpoint(sim)` (when given) may save it. A bar with the words on a terminal, one line when the
+    stage ends. Returns (steps, counting those of a restored `sim`, or None when max_steps ran out; the last
+    words)."""
+    steps = sim.step_count                        # a stage starts at step 0; a resumed one where it was saved
+    words = ""
+    with Progress(None, label, unit="steps", echo=log) as bar:
+        while steps < max_steps:
+            sim.run(CHUNK)
+            steps += CHUNK
+            done, words = look()
+            bar.update(steps, f"{label}: {words}")
+            if done and steps >= 2 * CHUNK:
+                bar.stage(f"  {label}: {words}; done in {steps:,} steps, {time.perf_counter() - bar.t0:.0f} s")
+                return steps, words
+            if checkpoint is not None:
+                checkpoint(sim)
+    return None, words
+
+
 def _settle(sim: Simulation, log, label: str, unbalanced_bound: float = UNBALANCED_BOUND,
             checkpoint=None) -> int:
-    """Run until the mean kinetic energy per particle is below KE_BOUND m g r and the unbalanced force is
-    below `unbalanced_bound`; returns the steps taken (counting those of a restored `sim`). After each chunk
-    `checkpoint(sim)` (when given) may save it. A bar with both measures on a terminal; one line when the
-    stage ends."""
+    """Protocol 1's rule: run until the mean kinetic energy per particle is below KE_BOUND m g r and the
+    unbalanced force is below `unbalanced_bound`; returns the steps taken (counting those of a restored
+    `sim`)."""
     p = sim.particles
     g = float(np.linalg.norm(sim.g))
     bound = KE_BOUND * float(p.mass.mean()) * g * float(p.r_bound.mean()) * p.n
-    chunk = 500
-    steps = sim.step_count
-    with Progress(None, label, unit="steps", echo=log) as bar:
-        while steps < MAX_STEPS:
-            sim.run(chunk)
-            steps += chunk
-            ke = sim.energy()["kinetic"]
-            unbalanced = unbalanced_force(sim)
-            bar.update(steps, f"{label}: KE/bound {ke / bound:.2g}, unbalanced {unbalanced:.2g}/{unbalanced_bound:g}")
-            if ke < bound and unbalanced < unbalanced_bound and steps >= 2 * chunk:
-                bar.stage(f"  {label}: settled in {steps:,} steps, {time.perf_counter() - bar.t0:.0f} s")
-                return steps
-            if checkpoint is not None:
-                checkpoint(sim)
-    raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): kinetic {ke:.3g} J > {bound:.3g} J")
+
+    def look():
+        ke, unbalanced = sim.energy()["kinetic"], unbalanced_force(sim)
+        return (ke < bound and unbalanced < unbalanced_bound,
+                f"KE/bound {ke / bound:.2g}, unbalanced {unbalanced:.2g}/{unbalanced_bound:g}")
+
+    steps, words = _run_until(sim, log, label, look, MAX_STEPS, checkpoint)
+    if steps is None:
+        raise RuntimeError(f"bed did not settle in {MAX_STEPS} steps ({label}): {words}")
+    return steps
 
 
 def _fall(sim: Simulation, log, label: str, memory: dict, checkpoint=None, max_steps: int = PAPER_CODE_MAX_STEPS) -> int:
     """Protocol 2's rule: run until the translational kinetic energy is PAPER_CODE_DECADES decades below its
-    peak over the deposition (memory["peak"], J, kept in checkpoints), at least two chunks; returns the steps
-    taken (counting those of a restored `sim`)."""
-    chunk = 500
-    steps = sim.step_count                        # a stage starts at step 0; a resumed one where it was saved
+    peak over the deposition (memory["peak"], J, kept in checkpoints); returns the steps taken (counting
+    those of a restored `sim`)."""
     factor = 10.0 ** -PAPER_CODE_DECADES
-    with Progress(None, label, unit="steps", echo=log) as bar:
-        while steps < max_steps:
-            sim.run(chunk)
-            steps += chunk
-            ke = sim.energy()["translational"]
-            memory["peak"] = max(memory.get("peak", 0.0), ke)
-            fallen = math.log10(memory["peak"] / ke) if ke > 0 else math.inf
-            bar.update(steps, f"{label}: translational kinetic energy {fallen:.2f} decades below its peak "
-                              f"(until {PAPER_CODE_DECADES:g})")
-            if ke <= factor * memory["peak"] and steps >= 2 * chunk:
-                bar.stage(f"  {label}: {fallen:.2f} decades below the peak in {steps:,} steps, "
-                          f"{time.perf_counter() - bar.t0:.0f} s")
-                return steps
-            if checkpoint is not None:
-                checkpoint(sim)
-    raise RuntimeError(f"bed did not come to rest in {max_steps} steps ({label}): the translational kinetic "
-                       f"energy fell {fallen:.2f} of the {PAPER_CODE_DECADES:g} decades below its peak")
+
+    def look():
+        ke = sim.energy()["translational"]
+        memory["peak"] = max(memory.get("peak", 0.0), ke)
+        fallen = math.log10(memory["peak"] / ke) if ke > 0 else math.inf
+        return ke <= factor * memory["peak"], f"translational kinetic energy {fallen:.2f} decades below its peak"
+
+    steps, words = _run_until(sim, log, label, look, max_steps, checkpoint)
+    if steps is None:
+        raise RuntimeError(f"bed did not come to rest in {max_steps} steps ({label}): {words}, not the "
+                           f"{PAPER_CODE_DECADES:g} of protocol 2")
+    return steps
 
 
 class Checkpoint:
