@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 GROUP = ["experiment", "scaling", "shape", "search", "resolver"]
-BED = [("seed", 1), ("protocol", 1), ("replicated", False)]    # the bed's key columns, as rows without them ran
+BED = ("seed", "protocol", "replicated")    # the bed's key columns (rows without them: seed 1, protocol 1, not)
 
 
 def replicated_flags(column: pd.Series) -> pd.Series:
@@ -40,8 +40,8 @@ def with_scaling(rows: pd.DataFrame) -> pd.DataFrame:
     if "scaling" not in out.columns:
         out["scaling"] = "weak"
     out["scaling"] = out["scaling"].fillna("weak")
-    for column, legacy in BED[:2]:
-        out[column] = out[column].fillna(legacy) if column in out.columns else legacy
+    for column in ("seed", "protocol"):
+        out[column] = out[column].fillna(1) if column in out.columns else 1
     out["replicated"] = replicated_flags(out["replicated"]) if "replicated" in out.columns else False
     ok = out["status"].fillna("ok") == "ok" if "status" in out.columns else pd.Series(True, index=out.index)
     comm = next((out[c].fillna(0.0) for c in ("t_comm_mean", "t_comm") if c in out.columns), 0.0)
@@ -51,7 +51,7 @@ def with_scaling(rows: pd.DataFrame) -> pd.DataFrame:
     out["efficiency"] = np.nan
     for scaling in ("strong", "weak"):
         mode = ok & (out["scaling"] == scaling)
-        keys = GROUP + [c for c, _ in BED] + [size_column(scaling)]
+        keys = GROUP + list(BED) + [size_column(scaling)]
         base = out[mode & (out["ranks"] == 1)].groupby(keys)["t_step"].median().rename("t_one")
         if base.empty:
             continue
