@@ -726,11 +726,15 @@ class Model(Csv):
         """brute's predicted `col` over cells' at one point."""
         return self.at(shape, resolver, "brute", n, ranks, col) / self.at(shape, resolver, "cells", n, ranks, col)
 
-    def crossover_table(self, ns) -> str:
-        """Where brute overtakes cells as Markdown: per (shape, resolver) and n, the fewest ranks and their CG."""
+    def _crossovers(self) -> pd.DataFrame:
+        """model.scales.crossovers of these predictions, indexed by (shape, resolver, n): ranks, cg (NaN: never)."""
         from ..model.scales import crossovers
 
-        c = crossovers(self.rows).set_index(["shape", "resolver", "n"])
+        return crossovers(self.rows).set_index(["shape", "resolver", "n"])
+
+    def crossover_table(self, ns) -> str:
+        """Where brute overtakes cells as Markdown: per (shape, resolver) and n, the fewest ranks and their CG."""
+        c = self._crossovers()
         lines = ["| shape (resolver) | " + " | ".join(f"{n:,}" for n in ns) + " |", "|---|" + "---:|" * len(ns)]
         for shape, resolver in sorted({(s, r) for s, r, _ in c.index}):
             cells = []
@@ -742,10 +746,7 @@ class Model(Csv):
 
     def crossover_words(self, shape, resolver, n) -> str:
         """Where the model's brute overtakes cells for a bed of n, in words."""
-        from ..model.scales import crossovers
-
-        c = crossovers(self.rows).set_index(["shape", "resolver", "n"])
-        ranks, cg = c.loc[(shape, resolver, n), ["ranks", "cg"]]
+        ranks, cg = self._crossovers().loc[(shape, resolver, n), ["ranks", "cg"]]
         if ranks != ranks:
             return "cells stays faster than brute at every rank count modelled"
         nodes = self.one("nodes", shape=shape, resolver=resolver, search="cells", n=n, ranks=int(ranks))
