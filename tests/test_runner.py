@@ -29,8 +29,11 @@ def cache(tmp_path, monkeypatch):
 
 
 def _start(spec_path):
+    # SIGINT back to its default in the sweep: a shell's background job inherits it ignored, and Python then
+    # never raises KeyboardInterrupt, so the interrupt under test would be lost.
     return subprocess.Popen([sys.executable, "-m", "dembench.cli", "sweep", "--spec", str(spec_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _wait_rows(out, k, proc, timeout=240):
