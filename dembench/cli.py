@@ -341,6 +341,117 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     click.echo(f"rows in {spec.out}", err=True)
 
 
+@main.command()
+@click.option("--spec", "spec_path", type=click.Path(dir_okay=False), default=None,
+              help="an emulation spec (TOML; experiments/emulate_scale.toml) instead of the flags")
+@click.option("--shape", default=None, help="sphere, ellipsoid or poly-ellipsoid")
+@click.option("--n", type=click.IntRange(min=2), default=None,
+              help="bodies in the bed: a whole number of tiles, laid out as near square as the factors allow")
+@click.option("--tile", type=click.IntRange(min=2), default=None,
+              help="the shipped settled bed the bed copies (its bodies) [default: 5000]")
+@click.option("--tiles", default=None, help="KXxKY copies of the tile instead of --n (e.g. 20x10) [default: 1x1]")
+@click.option("--ranks", "ranks", callback=_split_ints, default=None, help="comma-separated rank counts P")
+@click.option("--nodes", "nodes", callback=_split_ints, default=None, help="node counts instead (16 ranks each)")
+@click.option("--search", "searches", callback=_split, default=None, help="[default: brute,cells]")
+@click.option("--resolver", "resolvers", callback=_split, default=None, help="paper, fast or a name [default: paper]")
+@click.option("--grid", default=None, help="mpi (MPI's balanced grid, ParallelSimulation's default), least-halo, "
+              "or PXxPYxPZ [default: mpi]")
+@click.option("--weak", is_flag=True, help="weak scaling: one tile a node (--tile, --nodes), each split by its ranks")
+@click.option("--steps", type=click.IntRange(min=1), default=None, help="timed steps [default: auto, from the "
+              "rank's cost]")
+@click.option("--warmup", type=click.IntRange(min=0), default=None, help="untimed steps first [default: auto]")
+@click.option("--repeats", type=click.IntRange(min=1), default=None, help="[default: 1]")
+@click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or emulated-adhoc]")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="the CSV of emulated rows (its name must start with emulated_) [default: results/emulated_<name>.csv]")
+@click.option("--force", is_flag=True, help="remeasure points already in the CSV")
+@click.option("--dry-run", is_flag=True, help="check every point and print its grid; measure nothing")
+@click.option("--check", is_flag=True, help="the emulation against real 2-rank runs on the 20,000 beds (every series, "
+              "or those --shape, --search, --resolver name): results/emulate_check.csv")
+def emulate(spec_path, shape, n, tile, tiles, ranks, nodes, searches, resolvers, grid, weak, steps, warmup, repeats,
+            experiment, out, force, dry_run, check):
+    """Emulate P-rank runs: each sampled rank of the link-block decomposition stepped alone on one core (its own
+    rows and its halo, held still), communication counted exactly and modelled; one process per point, rows
+    (emulated = true) in an emulated_*.csv, resumable.
+
+    \b
+    Example: dembench emulate --shape ellipsoid --n 150000 --ranks 16,32,64 --grid least-halo"""
+    from .bench import emulate as em
+
+    if check:
+        return _emulate_check(shape, searches, resolvers, repeats)
+    try:
+        kx_ky = None
+        if tiles is not None:
+            try:
+                kx_ky = [int(v) for v in tiles.lower().split("x")]
+            except ValueError:
+                kx_ky = []
+            if len(kx_ky) != 2:
+                raise SceneError(f"--tiles = {tiles!r}: must be KXxKY, e.g. 20x10")
+        spec = em.spec_from_flags(spec_path, shape, n, tile, kx_ky, ranks, nodes, searches, resolvers,
+                                  em.parse_grid(grid), steps, warmup, repeats, out, experiment, weak)
+        lines = em.check_points(spec)
+        em.comm_row(spec.comm)
+    except (SceneError, ValueError) as exc:
+        _err(str(exc), 2)
+    _check_writable(spec.out, "--out" if out else "out")
+    click.echo(f"emulate {spec.name}: {len(spec.points)} points x {spec.repeats} repeats -> {spec.out}", err=True)
+    if dry_run:
+        click.echo("\n".join(lines))
+        return
+    with Progress(len(spec.points) * spec.repeats, f"emulate {spec.name}", unit="points") as bar:
+        try:
+            em.emulate(spec, force=force, log=bar.stage, progress=lambda done, tot, label: bar.update(done, label))
+        except KeyboardInterrupt:
+            _err(f"interrupted; the finished rows are in {spec.out}: rerun the same command to finish", 130)
+    from .io.store import read_rows
+
+    rows = read_rows(spec.out)
+    system = em.system_rows(rows[rows["experiment"] == spec.name]) if len(rows) else rows
+    if len(system):
+        cols = ["shape", "search", "resolver", "n", "ranks", "grid", "t_compute", "t_step_here", "t_step_fdr",
+                "imbalance_own", "imbalance_step"]
+        click.echo("emulated P-rank steps (s; communication modelled):")
+        click.echo(system[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    failed = rows[rows["status"] == "failed"] if len(rows) else rows
+    if len(failed):
+        for _, r in failed.iterrows():
+            click.echo(f"failed: {r['shape']} n={r['n']} ranks={r['ranks']} {r['search']} {r['resolver']}: "
+                       f"{r['reason']}", err=True)
+        _err(f"{len(failed)} points failed (stored in {spec.out}; a rerun tries them again)", 1)
+    click.echo(f"rows in {spec.out}", err=True)
+
+
+def _emulate_check(shape, searches, resolvers, repeats):
+    from .bench import emulate_check as ec
+
+    series = [s for s in ec.SERIES if (shape is None or s[0] == shape) and (searches is None or s[1] in searches)
+              and (resolvers is None or s[2] in resolvers)]
+    if not series:
+        _err("--check: no series left by --shape, --search, --resolver (series: "
+             f"{'; '.join(' '.join(s) for s in ec.SERIES)})", 2)
+    folder = paths.results_dir()
+    measured, emulated, out = (folder / "emulate_check_measured.csv", folder / "emulated_check.csv",
+                               folder / "emulate_check.csv")
+    for path in (measured, emulated, out):
+        _check_writable(str(path), "the check's CSVs")
+    repeats = repeats or 5
+    with Progress(len(series) * repeats, "emulate --check", unit="runs") as bar:
+        try:
+            frame = ec.run_check(str(measured), str(emulated), str(out), repeats, series, log=bar.stage,
+                                 progress=lambda done, tot, label: bar.update(done, label))
+        except KeyboardInterrupt:
+            _err(f"interrupted; the finished rows are in {measured} and {emulated}: rerun to finish", 130)
+    steps = frame[frame["phase"] == "step"]
+    click.echo(steps[["shape", "search", "resolver", "rank", "t_measured", "t_emulated", "error"]].to_string(
+        index=False, float_format=lambda v: f"{v:.4g}"))
+    bad = steps[steps["error"].abs() > ec.BOUND]
+    click.echo(f"{len(steps) - len(bad)} of {len(steps)} rank steps within {ec.BOUND:.0%} -> {out}", err=True)
+    if len(bad):
+        _err(f"{len(bad)} rank steps off by more than {ec.BOUND:.0%}", 1)
+
+
 def _check_writable(path, what: str):
     """Refuse, before any work, an output that cannot be written (a probe file is created beside it)."""
     from .io.atomic import probe_writable

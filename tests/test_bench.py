@@ -160,7 +160,7 @@ def test_cli_sweep_writes_rows(cache, tmp_path):
     assert "not valid TOML" in res.output
     spec.write_text('shapes = ["sphere"]\ncg = [50]\nrepeat = 3\n')
     res = CliRunner().invoke(main, ["sweep", "--spec", str(spec)])
-    assert res.output.strip() == "dembench: repeat: unknown key (allowed: cg, interleave, name, out, protocol, ranks, " \
+    assert res.output.strip() == "dembench: repeat: unknown key (allowed: cg, interleave, name, out, per_rank, protocol, ranks, " \
                                  "repeats, replicate, resolver, search, seed, shapes, steps, timeout, warmup)"
 
 

@@ -38,10 +38,23 @@ def main(argv: list[str]) -> int:
         _watch_parent(int(os.environ[PARENT_ENV]))
     payload = json.loads(argv[0])
     spec_fields = {k: (tuple(v) if isinstance(v, list) else v) for k, v in payload["spec"].items()}
-    spec, point = Spec(**spec_fields), Point(**payload["point"])
     comm = world()
+
+    def log(line):
+        print(line, file=sys.stderr, flush=True)
+
+    if payload.get("kind") == "emulate":           # one emulated P-rank point (bench/emulate.py)
+        from .emulate import EmulatedPoint, EmulateSpec, point_rows as emulated_rows
+
+        p = payload["point"]
+        point = EmulatedPoint(**dict(p, tiles=tuple(p["tiles"]), grid=tuple(p["grid"]) if isinstance(p["grid"], list)
+                                     else p["grid"]))
+        skip = {int(k): v for k, v in payload.get("skip", {}).items()}
+        rows = emulated_rows(EmulateSpec(**spec_fields), point, payload["repeats"], skip, log)
+    else:
+        rows = point_rows(Spec(**spec_fields), Point(**payload["point"]), payload["repeats"], log=log)
     try:
-        for row in point_rows(spec, point, payload["repeats"], log=lambda m: print(m, file=sys.stderr)):
+        for row in rows:
             print("ROW " + json.dumps(row), flush=True)
     except KeyboardInterrupt:
         return 130

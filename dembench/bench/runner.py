@@ -53,7 +53,9 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "see
            "t_halo", "t_migration", "t_reduction",
            # pairs over the timed steps that the resolver's other method resolved, and that none resolved
            # (left out of the contacts; shapes/resolve.py)
-           "fallbacks", "dropped"]
+           "fallbacks", "dropped",
+           # a per-rank row (a spec with per_rank): the rank whose times these are, and its halo rows
+           "rank", "halo"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "replicated", "repeat",
        "steps"]
 LEGACY_SEED = 1        # the bed seed of rows stored before rows recorded theirs (every committed spec's)
@@ -71,12 +73,13 @@ def auto_steps(shape: str, n: int) -> int:
 
 
 def measure(scene: dict, particles, search: str, resolver: str, steps: int, warmup: int, comm=None,
-            grid=None, blocks=None) -> dict:
+            grid=None, blocks=None, per_rank: bool = False) -> dict:
     """Time `steps` steps of the bed scene with this search and resolver, after `warmup` untimed steps.
     With a communicator of several ranks (rank 0 passes the particles, the others None): the parallel run on
     the block grid `grid` (px, py, pz; None: MPI's), its blocks refitted to the bodies, or with `blocks`
     ((lo, hi), m) splitting that fixed box for the whole run (a replicated bed: one copy per block); the
-    system's summary (ParallelSimulation.summary: times the slowest rank's, counts summed)."""
+    system's summary (ParallelSimulation.summary: times the slowest rank's, counts summed); per_rank: with it,
+    under "ranks" on rank 0, every rank's own summary (ParallelSimulation.rank_summaries)."""
     sc = scene_from_dict({**scene, "search": search, "resolver": resolver})
     if comm is None:
         sim = Simulation(sc, particles.copy())
@@ -96,6 +99,10 @@ def measure(scene: dict, particles, search: str, resolver: str, steps: int, warm
         return dict(s, peak_mb=peak, peak_mb_mean=peak, halo_mean=0.0)
     from mpi4py import MPI
 
+    if per_rank:
+        ranks = sim.rank_summaries()
+        peaks = comm.gather(peak, root=0)
+        s["ranks"] = [dict(r, peak_mb=m) for r, m in zip(ranks, peaks)] if ranks is not None else None
     return dict(s, peak_mb=comm.allreduce(peak, op=MPI.MAX), peak_mb_mean=comm.allreduce(peak) / comm.Get_size())
 
 
@@ -135,24 +142,30 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
     for repeat in repeats:
         start = machine()
         s = measure(scene, particles, point.search, point.resolver, steps, spec.warmup, comm, info.get("grid"),
-                    info.get("blocks"))
+                    info.get("blocks"), per_rank=spec.per_rank and comm is not None)
         if rank != 0:
             continue
-        denom = s["t_neighbor"] + s["t_resolution"]
-        yield dict(_key(spec, point, repeat), t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"],
-                   t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=s["t_comm"],
-                   t_step=s["t_step"],
-                   nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
-                   contacts=s["contacts"], **metadata(), status="ok", reason="", cpu_step=s["cpu_step"],
-                   cpu_neighbor=s["cpu_neighbor"], cpu_resolution=s["cpu_resolution"], cpu_force=s["cpu_force"],
-                   cpu_integrate=s["cpu_integrate"], wall_contacts=s["wall_contacts"], dt=scene["dt"],
-                   bed_coordination=info["coordination"], bed_packing_fraction=info["packing_fraction"],
-                   search_builds=s["search_builds"], warmup=spec.warmup, **start,
-                   t_step_mean=s["t_step_mean"], t_comm_mean=s["t_comm_mean"],
-                   oversubscribed=point.ranks > (start["cores"] or 1), peak_mb=s["peak_mb"],
-                   peak_mb_mean=s["peak_mb_mean"], scaling=_scaling(spec), halo_mean=s["halo_mean"],
-                   t_halo=s["t_halo"], t_migration=s["t_migration"], t_reduction=s["t_reduction"],
-                   fallbacks=s["fallbacks"], dropped=s["dropped"])
+        for part in s.get("ranks") or [s]:
+            yield _row(spec, point, repeat, dict(s, **part) if part is not s else s, scene, info, start)
+
+
+def _row(spec: Spec, point: Point, repeat: int, s: dict, scene: dict, info: dict, start: dict) -> dict:
+    """A result row from a measured summary `s` (the system's, or one rank's with `rank` and `halo`)."""
+    denom = s["t_neighbor"] + s["t_resolution"]
+    return dict(_key(spec, point, repeat), t_neighbor=s["t_neighbor"], t_resolution=s["t_resolution"],
+                t_force=s["t_force"], t_integrate=s["t_integrate"], t_comm=s["t_comm"],
+                t_step=s["t_step"],
+                nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
+                contacts=s["contacts"], **metadata(), status="ok", reason="", cpu_step=s["cpu_step"],
+                cpu_neighbor=s["cpu_neighbor"], cpu_resolution=s["cpu_resolution"], cpu_force=s["cpu_force"],
+                cpu_integrate=s["cpu_integrate"], wall_contacts=s["wall_contacts"], dt=scene["dt"],
+                bed_coordination=info["coordination"], bed_packing_fraction=info["packing_fraction"],
+                search_builds=s["search_builds"], warmup=spec.warmup, **start,
+                t_step_mean=s["t_step_mean"], t_comm_mean=s["t_comm_mean"],
+                oversubscribed=point.ranks > (start["cores"] or 1), peak_mb=s["peak_mb"],
+                peak_mb_mean=s["peak_mb_mean"], scaling=_scaling(spec), halo_mean=s["halo_mean"],
+                t_halo=s["t_halo"], t_migration=s["t_migration"], t_reduction=s["t_reduction"],
+                fallbacks=s["fallbacks"], dropped=s["dropped"], rank=s.get("rank"), halo=s.get("halo"))
 
 
 def _scaling(spec: Spec) -> str:
@@ -293,13 +306,13 @@ def _refreshed(path, spec: Spec, point: Point, repeats) -> list[dict]:
     return stored[mine].to_dict("records")
 
 
-def _run_point(spec: Spec, point: Point, todo, log, note=None):
-    """Run the point's child process, appending each row it prints; repeats it did not finish are stored
-    as failed. After spec.timeout seconds the child's process group is killed."""
-    t0 = time.perf_counter()
-    got, tail = [], []
+def run_child(command: list[str], timeout: float, on_row, log=None) -> str | None:
+    """Run a point's process (`command`), calling on_row(row) for each `ROW <json>` line it prints and
+    log(line) for the others; after `timeout` seconds its process group is killed. Returns None when it
+    exited 0, else why not, in one line (its FAIL line, the timeout, its last line, or its exit status)."""
+    tail = []
     env = dict(job_free_environment(), **{PARENT_ENV: str(os.getpid())})
-    child = subprocess.Popen(_child_command(spec, point, todo), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                              text=True, env=env, start_new_session=True,   # one stream: no pipe fills unread
                              preexec_fn=_die_with_parent)
     expired = threading.Event()
@@ -308,7 +321,7 @@ def _run_point(spec: Spec, point: Point, todo, log, note=None):
         expired.set()
         _kill_group(child)
 
-    timer = threading.Timer(spec.timeout, expire)
+    timer = threading.Timer(timeout, expire)
     timer.daemon = True
     timer.start()
     try:
@@ -316,12 +329,7 @@ def _run_point(spec: Spec, point: Point, todo, log, note=None):
             if line.startswith("FAIL: "):
                 tail.append(line.strip())
             elif line.startswith("ROW "):
-                row = json.loads(line[4:])
-                append_rows(spec.out, [row], COLUMNS, key=KEY)      # a forced rerun replaces the old row
-                got.append(row)
-                if note:
-                    note(f"{_label(point)} repeat {row['repeat']}: {row['t_step'] * 1e6:.1f} us/step, "
-                         f"NSF {row['nsf']:.3f}")
+                on_row(json.loads(line[4:]))
             elif line.strip():
                 tail = tail[-20:] + [line.strip()]
                 if log:
@@ -332,12 +340,31 @@ def _run_point(spec: Spec, point: Point, todo, log, note=None):
         raise
     finally:
         timer.cancel()
+    if child.returncode == 0 and not expired.is_set():
+        return None
+    reason = next((t[6:] for t in reversed(tail) if t.startswith("FAIL: ")), None)
+    if expired.is_set():
+        reason = f"timed out: killed after the point's wall-clock limit of {timeout:g} s (spec timeout)"
+    return reason or (tail[-1] if tail else f"exit status {child.returncode}")
+
+
+def _run_point(spec: Spec, point: Point, todo, log, note=None):
+    """Run the point's child process, appending each row it prints; repeats it did not finish are stored
+    as failed. After spec.timeout seconds the child's process group is killed."""
+    t0 = time.perf_counter()
+    got = []
+
+    def on_row(row):
+        append_rows(spec.out, [row], COLUMNS, key=KEY + ["rank"] if spec.per_rank else KEY)   # a rerun replaces it
+        got.append(row)
+        if note:
+            note(f"{_label(point)} repeat {row['repeat']}: {row['t_step'] * 1e6:.1f} us/step, "
+                 f"NSF {row['nsf']:.3f}")
+
+    reason = run_child(_child_command(spec, point, todo), spec.timeout, on_row, log)
     missing = [r for r in todo if r not in {g["repeat"] for g in got}]
     if missing:
-        reason = next((t[6:] for t in reversed(tail) if t.startswith("FAIL: ")), None)
-        if expired.is_set():
-            reason = f"timed out: killed after the point's wall-clock limit of {spec.timeout:g} s (spec timeout)"
-        reason = reason or (tail[-1] if tail else f"exit status {child.returncode}")
+        reason = reason or "exit status 0 without a row for every repeat"
         failed = _failed(spec, point, missing, reason)
         append_rows(spec.out, failed, COLUMNS, key=KEY)
         got += failed

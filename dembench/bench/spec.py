@@ -17,6 +17,8 @@
     interleave = true                      # repeat k of every point before repeat k + 1 of any (default false)
     replicate = true                       # weak scaling: ranks mirror copies of the cg bed, one per rank,
                                            # instead of a bed of cg x ranks deposited whole (default false)
+    per_rank = true                        # a row per rank of each multi-rank point, with its own phase times
+                                           # (default false: one row, the system's)
     timeout = 3600                         # wall-clock seconds a point may run before it is killed (failed)
 
 Every point (shape, cg, search, resolver, ranks) runs on the settled bed of its shape and size
@@ -79,6 +81,7 @@ class Spec:
     ns: tuple[int, ...] = ()            # whole-bed sizes split over the ranks (strong scaling)
     timeout: float = DEFAULT_TIMEOUT    # s of wall clock per point (all its repeats) before it is killed
     replicate: bool = False             # weak scaling on mirror copies of the cg bed, one per rank
+    per_rank: bool = False              # a row per rank of a multi-rank point (its own times), not the system's
 
     def points(self) -> list[Point]:
         """Every point of the sweep, in order: shape, cg, resolver, search, ranks, seed (aliases resolved per
@@ -180,6 +183,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         interleave=t.boolean("interleave", False),
         timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
         replicate=t.boolean("replicate", False),
+        per_rank=t.boolean("per_rank", False),
     )
     t.finish()
     if spec.replicate and spec.ns:

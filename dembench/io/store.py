@@ -9,7 +9,7 @@ import pandas as pd
 
 from .atomic import atomic_write_text, locked
 
-__all__ = ["ResultsError", "append_rows", "ok_rows", "read_rows", "read_sweep_rows", "update_rows"]
+__all__ = ["ResultsError", "append_rows", "measured_rows", "ok_rows", "read_rows", "read_sweep_rows", "update_rows"]
 
 # what a file must hold to be read as sweep rows (a table or the model is built from them)
 SWEEP_COLUMNS = ("shape", "search", "resolver", "cg", "t_step")
@@ -26,6 +26,14 @@ def ok_rows(rows: pd.DataFrame) -> pd.DataFrame:
     if "status" not in rows.columns:
         return rows
     return rows[rows["status"].fillna("ok") == "ok"]
+
+
+def measured_rows(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows that were measured, not emulated (bench/emulate.py rows carry emulated = true)."""
+    if "emulated" not in rows.columns or not len(rows):
+        return rows
+    flag = rows["emulated"].astype(str).str.lower().isin(("true", "1", "1.0"))
+    return rows[~flag.values]
 
 
 def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
@@ -56,8 +64,9 @@ def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
 
 
 def read_sweep_rows(path) -> pd.DataFrame:
-    """read_rows with the sweep columns required and their timings and counts numeric."""
-    return read_rows(path, SWEEP_COLUMNS, SWEEP_NUMBERS)
+    """read_rows with the sweep columns required and their timings and counts numeric: measured rows only
+    (an emulated row, bench/emulate.py, is never read as a measurement)."""
+    return measured_rows(read_rows(path, SWEEP_COLUMNS, SWEEP_NUMBERS))
 
 
 def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | None = None):

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..io.store import ok_rows
+from ..io.store import measured_rows, ok_rows
 
 PHASES = ("neighbor", "resolution", "force", "integrate", "other")
 
@@ -28,7 +28,7 @@ class ComputeTable:
     def from_rows(cls, rows: pd.DataFrame) -> "ComputeTable":
         """From measured one-rank rows (columns shape, search, resolver, cg, t_step and, when present, the
         phases t_neighbor ... t_integrate; status ok): medians at each CG, for the step and each phase."""
-        d = ok_rows(rows[rows.get("ranks", 1) == 1]).copy()
+        d = ok_rows(measured_rows(rows[rows.get("ranks", 1) == 1])).copy()
         phases = all(f"t_{p}" in d.columns for p in PHASES[:-1])
         if phases:
             d["t_other"] = d["t_step"] - sum(d[f"t_{p}"] for p in PHASES[:-1])

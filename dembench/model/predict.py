@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..io.store import ok_rows
+from ..io.store import measured_rows, ok_rows
 from .comm import CommModel
 from .compute import ComputeTable
 from .halo import halo_rows, messages_per_step
@@ -51,7 +51,7 @@ def measured_jitter(rows, allreduce: float) -> float:
     reduction, so sigma = (t_reduction - allreduce) / (expected_max(p) x compute); the median over points."""
     import pandas as pd
 
-    d = ok_rows(rows[rows["ranks"] > 1])
+    d = ok_rows(measured_rows(rows[rows["ranks"] > 1]))
     d = d.groupby(["experiment", "shape", "search", "resolver", "n", "ranks"])[
         ["t_step", "t_comm", "t_reduction"]].median().reset_index()
     if d.empty:

@@ -318,6 +318,12 @@ class ParallelSimulation(Simulation):
         out["search_builds"] = self.comm.allreduce(s["search_builds"], op=MPI.MAX)
         return out
 
+    def rank_summaries(self) -> list[dict] | None:
+        """Every rank's own Simulation.summary() (its phase and communication times, its counts; n its own
+        rows) with `rank` and `halo` (its halo rows), as a list on rank 0 (None elsewhere; a collective)."""
+        s = dict(Simulation.summary(self), rank=self.rank, halo=self.particles.n - self.n_owned)
+        return self.comm.gather(s, root=0)
+
     def contact_count(self) -> int:
         """Particle-particle contacts of the whole system at the last force evaluation."""
         con, k = self.contacts, self.n_owned

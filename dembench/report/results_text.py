@@ -1168,10 +1168,16 @@ def advice(results: Path, scene: str, *tolerances: str) -> str:
     return "\n".join(lines + advise_scene(sc, particles, load_tables(results), tol, critical).lines())
 
 
+def measured_csvs(results: Path) -> list[Path]:
+    """The CSVs of measured rows under `results`: every *.csv but the emulation's (emulated_*.csv), which the
+    report reads only through its own accessors."""
+    return [p for p in sorted(results.glob("*.csv")) if not p.name.startswith("emulated_")]
+
+
 def machines(results: Path) -> str:
     """The machines the CSVs under `results` were measured on, each with the CSVs it measured, in words."""
     seen: dict[str, list[str]] = {}
-    for path in sorted(results.glob("*.csv")):
+    for path in measured_csvs(results):
         rows = pd.read_csv(path)
         if not {"host", "cpu"} <= set(rows.columns):
             continue
@@ -1203,7 +1209,7 @@ def namespace(results: Path) -> dict:
     ns["parallel_weak"] = Scaling(results / "parallel_weak.csv", "weak")
     ns["parallel_weak_replicated"] = Scaling(results / "parallel_weak_replicated.csv", "weak")
     ns["parallel_strong_seeds"] = Scaling(results / "parallel_strong_seeds.csv", "strong")
-    for path in sorted(results.glob("*.csv")):
+    for path in measured_csvs(results):
         ns.setdefault(path.stem, Csv(path))
     return ns
 
@@ -1268,7 +1274,7 @@ def main(argv=None) -> int:
         print(f"{out} is what {template} and the CSVs give")
         return 0
     atomic_write_text(out, text)
-    print(f"wrote {out} from {template} and {len(list(results.glob('*.csv')))} CSVs")
+    print(f"wrote {out} from {template} and {len(measured_csvs(results))} CSVs of measurements")
     return 0
 
 

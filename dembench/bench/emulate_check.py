@@ -1,0 +1,97 @@
+"""The emulation checked against measurement (`dembench emulate --check`): for each series (shape, search,
+resolver) on the strong-scaling bed, a real `mpiexec -n 2` point with a row per rank (its own phase
+times: runner.measure's per_rank) and the emulation of the same two ranks, repeat by repeat in turn
+(real repeat k of a series, then its emulated repeat k, before the next series: the machine's drift
+falls on both alike), the same timed and warm-up steps for both (emulate.auto_steps at the ranks' own rows).
+
+Compared per rank and phase, medians over the repeats: the emulated rank's phases against the real rank's,
+and its step against the real rank's step less its communication (halo refresh, the reduction and the
+wait in it, migration: what the emulation does not do). The comparison's CSV holds a row per (series, rank,
+phase) with both medians, their repeats' spread and the error, emulated / measured - 1.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..io.atomic import atomic_write_text
+from ..io.meta import metadata
+from ..io.store import ok_rows, read_rows
+from . import emulate as em
+
+SERIES = (("sphere", "brute", "analytic"), ("sphere", "cells", "analytic"),
+          ("ellipsoid", "brute", "yan2010"), ("ellipsoid", "cells", "yan2010"),
+          ("ellipsoid", "brute", "support"), ("ellipsoid", "cells", "support"),
+          ("poly-ellipsoid", "brute", "yan2010"), ("poly-ellipsoid", "cells", "yan2010"),
+          ("poly-ellipsoid", "brute", "support"), ("poly-ellipsoid", "cells", "support"))
+N = 20000
+RANKS = 2
+PHASES = ("neighbor", "resolution", "force", "integrate", "step")
+BOUND = 0.10          # every step's error must be within this (issue 31)
+
+
+def _specs(series, repeats: int, measured_out: str, emulated_out: str, table):
+    """(sweep spec, emulation spec) of one series, the same steps and warm-up for both."""
+    from .spec import spec_from_dict as sweep_spec
+
+    shape, search, resolver = series
+    probe = em.EmulatedPoint(shape, N, (1, 1), search, resolver, RANKS)
+    steps, warmup = em.auto_steps(probe, table)
+    real = sweep_spec({"name": "emulate-check", "out": measured_out, "shapes": [shape], "n": [N],
+                       "search": [search], "resolver": [resolver], "ranks": [RANKS], "steps": steps,
+                       "warmup": warmup, "repeats": repeats, "interleave": True, "per_rank": True})
+    emulated = em.spec_from_dict({"name": "emulate-check", "out": emulated_out, "repeats": repeats,
+                                  "interleave": True, "scale": [
+                                      {"shape": shape, "tile": N, "tiles": [1, 1], "ranks": [RANKS], "search": [search],
+                                       "resolver": [resolver], "steps": steps, "warmup": warmup}]}, table=table)
+    return real, emulated
+
+
+def run_check(measured_out: str, emulated_out: str, out: str, repeats: int = 5, series=SERIES, log=None,
+              progress=None) -> pd.DataFrame:
+    """Measure (resuming) and compare; writes `out` atomically and returns the comparison."""
+    from .runner import sweep
+
+    table = em.reference_table()
+    specs = [_specs(s, repeats, measured_out, emulated_out, table) for s in series]
+    done, total = 0, repeats * len(specs)
+    for k in range(repeats):
+        for real, emulated in specs:
+            real = type(real)(**{**real.__dict__, "repeats": k + 1})
+            emulated = type(emulated)(**{**emulated.__dict__, "repeats": k + 1})
+            sweep(real, log=log)
+            em.emulate(emulated, log=log)
+            done += 1
+            if progress:
+                progress(done, total, f"{real.shapes[0]} {real.searches[0]} {real.resolvers[0]} repeat {k}")
+    frame = compare(read_rows(measured_out), read_rows(emulated_out))
+    atomic_write_text(out, frame.assign(**metadata()).to_csv(index=False))
+    return frame
+
+
+def compare(measured: pd.DataFrame, emulated: pd.DataFrame) -> pd.DataFrame:
+    """A row per (shape, search, resolver, rank, phase): measured and emulated medians over repeats (s per
+    step), their repeats' spread (max / min - 1), the repeats, and the error emulated / measured - 1."""
+    m = ok_rows(measured).copy()
+    m = m[m["rank"].notna()]
+    m["t_step"] = m["t_step"] - m["t_comm"]              # the rank's step less its communication
+    e = ok_rows(emulated)
+    e = e[e["rank"] >= 0]
+    rows = []
+    key = ["shape", "search", "resolver", "rank"]
+    for k, g in m.groupby(key):
+        mine = e
+        for c, v in zip(key, k):
+            mine = mine[mine[c].astype(str) == str(v)]
+        if not len(mine):
+            continue
+        for phase in PHASES:
+            col = f"t_{phase}"
+            a, b = g[col].astype(float), mine[col].astype(float)
+            rows.append(dict(zip(key, k), n=int(g["n"].iloc[0]), ranks=int(g["ranks"].iloc[0]), phase=phase,
+                             steps=int(g["steps"].iloc[0]), warmup=int(g["warmup"].iloc[0]),
+                             repeats_measured=len(a), repeats_emulated=len(b),
+                             t_measured=float(np.median(a)), t_emulated=float(np.median(b)),
+                             spread_measured=float(a.max() / a.min() - 1), spread_emulated=float(b.max() / b.min() - 1),
+                             error=float(np.median(b) / np.median(a) - 1)))
+    return pd.DataFrame(rows)

@@ -1,0 +1,197 @@
+"""The emulation of a P-rank run (issue 31): the layout of every rank computed in one process is what the
+forwarded sweeps give (decomposition.forwarded_halo) and what a real mpiexec run holds, row for row; a
+mosaic is the mirror tiling bit for bit; an emulated rank resolves the contacts the real rank resolves;
+the rank sample keeps the busiest ranks; bad points are refused in one line before any work; emulated rows
+never reach a reader of measurements."""
+import json
+import os
+import subprocess
+import sys
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from dembench.bench import emulate as em
+from dembench.bench.beds import mirror_copies, settled_bed
+from dembench.bench.mosaic import Mosaic
+from dembench.config import SceneError, scene_from_dict
+from dembench.parallel.decomposition import BlockGrid, forwarded_halo, halo_width
+from dembench.parallel.emulated import EmulatedRank
+from dembench.parallel.layout import Layout
+from dembench.particles import Particles
+from dembench.search.verlet import default_skin
+from dembench.simulation import System
+
+ROOT = Path(__file__).resolve().parents[1]
+MPIEXEC = Path(sys.executable).parent / "mpiexec"
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), dims=st.sampled_from([(2, 1, 1), (2, 2, 1), (3, 2, 1), (2, 2, 2), (3, 3, 2),
+                                                          (4, 1, 3), (1, 1, 3)]))
+def test_layout_halo_is_the_forwarded_sweeps(seed, dims):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0.0, 1.0, (400, 3)) * np.array([1.0, 0.8, 0.6])
+    width = 0.12
+    layout = Layout.of(x, width, int(np.prod(dims)), dims)
+    reference = forwarded_halo(layout.grid, x, width)
+    own, halo = layout.counts()
+    assert own.sum() == len(x)
+    for r in range(layout.size):
+        h = layout.halo(r)
+        assert len(np.unique(h)) == len(h)                     # no row arrives twice
+        assert np.array_equal(np.sort(h), reference[r])
+        assert halo[r] == len(h)
+        assert np.array_equal(layout.own(r), np.nonzero(layout.owner == r)[0])
+        # what one rank sends a neighbour is what that neighbour receives from it
+        for m in layout.messages(r):
+            if m.to is not None:
+                back = [q for q in layout.messages(m.to) if q.axis == m.axis and q.step == m.step]
+                assert back and back[0].received == m.sent
+
+
+def test_boundary_classes():
+    x = np.random.default_rng(0).uniform(0.0, 1.0, (100, 3))
+    layout = Layout(BlockGrid((3, 3, 3), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)), 0.1, x)
+    classes = [layout.boundary_class(r) for r in range(27)]
+    assert classes.count("corner") == 8 and classes.count("edge") == 12 and classes.count("face") == 6
+    assert classes[13] == "interior"
+    flat = Layout(BlockGrid((3, 3, 1), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)), 0.1, x)
+    assert [flat.boundary_class(r) for r in range(9)].count("edge") == 4
+
+
+@pytest.mark.parametrize("shape", ["sphere", "poly-ellipsoid"])
+def test_mosaic_is_the_mirror_tiling(shape):
+    m = Mosaic.of(shape, 150, 3, 2)
+    scene, whole = mirror_copies(m.scene, m.tile, 3, 2)
+    every = m.particles(np.arange(m.n))
+    for f in fields(Particles):
+        assert np.array_equal(getattr(every, f.name), getattr(whole, f.name)), f.name
+    assert np.array_equal(m.positions(), whole.x)
+    assert np.array_equal(m.r_bound(), whole.r_bound) and m.r_max() == whole.r_bound.max()
+    lo, hi = m.bounds()
+    assert np.array_equal(lo, whole.x.min(axis=0)) and np.array_equal(hi, whole.x.max(axis=0))
+    assert m.scene_dict()["box"] == scene["box"]
+    rows = np.random.default_rng(1).permutation(m.n)[:57]
+    some = m.particles(rows)
+    for f in fields(Particles):
+        assert np.array_equal(getattr(some, f.name), getattr(whole, f.name)[rows]), f.name
+
+
+def _real_run(shape, n, ranks, tmp_path):
+    out = tmp_path / f"layout{ranks}.json"
+    cmd = [str(MPIEXEC), "-n", str(ranks), sys.executable, "-m", "tests.mpi_layout", shape, str(n), str(out)]
+    proc = subprocess.run(cmd, cwd=ROOT, env={**os.environ, "NUMBA_NUM_THREADS": "1"}, stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    return json.loads(out.read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+@pytest.mark.parametrize("ranks", [4, 8])
+def test_emulated_layout_is_what_mpiexec_runs_hold(ranks, tmp_path):
+    """Oversubscribed here (timings meaningless): every rank's rows (own then halo, in order), its halo
+    refresh (rows and bytes per message) and its contacts at the start are the emulation's, exactly."""
+    real = _real_run("ellipsoid", 500, ranks, tmp_path)
+    scene, p, _ = settled_bed("ellipsoid", 500)
+    sc = scene_from_dict({**scene, "search": "cells"})
+    width = halo_width(float(p.r_bound.max()), sc.skin or default_skin(p.r_bound))
+    layout = Layout.of(p.x, width, ranks)
+    system = System.of(p)
+    for rec in real:
+        r = rec["rank"]
+        own, halo = layout.own(r), layout.halo(r)
+        assert rec["n_owned"] == len(own)
+        assert rec["ids"] == p.id[np.concatenate([own, halo])].tolist()
+        plan = [[m.to, m.source, m.sent, m.received] for m in layout.messages(r)]
+        assert rec["plan"] == plan
+        sim = EmulatedRank(sc, p.take(own), p.take(halo), system).run(0)
+        ids, con = sim.particles.id, sim.contacts
+        assert rec["contacts"] == sorted([int(ids[i]), int(ids[j])] for i, j in zip(con.i[:con.count],
+                                                                                      con.j[:con.count]))
+
+
+def test_sample_keeps_the_busiest_and_every_class():
+    m = Mosaic.of("sphere", 2000, 2, 2)
+    x = m.positions()
+    layout = Layout.of(x, halo_width(float(m.tile.r_bound.max())), 48, (4, 4, 3))
+    own, halo = layout.counts()
+    sample = em.sample_ranks(layout, own, halo)
+    ranks = [r for r, _ in sample]
+    assert len(ranks) == len(set(ranks))
+    assert int(np.argmax(own)) in ranks and int(np.argmax(halo)) in ranks
+    assert {layout.boundary_class(r) for r in ranks} == {"corner", "edge", "face", "interior"}
+    assert sum(1 for _, why in sample if why == "random") == em.RANDOM_RANKS
+    small = Layout.of(x, halo_width(float(m.tile.r_bound.max())), 16, (4, 4, 1))
+    assert em.sample_ranks(small, *small.counts()) == [(r, "all") for r in range(16)]
+
+
+@pytest.mark.parametrize("scale, words", [
+    ({"shape": "cube", "tile": 500, "ranks": [2]}, "shape = 'cube'"),
+    ({"shape": "sphere", "tile": 500, "n": 700, "ranks": [2]}, "not a whole number of tiles"),
+    ({"shape": "sphere", "tile": 777, "ranks": [2]}, "no such settled bed"),
+    ({"shape": "sphere", "tile": 500, "ranks": [4], "grid": [2, 1, 1]}, "product"),
+    ({"shape": "sphere", "tile": 500, "ranks": [600]}, "more than the bed's 500 bodies"),
+    ({"shape": "sphere", "tile": 500, "ranks": [64], "grid": [64, 1, 1]}, "thinner than the border"),
+    ({"shape": "sphere", "tile": 500, "ranks": [2], "grid": "best"}, "grid = 'best'"),
+])
+def test_bad_points_are_refused_before_any_work(scale, words):
+    with pytest.raises((SceneError, ValueError)) as err:
+        spec = em.spec_from_dict({"out": "/tmp/emulated_x.csv", "scale": [scale]}, table=None)
+        em.check_points(spec)
+    assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_emulated_rows_only_in_their_own_files():
+    with pytest.raises(SceneError, match="emulated_"):
+        em.spec_from_dict({"out": "/tmp/adhoc.csv", "scale": [{"shape": "sphere", "tile": 500, "ranks": [2]}]},
+                          table=None)
+
+
+def test_a_point_end_to_end(tmp_path):
+    """One point through its own process: a row per rank with the decomposition's counts, modelled
+    communication, and the P-rank step from them."""
+    spec = em.spec_from_dict({"name": "t", "out": str(tmp_path / "emulated_t.csv"), "scale": [
+        {"shape": "sphere", "tile": 500, "tiles": [2, 1], "ranks": [4], "search": ["cells"], "steps": 3,
+         "warmup": 2}]}, table=None)
+    em.emulate(spec)
+    rows = pd.read_csv(spec.out)
+    assert sorted(rows["rank"]) == [0, 1, 2, 3] and rows["emulated"].all() and (rows["ranks"] == 4).all()
+    assert rows["own"].sum() == 1000 and (rows["halo"] > 0).all()
+    assert (rows["messages"] == 4).all() and (rows["bytes_sent"] == rows["rows_sent"] * 104).all()
+    assert (rows["t_halo_modelled_here"] > 0).all() and (rows["halo_drift"] < rows["halo_drift_bound"]).all()
+    system = em.system_rows(rows)
+    assert len(system) == 1 and system["t_step_here"].iloc[0] > system["t_compute"].iloc[0]
+    again = em.emulate(spec)                 # resumes: nothing left to measure
+    assert len(again) == 0 and len(pd.read_csv(spec.out)) == 4
+
+
+def test_measured_readers_ignore_emulated_rows(tmp_path):
+    """An emulated row beside measured ones changes no measured table, fit or report scan."""
+    from dembench.io.store import read_sweep_rows
+    from dembench.model.compute import ComputeTable
+    from dembench.model.predict import measured_jitter
+    from dembench.report import results_text
+    from dembench.report.tables import table
+
+    measured = pd.read_csv(ROOT / "results" / "paper_serial.csv")
+    strong = pd.read_csv(ROOT / "results" / "parallel_strong.csv")
+    fake = measured.iloc[:1].assign(emulated=True, t_step=1e3, t_neighbor=1e3, ranks=1)
+    fake2 = strong[strong["ranks"] == 2].iloc[:1].assign(emulated=True, t_reduction=9.0)
+    (tmp_path / "paper_serial.csv").write_text(pd.concat([measured, fake]).to_csv(index=False))
+    (tmp_path / "parallel_strong.csv").write_text(pd.concat([strong, fake2]).to_csv(index=False))
+    both = read_sweep_rows(tmp_path / "paper_serial.csv")
+    assert len(both) == len(measured)
+    assert table(1, both) == table(1, measured.assign(emulated=False))
+    assert ComputeTable.from_rows(both).points.keys() == ComputeTable.from_rows(measured).points.keys()
+    for k, (c, t) in ComputeTable.from_rows(both).points.items():
+        assert np.array_equal(t, ComputeTable.from_rows(measured).points[k][1])
+    mixed = read_sweep_rows(tmp_path / "parallel_strong.csv")
+    assert measured_jitter(mixed, 6e-6) == measured_jitter(strong, 6e-6)
+    (tmp_path / "emulated_scale.csv").write_text(fake.to_csv(index=False))
+    assert all(not p.name.startswith("emulated_") for p in results_text.measured_csvs(tmp_path))
