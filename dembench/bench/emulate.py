@@ -17,9 +17,12 @@ rows of the ranks measured. In a process of its own the point
    warm-up and timed steps; if any body moves more than DRIFT_BOUND_SKINS of the halo skin (the real
    run's relayout trigger: below it the MPI run keeps exactly these rows, and its halo copies move as
    little) the point is refused;
-4. steps each sampled rank alone (parallel/emulated.EmulatedRank: its own rows then its halo, in the MPI
-   run's order): warm-up (JIT and `warmup` steps, untimed), then `steps` timed steps, the phases timed as
-   every sweep point times them; one row per rank (the sweep's columns, `emulated` true, `ranks` P, `rank`);
+4. steps each sampled rank (parallel/emulated.EmulatedRank: its own rows then its halo, in the MPI run's
+   order, held still), `concurrent` ranks at once (default 2, at most the cores), each in a process pinned to
+   a core of its own and kept stepping until all of them are timed, so a rank shares the machine's cache and
+   memory bandwidth as a rank of a run on these cores does (concurrent = 1: alone): warm-up (JIT and
+   `warmup` steps, untimed), then `steps` timed steps, the phases timed as every sweep point times them;
+   one row per rank (the sweep's columns, `emulated` true, `ranks` P, `rank`);
 5. counts the rank's halo refresh exactly (layout.Layout.messages: messages, rows and bytes per sweep)
    and its allreduces (one a step, one more every ENERGY_CHECK_EVERY steps), and times them with a
    model, labelled modelled: model/comm.Network, this machine's calibration (`here`) and the paper's FDR
@@ -36,6 +39,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -63,8 +67,8 @@ EMULATED_COLUMNS = [
     "wall_contacts", "cpu_step", "cpu_neighbor", "cpu_resolution", "cpu_force", "cpu_integrate", "warmup",
     # the rank and its place: why it was sampled, the grid, its block's class, its own and halo rows, and
     # every rank's (exact, from the layout)
-    "sample", "sampled", "grid", "grid_rule", "fixed_blocks", "rank_class", "own", "halo", "own_max", "own_mean",
-    "halo_max", "halo_mean",
+    "sample", "sampled", "concurrent", "grid", "grid_rule", "fixed_blocks", "rank_class", "own", "halo", "own_max",
+    "own_mean", "halo_max", "halo_mean",
     # the bed: the tile and its copies, the box (m), the halo border (m), the motion bound
     "tile_n", "tiles", "box", "width", "halo_drift", "halo_drift_bound", "bed_coordination", "bed_packing_fraction",
     "dt",
@@ -117,6 +121,7 @@ class EmulateSpec:
     interleave: bool = False
     timeout: float = 3600.0
     comm: str = ""               # the communication calibration CSV (results/comm.csv)
+    concurrent: int = 2          # emulated ranks stepped at once, each on a core of its own (at most the cores)
     infeasible: str = "refuse"   # a point whose blocks would be thinner than the border: "refuse" the spec,
                                  # or "record" it (a row with status infeasible and the reason; not run)
 
@@ -338,7 +343,8 @@ def spec_from_dict(data: dict, name: str = "emulated-adhoc", table="reference") 
     spec = EmulateSpec(spec_name, out, tuple(points), repeats=t.number("repeats", 1, lo=1, integer=True),
                        interleave=t.boolean("interleave", False),
                        timeout=t.number("timeout", 3600.0, lo=0.0, lo_open=True),
-                       comm=str(t.raw("comm", "")), infeasible=t.choice("infeasible", ("refuse", "record"), "refuse"))
+                       comm=str(t.raw("comm", "")), concurrent=t.number("concurrent", 2, lo=1, integer=True),
+                       infeasible=t.choice("infeasible", ("refuse", "record"), "refuse"))
     t.finish()
     return spec
 
@@ -443,35 +449,133 @@ def point_rows(spec: EmulateSpec, point: EmulatedPoint, repeats, skip=None, log=
                   bed_packing_fraction=mosaic.info.get("packing_fraction"), dt=mosaic.scene["dt"],
                   comm_calibration=comm_path, status="ok", reason="")
     allreduces = 1.0 + 1.0 / ENERGY_CHECK_EVERY
+
+    def make(rank: int):
+        return EmulatedRank(scene, mosaic.particles(layout.own(rank)), mosaic.particles(layout.halo(rank)), system)
+
+    together = max(1, min(spec.concurrent, len(os.sched_getaffinity(0))))
     for repeat in repeats:
-        for rank, why in sample:
-            if rank in (skip or {}).get(repeat, ()):
-                continue
-            start = machine()
-            own_rows, halo_rows = layout.own(rank), layout.halo(rank)
-            sim = EmulatedRank(scene, mosaic.particles(own_rows), mosaic.particles(halo_rows), system)
-            sim.run(point.warmup)
-            sim.reset_timers()
-            sim.run(point.steps)
-            s = sim.summary()
-            messages = layout.messages(rank)
-            denom = s["t_neighbor"] + s["t_resolution"]
-            row = dict(common, repeat=repeat, rank=rank, sample=why, rank_class=layout.boundary_class(rank),
-                       own=len(own_rows), halo=len(halo_rows),
-                       **{f"t_{k}": s[f"t_{k}"] for k in ("neighbor", "resolution", "force", "integrate", "step")},
-                       **{f"cpu_{k}": s[f"cpu_{k}"] for k in ("neighbor", "resolution", "force", "integrate", "step")},
-                       nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
-                       contacts=s["contacts"], wall_contacts=s["wall_contacts"],
-                       messages=len(messages), rows_sent=sum(m.sent for m in messages),
-                       rows_received=sum(m.received for m in messages),
-                       bytes_sent=sum(m.bytes_sent for m in messages),
-                       bytes_received=sum(m.bytes_received for m in messages), allreduces=allreduces,
-                       peak_mb=_peak_mb(), **metadata(), **start)
-            for name, net in networks.items():
-                row[f"t_halo_modelled_{name}"] = net.refresh(rank, messages)
-                row[f"t_reduction_modelled_{name}"] = allreduces * net.allreduce(point.ranks)
+        todo = [(r, why) for r, why in sample if r not in (skip or {}).get(repeat, ())]
+        reasons = dict(todo)
+        for group in [todo[k:k + together] for k in range(0, len(todo), together)]:
+            ranks = [r for r, _ in group]
+            for rank, (s, start, peak) in measure_ranks(make, ranks, point.warmup, point.steps, together).items():
+                messages = layout.messages(rank)
+                denom = s["t_neighbor"] + s["t_resolution"]
+                row = dict(common, repeat=repeat, rank=rank, sample=reasons[rank], rank_class=layout.boundary_class(rank),
+                           own=int(len(layout.own(rank))), halo=int(s["n_rows"] - len(layout.own(rank))),
+                           concurrent=together,
+                           **{f"t_{k}": s[f"t_{k}"] for k in ("neighbor", "resolution", "force", "integrate", "step")},
+                           **{f"cpu_{k}": s[f"cpu_{k}"] for k in ("neighbor", "resolution", "force", "integrate", "step")},
+                           nsf=s["t_neighbor"] / denom if denom > 0 else float("nan"), pairs=s["pairs"],
+                           contacts=s["contacts"], wall_contacts=s["wall_contacts"],
+                           messages=len(messages), rows_sent=sum(m.sent for m in messages),
+                           rows_received=sum(m.received for m in messages),
+                           bytes_sent=sum(m.bytes_sent for m in messages),
+                           bytes_received=sum(m.bytes_received for m in messages), allreduces=allreduces,
+                           peak_mb=peak, **metadata(), **start)
+                for name, net in networks.items():
+                    row[f"t_halo_modelled_{name}"] = net.refresh(rank, messages)
+                    row[f"t_reduction_modelled_{name}"] = allreduces * net.allreduce(point.ranks)
+                yield row
+
+
+def _timed(make, rank: int, warmup: int, steps: int):
+    """(summary with n_rows, machine() at the timed steps' start) of one rank: built, warmed up (JIT and
+    `warmup` untimed steps), then `steps` timed steps."""
+    from ..io.meta import machine
+
+    sim = make(rank)
+    sim.run(warmup)
+    sim.reset_timers()
+    start = machine()
+    sim.run(steps)
+    return dict(sim.summary(), n_rows=sim.particles.n), start, sim
+
+
+def measure_ranks(make, ranks, warmup: int, steps: int, together: int = 1) -> dict:
+    """{rank: (summary, machine() at its start, peak MB)} of each rank of `ranks` stepped by make(rank) (an
+    EmulatedRank). together > 1: the ranks at once, each in a forked process pinned to a core of its own,
+    each stepping on (untimed) until every one has finished its timed steps, so every rank is timed beside
+    the others as the ranks of a run on these cores are (a group short of `together` is filled with
+    untimed copies of its first rank)."""
+    from .runner import _peak_mb
+
+    if together <= 1:
+        out = {}
+        for rank in ranks:
+            s, start, sim = _timed(make, rank, warmup, steps)
             del sim
-            yield row
+            out[rank] = (s, start, _peak_mb())
+        return out
+    import multiprocessing as mp
+    import queue as queues
+
+    ctx = mp.get_context("fork")
+    cores = sorted(os.sched_getaffinity(0))
+    jobs = list(ranks) + [ranks[0]] * (together - len(ranks))
+    barrier, finished, results = ctx.Barrier(len(jobs)), ctx.Value("i", 0), ctx.Queue()
+    children = [ctx.Process(target=_child, args=(make, rank, warmup, steps, cores[k % len(cores)], barrier, finished,
+                                                 len(jobs), results, k < len(ranks)), daemon=True)
+                for k, rank in enumerate(jobs)]
+    for c in children:
+        c.start()
+    out, errors = {}, []
+    try:
+        while len(out) + len(errors) < len(ranks):
+            try:
+                rank, payload = results.get(timeout=1.0)
+            except queues.Empty:
+                dead = [c for c in children if c.exitcode not in (None, 0)]
+                if dead:
+                    barrier.abort()
+                    raise RuntimeError(f"an emulated rank's process died (exit {dead[0].exitcode})") from None
+                continue
+            if rank is None:
+                errors.append(payload)
+            else:
+                out[rank] = payload
+        if errors:
+            barrier.abort()
+            raise RuntimeError(errors[0])
+    finally:
+        for c in children:
+            c.join(timeout=60)
+            if c.is_alive():
+                c.kill()
+    return out
+
+
+def _child(make, rank, warmup, steps, core, barrier, finished, count, results, report):
+    """One rank of measure_ranks' group, in its forked process: pinned, built and warmed up, timed once the
+    whole group is ready, then stepping on until every rank of the group has been timed."""
+    from ..simulation import InstabilityError
+    from .runner import _die_with_parent, _peak_mb
+
+    _die_with_parent()
+    try:
+        os.sched_setaffinity(0, {core})
+        sim = make(rank)
+        sim.run(warmup)
+        sim.reset_timers()
+        barrier.wait()
+        from ..io.meta import machine
+
+        start = machine()
+        sim.run(steps)
+        s = dict(sim.summary(), n_rows=sim.particles.n)
+        with finished.get_lock():
+            finished.value += 1
+        try:
+            while finished.value < count:      # the others are still timed: keep their core's neighbour busy
+                sim.run(1)
+        except InstabilityError:
+            while finished.value < count:
+                np.dot(np.ones((200, 200)), np.ones((200, 200)))
+        if report:
+            results.put((rank, (s, start, _peak_mb())))
+    except Exception as exc:                  # noqa: BLE001 - reported to the parent, which raises it
+        results.put((None, f"rank {rank}: {type(exc).__name__}: {' '.join(str(exc).split())}"))
 
 
 # ---- the driver -----------------------------------------------------------------------------------------
