@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: emulate emulate-quick emulate-check node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -69,6 +69,34 @@ weak-replicated:
 # 1-3; results/parallel_strong_seeds.csv (resumes).
 parallel-seeds:
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong_seeds.toml
+
+# The paper's scales on one core (issue 31): every sampled rank of Table 6's and Figs. 11-18's runs emulated
+# (dembench emulate: each rank stepped with its halo, two at once; communication counted and modelled) into
+# results/emulated_scale.csv (resumes), then Table 6 (emulated) and the figures. emulate-quick: one scale per
+# shape (results/emulated_quick.csv). emulate-check: the emulation against real 2-rank runs on the 20,000 beds
+# (results/emulate_check.csv).
+emulate:
+	$(VENV)/bin/dembench emulate --spec experiments/emulate_scale.toml
+	$(VENV)/bin/dembench table 6 --emulated > /dev/null
+
+emulate-quick:
+	$(VENV)/bin/dembench emulate --spec experiments/emulate_quick.toml
+
+emulate-check:
+	$(VENV)/bin/dembench emulate --check --repeats 5
+
+# One machine's strong and weak scaling on 1..P ranks, the emulation's and the model's predictions written
+# before the multi-rank points are measured, and the comparison (results/node_model_check.csv). On a cluster
+# node: make node-study DEMBENCH_MPIEXEC="srun --mpi=pmi2" (or a system MPI's mpiexec; MPI4PY_LIBMPI=its libmpi).
+BUDGET ?= 480
+node-study:
+	$(VENV)/bin/dembench compile
+	$(VENV)/bin/dembench node-study --budget $(BUDGET)
+
+# Last-level cache misses per particle-step against CG under valgrind's cachegrind (issue 31, item 4; Debian
+# package valgrind; tens of minutes): results/cache_study.csv.
+cache-study:
+	$(PY) experiments/cache_study.py --out results/cache_study.csv
 
 # Every figure (the paper's, redrawn, and ours) from the committed CSVs under results/; no simulation runs.
 figures:

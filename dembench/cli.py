@@ -423,6 +423,45 @@ def emulate(spec_path, shape, n, tile, tiles, ranks, nodes, searches, resolvers,
     click.echo(f"rows in {spec.out}", err=True)
 
 
+@main.command("node-study")
+@click.option("--budget", type=click.FloatRange(min=0.0, min_open=True), default=480.0, show_default=True,
+              help="seconds the timed steps may take in all (each point an equal share; at least 3 steps each)")
+@click.option("--ranks", callback=_split_ints, default=None, help="rank counts [default: 1, 2, 4, ... up to the cores]")
+@click.option("--sizes", callback=_split_ints, default=None, help="strong-scaling beds [default: 20000,80000]")
+@click.option("--weak-cg", "weak_cgs", callback=_split_ints, default=None,
+              help="weak-scaling bodies a rank [default: 150,2500,20000]")
+@click.option("--shape", "shapes", callback=_split, default=None, help="[default: sphere,ellipsoid,poly-ellipsoid]")
+@click.option("--search", "searches", callback=_split, default=None, help="[default: brute,cells]")
+@click.option("--calibration-cg", "calibration_cg", callback=_split_ints, default=None,
+              help="one-rank beds for the model's compute curves [default: 150,500,2000,5000]")
+@click.option("--out-dir", type=click.Path(file_okay=False), default=None,
+              help="[default: results/node/<machine id>]")
+def node_study(budget, ranks, sizes, weak_cgs, shapes, searches, calibration_cg, out_dir):
+    """Strong and weak scaling on this machine's cores, and the emulation and the model tested on it: calibrate on
+    1 and 2 ranks, write both predictions for every larger point (with their sha256), then measure and compare
+    (results/node_model_check.csv). Resumable. With a system MPI: DEMBENCH_MPIEXEC and MPI4PY_LIBMPI.
+
+    \b
+    Example: dembench node-study --budget 480"""
+    from .bench import node_study as ns
+
+    given = {k: tuple(v) for k, v in (("ranks", ranks), ("sizes", sizes), ("weak_cgs", weak_cgs), ("shapes", shapes),
+                                       ("searches", searches), ("calibration_cg", calibration_cg)) if v is not None}
+    study = ns.NodeStudy(**given, budget=budget, out_dir=out_dir or "")
+    with Progress(None, "node-study", unit="steps") as bar:
+        study = ns.NodeStudy(**{**study.__dict__, "log": bar.stage})
+        try:
+            check = ns.run(study, paths.results_dir())
+        except (SceneError, ValueError, RuntimeError) as exc:
+            _err(f"node-study: {exc}", 2)
+        except KeyboardInterrupt:
+            _err("interrupted; rerun the same command to finish", 130)
+    cols = ["shape", "search", "scaling", "size", "ranks", "t_measured", "t_model", "t_emulated", "error_model",
+            "error_emulated", "oversubscribed"]
+    click.echo(check[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    click.echo(f"-> {paths.results_dir() / 'node_model_check.csv'}", err=True)
+
+
 def _emulate_check(shape, searches, resolvers, repeats):
     from .bench import emulate_check as ec
 
@@ -475,8 +514,12 @@ def _check_writable(path, what: str):
               type=click.Path(dir_okay=False), help="Table 6 at the paper's scale from the performance model "
               "(model.csv of `dembench model`) [flag: results/model.csv]")
 @click.option("--n", "model_n", type=click.IntRange(min=1), default=1_000_000, show_default=True,
-              help="with --model: the particle count")
-def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
+              help="with --model or --emulated: the particle count")
+@click.option("--emulated", "emulated_csv", is_flag=False, flag_value="emulated_scale.csv", default=None,
+              help="Table 6 at the paper's scale from the emulation (an emulated_*.csv of `dembench emulate`) beside "
+              "the paper and the model [flag: <results>/emulated_scale.csv]")
+@click.option("--shape", "table_shape", default="ellipsoid", show_default=True, help="with --emulated: the shape")
+def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulated_csv, table_shape):
     """Print Table NUMBER rebuilt from sweep rows: the paper's 1-5 (serial) and 6 (strong scaling) with the
     paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale.
 
@@ -489,6 +532,26 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n):
     from .report import model_table6, table
 
     results = paths.results_dir(results_dir)
+    if emulated_csv is not None:
+        from .paper import PAPER_RESOLVER
+        from .report.tables import emulated_table6
+
+        if number != 6:
+            _err(f"--emulated: only Table 6 (got {number})", 2)
+        source = Path(emulated_csv) if Path(emulated_csv).exists() else results / emulated_csv
+        if not source.exists() or not source.name.startswith("emulated_"):
+            _err(f"--emulated {emulated_csv}: no emulated_*.csv there (make emulate writes results/emulated_scale.csv)", 2)
+        model_rows = read_rows(paths.model_csv(results))
+        try:
+            text = emulated_table6(read_rows(source), model_rows if len(model_rows) else None, table_shape,
+                                   PAPER_RESOLVER.get(table_shape, "yan2010"), model_n)
+        except (ValueError, KeyError) as exc:
+            _err(str(exc), 2)
+        suffix = "" if (model_n, table_shape) == (1_000_000, "ellipsoid") else f"_{table_shape}_{model_n}"
+        path = Path(out_dir or paths.tables_dir(results)) / f"table6_emulated{suffix}.md"
+        atomic_write_text(path, text + "\n")
+        click.echo(text)
+        return
     if model_csv is not None:
         if number != 6:
             _err(f"--model: only Table 6 (got {number})", 2)

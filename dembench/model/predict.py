@@ -99,19 +99,22 @@ def predict(compute: ComputeTable, comm: CommModel, key, n: int, ranks: int, sid
 
 
 def predict_decomposed(compute: ComputeTable, comm: CommModel, key, x, width: float, ranks: int,
-                       dims=None, jitter: float = 0.0) -> Prediction:
+                       dims=None, jitter: float = 0.0, blocks=None) -> Prediction:
     """The step of the particles at x (n,3) decomposed for real on `ranks` ranks (the engine's block grid
-    and forwarded halo, parallel/decomposition.py): the slowest rank's compute(own + halo rows) plus its
-    refresh and the reduction. This is how the measured points are predicted (load imbalance counted)."""
-    from ..parallel.decomposition import BlockGrid, forwarded_halo, grid_dims
+    and forwarded halo, parallel/layout.py; blocks: a fixed box (lo, hi) m the grid splits, as a replicated
+    bed's): the slowest rank's compute(own + halo rows) plus its refresh and the reduction. This is how the
+    measured points are predicted (load imbalance counted)."""
+    from ..parallel.layout import Layout
 
-    grid = BlockGrid.around(x, grid_dims(ranks, dims), margin=width)
-    owner = grid.owner(x)
-    halos = forwarded_halo(grid, x, width) if ranks > 1 else [np.zeros(0)]
-    loads = [compute.rank_step(key, float(np.count_nonzero(owner == r)), float(len(halos[r]))) for r in range(ranks)]
+    if ranks == 1:
+        own, halos = np.array([len(x)]), np.zeros(1)
+        messages = 0.0
+    else:
+        layout = Layout.of(x, width, ranks, dims, blocks)
+        own, halos = layout.counts()
+        messages = messages_per_step(layout.grid.dims)
+    loads = [compute.rank_step(key, float(own[r]), float(halos[r])) for r in range(ranks)]
     slow = int(np.argmax(loads))
-    messages = messages_per_step(grid.dims)
-    return Prediction(cg=float(np.count_nonzero(owner == slow)), halo=float(len(halos[slow])), compute=loads[slow],
-                      halo_time=comm.halo(len(halos[slow]), messages) if ranks > 1 else 0.0,
+    return Prediction(cg=float(own[slow]), halo=float(halos[slow]), compute=loads[slow],
+                      halo_time=comm.halo(float(halos[slow]), messages) if ranks > 1 else 0.0,
                       reduction=comm.reduction(ranks), wait=jitter * expected_max(ranks) * loads[slow])
-

@@ -382,3 +382,65 @@ def model_table6(model: pd.DataFrame, shape: str = "ellipsoid", resolver: str = 
               f"{r0.get('host', '?')} ({r0.get('cpu', '?')}), dembench {r0.get('version', '?')} @ {r0.get('git', '?')}; "
               "the paper's ratio from its Table 6 (wall seconds of the whole run)."]
     return "\n".join(lines)
+
+
+def emulated_table6(rows: pd.DataFrame, model: pd.DataFrame | None = None, shape: str = "ellipsoid",
+                    resolver: str = "yan2010", n: int = 1_000_000, network: str = "fdr") -> str:
+    """Table 6 at the paper's scale from the emulation (emulated rows, bench/emulate.py; their P-rank steps by
+    emulate.system_rows): per node count, the emulated ms per step of brute and cells (compute measured rank by rank, communication
+    modelled on `network`), speedup and efficiency relative to one node, the modelled overhead %, brute /
+    cells, the load imbalance; beside the paper's brute / cells (its Table 6 ran 10^6 ellipsoids) and the
+    performance model's (model.csv)."""
+    from ..bench.emulate import system_rows
+
+    mine = rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["n"] == n)]
+    s = system_rows(mine) if len(mine) else mine
+    if s.empty:
+        raise ValueError(f"no emulated rows for {n:,} {shape}s ({resolver}): run `make emulate`")
+    t = s.pivot_table(index="nodes", columns="search", values=[f"t_step_{network}", f"overhead_pct_{network}",
+                                                              "cg", "ranks", "imbalance_own", "sampled"])
+    ref = paper.table(6).set_index("nodes")
+    mod = None
+    if model is not None and len(model):
+        m = ok_rows(model[(model["shape"] == shape) & (model["resolver"] == resolver) & (model["n"] == n)])
+        mod = m.pivot_table(index="nodes", columns="search", values="t_step") if len(m) else None
+    first = t.index.min()
+    label = {"fdr": "FDR InfiniBand between nodes", "here": "this machine's shared memory"}[network]
+    lines = [f"**Table 6 (emulated): strong scaling of {n:,} {shape}s ({resolver}), 16 ranks per node; "
+             f"compute measured rank by rank, communication modelled ({label})**", "",
+             "| nodes | ranks | CG | brute ms | cells ms | speedup brute | speedup cells | efficiency brute | "
+             "efficiency cells | overhead % brute (modelled) | overhead % cells (modelled) | brute / cells | "
+             "imbalance (own rows) | paper: brute / cells | model: brute / cells |",
+             "|---:|---:|---:|" + "---:|" * 12]
+
+    def get(r, col, search):
+        return r[(col, search)] if (col, search) in r.index else float("nan")
+
+    for nodes, r in t.iterrows():
+        b, c = get(r, f"t_step_{network}", "brute"), get(r, f"t_step_{network}", "cells")
+        sb = get(t.loc[first], f"t_step_{network}", "brute") / b
+        sc = get(t.loc[first], f"t_step_{network}", "cells") / c
+        rel = nodes / first
+        theirs = ref.loc[nodes] if nodes in ref.index and n == 1_000_000 and shape == "ellipsoid" else None
+        paper_ratio = f"{theirs.wall_brute / theirs.wall_cells:.2f}" if theirs is not None else "–"
+        model_ratio = "–"
+        if mod is not None and nodes in mod.index and {"brute", "cells"} <= set(mod.columns):
+            model_ratio = f"{mod.loc[nodes, 'brute'] / mod.loc[nodes, 'cells']:.2f}"
+        ranks = get(r, "ranks", "cells") if get(r, "ranks", "cells") == get(r, "ranks", "cells") else get(r, "ranks", "brute")
+        cg = get(r, "cg", "cells") if get(r, "cg", "cells") == get(r, "cg", "cells") else get(r, "cg", "brute")
+        lines.append(f"| {nodes:g} | {int(ranks):,} | {cg:,.0f} | {1e3 * b:,.4g} | {1e3 * c:,.4g} | {sb:.3g} | {sc:.3g} | "
+                     f"{sb / rel:.3g} | {sc / rel:.3g} | {get(r, f'overhead_pct_{network}', 'brute'):.1f} | "
+                     f"{get(r, f'overhead_pct_{network}', 'cells'):.1f} | {b / c:.2f} | "
+                     f"{get(r, 'imbalance_own', 'cells'):.3f} | {paper_ratio} | {model_ratio} |")
+    skipped = mine[mine["status"] == "infeasible"]
+    if len(skipped):
+        lines += ["", "Not run (no block grid leaves every block as thick as the border, the one-hop halo's need): "
+                  + ", ".join(sorted({f"{int(r.ranks) // 16:g} nodes {r.search}" for r in skipped.itertuples()}))
+                  + "."]
+    measured = ok_rows(mine[mine["rank"] >= 0])
+    lines += ["", "Emulated (bench/emulate.py, `make emulate`), not measured on that many ranks: each sampled rank's "
+              "step measured on this machine's cores beside one other emulated rank, its halo held still; the P-rank "
+              "step is the slowest sampled rank's compute plus its modelled halo refresh, plus the modelled "
+              "allreduce (communication counted exactly, its time modelled). Speedup and efficiency against one "
+              f"node (16 ranks), as the paper gives them. Emulated {provenance(measured)}."]
+    return "\n".join(lines)
