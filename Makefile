@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: emulate emulate-quick emulate-check node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -83,7 +83,11 @@ emulate-quick:
 	$(VENV)/bin/dembench emulate --spec experiments/emulate_quick.toml
 
 emulate-check:
-	$(VENV)/bin/dembench emulate --check --repeats 5
+	$(VENV)/bin/dembench emulate --check --repeats 9
+
+# The same emulated ranks alone and beside a second one (issue 31, item 4a): results/emulated_sharing.csv.
+emulate-sharing:
+	$(VENV)/bin/dembench emulate --spec experiments/emulate_sharing.toml
 
 # One machine's strong and weak scaling on 1..P ranks, the emulation's and the model's predictions written
 # before the multi-rank points are measured, and the comparison (results/node_model_check.csv). On a cluster

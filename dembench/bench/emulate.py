@@ -59,8 +59,8 @@ WARMUP_SECONDS = 1.0
 MIN_STEPS, MAX_STEPS = 3, 100
 MIN_WARMUP, MAX_WARMUP = 1, 20
 GRID_RULES = ("mpi", "least-halo")
-EMULATED_KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "seed", "protocol", "repeat", "steps",
-                "rank"]
+EMULATED_KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "seed", "protocol", "grid_rule",
+                "fixed_blocks", "concurrent", "repeat", "steps", "rank"]
 EMULATED_COLUMNS = [
     "experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "repeat", "steps", "rank",
     "emulated", "t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts",
@@ -97,6 +97,7 @@ class EmulatedPoint:
     protocol: int = 1
     steps: int = MIN_STEPS
     warmup: int = MIN_WARMUP
+    concurrent: int = 0        # emulated ranks stepped at once (0: the spec's)
 
     @property
     def n(self) -> int:
@@ -294,6 +295,7 @@ def spec_from_dict(data: dict, name: str = "emulated-adhoc", table="reference") 
         resolvers = _names(s, "resolver", RESOLVER_ALIASES + tuple(RESOLVERS), ["paper"])
         grid = _grid_value(s.raw("grid", "mpi"), where)
         fixed = s.boolean("fixed", weak)
+        concurrent = s.number("concurrent", 0, lo=1, integer=True)
         seed = s.number("seed", 1, lo=0, integer=True)
         protocol = s.number("protocol", 1, lo=1, integer=True)
         steps, warmup = s.raw("steps", "auto"), s.raw("warmup", "auto")
@@ -333,7 +335,8 @@ def spec_from_dict(data: dict, name: str = "emulated-adhoc", table="reference") 
                 raise SceneError(f"{where}resolver = {resolver_name!r}: cannot resolve {shape}")
             for tiles, ranks, g in layouts:
                 for search in searches:
-                    p = EmulatedPoint(shape, tile_n, tuple(tiles), search, resolver, ranks, g, fixed, seed, protocol)
+                    p = EmulatedPoint(shape, tile_n, tuple(tiles), search, resolver, ranks, g, fixed, seed, protocol,
+                                      concurrent=concurrent)
                     auto = auto_steps(p, table)
                     p = EmulatedPoint(**{**asdict(p), "tiles": tuple(tiles), "grid": g,
                                          "steps": auto[0] if steps == "auto" else steps,
@@ -392,7 +395,8 @@ def estimate_seconds(point: EmulatedPoint, table) -> float:
         t = table.rank_step((point.shape, point.search, point.resolver), point.cg, 0.1 * point.cg) if table else 0.0
     except KeyError:
         t = 0.0
-    return POINT_START_SECONDS + ranks * ((point.warmup + point.steps) * t + 0.3) + point.n * 2e-6
+    together = max(1, min(2, len(os.sched_getaffinity(0))))      # the default concurrent
+    return POINT_START_SECONDS + ranks / together * ((point.warmup + point.steps) * t + 0.3) + point.n * 2e-6
 
 
 # ---- one point, in its own process ------------------------------------------------------------------------
@@ -441,7 +445,7 @@ def point_rows(spec: EmulateSpec, point: EmulatedPoint, repeats, skip=None, log=
     common = dict(experiment=spec.name, shape=point.shape, search=point.search, resolver=point.resolver, n=point.n,
                   ranks=point.ranks, cg=point.cg, seed=point.seed, protocol=point.protocol, steps=point.steps,
                   emulated=True, warmup=point.warmup, sampled=len(sample), grid="x".join(map(str, dims)),
-                  grid_rule=point.grid if isinstance(point.grid, str) else "given", fixed_blocks=point.fixed,
+                  grid_rule=_grid_rule(point), fixed_blocks=point.fixed,
                   own_max=int(own_all.max()), own_mean=float(own_all.mean()), halo_max=int(halo_all.max()),
                   halo_mean=float(halo_all.mean()), tile_n=point.tile_n, tiles=f"{point.tiles[0]}x{point.tiles[1]}",
                   box=_mm(np.asarray(blocks[1]) - np.asarray(blocks[0])), width=width, halo_drift=drift,
@@ -453,7 +457,7 @@ def point_rows(spec: EmulateSpec, point: EmulatedPoint, repeats, skip=None, log=
     def make(rank: int):
         return EmulatedRank(scene, mosaic.particles(layout.own(rank)), mosaic.particles(layout.halo(rank)), system)
 
-    together = max(1, min(spec.concurrent, len(os.sched_getaffinity(0))))
+    together = concurrency(spec, point)
     for repeat in repeats:
         todo = [(r, why) for r, why in sample if r not in (skip or {}).get(repeat, ())]
         reasons = dict(todo)
@@ -585,9 +589,19 @@ def _stored(out: str) -> pd.DataFrame:
     return rows[rows["status"].isin(("ok", "infeasible"))] if len(rows) else rows
 
 
+def _grid_rule(p: EmulatedPoint) -> str:
+    return p.grid if isinstance(p.grid, str) else "given"
+
+
+def concurrency(spec: EmulateSpec, p: EmulatedPoint) -> int:
+    """Emulated ranks the point steps at once: its own, else the spec's, at most this process's cores."""
+    return max(1, min(p.concurrent or spec.concurrent, len(os.sched_getaffinity(0))))
+
+
 def _key_of(spec: EmulateSpec, p: EmulatedPoint) -> dict:
     return dict(experiment=spec.name, shape=p.shape, search=p.search, resolver=p.resolver, n=p.n, ranks=p.ranks,
-                seed=p.seed, protocol=p.protocol, steps=p.steps)
+                seed=p.seed, protocol=p.protocol, grid_rule=_grid_rule(p), fixed_blocks=p.fixed,
+                concurrent=concurrency(spec, p), steps=p.steps)
 
 
 def _done(stored: pd.DataFrame, spec: EmulateSpec, p: EmulatedPoint, repeat: int) -> tuple[bool, list[int]]:
@@ -661,7 +675,8 @@ def emulate(spec: EmulateSpec, force: bool = False, log=None, progress=None) -> 
 
 
 # ---- the P-rank step ------------------------------------------------------------------------------------
-SYSTEM_KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "seed", "protocol"]
+SYSTEM_KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "seed", "protocol", "grid_rule",
+              "fixed_blocks", "concurrent"]
 
 
 def system_rows(rows: pd.DataFrame, per_node: int = 16) -> pd.DataFrame:
@@ -669,8 +684,9 @@ def system_rows(rows: pd.DataFrame, per_node: int = 16) -> pd.DataFrame:
     step; t_step_<net>, the slowest rank's step plus its modelled refresh, plus the modelled allreduce, and
     t_comm_<net> its communication (modelled); imbalance_own, max / mean own rows (every rank, exact);
     imbalance_step, the slowest sampled rank's step over the mean rank step (every rank's for P <= SAMPLE_ALL,
-    else the random ranks'); speedup and efficiency against the point on one node (`per_node` ranks) of the
-    same series, as the paper defines them (efficiency: speedup over the nodes)."""
+    else the random ranks'); speedup and efficiency against the series' fewest nodes (`base_nodes`: one node,
+    `per_node` ranks, as the paper defines them, where the series has it; efficiency: speedup over the nodes'
+    ratio)."""
     d = ok_rows(rows[rows["rank"] >= 0]) if len(rows) else rows
     if not len(d):
         return pd.DataFrame()
@@ -698,13 +714,15 @@ def system_rows(rows: pd.DataFrame, per_node: int = 16) -> pd.DataFrame:
     cols = [c for c in frame.columns if c not in SYSTEM_KEY + ["repeat", "grid", "tiles", "tile_n"]]
     med = frame.groupby(SYSTEM_KEY + ["grid", "tiles", "tile_n"])[cols].median().reset_index()
     med["nodes"] = med["ranks"] / per_node
+    series = ["experiment", "shape", "search", "resolver", "n", "seed", "protocol", "grid_rule", "fixed_blocks",
+              "concurrent"]
+    fewest = med.groupby(series)["ranks"].transform("min")
+    med["base_nodes"] = fewest / per_node
     for net in ("here", "fdr"):
-        base = med[med["ranks"] == per_node].set_index(["experiment", "shape", "search", "resolver", "n", "seed",
-                                                          "protocol"])[f"t_step_{net}"]
-        ref = med.set_index(["experiment", "shape", "search", "resolver", "n", "seed", "protocol"]).index.map(
-            lambda k: base.get(k, math.nan))
+        base = med[med["ranks"] == fewest].set_index(series)[f"t_step_{net}"]
+        ref = med.set_index(series).index.map(lambda k: base.get(k, math.nan))
         med[f"speedup_{net}"] = np.asarray(ref, float) / med[f"t_step_{net}"]
-        med[f"efficiency_{net}"] = med[f"speedup_{net}"] / med["nodes"]
+        med[f"efficiency_{net}"] = med[f"speedup_{net}"] / (med["nodes"] / med["base_nodes"])
     return med.sort_values(SYSTEM_KEY).reset_index(drop=True)
 
 

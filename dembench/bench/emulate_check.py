@@ -7,7 +7,10 @@ falls on both alike), the same timed and warm-up steps for both (emulate.auto_st
 Compared per rank and phase, medians over the repeats: the emulated rank's phases against the real rank's,
 and its step against the real rank's step less its communication (halo refresh, the reduction and the
 wait in it, migration: what the emulation does not do). The comparison's CSV holds a row per (series, rank,
-phase) with both medians, their repeats' spread and the error, emulated / measured - 1.
+phase) with both medians, their repeats' spread and the error, emulated / measured - 1; beside it the
+measurement against itself (its even repeats' median over its odd repeats': how far two halves of the same
+real runs disagree on this machine) and the same comparison on the lower quartiles (the runs a slow spell
+of the machine did not reach).
 """
 from __future__ import annotations
 
@@ -88,10 +91,15 @@ def compare(measured: pd.DataFrame, emulated: pd.DataFrame) -> pd.DataFrame:
         for phase in PHASES:
             col = f"t_{phase}"
             a, b = g[col].astype(float), mine[col].astype(float)
+            even, odd = a[g["repeat"].values % 2 == 0], a[g["repeat"].values % 2 == 1]
             rows.append(dict(zip(key, k), n=int(g["n"].iloc[0]), ranks=int(g["ranks"].iloc[0]), phase=phase,
                              steps=int(g["steps"].iloc[0]), warmup=int(g["warmup"].iloc[0]),
                              repeats_measured=len(a), repeats_emulated=len(b),
                              t_measured=float(np.median(a)), t_emulated=float(np.median(b)),
                              spread_measured=float(a.max() / a.min() - 1), spread_emulated=float(b.max() / b.min() - 1),
-                             error=float(np.median(b) / np.median(a) - 1)))
+                             error=float(np.median(b) / np.median(a) - 1),
+                             # the measurement against itself: its even repeats' median over its odd ones'
+                             measured_self_error=float(np.median(even) / np.median(odd) - 1) if len(odd) else np.nan,
+                             t_measured_q25=float(np.quantile(a, 0.25)), t_emulated_q25=float(np.quantile(b, 0.25)),
+                             error_q25=float(np.quantile(b, 0.25) / np.quantile(a, 0.25) - 1)))
     return pd.DataFrame(rows)

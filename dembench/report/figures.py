@@ -18,6 +18,9 @@ timestamps in the file): the same CSVs give the same bytes.
     stability_map            outcome by shape, resolver and dt / dt_crit; resting pairs and beds by resolver
     impact_energy            energy change of elastic impacts by resolver, shape, pose and grain size
     representation_ladder    sphere / clumps / ellipsoid: contact error, and bulk error against cost
+    fig11_emulated ... fig17_emulated_weak, cache_study
+                             the paper's Figs. 11-18 at its scales by emulation, and the cache study
+                             (report/emulated_figures.py)
     bed_<snapshot>           a picture of each snapshot under snapshots/ (render.py)
 
 Every figure names the machine and the repeats it was measured with; error bars span the repeats (min to
@@ -37,9 +40,10 @@ from .. import paper
 from ..io.atomic import atomic_write_bytes
 from ..io.store import ok_rows
 
+from .emulated_figures import FIGURES as EMULATED_FIGURES
+from .palette import COLOR, SHORT
+
 SHAPES = paper.SHAPES
-COLOR = {"sphere": "#1f77b4", "ellipsoid": "#d62728", "poly-ellipsoid": "#2ca02c"}
-SHORT = {"sphere": "sphere", "ellipsoid": "ellipsoid", "poly-ellipsoid": "poly"}
 STYLE = {"brute": "-", "cells": "--"}
 MARK = {"brute": "o", "cells": "s"}
 PHASES = ("neighbor", "resolution", "force", "integrate")
@@ -755,7 +759,7 @@ FIGURES = (
     ("stability_map", ("timestep.csv", "?resting.csv", "?bed_stability.csv"), stability_map),
     ("impact_energy", ("impact.csv",), impact_energy),
     ("representation_ladder", ("representation.csv",), representation_ladder),
-)
+) + tuple(EMULATED_FIGURES)
 
 
 def png_bytes(fig) -> bytes:
