@@ -381,15 +381,7 @@ def emulate(spec_path, shape, n, tile, tiles, ranks, nodes, searches, resolvers,
     if check:
         return _emulate_check(shape, searches, resolvers, repeats)
     try:
-        kx_ky = None
-        if tiles is not None:
-            try:
-                kx_ky = [int(v) for v in tiles.lower().split("x")]
-            except ValueError:
-                kx_ky = []
-            if len(kx_ky) != 2:
-                raise SceneError(f"--tiles = {tiles!r}: must be KXxKY, e.g. 20x10")
-        spec = em.spec_from_flags(spec_path, shape, n, tile, kx_ky, ranks, nodes, searches, resolvers,
+        spec = em.spec_from_flags(spec_path, shape, n, tile, em.parse_tiles(tiles), ranks, nodes, searches, resolvers,
                                   em.parse_grid(grid), steps, warmup, repeats, out, experiment, weak)
         lines = em.check_points(spec)
         em.comm_row(spec.comm)
@@ -743,7 +735,10 @@ def advise(scene, tolerances, src):
               help="the predictions at the spec's scales")
 @click.option("--validation", type=click.Path(dir_okay=False), default=str(paths.validation_csv()),
               show_default=True, help="the model beside every measured point")
-def model(spec_path, src, out, validation):
+@click.option("--loo", type=click.Path(dir_okay=False), default=str(paths.results_dir() / "model_loo.csv"),
+              show_default=True, help="the model tested leave-one-CG-out: each point predicted without the "
+              "measured CG nearest it (and without itself in the jitter fit)")
+def model(spec_path, src, out, validation, loo):
     """The performance model: predictions at the spec's scales, and beside every measured point.
 
     \b
@@ -756,7 +751,7 @@ def model(spec_path, src, out, validation):
         spec, measured, comm = load_inputs(spec_path, src)
     except (SceneError, ResultsError) as exc:
         _err(f"model: {exc}", 2)
-    for path, what in ((out, "--out"), (validation, "--validation")):
+    for path, what in ((out, "--out"), (validation, "--validation"), (loo, "--loo")):
         _check_writable(path, what)
     needed = beds_needed(spec, measured)
     beds_first = to_deposit(needed)
@@ -764,7 +759,7 @@ def model(spec_path, src, out, validation):
                f"multi-rank points on {len(needed) - len(spec['series'])} beds"
                + (f"; first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}"
                   if beds_first else ""), err=True)
-    frame, check, jitter, crossovers = run_model(spec, measured, comm, out, validation)
+    frame, check, jitter, crossovers = run_model(spec, measured, comm, out, validation, loo)
     per_node = int(spec["ranks_per_node"])
     click.echo(f"{len(frame)} predictions -> {out}; {len(check)} measured points beside the model -> {validation} "
                f"(largest error {100 * check['error'].abs().max():.1f}%); rank jitter {100 * jitter:.2g}% (measured)")

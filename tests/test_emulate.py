@@ -195,3 +195,71 @@ def test_measured_readers_ignore_emulated_rows(tmp_path):
     assert measured_jitter(mixed, 6e-6) == measured_jitter(strong, 6e-6)
     (tmp_path / "emulated_scale.csv").write_text(fake.to_csv(index=False))
     assert all(not p.name.startswith("emulated_") for p in results_text.measured_csvs(tmp_path))
+
+
+def _row(rank, t, repeat=0, ranks=4, sample="all", halo_here=1e-5, **kw):
+    base = dict(experiment="x", shape="sphere", search="cells", resolver="analytic", n=1000, ranks=ranks, seed=1,
+                protocol=1, grid_rule="mpi", fixed_blocks=False, concurrent=2, repeat=repeat, rank=rank, t_step=t,
+                t_halo_modelled_here=halo_here, t_halo_modelled_fdr=halo_here / 2, t_reduction_modelled_here=2e-6,
+                t_reduction_modelled_fdr=1e-6, sample=sample, grid="2x2x1", tiles="1x1", tile_n=1000, own_max=260,
+                own_mean=250.0, halo_max=90, halo_mean=80.0, steps=3, warmup=1, status="ok")
+    return {**base, **kw}
+
+
+def test_system_rows_take_each_ranks_least_repeat_then_the_slowest_rank():
+    rows = pd.DataFrame([_row(0, 1.0e-3), _row(0, 1.8e-3, repeat=1), _row(1, 1.2e-3), _row(1, 1.1e-3, repeat=1),
+                         _row(2, 0.9e-3), _row(3, 1.0e-3),
+                         _row(-1, float("nan"), status="infeasible", ranks=64)])
+    s = em.system_rows(rows)
+    assert len(s) == 1
+    r = s.iloc[0]
+    assert r["t_compute"] == pytest.approx(1.1e-3)           # rank 1's least repeat is the slowest rank
+    assert r["t_compute_median"] == pytest.approx(1.4e-3)     # rank 0's median (1.0, 1.8)
+    assert r["t_step_here"] == pytest.approx(1.1e-3 + 1e-5 + 2e-6)
+    assert r["t_comm_fdr"] == pytest.approx(0.5e-5 + 1e-6)
+    assert r["imbalance_own"] == pytest.approx(260 / 250)
+    assert r["imbalance_step"] == pytest.approx(1.1e-3 / np.mean([1.0e-3, 1.1e-3, 0.9e-3, 1.0e-3]))
+    assert r["repeats"] == 1 and r["speedup_here"] == pytest.approx(1.0)
+
+
+def test_speedup_is_against_the_series_fewest_nodes():
+    rows = pd.DataFrame([_row(r, 4e-3, ranks=16) for r in range(16)] + [_row(r, 1e-3, ranks=32, sample="random")
+                                                                        for r in range(20)])
+    s = em.system_rows(rows).set_index("ranks")
+    assert s.loc[32, "speedup_here"] == pytest.approx((4e-3 + 1e-5 + 2e-6) / (1e-3 + 1e-5 + 2e-6))
+    assert s.loc[32, "efficiency_here"] == pytest.approx(s.loc[32, "speedup_here"] / 2)
+    assert (s["base_nodes"] == 1).all()
+
+
+def test_network_model_counts_node_boundaries_and_rounds():
+    from dembench.model.comm import FDR_LATENCY, Network
+    from dembench.parallel.layout import Message
+
+    row = {"latency": 4e-6, "bandwidth": 5e9, "allreduce": 6e-6, "halo_per_row": 4e-8}
+    here, fdr = Network.here(row), Network.fdr(row)
+    gamma = 0.5 * (4e-8 - 104 / 5e9)
+    inside = Message(0, 1, 1, None, 100, 0)          # rank 0 to rank 1: the same node of 16
+    across = Message(0, 1, 16, None, 100, 50)        # rank 0 to rank 16: the next node
+    assert here.refresh(0, [inside]) == pytest.approx(4e-6 + 100 * 104 / 5e9 + gamma * 100)
+    assert fdr.refresh(0, [inside]) == here.refresh(0, [inside])
+    assert fdr.refresh(0, [across]) == pytest.approx(FDR_LATENCY + 100 * 104 / 6.82e9 + gamma * 150)
+    assert here.allreduce(1) == 0.0 and here.allreduce(2) == pytest.approx(6e-6)
+    assert here.allreduce(64) == pytest.approx(6 * 6e-6)
+    assert fdr.allreduce(64) == pytest.approx(4 * 6e-6 + 2 * FDR_LATENCY)   # 4 rounds in the node, 2 across
+
+
+def test_check_compares_rank_steps_less_their_communication():
+    from dembench.bench.emulate_check import compare
+
+    measured = pd.DataFrame([dict(shape="sphere", search="cells", resolver="analytic", rank=r, n=20000, ranks=2,
+                                  steps=10, warmup=2, repeat=k, t_neighbor=1e-3, t_resolution=1e-3, t_force=1e-3,
+                                  t_integrate=1e-4, t_step=4e-3 + 1e-3 * k, t_comm=1e-3 * k, status="ok")
+                             for r in (0, 1) for k in range(3)])
+    emulated = pd.DataFrame([dict(shape="sphere", search="cells", resolver="analytic", rank=r, repeat=k,
+                                  t_neighbor=1.1e-3, t_resolution=1e-3, t_force=1e-3, t_integrate=1e-4,
+                                  t_step=4.4e-3, status="ok") for r in (0, 1) for k in range(3)])
+    c = compare(measured, emulated)
+    step = c[c["phase"] == "step"]
+    assert len(step) == 2 and step["error"].values == pytest.approx([0.1, 0.1])
+    assert c[c["phase"] == "neighbor"]["error"].values == pytest.approx([0.1, 0.1])
+    assert (step["measured_self_error"] == 0).all()

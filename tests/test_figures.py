@@ -21,6 +21,9 @@ def _fixture(tmp_path: Path) -> Path:
     for name in ("parallel_strong.csv", "parallel_weak.csv", "resolver_cost.csv", "energy_drift.csv",
                  "resolver_accuracy.csv", "timestep.csv", "skin.csv", "resting.csv", "bed_stability.csv", "impact.csv", "representation.csv"):
         shutil.copy(RESULTS / name, src / name)
+    for name in ("emulated_scale.csv", "cache_study.csv", "model.csv"):     # the emulation's, where committed
+        if (RESULTS / name).exists():
+            shutil.copy(RESULTS / name, src / name)
     weak = pd.read_csv(src / "parallel_weak.csv")
     weak[weak["shape"] == "sphere"].to_csv(src / "parallel_weak.csv", index=False)
     (src / "snapshots").mkdir()
@@ -37,7 +40,8 @@ def test_figures_are_drawn_from_the_tables_alone_and_repeat_byte_for_byte(tmp_pa
     res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(out)])
     assert res.exit_code == 0, res.output
     names = sorted(p.name for p in out.glob("*.png"))
-    assert names == sorted([f"{name}.png" for name, _, _ in FIGURES] + ["bed_small.png"])
+    drawable = [name for name, inputs, _ in FIGURES if all((src / f).exists() for f in inputs if not f.startswith("?"))]
+    assert len(drawable) >= 15 and names == sorted([f"{name}.png" for name in drawable] + ["bed_small.png"])
     first = {n: (out / n).read_bytes() for n in names}
     assert all(len(b) > 10_000 and b[:8] == b"\x89PNG\r\n\x1a\n" for b in first.values())
     for csv in src.glob("*.csv"):                    # the second run: three figures, not all of them again
@@ -45,7 +49,7 @@ def test_figures_are_drawn_from_the_tables_alone_and_repeat_byte_for_byte(tmp_pa
             csv.unlink()
     res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(out)])
     assert res.exit_code == 0, res.output
-    again = [n for n in names if n.startswith(("fig06", "fig11", "bed_"))]
+    again = [n for n in names if n.startswith(("fig06", "fig11_wall", "bed_"))]
     assert len(again) == 3 and all((out / n).read_bytes() == first[n] for n in again), "a second run changed a figure"
 
 

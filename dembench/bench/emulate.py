@@ -74,6 +74,7 @@ EMULATED_COLUMNS = [
     "dt",
     # communication, counted exactly per step, and its time modelled (model/comm.Network)
     "messages", "rows_sent", "rows_received", "bytes_sent", "bytes_received", "allreduces",
+    "rows_sent_x", "rows_sent_y", "rows_sent_z", "rows_received_x", "rows_received_y", "rows_received_z",
     "t_halo_modelled_here", "t_reduction_modelled_here", "t_halo_modelled_fdr", "t_reduction_modelled_fdr",
     "comm_calibration",
     "status", "reason", "peak_mb", "version", "git", "host", "cpu", "timestamp", "cpu_caches", "mem_bw_gbs",
@@ -369,11 +370,22 @@ def check_points(spec: EmulateSpec, table="reference") -> list[str]:
     """Every point's geometry checked before any work (ValueError, one line, naming the point, unless the
     spec records infeasible points); returns a line per point: its grid, bodies per rank, steps and an
     estimate of its time from `table` (the committed serial study's)."""
+    from .mosaic import Mosaic
+
     table = reference_table() if table == "reference" else table
-    lines = []
+    lines, tiles = [], {}
     for p in spec.points:
+        key = (p.shape, p.tile_n, p.seed, p.protocol)
+        if key not in tiles:
+            try:
+                tiles[key] = Mosaic.of(p.shape, p.tile_n, 1, 1, seed=p.seed, protocol=p.protocol)
+            except ValueError as exc:
+                raise ValueError(f"{p.label()}: {exc}") from None
+        t = tiles[key]
+        mosaic = Mosaic(t.scene, t.tile, t.info, *p.tiles)
+        mosaic._variants = t._variants             # the tile's mirror images, built once
         try:
-            _, _, _, width, (lo, hi), dims = point_geometry(p)
+            _, _, _, width, (lo, hi), dims = point_geometry(p, mosaic)
         except ValueError as exc:
             if spec.infeasible == "record":
                 lines.append(f"{p.label()}: infeasible, recorded not run ({' '.join(str(exc).split())})")
@@ -477,6 +489,8 @@ def point_rows(spec: EmulateSpec, point: EmulatedPoint, repeats, skip=None, log=
                            rows_received=sum(m.received for m in messages),
                            bytes_sent=sum(m.bytes_sent for m in messages),
                            bytes_received=sum(m.bytes_received for m in messages), allreduces=allreduces,
+                           **{f"rows_{way}_{'xyz'[a]}": sum(getattr(m, way) for m in messages if m.axis == a)
+                              for way in ("sent", "received") for a in range(3)},
                            peak_mb=peak, **metadata(), **start)
                 for name, net in networks.items():
                     row[f"t_halo_modelled_{name}"] = net.refresh(rank, messages)
@@ -680,23 +694,35 @@ SYSTEM_KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "seed",
 
 
 def system_rows(rows: pd.DataFrame, per_node: int = 16) -> pd.DataFrame:
-    """The P-rank step of every emulated point (median over repeats): t_compute, the slowest sampled rank's
-    step; t_step_<net>, the slowest rank's step plus its modelled refresh, plus the modelled allreduce, and
-    t_comm_<net> its communication (modelled); imbalance_own, max / mean own rows (every rank, exact);
+    """The P-rank step of every emulated point, each rank's step the least of its repeats (this machine has
+    slow spells, during which a pair of ranks measured then runs up to ~1.8x slower in every phase; they only
+    ever add time, and one of them during a repeat must not make that rank the run's slowest; the repeats'
+    median is kept as t_compute_median): t_compute, the slowest sampled
+    rank's step; t_step_<net>, the slowest rank's step plus its modelled refresh, plus the modelled allreduce,
+    and t_comm_<net> its communication (modelled); imbalance_own, max / mean own rows (every rank, exact);
     imbalance_step, the slowest sampled rank's step over the mean rank step (every rank's for P <= SAMPLE_ALL,
-    else the random ranks'); speedup and efficiency against the series' fewest nodes (`base_nodes`: one node,
-    `per_node` ranks, as the paper defines them, where the series has it; efficiency: speedup over the nodes'
-    ratio)."""
+    else the random ranks'); repeats, the fewest of any rank; speedup and efficiency against the series'
+    fewest nodes (`base_nodes`: one node, `per_node` ranks, as the paper defines them, where the series has
+    it; efficiency: speedup over the nodes' ratio)."""
     d = ok_rows(rows[rows["rank"] >= 0]) if len(rows) else rows
     if not len(d):
         return pd.DataFrame()
+    d = d.assign(**{c: d[c].astype(str) for c in ("grid_rule", "fixed_blocks", "grid", "tiles")})
+    timed = ["t_step", "t_halo_modelled_here", "t_halo_modelled_fdr"]
+    ranks = d.groupby(SYSTEM_KEY + ["rank"]).agg(
+        **{c: (c, "min") for c in timed}, t_step_median=("t_step", "median"), repeats=("t_step", "size"),
+        sample=("sample", "first"),
+        **{c: (c, "first") for c in ("grid", "tiles", "tile_n", "own_max", "own_mean", "halo_max", "halo_mean",
+                                     "steps", "warmup", "t_reduction_modelled_here", "t_reduction_modelled_fdr")}
+    ).reset_index()
     out = []
-    for key, g in d.groupby(SYSTEM_KEY + ["repeat"]):
-        row = dict(zip(SYSTEM_KEY + ["repeat"], key))
+    for key, g in ranks.groupby(SYSTEM_KEY):
+        row = dict(zip(SYSTEM_KEY, key))
         mean_from = g if int(g["ranks"].iloc[0]) <= SAMPLE_ALL else g[g["sample"] == "random"]
         row.update(cg=float(g["n"].iloc[0]) / float(g["ranks"].iloc[0]), grid=g["grid"].iloc[0],
                    tiles=g["tiles"].iloc[0], tile_n=int(g["tile_n"].iloc[0]), sampled=len(g),
-                   t_compute=float(g["t_step"].max()),
+                   repeats=int(g["repeats"].min()), t_compute=float(g["t_step"].max()),
+                   t_compute_median=float(g["t_step_median"].max()),
                    own_max=float(g["own_max"].iloc[0]), halo_max=float(g["halo_max"].iloc[0]),
                    halo_mean=float(g["halo_mean"].iloc[0]),
                    imbalance_own=float(g["own_max"].iloc[0]) / float(g["own_mean"].iloc[0]),
@@ -710,9 +736,7 @@ def system_rows(rows: pd.DataFrame, per_node: int = 16) -> pd.DataFrame:
             row[f"t_comm_{net}"] = float(g[f"t_halo_modelled_{net}"].iloc[slow]) + reduction
             row[f"overhead_pct_{net}"] = 100.0 * row[f"t_comm_{net}"] / row[f"t_step_{net}"]
         out.append(row)
-    frame = pd.DataFrame(out)
-    cols = [c for c in frame.columns if c not in SYSTEM_KEY + ["repeat", "grid", "tiles", "tile_n"]]
-    med = frame.groupby(SYSTEM_KEY + ["grid", "tiles", "tile_n"])[cols].median().reset_index()
+    med = pd.DataFrame(out)
     med["nodes"] = med["ranks"] / per_node
     series = ["experiment", "shape", "search", "resolver", "n", "seed", "protocol", "grid_rule", "fixed_blocks",
               "concurrent"]
@@ -757,6 +781,19 @@ def spec_from_flags(spec_path=None, shape=None, n=None, tile=None, tiles=None, r
 
         data["out"] = str(study_csv("emulated_" + experiment.replace("-", "_")))
     return spec_from_dict(data, name=Path(spec_path).stem if spec_path else "emulated-adhoc")
+
+
+def parse_tiles(value: str | None):
+    """--tiles KXxKY (e.g. 20x10) as [kx, ky]; SceneError otherwise."""
+    if value is None:
+        return None
+    try:
+        tiles = [int(v) for v in value.lower().split("x")]
+    except ValueError:
+        tiles = []
+    if len(tiles) != 2:
+        raise SceneError(f"--tiles = {value!r}: must be KXxKY, e.g. 20x10")
+    return tiles
 
 
 def parse_grid(value: str | None):

@@ -101,5 +101,9 @@ def compare(measured: pd.DataFrame, emulated: pd.DataFrame) -> pd.DataFrame:
                              # the measurement against itself: its even repeats' median over its odd ones'
                              measured_self_error=float(np.median(even) / np.median(odd) - 1) if len(odd) else np.nan,
                              t_measured_q25=float(np.quantile(a, 0.25)), t_emulated_q25=float(np.quantile(b, 0.25)),
-                             error_q25=float(np.quantile(b, 0.25) / np.quantile(a, 0.25) - 1)))
+                             error_q25=float(np.quantile(b, 0.25) / np.quantile(a, 0.25) - 1),
+                             # the work: candidate pairs and contacts per step of the real rank and the emulated
+                             pairs_measured=float(g["pairs"].median()), pairs_emulated=float(mine["pairs"].median()),
+                             contacts_measured=float(g["contacts"].median()),
+                             contacts_emulated=float(mine["contacts"].median())))
     return pd.DataFrame(rows)

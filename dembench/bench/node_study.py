@@ -206,7 +206,7 @@ def run(study: NodeStudy, results: Path) -> pd.DataFrame:
     speed = _pilot_speed(out_dir, log)
     calibration, scaling = out_dir / "calibration.csv", out_dir / "scaling.csv"
     first = [p for p in every if p.ranks <= 2]
-    serial = [NodePoint(s, q, r, "weak", cg, 1) for s, q, r in {(p.shape, p.search, p.resolver) for p in every}
+    serial = [NodePoint(s, q, r, "weak", cg, 1) for s, q, r in sorted({(p.shape, p.search, p.resolver) for p in every})
               for cg in study.calibration_cg if cg not in study.weak_cgs]
     later = [p for p in every if p.ranks > 2]
     steps = plan_steps(study, first + serial + later, speed)
@@ -282,7 +282,8 @@ def predict(later: list[NodePoint], steps: dict, calibration: Path, comm_path: P
         except KeyError:
             model = math.nan
         mine = system[(system["shape"] == p.shape) & (system["search"] == p.search) & (system["n"] == e.n)
-                      & (system["ranks"] == p.ranks)] if len(system) else system
+                      & (system["ranks"] == p.ranks)
+                      & (system["fixed_blocks"].astype(str) == str(e.fixed))] if len(system) else system
         out.append(dict(shape=p.shape, search=p.search, resolver=p.resolver, scaling=p.scaling, size=p.size,
                         ranks=p.ranks, steps=steps[p], t_model=model,
                         t_emulated=float(mine["t_step_here"].iloc[0]) if len(mine) else math.nan,
@@ -302,7 +303,7 @@ def compare(desc: dict, predictions: Path, scaling: Path, calibration: Path) -> 
         if len(m):
             size_col = "n" if r["scaling"] == "strong" else "cg"
             m = m[(m["shape"] == r["shape"]) & (m["search"] == r["search"]) & (m["resolver"] == r["resolver"])
-                  & (m[size_col] == r["size"]) & (m["ranks"] == r["ranks"])]
+                  & (m[size_col] == r["size"]) & (m["ranks"] == r["ranks"]) & (m["scaling"] == r["scaling"])]
         t = float(m["t_step"].median()) if len(m) else math.nan
         out.append(dict(machine=desc["id"], **{k: r[k] for k in ("shape", "search", "resolver", "scaling", "size",
                                                                  "ranks", "steps")},

@@ -92,3 +92,52 @@ def validation_rows(table: ComputeTable, comm: CommModel, measured: pd.DataFrame
         rows.append(dict(r, t_model=pr.t_step, error=pr.t_step / r["t_measured"] - 1, halo_model=pr.halo,
                          comm_model=pr.comm))
     return rows
+
+
+def leave_one_cg_out(measured: pd.DataFrame, comm: CommModel) -> list[dict]:
+    """The model tested only on what it was not fitted on. Serial: for each series (shape, search, resolver)
+    and each of its measured one-rank CGs, the compute curves fitted without that CG predict its step
+    (interpolated between its neighbours, or extrapolated past the ends). Multi-rank: each measured point
+    predicted with the one-rank CG nearest its ranks' own rows left out of the curves and its own rows left
+    out of the jitter fit."""
+    from ..bench.beds import settled_bed
+    from .predict import measured_jitter
+
+    one = ok_rows(measured[measured["ranks"] == 1])
+    out = []
+    for (shape, search, resolver), g in one.groupby(["shape", "search", "resolver"]):
+        cgs = sorted(g["cg"].unique())
+        for cg in cgs if len(cgs) > 2 else ():
+            table = ComputeTable.from_rows(one[~((one["shape"] == shape) & (one["search"] == search)
+                                                 & (one["resolver"] == resolver) & (one["cg"] == cg))])
+            t = float(g[g["cg"] == cg]["t_step"].median())
+            p = table((shape, search, resolver), float(cg))
+            out.append(dict(kind="serial", shape=shape, search=search, resolver=resolver, n=int(cg), ranks=1,
+                            left_out=int(cg), t_measured=t, t_model=p, error=p / t - 1,
+                            where="extrapolated" if cg in (cgs[0], cgs[-1]) else "interpolated"))
+    multi = ok_rows(measured[measured["ranks"] > 1])
+    keys = ["experiment", "shape", "search", "resolver", "n", "ranks"]
+    for k, g in multi.groupby(keys):
+        point = dict(zip(keys, k))
+        own = point["n"] / point["ranks"]
+        series = one[(one["shape"] == point["shape"]) & (one["search"] == point["search"])
+                     & (one["resolver"] == point["resolver"])]
+        if series.empty:
+            continue
+        cgs = np.array(sorted(series["cg"].unique()), float)
+        nearest = float(cgs[np.argmin(np.abs(np.log(cgs / own)))])
+        table = ComputeTable.from_rows(one[~((one["shape"] == point["shape"]) & (one["search"] == point["search"])
+                                             & (one["resolver"] == point["resolver"]) & (one["cg"] == nearest))])
+        others = multi[~np.logical_and.reduce([multi[c] == v for c, v in point.items()])]
+        jitter = measured_jitter(others, comm.allreduce)
+        _, p, _ = settled_bed(point["shape"], int(point["n"]))
+        try:
+            pr = predict_decomposed(table, comm, (point["shape"], point["search"], point["resolver"]), p.x,
+                                    halo_width(float(p.r_bound.max())), int(point["ranks"]), jitter=jitter)
+        except KeyError:
+            continue
+        t = float(g["t_step"].median())
+        out.append(dict(kind="multi-rank", shape=point["shape"], search=point["search"], resolver=point["resolver"],
+                        n=int(point["n"]), ranks=int(point["ranks"]), left_out=int(nearest), t_measured=t,
+                        t_model=pr.t_step, error=pr.t_step / t - 1, where=point["experiment"]))
+    return out

@@ -13,7 +13,7 @@ from ..io.store import ResultsError, ok_rows, read_rows, read_sweep_rows
 from .comm import CommModel
 from .compute import ComputeTable
 from .predict import measured_jitter
-from .scales import MODEL_COLUMNS, REFERENCE_N, bed_geometry, crossovers, scale_rows, validation_rows
+from .scales import MODEL_COLUMNS, REFERENCE_N, bed_geometry, crossovers, leave_one_cg_out, scale_rows, validation_rows
 
 STUDIES = ("paper_serial", "parallel_strong", "parallel_weak")
 
@@ -43,9 +43,10 @@ def beds_needed(spec: dict, measured: pd.DataFrame) -> list[tuple]:
             + [(r.shape, int(r.n), 1) for r in points.itertuples()])
 
 
-def run_model(spec: dict, measured: pd.DataFrame, comm: CommModel, out, validation) -> tuple:
-    """Predict the spec's scales and beside every measured multi-rank point; both CSVs written atomically.
-    Returns (predictions, validation rows, the measured rank jitter, crossovers) as DataFrames and a float."""
+def run_model(spec: dict, measured: pd.DataFrame, comm: CommModel, out, validation, loo=None) -> tuple:
+    """Predict the spec's scales and beside every measured multi-rank point; both CSVs written atomically, and
+    with `loo` the leave-one-CG-out test (scales.leave_one_cg_out). Returns (predictions, validation rows, the
+    measured rank jitter, crossovers) as DataFrames and a float."""
     table = ComputeTable.from_rows(measured)
     jitter = measured_jitter(measured, comm.allreduce)
     meta = metadata()
@@ -62,4 +63,6 @@ def run_model(spec: dict, measured: pd.DataFrame, comm: CommModel, out, validati
     atomic_write_text(out, frame.to_csv(index=False))
     check = pd.DataFrame(validation_rows(table, comm, measured, jitter)).assign(**meta)
     atomic_write_text(validation, check.to_csv(index=False))
+    if loo is not None:
+        atomic_write_text(loo, pd.DataFrame(leave_one_cg_out(measured, comm)).assign(**meta).to_csv(index=False))
     return frame, check, jitter, crossovers(frame)

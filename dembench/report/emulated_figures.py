@@ -36,7 +36,7 @@ def _shade(color: str, search: str):
 def _system(emulated: pd.DataFrame) -> pd.DataFrame:
     from ..bench.emulate import system_rows
 
-    return system_rows(emulated[emulated["experiment"] == "emulated-scale"] if "experiment" in emulated else emulated)
+    return system_rows(emulated)
 
 
 def _model_curve(model, shape, resolver, search, n, column):
@@ -48,10 +48,31 @@ def _model_curve(model, shape, resolver, search, n, column):
 
 
 def _caption(fig, emulated: pd.DataFrame, extra: str = ""):
+    import textwrap
+
     from .tables import provenance
 
-    fig.text(0.01, 0.005, f"emulated {provenance(ok_rows(emulated[emulated['rank'] >= 0]))}\n{CAPTION}{extra}",
-             fontsize=6.5, color="0.35", ha="left", va="bottom", wrap=True)
+    width = int(fig.get_size_inches()[0] * 19)
+    text = f"emulated {provenance(ok_rows(emulated[emulated['rank'] >= 0]))}. {CAPTION}{extra}"
+    fig.text(0.01, 0.005, textwrap.fill(text, width), fontsize=6.5, color="0.35", ha="left", va="bottom")
+
+
+def _finish(fig, axes, emulated, ylabel: str, title: str):
+    """A row of panels against nodes: axis labels, one legend below them, the title and the caption."""
+    for ax in axes[0]:
+        ax.set_xlabel("nodes (16 ranks each)")
+    axes[0][0].set_ylabel(ylabel)
+    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.14), ncol=5, frameon=False, fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    _caption(fig, emulated)
+    fig.tight_layout(rect=(0, 0.24, 1, 0.93))
+    return fig
+
+
+def _panels(k: int):
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(1, max(k, 1), figsize=(max(8.4, 2.6 * max(k, 1) + 0.8), 4.4), squeeze=False)
 
 
 def _strong(system, shape):
@@ -67,7 +88,7 @@ def wall_vs_nodes(emulated: pd.DataFrame, model: pd.DataFrame | None, shape: str
     d = _strong(system, shape)
     d = d[d["resolver"] == resolver]
     sizes = sorted(d["n"].unique())
-    fig, axes = plt.subplots(1, max(len(sizes), 1), figsize=(2.6 * max(len(sizes), 1) + 0.8, 3.8), squeeze=False)
+    fig, axes = _panels(len(sizes))
     for ax, n in zip(axes[0], sizes):
         for search in ("brute", "cells"):
             s = d[(d["n"] == n) & (d["search"] == search)].sort_values("nodes")
@@ -80,13 +101,7 @@ def wall_vs_nodes(emulated: pd.DataFrame, model: pd.DataFrame | None, shape: str
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
         ax.set_title(f"{n:,} {SHORT[shape]}s", fontsize=9)
-        ax.set_xlabel("nodes (16 ranks each)")
-    axes[0][0].set_ylabel("wall time (ms per step)")
-    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.12), ncol=4, frameon=False, fontsize=7)
-    fig.suptitle(title, fontsize=9)
-    _caption(fig, emulated)
-    fig.tight_layout(rect=(0, 0.22, 1, 0.93))
-    return fig
+    return _finish(fig, axes, emulated, "wall time (ms per step)", title)
 
 
 def fig11_emulated(emulated, model=None):
@@ -103,7 +118,7 @@ def fig13_emulated_overhead(emulated, model=None):
     import matplotlib.pyplot as plt
 
     system = _system(emulated)
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.8))
+    fig, axes = plt.subplots(1, 2, figsize=(8.4, 4.2))
     for ax, shapes, title in ((axes[0], ("ellipsoid", "poly-ellipsoid"), "by shape (cells), 10^6 bodies"),
                               (axes[1], ("ellipsoid",), "by search, 10^6 ellipsoids")):
         for shape in shapes:
@@ -115,13 +130,16 @@ def fig13_emulated_overhead(emulated, model=None):
                 ax.plot(s["nodes"], s[f"overhead_pct_{NET}"], color=_shade(COLOR[shape], search), **EMULATED[search],
                         label=f"{SHORT[shape]} {search}, emulated")
         ax.set_xscale("log", base=2)
+        if not ax.lines:
+            ax.text(0.5, 0.5, "no emulated 10^6 points yet", transform=ax.transAxes, ha="center", color="0.4")
         ax.set_xlabel("nodes (16 ranks each)")
         ax.set_ylabel("overhead % (communication modelled)")
         ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=7)
+        if ax.lines:
+            ax.legend(fontsize=7)
     fig.suptitle("Figs. 13-14: parallel overhead at 10^6 bodies, emulated (its communication modelled)", fontsize=9)
     _caption(fig, emulated)
-    fig.tight_layout(rect=(0, 0.13, 1, 0.93))
+    fig.tight_layout(rect=(0, 0.16, 1, 0.93))
     return fig
 
 
@@ -132,7 +150,7 @@ def _speedup(emulated, model, column: str, ylabel: str, title: str, ideal):
     d = _strong(system, "ellipsoid")
     d = d[d["resolver"] == "yan2010"]
     sizes = sorted(d["n"].unique())
-    fig, axes = plt.subplots(1, max(len(sizes), 1), figsize=(2.6 * max(len(sizes), 1) + 0.8, 3.8), squeeze=False)
+    fig, axes = _panels(len(sizes))
     ref = paper.table(6)
     for ax, n in zip(axes[0], sizes):
         for search in ("brute", "cells"):
@@ -158,13 +176,7 @@ def _speedup(emulated, model, column: str, ylabel: str, title: str, ideal):
         if column == "speedup":
             ax.set_yscale("log", base=2)
         ax.set_title(f"{n:,} ellipsoids", fontsize=9)
-        ax.set_xlabel("nodes (16 ranks each)")
-    axes[0][0].set_ylabel(ylabel)
-    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.12), ncol=4, frameon=False, fontsize=7)
-    fig.suptitle(title, fontsize=9)
-    _caption(fig, emulated)
-    fig.tight_layout(rect=(0, 0.22, 1, 0.93))
-    return fig
+    return _finish(fig, axes, emulated, ylabel, title)
 
 
 def fig15_emulated_speedup(emulated, model=None):
