@@ -735,9 +735,9 @@ def advise(scene, tolerances, src):
               help="the predictions at the spec's scales")
 @click.option("--validation", type=click.Path(dir_okay=False), default=str(paths.validation_csv()),
               show_default=True, help="the model beside every measured point")
-@click.option("--loo", type=click.Path(dir_okay=False), default=str(paths.results_dir() / "model_loo.csv"),
-              show_default=True, help="the model tested leave-one-CG-out: each point predicted without the "
-              "measured CG nearest it (and without itself in the jitter fit)")
+@click.option("--loo", type=click.Path(dir_okay=False), default=None,
+              help="the model tested leave-one-CG-out: each point predicted without the measured CG nearest it "
+              "(and without itself in the jitter fit) [default: model_loo.csv beside --validation]")
 def model(spec_path, src, out, validation, loo):
     """The performance model: predictions at the spec's scales, and beside every measured point.
 
@@ -751,6 +751,7 @@ def model(spec_path, src, out, validation, loo):
         spec, measured, comm = load_inputs(spec_path, src)
     except (SceneError, ResultsError) as exc:
         _err(f"model: {exc}", 2)
+    loo = loo or str(Path(validation).with_name("model_loo.csv"))
     for path, what in ((out, "--out"), (validation, "--validation"), (loo, "--loo")):
         _check_writable(path, what)
     needed = beds_needed(spec, measured)

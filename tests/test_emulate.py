@@ -253,13 +253,14 @@ def test_check_compares_rank_steps_less_their_communication():
 
     measured = pd.DataFrame([dict(shape="sphere", search="cells", resolver="analytic", rank=r, n=20000, ranks=2,
                                   steps=10, warmup=2, repeat=k, t_neighbor=1e-3, t_resolution=1e-3, t_force=1e-3,
-                                  t_integrate=1e-4, t_step=4e-3 + 1e-3 * k, t_comm=1e-3 * k, status="ok")
+                                  t_integrate=1e-4, t_step=4e-3 + 1e-3 * k, t_comm=1e-3 * k, pairs=100.0,
+                                  contacts=50.0, status="ok")
                              for r in (0, 1) for k in range(3)])
     emulated = pd.DataFrame([dict(shape="sphere", search="cells", resolver="analytic", rank=r, repeat=k,
                                   t_neighbor=1.1e-3, t_resolution=1e-3, t_force=1e-3, t_integrate=1e-4,
-                                  t_step=4.4e-3, status="ok") for r in (0, 1) for k in range(3)])
+                                  t_step=4.4e-3, pairs=100.0, contacts=50.0, status="ok") for r in (0, 1) for k in range(3)])
     c = compare(measured, emulated)
     step = c[c["phase"] == "step"]
     assert len(step) == 2 and step["error"].values == pytest.approx([0.1, 0.1])
     assert c[c["phase"] == "neighbor"]["error"].values == pytest.approx([0.1, 0.1])
-    assert (step["measured_self_error"] == 0).all()
+    assert (step["measured_self_error"] == 0).all() and (step["pairs_emulated"] == step["pairs_measured"]).all()
