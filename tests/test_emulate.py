@@ -264,3 +264,15 @@ def test_check_compares_rank_steps_less_their_communication():
     assert len(step) == 2 and step["error"].values == pytest.approx([0.1, 0.1])
     assert c[c["phase"] == "neighbor"]["error"].values == pytest.approx([0.1, 0.1])
     assert (step["measured_self_error"] == 0).all() and (step["pairs_emulated"] == step["pairs_measured"]).all()
+
+
+def test_a_bed_of_ten_million_is_laid_out_never_built():
+    """The paper's largest bed: its geometry and grid resolve from the tile alone (no 10^7-body scene is
+    built or refused for memory); a grid too thin for the border is reported infeasible, not an error."""
+    p = em.EmulatedPoint("ellipsoid", 5000, (50, 40), "cells", "yan2010", 16384, "least-halo")
+    mosaic, scene, skin, width, blocks, dims = em.point_geometry(p)
+    assert mosaic.n == 10_000_000 and np.prod(dims) == 16384 and dims[2] == 1
+    assert scene.generate.count == 5000                  # the tile's generator: the bed is never built whole
+    thin = em.EmulatedPoint("ellipsoid", 2500, (1, 1), "cells", "yan2010", 1024, "least-halo")
+    assert "thinner than the border" in em.infeasible(thin)
+    assert em.infeasible(p) is None

@@ -129,6 +129,10 @@ class EmulateSpec:
 
 
 # ---- the geometry --------------------------------------------------------------------------------------
+class InfeasibleGrid(ValueError):
+    """No block grid of the point's bed leaves every block as thick as the border (the one-hop halo's need)."""
+
+
 def resolve_grid(point: EmulatedPoint, lo, hi, width: float):
     """The block grid (3,) of the point, given its blocks' box (lo, hi) m and the border width m; ValueError
     (one line) when P is not a product the grid accepts or a block would be thinner than the border."""
@@ -139,11 +143,14 @@ def resolve_grid(point: EmulatedPoint, lo, hi, width: float):
     if point.grid == "least-halo":
         dims = best_dims(point.ranks, sides, width)
         if dims is None:
-            raise ValueError(f"ranks = {point.ranks}: every block grid of the {_mm(sides)} mm box has blocks thinner "
-                             f"than the border {width * 1e3:.3g} mm ({point.n / point.ranks:.3g} bodies per rank)")
+            raise InfeasibleGrid(f"ranks = {point.ranks}: every block grid of the {_mm(sides)} mm box has blocks "
+                                 f"thinner than the border {width * 1e3:.3g} mm ({point.n / point.ranks:.3g} bodies per rank)")
     else:
         dims = grid_dims(point.ranks, None if point.grid == "mpi" else point.grid)
-    BlockGrid(tuple(dims), tuple(lo), tuple(hi)).check_width(width)
+    try:
+        BlockGrid(tuple(dims), tuple(lo), tuple(hi)).check_width(width)
+    except ValueError as exc:
+        raise InfeasibleGrid(str(exc)) from None
     return tuple(int(d) for d in dims)
 
 
@@ -162,7 +169,9 @@ def point_geometry(point: EmulatedPoint, mosaic=None):
     mosaic = mosaic or Mosaic.of(point.shape, point.tile_n, *point.tiles, seed=point.seed, protocol=point.protocol)
     if point.ranks > mosaic.n:
         raise ValueError(f"ranks = {point.ranks}: more than the bed's {mosaic.n:,} bodies")
-    scene = scene_from_dict({**mosaic.scene_dict(), "search": point.search, "resolver": point.resolver})
+    # the tile's generator (its count): a rank's bodies are given, and the bed is never built whole
+    scene = scene_from_dict({**mosaic.scene_dict(), "generate": mosaic.scene["generate"], "search": point.search,
+                             "resolver": point.resolver})
     r_max = mosaic.r_max()
     skin = scene.skin or default_skin(np.array([r_max]))
     width = halo_width(r_max, skin)
@@ -358,10 +367,11 @@ def spec_from_toml(path) -> EmulateSpec:
 
 
 def infeasible(point: EmulatedPoint) -> str | None:
-    """Why the point cannot run (its geometry: point_geometry's ValueError, in one line), None if it can."""
+    """Why no grid lets the point run (InfeasibleGrid, in one line), None if one does (another fault of the
+    point is raised)."""
     try:
         point_geometry(point)
-    except ValueError as exc:
+    except InfeasibleGrid as exc:
         return " ".join(str(exc).split())
     return None
 
@@ -386,10 +396,12 @@ def check_points(spec: EmulateSpec, table="reference") -> list[str]:
         mosaic._variants = t._variants             # the tile's mirror images, built once
         try:
             _, _, _, width, (lo, hi), dims = point_geometry(p, mosaic)
-        except ValueError as exc:
+        except InfeasibleGrid as exc:
             if spec.infeasible == "record":
                 lines.append(f"{p.label()}: infeasible, recorded not run ({' '.join(str(exc).split())})")
                 continue
+            raise ValueError(f"{p.label()}: {exc}") from None
+        except ValueError as exc:
             raise ValueError(f"{p.label()}: {exc}") from None
         lines.append(f"{p.label()}: grid {dims[0]}x{dims[1]}x{dims[2]}, {p.n / p.ranks:,.0f} bodies a rank, "
                      f"box {_mm(hi - lo)} mm, {p.warmup} + {p.steps} steps, {estimate_seconds(p, table):.0f} s")
