@@ -276,3 +276,54 @@ def test_a_bed_of_ten_million_is_laid_out_never_built():
     thin = em.EmulatedPoint("ellipsoid", 2500, (1, 1), "cells", "yan2010", 1024, "least-halo")
     assert "thinner than the border" in em.infeasible(thin)
     assert em.infeasible(p) is None
+
+
+def _scale(tmp_path, ratios, eff_brute=None):
+    """An emulated_*.csv of 10^6 ellipsoids whose brute / cells step at 1, 2, 4 ... nodes is `ratios`."""
+    rows = []
+    for k, q in enumerate(ratios):
+        nodes = 2 ** k
+        for search, t in (("cells", 1e-3 / nodes), ("brute", q * 1e-3 / nodes)):
+            rows.append(_row(0, t, ranks=16 * nodes, shape="ellipsoid", search=search, resolver="yan2010",
+                             n=1_000_000, halo_here=0.0, t_reduction_modelled_here=0.0, t_reduction_modelled_fdr=0.0))
+    path = tmp_path / "emulated_scale.csv"
+    pd.DataFrame(rows).to_csv(path, index=False)
+    from dembench.report.emulated_text import EmulatedScale
+
+    return EmulatedScale(path)
+
+
+def test_report_words_need_a_difference_beyond_the_emulations_level(tmp_path):
+    from dembench.report.emulated_text import LEVEL
+
+    s = _scale(tmp_path, [2.0, 1.3, 1.05, 0.95, 0.85])
+    assert LEVEL == 0.10
+    assert s.crossover("ellipsoid", 1_000_000) == 16                 # 0.95 is within the level: not a crossover
+    assert s.crossover("ellipsoid", 1_000_000, below=1 + LEVEL) == 4
+    assert s.crossover_words("ellipsoid", 1_000_000).startswith("16 nodes")
+    flat = _scale(tmp_path, [1.5, 1.05, 0.95])
+    assert "within 10%" in flat.crossover_words("ellipsoid", 1_000_000)
+    table = flat.crossover_table()
+    assert "| ellipsoid | 1,000,000 | 1–4 | 1.50 | 0.95 | 2 | never |" in table
+    assert flat.superlinear_words("ellipsoid", 1_000_000) == "brute superlinear, the other not"   # 1.43 and 1
+    near = _scale(tmp_path, [1.0, 0.95])                   # brute's efficiency 1.05: within the level
+    assert near.superlinear_words("ellipsoid", 1_000_000) == "neither superlinear"
+
+
+def test_cache_study_jump_and_bend_rules(tmp_path):
+    from dembench.report.emulated_text import CacheStudy
+
+    cgs = [50, 500, 5000, 20000]
+    rows = [dict(shape="ellipsoid", search="cells", resolver="yan2010", cg=cg, cache=cache, rows=cg, halo=0,
+                 ll_bytes=2 ** 21 if cache == "paper" else 2 ** 24, ll_ways=16, steps=1, Ir_per_particle_step=1e5,
+                 ll_misses_per_particle_step=m)
+            for cache, ms in (("here", [1, 1.5, 2.5, 9]), ("paper", [1, 3, 4, 5])) for cg, m in zip(cgs, ms)]
+    (tmp_path / "cache_study.csv").write_text(pd.DataFrame(rows).to_csv(index=False))
+    serial = pd.DataFrame([dict(shape="ellipsoid", search="cells", resolver="yan2010", n=cg, ranks=1, t_step=t * cg,
+                                status="ok", repeat=0)
+                           for cg, t in zip(cgs, [1e-5, 1.05e-5, 1.08e-5, 1.5e-5])])
+    serial.to_csv(tmp_path / "serial.csv", index=False)
+    c = CacheStudy(tmp_path / "cache_study.csv", tmp_path / "serial.csv", tmp_path / "none.csv", tmp_path / "no.csv")
+    assert c.jump("cells", "here") == 20000 and c.jump("cells", "paper") == 500
+    assert c.bend("cells") == 20000                                   # 1.08 -> 1.5: beyond 10%; 1.05 is not
+    assert c.words("cells").endswith("the bend sits where the misses jump")

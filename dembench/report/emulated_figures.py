@@ -214,13 +214,18 @@ def fig17_emulated_weak(emulated):
     return fig
 
 
-def cache_study(cache: pd.DataFrame, serial: pd.DataFrame | None = None):
-    """LL misses per particle-step against CG (cachegrind, two LL sizes), beside the measured microseconds
-    per particle-step (paper_serial.csv, one rank) of the same shape and resolver."""
+def cache_study(cache: pd.DataFrame, serial: pd.DataFrame | None = None, strong: pd.DataFrame | None = None,
+                emulated: pd.DataFrame | None = None):
+    """LL misses per particle-step against CG (valgrind's callgrind, two LL sizes), beside the measured seconds
+    per particle-step of one rank of the same shape and resolver (report.emulated_text.measured_cost: the
+    serial beds, and the busiest rank of 10^6 bodies on one node measured by emulation, its own marker)."""
     import matplotlib.pyplot as plt
+
+    from .emulated_text import measured_cost
 
     fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.8))
     shape, resolver = cache["shape"].iloc[0], cache["resolver"].iloc[0]
+    cost = measured_cost(shape, resolver, serial, strong, emulated)
     for search in ("brute", "cells"):
         for name, ls in (("here", "-"), ("paper", "--")):
             c = cache[(cache["search"] == search) & (cache["cache"] == name)].sort_values("cg")
@@ -229,12 +234,16 @@ def cache_study(cache: pd.DataFrame, serial: pd.DataFrame | None = None):
             axes[0].plot(c["cg"], c["ll_misses_per_particle_step"], ls=ls, marker="o" if search == "brute" else "s",
                          color=_shade(COLOR[shape], search),
                          label=f"{search}, LL {c['ll_bytes'].iloc[0] / 2 ** 20:.3g} MB ({name})")
-        if serial is not None and len(serial):
-            s = ok_rows(serial[(serial["shape"] == shape) & (serial["search"] == search)
-                               & (serial["resolver"] == resolver) & (serial["ranks"] == 1)])
-            g = s.groupby("cg")["t_step"].median()
-            axes[1].plot(g.index, 1e6 * g.values / g.index, marker="o" if search == "brute" else "s",
-                         color=_shade(COLOR[shape], search), label=f"{search} (measured)")
+        g = cost[cost["search"] == search]
+        m = g[g["source"] == "serial"]
+        color = _shade(COLOR[shape], search)
+        if len(m):
+            axes[1].plot(m["cg"], 1e6 * m["t_particle_step"], marker="o" if search == "brute" else "s", color=color,
+                         label=f"{search} (measured)")
+        e = g[g["source"] == "emulated"]
+        if len(e):
+            axes[1].plot(e["cg"], 1e6 * e["t_particle_step"], color=color, **{**EMULATED[search], "ls": "none"},
+                         label=f"{search} (measured by emulation)")
     for ax in axes:
         ax.set_xscale("log")
         ax.set_xlabel("CG (bodies a rank)")
@@ -243,12 +252,12 @@ def cache_study(cache: pd.DataFrame, serial: pd.DataFrame | None = None):
     axes[1].set_ylabel("µs per particle-step (measured)")
     axes[0].legend(fontsize=6.5)
     axes[1].legend(fontsize=7)
-    fig.suptitle(f"Cache study beside Fig. 15: {shape}s ({resolver}), cachegrind's simulated last level against the "
+    fig.suptitle(f"Cache study beside Fig. 15: {shape}s ({resolver}), valgrind's simulated last level against the "
                  "measured cost", fontsize=9)
     from .tables import provenance
 
-    fig.text(0.01, 0.005, f"simulated {provenance(cache.assign(status='ok'))} (valgrind cachegrind: deterministic "
-             "counts, not times); right: paper_serial.csv", fontsize=6.5, color="0.35", ha="left", va="bottom")
+    fig.text(0.01, 0.005, f"simulated {provenance(cache.assign(status='ok'))} (valgrind callgrind: deterministic "
+             "counts, not times); right: paper_serial.csv, parallel_strong.csv (1 rank), emulated_scale.csv", fontsize=6.5, color="0.35", ha="left", va="bottom")
     fig.tight_layout(rect=(0, 0.08, 1, 0.93))
     return fig
 
@@ -260,5 +269,6 @@ FIGURES = [
     ("fig15_emulated_speedup", ("emulated_scale.csv", "?model.csv"), fig15_emulated_speedup),
     ("fig16_emulated_efficiency", ("emulated_scale.csv", "?model.csv"), fig16_emulated_efficiency),
     ("fig17_emulated_weak", ("emulated_scale.csv",), fig17_emulated_weak),
-    ("cache_study", ("cache_study.csv", "?paper_serial.csv"), cache_study),
+    ("cache_study", ("cache_study.csv", "?paper_serial.csv", "?parallel_strong.csv", "?emulated_scale.csv"),
+     cache_study),
 ]

@@ -12,6 +12,11 @@ import pandas as pd
 from ..io.store import ok_rows
 from .tables import provenance
 
+# The emulation's resolution, for every word the report puts on its numbers: two times count as different only
+# when they differ by more than LEVEL (item 2's bound on an emulated step against a real one; the check's real
+# runs disagree with themselves by as much), so "faster", "superlinear" and "crossover" all mean beyond it.
+LEVEL = 0.10
+
 
 class EmulateCheck:
     """emulate_check.csv: per series, rank and phase, the real 2-rank run's median and the emulation's."""
@@ -140,12 +145,19 @@ class EmulatedScale:
         return self.value(shape, n, "brute", nodes, f"t_step_{net}") / self.value(shape, n, "cells", nodes,
                                                                                  f"t_step_{net}")
 
-    def crossover(self, shape: str, n: int, net: str = "fdr") -> float:
-        """The fewest nodes at which brute's emulated step is below cells' (nan: never)."""
+    def ratios(self, shape: str, n: int, net: str = "fdr") -> pd.Series:
+        """brute / cells emulated step by node count (the nodes both searches have)."""
         b = self.series(shape, n, "brute").set_index("nodes")[f"t_step_{net}"]
         c = self.series(shape, n, "cells").set_index("nodes")[f"t_step_{net}"]
-        wins = [k for k in sorted(set(b.index) & set(c.index)) if b[k] < c[k]]
-        return float(wins[0]) if wins else float("nan")
+        common = sorted(set(b.index) & set(c.index))
+        return pd.Series([b[k] / c[k] for k in common], index=common, dtype=float)
+
+    def crossover(self, shape: str, n: int, net: str = "fdr", below: float = 1 - LEVEL) -> float:
+        """The fewest nodes at which brute / cells is below `below` (default: brute faster beyond LEVEL; 1 + LEVEL:
+        brute no longer slower beyond it); nan: never."""
+        r = self.ratios(shape, n, net)
+        wins = r.index[r.values < below]
+        return float(wins[0]) if len(wins) else float("nan")
 
     def span(self, column: str, **match) -> tuple[float, float]:
         d = self.system
@@ -162,32 +174,36 @@ class EmulatedScale:
         return float(d[f"efficiency_{net}"].iloc[k]), float(d["nodes"].iloc[k])
 
     def crossover_table(self, model=None) -> str:
-        """Markdown: per shape and bed, the fewest nodes at which brute's emulated step is below cells' (and its
-        CG), the model's (model.csv) and the paper's where it gives one."""
+        """Markdown: per shape and bed, brute / cells at the fewest and the most nodes, the fewest nodes from which
+        the two are alike (brute no more than LEVEL slower) and at which brute is faster beyond LEVEL (and its
+        CG), the model's (model.csv, the same rule) and the paper's where it gives one."""
         # the paper: Table 6 (10^6 ellipsoids: brute / cells below 1 from 64 nodes) and its text on Fig. 12
         # (poly-ellipsoids: brute faster from 4 nodes at 150k and from 32 nodes at 10^6)
         paper_says = {("ellipsoid", 1_000_000): 64, ("poly-ellipsoid", 150_000): 4, ("poly-ellipsoid", 1_000_000): 32}
-        lines = ["| shape | bodies | nodes emulated | brute faster from (emulated) | CG there | model | paper |",
-                 "|---|---:|---|---:|---:|---:|---:|"]
+        pct = f"{LEVEL:.0%}"
+        lines = [f"| shape | bodies | nodes | brute / cells, fewest nodes | most nodes | within {pct} from | "
+                 f"brute faster by > {pct} from | CG there | model: faster from | paper: faster from |",
+                 "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
         s = self.system
         strong = s[s["fixed_blocks"].astype(str) == "False"]
         for (shape, n), g in strong.groupby(["shape", "n"]):
-            nodes = sorted(g["nodes"].unique())
-            if len(nodes) < 2:
+            r = self.ratios(shape, int(n))
+            if len(r) < 2:
                 continue
-            k = self.crossover(shape, int(n))
+            k, alike = self.crossover(shape, int(n)), self.crossover(shape, int(n), below=1 + LEVEL)
             mk = "–"
             if model is not None:
                 m = ok_rows(model[(model["shape"] == shape) & (model["n"] == n)
                                   & (model["resolver"] == g["resolver"].iloc[0]) & (model["nodes"] >= 1)])
                 b = m[m["search"] == "brute"].set_index("nodes")["t_step"]
                 c = m[m["search"] == "cells"].set_index("nodes")["t_step"]
-                wins = [x for x in sorted(set(b.index) & set(c.index)) if b[x] < c[x]]
+                wins = [x for x in sorted(set(b.index) & set(c.index)) if b[x] < (1 - LEVEL) * c[x]]
                 mk = f"{wins[0]:g}" if wins else "never"
             pk = paper_says.get((shape, int(n)))
-            lines.append(f"| {shape} | {int(n):,} | {nodes[0]:g}–{nodes[-1]:g} | "
-                         f"{'never' if k != k else f'{k:g}'} | {'–' if k != k else f'{int(n) / (16 * k):,.0f}'} | "
-                         f"{mk} | {pk if pk else '–'} |")
+            never = "never"
+            lines.append(f"| {shape} | {int(n):,} | {r.index[0]:g}–{r.index[-1]:g} | {r.iloc[0]:.2f} | {r.iloc[-1]:.2f} | "
+                         f"{never if alike != alike else f'{alike:g}'} | {never if k != k else f'{k:g}'} | "
+                         f"{'–' if k != k else f'{int(n) / (16 * k):,.0f}'} | {mk} | {pk if pk else '–'} |")
         return "\n".join(lines)
 
     def speedup_ratio(self, shape: str, n: int, net: str = "fdr") -> tuple[float, float]:
@@ -266,19 +282,24 @@ class EmulatedScale:
 
     def crossover_words(self, shape: str, n: int) -> str:
         k = self.crossover(shape, n)
-        if k != k:
-            top = self.most_nodes(shape, n)
-            return f"no node count up to {top:,g} (cells stays faster)"
-        return f"{k:,g} nodes (CG {n / (16 * k):,.0f})"
+        if k == k:
+            return f"{k:,g} nodes (CG {n / (16 * k):,.0f})"
+        top, alike = self.most_nodes(shape, n), self.crossover(shape, n, below=1 + LEVEL)
+        if alike == alike:
+            return (f"no node count up to {top:,g}: from {alike:,g} nodes (CG {n / (16 * alike):,.0f}) the two are "
+                    f"within {LEVEL:.0%}, brute never faster beyond it")
+        return f"no node count up to {top:,g} (cells faster beyond {LEVEL:.0%} throughout)"
 
     def order_words(self, a: str, b: str, n: int, column: str, search: str = "cells") -> str:
-        """"below" or "above": shape a's `column` against shape b's at the most nodes both have."""
+        """"below", "above" or "within LEVEL of": shape a's `column` against shape b's at the most nodes both have."""
         top = min(self.most_nodes(a, n), self.most_nodes(b, n))
-        return "below" if self.value(a, n, search, top, column) < self.value(b, n, search, top, column) else "above"
+        q = self.value(a, n, search, top, column) / self.value(b, n, search, top, column)
+        return "below" if q < 1 - LEVEL else "above" if q > 1 + LEVEL else f"within {LEVEL:.0%} of"
 
     def superlinear_words(self, shape: str, n: int) -> str:
-        """Which searches' efficiency exceeds 1 somewhere (superlinear), in words."""
-        sup = [s for s in ("brute", "cells") if self.peak_efficiency(shape, n, s)[0] > 1.0]
+        """Which searches' efficiency exceeds 1 + LEVEL somewhere (superlinear beyond the emulation's resolution),
+        in words."""
+        sup = [s for s in ("brute", "cells") if self.peak_efficiency(shape, n, s)[0] > 1.0 + LEVEL]
         if not sup:
             return "neither superlinear"
         return ("both superlinear" if len(sup) == 2 else f"{sup[0]} superlinear, the other not")
@@ -304,3 +325,109 @@ class EmulatedScale:
         return ("The model's brute / cells differs from the emulated one by more than a fifth at " + ", ".join(far)
                 + " nodes: the model interpolates one-rank steps of whole beds of CG bodies, while an emulated rank "
                   "holds its own rows and a halo of copies and is measured beside a second rank.")
+
+
+def measured_cost(shape: str, resolver: str, serial: pd.DataFrame | None, strong: pd.DataFrame | None = None,
+                  emulated: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Seconds per particle-step of one rank against CG, measured: the serial beds (paper_serial.csv, CG 50-5,000),
+    the 20,000-body bed on one rank (parallel_strong.csv) and, measured by emulation, the rank with the most own +
+    halo rows of 10^6 bodies on one node (emulated_scale.csv, CG 62,500; a step over its own rows). Medians over
+    repeats; columns search, cg, t_particle_step, source."""
+    out = []
+    for frame, source in ((serial, "serial"), (strong, "serial")):
+        if frame is None or not len(frame):
+            continue
+        d = ok_rows(frame[(frame["shape"] == shape) & (frame["resolver"] == resolver) & (frame["ranks"] == 1)])
+        for (search, cg), g in d.groupby(["search", "n"]):
+            out.append(dict(search=search, cg=int(cg), t_particle_step=float(g["t_step"].median()) / cg, source=source))
+    if emulated is not None and len(emulated):
+        e = ok_rows(emulated[(emulated["shape"] == shape) & (emulated["resolver"] == resolver)
+                             & (emulated["n"] == 1_000_000) & (emulated["ranks"] == 16) & (emulated["rank"] >= 0)])
+        for search, g in e.groupby("search"):
+            busiest = g.loc[(g["own"] + g["halo"]) == (g["own"] + g["halo"]).max()]
+            own = int(busiest["own"].iloc[0])
+            out.append(dict(search=search, cg=62_500, t_particle_step=float(busiest["t_step"].median()) / own,
+                            source="emulated"))
+    return pd.DataFrame(out, columns=["search", "cg", "t_particle_step", "source"]).sort_values(["search", "cg"])
+
+
+class CacheStudy:
+    """cache_study.csv (experiments/cache_study.py: valgrind's simulated last level, per particle-step) beside
+    the measured cost per particle-step (measured_cost)."""
+
+    JUMP = 2.0      # LL misses per particle-step at least this many times the previous CG's: the set left the cache
+
+    def __init__(self, path: Path, serial: Path, strong: Path, emulated: Path):
+        self.path, self._serial, self._strong, self._emulated = path, serial, strong, emulated
+
+    @cached_property
+    def rows(self) -> pd.DataFrame:
+        if not self.path.exists():
+            raise FileNotFoundError(f"{self.path} does not exist (make cache-study)")
+        return pd.read_csv(self.path)
+
+    @cached_property
+    def cost(self) -> pd.DataFrame:
+        read = lambda p: pd.read_csv(p) if p.exists() else None
+        r = self.rows
+        return measured_cost(r["shape"].iloc[0], r["resolver"].iloc[0], read(self._serial), read(self._strong),
+                             read(self._emulated))
+
+    def provenance(self) -> str:
+        return provenance(self.rows.assign(status="ok"))
+
+    def shape(self) -> str:
+        return str(self.rows["shape"].iloc[0])
+
+    def cgs(self) -> tuple[int, int]:
+        return int(self.rows["cg"].min()), int(self.rows["cg"].max())
+
+    def ll_mb(self, cache: str) -> float:
+        return float(self.rows[self.rows["cache"] == cache]["ll_bytes"].iloc[0]) / 2 ** 20
+
+    def misses(self, search: str, cache: str, column: str = "ll_misses_per_particle_step") -> pd.Series:
+        r = self.rows[(self.rows["search"] == search) & (self.rows["cache"] == cache)]
+        return r.set_index("cg")[column].sort_index()
+
+    def value(self, search: str, cache: str, cg: int, column: str = "ll_misses_per_particle_step") -> float:
+        return float(self.misses(search, cache, column)[cg])
+
+    def jump(self, search: str, cache: str) -> float:
+        """The first CG whose LL misses per particle-step are at least JUMP x the previous CG's (nan: none)."""
+        m = self.misses(search, cache)
+        up = [cg for prev, cg in zip(m.index[:-1], m.index[1:]) if m[prev] > 0 and m[cg] >= self.JUMP * m[prev]]
+        return float(up[0]) if up else float("nan")
+
+    def per_instruction(self, search: str) -> pd.Series:
+        """Measured seconds per simulated instruction (this machine's LL setting) at the CGs both have: a cost
+        per particle that grows with the work alone stays flat."""
+        ir = self.misses(search, "here", "Ir_per_particle_step")
+        c = self.cost[self.cost["search"] == search].set_index("cg")["t_particle_step"]
+        common = sorted(set(ir.index) & set(c.index))
+        return pd.Series([c[k] / ir[k] for k in common], index=common, dtype=float)
+
+    def bend(self, search: str) -> float:
+        """The first CG whose measured time per instruction exceeds the previous CG's by more than LEVEL (nan: none)."""
+        t = self.per_instruction(search)
+        up = [cg for prev, cg in zip(t.index[:-1], t.index[1:]) if t[cg] > (1 + LEVEL) * t[prev]]
+        return float(up[0]) if up else float("nan")
+
+    def per_instruction_span(self, search: str) -> tuple[float, float]:
+        """(least, most) of the time per instruction over its value at the smallest CG."""
+        t = self.per_instruction(search)
+        return float((t / t.iloc[0]).min()), float((t / t.iloc[0]).max())
+
+    def words(self, search: str) -> str:
+        """Where the misses jump (both LL settings) and whether the cost bends there, in words."""
+        jh, jp, b = self.jump(search, "here"), self.jump(search, "paper"), self.bend(search)
+        cg = lambda v: "no CG" if v != v else f"CG {v:,.0f}"
+        lo, hi = self.cgs()
+        text = (f"LL misses per particle-step jump (at least {self.JUMP:g}× the previous CG's) at {cg(jh)} with "
+                f"this machine's {self.ll_mb('here'):.3g} MB and at {cg(jp)} with the paper's {self.ll_mb('paper'):.3g} "
+                f"MB (CG {lo:,}–{hi:,}); the measured time per instruction rises by more than {LEVEL:.0%} over one "
+                f"CG step at {cg(b)}")
+        if b != b and jh != jh:
+            return text + ": neither jumps nor bends"
+        if b == jh:
+            return text + ": the bend sits where the misses jump"
+        return text + ": the bend does not sit where the misses jump"
