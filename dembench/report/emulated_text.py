@@ -296,6 +296,13 @@ class EmulatedScale:
         q = self.value(a, n, search, top, column) / self.value(b, n, search, top, column)
         return "below" if q < 1 - LEVEL else "above" if q > 1 + LEVEL else f"within {LEVEL:.0%} of"
 
+    def overhead_words(self, shape: str, n: int, net: str = "fdr") -> str:
+        """"above", "below" or "within LEVEL of": brute's overhead % against cells' at the most nodes."""
+        top = self.most_nodes(shape, n)
+        q = self.value(shape, n, "brute", top, f"overhead_pct_{net}") / self.value(shape, n, "cells", top,
+                                                                                 f"overhead_pct_{net}")
+        return "below" if q < 1 - LEVEL else "above" if q > 1 + LEVEL else f"within {LEVEL:.0%} of"
+
     def superlinear_words(self, shape: str, n: int) -> str:
         """Which searches' efficiency exceeds 1 + LEVEL somewhere (superlinear beyond the emulation's resolution),
         in words."""

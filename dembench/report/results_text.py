@@ -1209,8 +1209,9 @@ def namespace(results: Path) -> dict:
     ns["parallel_weak"] = Scaling(results / "parallel_weak.csv", "weak")
     ns["parallel_weak_replicated"] = Scaling(results / "parallel_weak_replicated.csv", "weak")
     ns["parallel_strong_seeds"] = Scaling(results / "parallel_strong_seeds.csv", "strong")
-    from .emulated_text import CacheStudy, EmulateCheck, EmulatedScale
+    from .emulated_text import LEVEL, CacheStudy, EmulateCheck, EmulatedScale
 
+    ns["level"] = LEVEL
     ns["emulate_check"] = EmulateCheck(results / "emulate_check.csv")
     ns["cache_study"] = CacheStudy(results / "cache_study.csv", results / "paper_serial.csv",
                                    results / "parallel_strong.csv", results / "emulated_scale.csv")
