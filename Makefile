@@ -97,8 +97,8 @@ node-study:
 	$(VENV)/bin/dembench compile
 	$(VENV)/bin/dembench node-study --budget $(BUDGET)
 
-# Last-level cache misses per particle-step against CG under valgrind's cachegrind (issue 31, item 4; Debian
-# package valgrind; tens of minutes): results/cache_study.csv.
+# Last-level cache misses per particle-step against CG under valgrind's callgrind cache simulation (issue 31,
+# item 4b; Debian packages valgrind and gcc; about half an hour): results/cache_study.csv.
 cache-study:
 	$(PY) experiments/cache_study.py --out results/cache_study.csv
 
