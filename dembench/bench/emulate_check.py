@@ -9,8 +9,8 @@ and its step against the real rank's step less its communication (halo refresh, 
 wait in it, migration: what the emulation does not do). The comparison's CSV holds a row per (series, rank,
 phase) with both medians, their repeats' spread and the error, emulated / measured - 1; beside it the
 measurement against itself (its even repeats' median over its odd repeats': how far two halves of the same
-real runs disagree on this machine) and the same comparison on the lower quartiles (the runs a slow spell
-of the machine did not reach).
+real runs disagree on this machine) and the same comparison on the lower quartiles and on the least repeats
+(the runs a slow spell of the machine did not reach; the least is what emulate.system_rows takes).
 """
 from __future__ import annotations
 
@@ -102,6 +102,11 @@ def compare(measured: pd.DataFrame, emulated: pd.DataFrame) -> pd.DataFrame:
                              measured_self_error=float(np.median(even) / np.median(odd) - 1) if len(odd) else np.nan,
                              t_measured_q25=float(np.quantile(a, 0.25)), t_emulated_q25=float(np.quantile(b, 0.25)),
                              error_q25=float(np.quantile(b, 0.25) / np.quantile(a, 0.25) - 1),
+                             # each side's least repeat (the estimator emulate.system_rows takes a rank's step by),
+                             # and the real runs' even repeats' least against their odd ones'
+                             t_measured_min=float(a.min()), t_emulated_min=float(b.min()),
+                             error_min=float(b.min() / a.min() - 1),
+                             measured_self_error_min=float(even.min() / odd.min() - 1) if len(odd) else np.nan,
                              # the work: candidate pairs and contacts per step of the real rank and the emulated
                              pairs_measured=float(g["pairs"].median()), pairs_emulated=float(mine["pairs"].median()),
                              contacts_measured=float(g["contacts"].median()),

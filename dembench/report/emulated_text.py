@@ -42,9 +42,9 @@ class EmulateCheck:
         measured one."""
         return int((self.steps[column].abs() <= bound).sum())
 
-    def self_above(self, bound: float = 0.10) -> int:
+    def self_above(self, bound: float = 0.10, column: str = "measured_self_error") -> int:
         """Rank steps whose real runs disagree with themselves (even over odd repeats) by more than `bound`."""
-        return int((self.steps["measured_self_error"].abs() > bound).sum())
+        return int((self.steps[column].abs() > bound).sum())
 
     def spread_span(self, which: str) -> tuple[float, float]:
         """(least, most) over rank steps of their slowest repeat over their fastest (`which`: measured or
@@ -52,12 +52,12 @@ class EmulateCheck:
         v = 1.0 + self.steps[f"spread_{which}"]
         return float(v.min()), float(v.max())
 
-    def self_worst(self) -> float:
-        return float(self.steps["measured_self_error"].abs().max())
+    def self_worst(self, column: str = "measured_self_error") -> float:
+        return float(self.steps[column].abs().max())
 
-    def worst(self, phase: str = "step") -> float:
+    def worst(self, phase: str = "step", column: str = "error") -> float:
         """The largest |error| of a phase (a fraction)."""
-        return float(self.rows[self.rows["phase"] == phase]["error"].abs().max())
+        return float(self.rows[self.rows["phase"] == phase][column].abs().max())
 
     def same_direction(self, bound: float = 0.10) -> tuple[int, int]:
         """(rank steps off by more than `bound` whose neighbor, resolution and force errors all share the
@@ -86,14 +86,15 @@ class EmulateCheck:
     def table(self) -> str:
         """Markdown: a row per series and rank, each phase's error and the step's medians."""
         head = ("| shape | search | resolver | rank | step measured (ms) | step emulated (ms) | step | self | q25 | "
-                "neighbor | resolution | force | integrate |")
-        lines = [head, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+                "least | self (least) | neighbor | resolution | force | integrate |")
+        lines = [head, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         r = self.rows
         for (shape, search, resolver, rank), g in r.groupby(["shape", "search", "resolver", "rank"], sort=True):
             e = g.set_index("phase")
             step = e.loc["step"]
             cells = " | ".join([f"{100 * step['error']:+.1f}%", f"{100 * step['measured_self_error']:+.1f}%",
-                                f"{100 * step['error_q25']:+.1f}%"]
+                                f"{100 * step['error_q25']:+.1f}%", f"{100 * step['error_min']:+.1f}%",
+                                f"{100 * step['measured_self_error_min']:+.1f}%"]
                                + [f"{100 * e.loc[p, 'error']:+.1f}%" for p in ("neighbor", "resolution", "force",
                                                                              "integrate")])
             lines.append(f"| {shape} | {search} | {resolver} | {int(rank)} | {1e3 * step['t_measured']:.4g} | "
