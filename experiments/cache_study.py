@@ -158,10 +158,12 @@ def main():
         helper = Path(work) / "libcallgrind_requests.so"
         (Path(work) / "requests.c").write_text(HELPER)
         subprocess.run(["gcc", "-shared", "-fPIC", "-O1", "-o", str(helper), str(Path(work) / "requests.c")], check=True)
-        numba_cache = str(Path(work) / "numba")
+        # kept between runs (numba checks each entry against its source): only the first run compiles
+        numba_cache = str(Path(tempfile.gettempdir()) / "dembench-cache-study-numba")
         compile_kernels(a.shape, cgs, searches, a.resolver, numba_cache)
         jobs = [(cg, search, name, ll) for cg in cgs for search in searches for name, ll in caches.items()]
-        jobs.sort(key=lambda j: -j[0] * (j[0] if j[1] == "brute" else 1))     # the longest first
+        # the shortest first: an interrupted study keeps every finished row (each is written as it ends)
+        jobs.sort(key=lambda j: j[0] * (j[0] if j[1] == "brute" else 1))
 
         def one(job):
             cg, search, name, ll = job
