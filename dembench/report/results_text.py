@@ -715,6 +715,28 @@ class ModelValidation(Csv):
         return "\n".join(lines)
 
 
+class ModelLoo(Csv):
+    """model_loo.csv: each measured point predicted by the model refitted without its CG (model/scales.py);
+    kind serial or multi-rank, where interpolated / extrapolated (serial) or the study (multi-rank)."""
+
+    def _errors(self, kind: str, where: str | None = None) -> pd.Series:
+        d = self.rows[self.rows["kind"] == kind]
+        if where is not None:
+            d = d[d["where"] == where]
+        if d.empty:
+            raise KeyError(f"{self.path.name}: no {kind} {where or ''} rows")
+        return d["error"].abs()
+
+    def median_error(self, kind: str, where: str | None = None) -> float:
+        return float(self._errors(kind, where).median())
+
+    def worst_error(self, kind: str, where: str | None = None) -> float:
+        return float(self._errors(kind, where).max())
+
+    def count(self, kind: str, where: str | None = None) -> int:
+        return int(len(self._errors(kind, where)))
+
+
 class Model(Csv):
     """model.csv: the performance model's predictions by shape, resolver, search, n and ranks (times in s,
     overhead in %; Eq. 2's phi and kappa in s)."""
@@ -1199,7 +1221,7 @@ def namespace(results: Path) -> dict:
           "machines": lambda: machines(results)}
     kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "hertz_radius_life": RadiusLife,
              "hertz_radius_energy": RadiusEnergy, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
-             "model_validation": ModelValidation, "model": Model, "reliability": Reliability,
+             "model_validation": ModelValidation, "model_loo": ModelLoo, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
              "peer_ellipsoid": PeerEllipsoid}
