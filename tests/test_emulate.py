@@ -326,4 +326,4 @@ def test_cache_study_jump_and_bend_rules(tmp_path):
     c = CacheStudy(tmp_path / "cache_study.csv", tmp_path / "serial.csv", tmp_path / "none.csv", tmp_path / "no.csv")
     assert c.jump("cells", "here") == 20000 and c.jump("cells", "paper") == 500
     assert c.bend("cells") == 20000                                   # 1.08 -> 1.5: beyond 10%; 1.05 is not
-    assert c.words("cells").endswith("the bend sits where the misses jump")
+    assert c.words("cells").endswith("the bend sits where this machine's misses jump")

@@ -400,11 +400,16 @@ class CacheStudy:
     def value(self, search: str, cache: str, cg: int, column: str = "ll_misses_per_particle_step") -> float:
         return float(self.misses(search, cache, column)[cg])
 
-    def jump(self, search: str, cache: str) -> float:
-        """The first CG whose LL misses per particle-step are at least JUMP x the previous CG's (nan: none)."""
+    def rises(self, search: str, cache: str) -> pd.Series:
+        """LL misses per particle-step at each CG over the previous CG's."""
         m = self.misses(search, cache)
-        up = [cg for prev, cg in zip(m.index[:-1], m.index[1:]) if m[prev] > 0 and m[cg] >= self.JUMP * m[prev]]
-        return float(up[0]) if up else float("nan")
+        return pd.Series(m.values[1:] / m.values[:-1], index=m.index[1:], dtype=float)
+
+    def jump(self, search: str, cache: str) -> float:
+        """The CG of the largest rise of LL misses per particle-step over the previous CG's, if it is at least
+        JUMP-fold (nan: none is)."""
+        r = self.rises(search, cache)
+        return float(r.idxmax()) if len(r) and r.max() >= self.JUMP else float("nan")
 
     def per_instruction(self, search: str) -> pd.Series:
         """Measured seconds per simulated instruction (this machine's LL setting) at the CGs both have: a cost
@@ -426,16 +431,21 @@ class CacheStudy:
         return float((t / t.iloc[0]).min()), float((t / t.iloc[0]).max())
 
     def words(self, search: str) -> str:
-        """Where the misses jump (both LL settings) and whether the cost bends there, in words."""
-        jh, jp, b = self.jump(search, "here"), self.jump(search, "paper"), self.bend(search)
+        """Where the misses jump (both LL settings) and whether the measured cost bends there, in words."""
+        b, lo, hi = self.bend(search), *self.cgs()
         cg = lambda v: "no CG" if v != v else f"CG {v:,.0f}"
-        lo, hi = self.cgs()
-        text = (f"LL misses per particle-step jump (at least {self.JUMP:g}× the previous CG's) at {cg(jh)} with "
-                f"this machine's {self.ll_mb('here'):.3g} MB and at {cg(jp)} with the paper's {self.ll_mb('paper'):.3g} "
-                f"MB (CG {lo:,}–{hi:,}); the measured time per instruction rises by more than {LEVEL:.0%} over one "
-                f"CG step at {cg(b)}")
-        if b != b and jh != jh:
-            return text + ": neither jumps nor bends"
-        if b == jh:
-            return text + ": the bend sits where the misses jump"
-        return text + ": the bend does not sit where the misses jump"
+        parts = []
+        for cache in ("here", "paper"):
+            j = self.jump(search, cache)
+            where = (f"no CG (no rise of {self.JUMP:g}×)" if j != j
+                     else f"CG {j:,.0f} ({self.rises(search, cache)[j]:.1f}× the previous CG's)")
+            parts.append(f"{where} with {'this machine' if cache == 'here' else 'the paper'}'s "
+                         f"{self.ll_mb(cache):.3g} MB")
+        top = self.misses(search, "here").index.max()
+        text = (f"LL misses per particle-step rise most at {parts[0]} and at {parts[1]} (CG {lo:,}–{top:,}); "
+                f"the measured time per instruction rises by more than {LEVEL:.0%} over one CG step at {cg(b)}")
+        jh = self.jump(search, "here")
+        if b != b:
+            return text + (": the misses cost no time this machine resolves" if jh == jh else "")
+        return text + (": the bend sits where this machine's misses jump" if b == jh
+                       else ": the bend does not sit where this machine's misses jump")
