@@ -300,7 +300,7 @@ def test_report_words_need_a_difference_beyond_the_emulations_level(tmp_path):
     assert LEVEL == 0.10
     assert s.crossover("ellipsoid", 1_000_000) == 16                 # 0.95 is within the level: not a crossover
     assert s.crossover("ellipsoid", 1_000_000, below=1 + LEVEL) == 4
-    assert s.crossover_words("ellipsoid", 1_000_000).startswith("16 nodes")
+    assert s.crossover_words("ellipsoid", 1_000_000).startswith("from 16 nodes")
     flat = _scale(tmp_path, [1.5, 1.05, 0.95])
     assert "within 10%" in flat.crossover_words("ellipsoid", 1_000_000)
     table = flat.crossover_table()
@@ -327,3 +327,8 @@ def test_cache_study_jump_and_bend_rules(tmp_path):
     assert c.jump("cells", "here") == 20000 and c.jump("cells", "paper") == 500
     assert c.bend("cells") == 20000                                   # 1.08 -> 1.5: beyond 10%; 1.05 is not
     assert c.words("cells").endswith("the bend sits where this machine's misses jump")
+
+
+def test_a_crossover_holds_at_every_node_count_after_it(tmp_path):
+    s = _scale(tmp_path, [2.0, 0.8, 1.2, 0.85, 0.8])        # faster at 2 nodes, slower again at 4
+    assert s.crossover("ellipsoid", 1_000_000) == 8

@@ -194,10 +194,9 @@ def fig17_emulated_weak(emulated):
     import matplotlib.pyplot as plt
 
     system = _system(emulated)
-    weak = system[system["tile_n"].eq(2500) & system["tiles"].astype(str).ne("1x1") | (
-        system["tile_n"].eq(2500) & system["ranks"].eq(16))]
-    weak = weak[weak["grid"].astype(str).str.endswith("x1") & (weak["search"] == "brute")]
-    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    # the weak series: one tile a node, its blocks fixed to the tiles (the strong 2,500 series' are not)
+    weak = system[system["fixed_blocks"].astype(str).eq("True") & (system["search"] == "brute")]
+    fig, ax = plt.subplots(figsize=(5.2, 4.4))
     s = weak.sort_values("nodes")
     ax.plot(s["nodes"], 1e3 * s["t_compute"], color=COLOR["ellipsoid"], **EMULATED["brute"],
             label="compute (measured by emulation)")
@@ -210,7 +209,7 @@ def fig17_emulated_weak(emulated):
     ax.legend(fontsize=7)
     fig.suptitle("Figs. 17-18: weak scaling, 2,500 ellipsoids a node, brute (yan2010), emulated", fontsize=9)
     _caption(fig, emulated)
-    fig.tight_layout(rect=(0, 0.16, 1, 0.93))
+    fig.tight_layout(rect=(0, 0.26, 1, 0.93))
     return fig
 
 
@@ -257,8 +256,9 @@ def cache_study(cache: pd.DataFrame, serial: pd.DataFrame | None = None, strong:
     from .tables import provenance
 
     fig.text(0.01, 0.005, f"simulated {provenance(cache.assign(status='ok'))} (valgrind callgrind: deterministic "
-             "counts, not times); right: paper_serial.csv, parallel_strong.csv (1 rank), emulated_scale.csv", fontsize=6.5, color="0.35", ha="left", va="bottom")
-    fig.tight_layout(rect=(0, 0.08, 1, 0.93))
+             "counts, not times);\nright: paper_serial.csv, parallel_strong.csv (1 rank), emulated_scale.csv (the busiest "
+             "rank of 10^6 on one node, beside a second rank)", fontsize=6.5, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.1, 1, 0.93))
     return fig
 
 

@@ -131,8 +131,10 @@ class EmulatedScale:
         return self.raw[self.raw["status"] == "infeasible"]
 
     def series(self, shape: str, n: int, search: str) -> pd.DataFrame:
+        """A strong-scaling series' P-rank steps by nodes (the weak series' blocks are fixed: not these)."""
         s = self.system
-        return s[(s["shape"] == shape) & (s["n"] == n) & (s["search"] == search)].sort_values("nodes")
+        return s[(s["shape"] == shape) & (s["n"] == n) & (s["search"] == search)
+                 & (s["fixed_blocks"].astype(str) == "False")].sort_values("nodes")
 
     def value(self, shape: str, n: int, search: str, nodes: float, column: str) -> float:
         d = self.series(shape, n, search)
@@ -154,11 +156,13 @@ class EmulatedScale:
         return pd.Series([b[k] / c[k] for k in common], index=common, dtype=float)
 
     def crossover(self, shape: str, n: int, net: str = "fdr", below: float = 1 - LEVEL) -> float:
-        """The fewest nodes at which brute / cells is below `below` (default: brute faster beyond LEVEL; 1 + LEVEL:
-        brute no longer slower beyond it); nan: never."""
+        """The fewest nodes from which on brute / cells stays below `below` at every node count (default: brute
+        faster beyond LEVEL; 1 + LEVEL: brute no longer slower beyond it); nan: not at the most nodes."""
         r = self.ratios(shape, n, net)
-        wins = r.index[r.values < below]
-        return float(wins[0]) if len(wins) else float("nan")
+        k = len(r)
+        while k > 0 and r.values[k - 1] < below:
+            k -= 1
+        return float(r.index[k]) if k < len(r) else float("nan")
 
     def span(self, column: str, **match) -> tuple[float, float]:
         d = self.system
@@ -176,8 +180,8 @@ class EmulatedScale:
 
     def crossover_table(self, model=None) -> str:
         """Markdown: per shape and bed, brute / cells at the fewest and the most nodes, the fewest nodes from which
-        the two are alike (brute no more than LEVEL slower) and at which brute is faster beyond LEVEL (and its
-        CG), the model's (model.csv, the same rule) and the paper's where it gives one."""
+        on the two stay alike (brute no more than LEVEL slower) and brute stays faster beyond LEVEL (and its CG),
+        the model's (model.csv, the same rule) and the paper's where it gives one."""
         # the paper: Table 6 (10^6 ellipsoids: brute / cells below 1 from 64 nodes) and its text on Fig. 12
         # (poly-ellipsoids: brute faster from 4 nodes at 150k and from 32 nodes at 10^6)
         paper_says = {("ellipsoid", 1_000_000): 64, ("poly-ellipsoid", 150_000): 4, ("poly-ellipsoid", 1_000_000): 32}
@@ -198,8 +202,11 @@ class EmulatedScale:
                                   & (model["resolver"] == g["resolver"].iloc[0]) & (model["nodes"] >= 1)])
                 b = m[m["search"] == "brute"].set_index("nodes")["t_step"]
                 c = m[m["search"] == "cells"].set_index("nodes")["t_step"]
-                wins = [x for x in sorted(set(b.index) & set(c.index)) if b[x] < (1 - LEVEL) * c[x]]
-                mk = f"{wins[0]:g}" if wins else "never"
+                common = sorted(set(b.index) & set(c.index))
+                j = len(common)
+                while j > 0 and b[common[j - 1]] < (1 - LEVEL) * c[common[j - 1]]:
+                    j -= 1
+                mk = f"{common[j]:g}" if j < len(common) else "never"
             pk = paper_says.get((shape, int(n)))
             never = "never"
             lines.append(f"| {shape} | {int(n):,} | {r.index[0]:g}–{r.index[-1]:g} | {r.iloc[0]:.2f} | {r.iloc[-1]:.2f} | "
@@ -282,14 +289,15 @@ class EmulatedScale:
         return float(common[-1])
 
     def crossover_words(self, shape: str, n: int) -> str:
+        nodes = lambda k: f"{k:,g} node{'' if k == 1 else 's'} (CG {n / (16 * k):,.0f})"
         k = self.crossover(shape, n)
         if k == k:
-            return f"{k:,g} nodes (CG {n / (16 * k):,.0f})"
+            return f"from {nodes(k)}"
         top, alike = self.most_nodes(shape, n), self.crossover(shape, n, below=1 + LEVEL)
         if alike == alike:
-            return (f"no node count up to {top:,g}: from {alike:,g} nodes (CG {n / (16 * alike):,.0f}) the two are "
-                    f"within {LEVEL:.0%}, brute never faster beyond it")
-        return f"no node count up to {top:,g} (cells faster beyond {LEVEL:.0%} throughout)"
+            return (f"at no node count up to {top:,g}; from {nodes(alike)} the two are within {LEVEL:.0%} of each "
+                    "other")
+        return f"at no node count up to {top:,g} (cells faster by more than {LEVEL:.0%} throughout)"
 
     def order_words(self, a: str, b: str, n: int, column: str, search: str = "cells") -> str:
         """"below", "above" or "within LEVEL of": shape a's `column` against shape b's at the most nodes both have."""
