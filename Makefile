@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -12,6 +12,13 @@ install: $(VENV)/bin/activate
 
 $(VENV)/bin/activate:
 	$(PYTHON) -m venv $(VENV)
+
+# A user's own commands write into runs/ ($DEMBENCH_RESULTS: dembench/paths.py); only the targets that define
+# the committed reference write into results/.
+REFERENCE_TARGETS = tables paper-protocol threshold-bed parallel weak-replicated parallel-seeds emulate \
+	emulate-quick emulate-check emulate-sharing node-study cache-study figures check-update model-reference \
+	drift
+$(REFERENCE_TARGETS): export DEMBENCH_RESULTS := results
 
 # The test suite (one worker per core; the end-to-end `long` tests are in test-long), then the performance
 # gate on timing ratios (bands: results/baseline/ratios.toml), measured after the suite on a quiet machine.
@@ -155,10 +162,19 @@ resting:
 	rm -f results/resting.csv
 	$(PY) experiments/resting_study.py --out results/resting.csv
 
-# The performance model: calibrate communication on 2 ranks, then predict (issue 11)
+# The performance model: calibrate communication on 2 ranks, then predict (issue 11), into runs/ (comm.csv,
+# model.csv, model_validation.csv, model_loo.csv) from the committed measurements; MODEL_SPEC for other scales.
+# model-reference: the same into the committed results/, then its Table 6 (10^6 and 150,000 bodies).
+MODEL_SPEC ?= experiments/model.toml
 model:
-	$(VENV)/bin/mpiexec -n 2 -bind-to core $(PY) -m dembench.model.calibrate --out results/comm.csv
-	$(VENV)/bin/dembench model
+	$(VENV)/bin/mpiexec -n 2 -bind-to core $(PY) -m dembench.model.calibrate
+	$(VENV)/bin/dembench model --spec $(MODEL_SPEC)
+
+model-reference:
+	$(VENV)/bin/mpiexec -n 2 -bind-to core $(PY) -m dembench.model.calibrate
+	$(VENV)/bin/dembench model --spec $(MODEL_SPEC)
+	$(VENV)/bin/dembench table 6 --model > /dev/null
+	$(VENV)/bin/dembench table 6 --model --n 150000 > /dev/null
 
 # The shape representation ladder: sphere, clumps of 1-16 spheres, the ellipsoid (issue 10; ~25 min)
 representation:

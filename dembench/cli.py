@@ -222,7 +222,7 @@ def run(scene, steps, search, output, every, restart):
                    "deposition (docs/beds.md); every point on each [default: the spec's, or 1]")
 @click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or adhoc]")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
-              help="result CSV [default: the spec's, or results/<experiment>.csv]; rows are appended "
+              help="result CSV [default: the spec's, or runs/<experiment>.csv]; rows are appended "
                    "atomically and points already in it are skipped")
 @click.option("--force", is_flag=True, help="remeasure points already in the CSV")
 @click.option("--timeout", type=click.FloatRange(min=0.0, min_open=True), default=None,
@@ -363,11 +363,11 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
 @click.option("--repeats", type=click.IntRange(min=1), default=None, help="[default: 1]")
 @click.option("--experiment", default=None, help="name recorded in every row [default: the spec's, or emulated-adhoc]")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
-              help="the CSV of emulated rows (its name must start with emulated_) [default: results/emulated_<name>.csv]")
+              help="the CSV of emulated rows (its name must start with emulated_) [default: runs/emulated_<name>.csv]")
 @click.option("--force", is_flag=True, help="remeasure points already in the CSV")
 @click.option("--dry-run", is_flag=True, help="check every point and print its grid; measure nothing")
 @click.option("--check", is_flag=True, help="the emulation against real 2-rank runs on the 20,000 beds (every series, "
-              "or those --shape, --search, --resolver name): results/emulate_check.csv")
+              "or those --shape, --search, --resolver name): runs/emulate_check.csv (make emulate-check: results/)")
 def emulate(spec_path, shape, n, tile, tiles, ranks, nodes, searches, resolvers, grid, weak, steps, warmup, repeats,
             experiment, out, force, dry_run, check):
     """Emulate P-rank runs: each sampled rank of the link-block decomposition stepped alone on one core (its own
@@ -427,11 +427,11 @@ def emulate(spec_path, shape, n, tile, tiles, ranks, nodes, searches, resolvers,
 @click.option("--calibration-cg", "calibration_cg", callback=_split_ints, default=None,
               help="one-rank beds for the model's compute curves [default: 150,500,2000,5000]")
 @click.option("--out-dir", type=click.Path(file_okay=False), default=None,
-              help="[default: results/node/<machine id>]")
+              help="[default: runs/node/<machine id>; make node-study: results/node/<machine id>]")
 def node_study(budget, ranks, sizes, weak_cgs, shapes, searches, calibration_cg, out_dir):
     """Strong and weak scaling on this machine's cores, and the emulation and the model tested on it: calibrate on
     1 and 2 ranks, write both predictions for every larger point (with their sha256), then measure and compare
-    (results/node_model_check.csv). Resumable. With a system MPI: DEMBENCH_MPIEXEC and MPI4PY_LIBMPI.
+    (node_model_check.csv in runs/, or results/ for make node-study). Resumable. With a system MPI: DEMBENCH_MPIEXEC and MPI4PY_LIBMPI.
 
     \b
     Example: dembench node-study --budget 480"""
@@ -498,13 +498,14 @@ def _check_writable(path, what: str):
               help="sweep CSVs (repeatable) [default: the study that defines the table under --results: "
                    "paper_serial.csv for 1-5, parallel_strong.csv for 6, parallel_weak.csv for 7]")
 @click.option("--results", "results_dir", type=click.Path(file_okay=False), default=None,
-              help="the results folder [default: $DEMBENCH_RESULTS, or results]")
+              help="the folder tables are written to and studies read from [default: $DEMBENCH_RESULTS, or runs; "
+              "a study not there is read from the committed results/]")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="where tableN.md is written [default: <results>/tables for the defining study; beside "
+              help="where tableN.md is written [default: <--results>/tables for the defining study; beside "
                    "the first --from CSV, as <stem>-tableN.md, for a CSV of your own]")
-@click.option("--model", "model_csv", is_flag=False, flag_value=str(paths.model_csv()), default=None,
+@click.option("--model", "model_csv", is_flag=False, flag_value="model.csv", default=None,
               type=click.Path(dir_okay=False), help="Table 6 at the paper's scale from the performance model "
-              "(model.csv of `dembench model`) [flag: results/model.csv]")
+              "(model.csv of `dembench model`) [flag: model.csv of --results, else the committed one]")
 @click.option("--n", "model_n", type=click.IntRange(min=1), default=1_000_000, show_default=True,
               help="with --model or --emulated: the particle count")
 @click.option("--emulated", "emulated_csv", is_flag=False, flag_value="emulated_scale.csv", default=None,
@@ -524,16 +525,25 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
     from .report import model_table6, table
 
     results = paths.results_dir(results_dir)
+
+    def read_path(name: str) -> Path:
+        """A file a table reads: a path as given, else in --results, else (no --results) the reference's."""
+        if Path(name).is_file():
+            return Path(name)
+        if results_dir:
+            return results / name
+        return paths.reference_csv(name) or results / name
+
     if emulated_csv is not None:
         from .paper import PAPER_RESOLVER
         from .report.tables import emulated_table6
 
         if number != 6:
             _err(f"--emulated: only Table 6 (got {number})", 2)
-        source = Path(emulated_csv) if Path(emulated_csv).exists() else results / emulated_csv
+        source = read_path(emulated_csv)
         if not source.exists() or not source.name.startswith("emulated_"):
             _err(f"--emulated {emulated_csv}: no emulated_*.csv there (make emulate writes results/emulated_scale.csv)", 2)
-        model_rows = read_rows(paths.model_csv(results))
+        model_rows = read_rows(read_path("model.csv"))
         try:
             text = emulated_table6(read_rows(source), model_rows if len(model_rows) else None, table_shape,
                                    PAPER_RESOLVER.get(table_shape, "yan2010"), model_n)
@@ -548,6 +558,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
         if number != 6:
             _err(f"--model: only Table 6 (got {number})", 2)
         try:
+            model_csv = read_path(model_csv)
             text = model_table6(read_rows(model_csv), n=model_n)
         except (ValueError, KeyError) as exc:
             _err(str(exc), 2)
@@ -561,7 +572,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
         first = Path(sources[0])
         path = Path(out_dir) / f"table{number}.md" if out_dir else first.with_name(f"{first.stem}-table{number}.md")
     else:
-        study = paths.study_csv(paths.TABLE_STUDY[number], results)
+        study = read_path(f"{paths.TABLE_STUDY[number]}.csv")
         if not study.exists():
             _err(f"{study}: no such file (the study that defines Table {number}); give --from a sweep CSV", 2)
         sources = (study,)
@@ -600,8 +611,10 @@ def compile_cmd(jobs):
 @main.command()
 @click.option("--quick", is_flag=True, help="smaller inputs and 7 repeats (CI: well under a minute)")
 @click.option("--update", is_flag=True, help="measure afresh and rewrite the bands")
-@click.option("--baseline", type=click.Path(dir_okay=False), default=str(paths.baseline()),
-              show_default=True, help="the bands")
+@click.option("--baseline", type=click.Path(dir_okay=False), default=None,
+              help="the bands [default: reading, runs/baseline/ratios.toml where --update wrote one, else the "
+              "committed results/baseline/ratios.toml; --update writes $DEMBENCH_RESULTS/baseline/ratios.toml, "
+              "runs/ unless set (make check-update: results/)]")
 def check(quick, update, baseline):
     """Performance regression gate on timing ratios measured in one process; exits 1 on a failure.
 
@@ -612,14 +625,21 @@ def check(quick, update, baseline):
     from .bench import check as gate
 
     if update:
-        values = gate.measure(quick)
-        gate.write_bands(values, baseline, quick)
+        baseline = baseline or str(paths.baseline())
+        history = gate.load_sittings(baseline) or gate.load_sittings(paths.REFERENCE / "baseline" / "ratios.toml")
+        values = gate.measure_rounds(quick, log=lambda m: click.echo(m, err=True))
+        try:
+            bands = gate.write_bands(values, baseline, history=history)
+        except SceneError as exc:
+            _err(str(exc), 1)
         for r in gate.RATIOS:
-            click.echo(f"{r.name:36s} {values[r.name]:9.3f}")
-        click.echo(f"bands written to {baseline}", err=True)
+            lo, hi = bands[r.name]
+            click.echo(f"{r.name:36s} {min(values[r.name]):9.3f}-{max(values[r.name]):<9.3f} "
+                       + (f">= {lo:.3g}" if r.better == "higher" else f"<= {hi:.3g}"))
+        click.echo(f"a sitting added to {len(history)} earlier one(s); bands written to {baseline}", err=True)
         return
     try:
-        bands = gate.load_bands(baseline)
+        bands = gate.load_bands(baseline or paths.reference_baseline())
     except SceneError as exc:
         _err(str(exc), 2)
     ok, rows = gate.run(quick, bands, log=lambda m: click.echo(m, err=True))
@@ -636,12 +656,13 @@ def check(quick, update, baseline):
 @main.command()
 @click.option("--from", "src", type=click.Path(exists=True), default=None,
               help="a results folder (every figure its CSVs give), or a sweep CSV of your own (the figures its "
-                   "rows give) [default: --results]")
+                   "rows give) [default: the committed results/]")
 @click.option("--results", "results_dir", type=click.Path(file_okay=False), default=None,
-              help="the results folder [default: $DEMBENCH_RESULTS, or results]")
+              help="with the committed results/ as --from: its figures go to <results>/figures [default: "
+              "$DEMBENCH_RESULTS, or runs]; another folder's go into it")
 @click.option("--out", type=click.Path(file_okay=False), default=None,
-              help="where the PNGs are written, all drawn before any is written [default: <results>/figures "
-                   "for a results folder; <stem>-figures beside a CSV of your own]")
+              help="where the PNGs are written, all drawn before any is written [default: <folder>/figures for a "
+                   "results folder, runs/figures for the committed one; <stem>-figures beside a CSV of your own]")
 def figures(src, results_dir, out):
     """Draw the paper's figures (and ours) from result CSVs alone; no simulation is run.
 
@@ -651,11 +672,16 @@ def figures(src, results_dir, out):
     from .io.hdf5 import SnapshotError
     from .io.store import ResultsError
 
-    src = Path(src) if src else paths.results_dir(results_dir)
+    src = Path(src) if src else paths.REFERENCE
     if not src.exists():
         _err(f"{src}: no such results folder; give --from a folder or a sweep CSV", 2)
     own = src.is_file()
-    out = Path(out or (src.with_name(f"{src.stem}-figures") if own else paths.figures_dir(src)))
+    if out is None and own:
+        out = src.with_name(f"{src.stem}-figures")
+    elif out is None:          # a folder's figures go into it, the reference's into the runs folder
+        reference = src.resolve() == paths.REFERENCE.resolve()
+        out = paths.figures_dir(results_dir) if reference or results_dir else src / "figures"
+    out = Path(out)
     _check_writable(out / "figure.png", "--out")
     try:
         written = (render_sweep if own else render_all)(src, out, log=lambda m: click.echo(m, err=True))
@@ -694,8 +720,8 @@ def render(snapshot, out, color_by, max_particles):
 @click.option("--tolerance", "tolerances", multiple=True, metavar="NAME=VALUE",
               help="force=0.01 (per-contact force error), energy=1e-4 (elastic energy error over 2 ms), "
                    "bulk=0.05 (packing, coordination, deposit angle); repeatable")
-@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default=str(paths.results_dir()), show_default=True,
-              help="the measured tables")
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default=None,
+              help="the measured tables [default: the committed results/]")
 def advise(scene, tolerances, src):
     """The cheapest representation, resolver, time step and search that meet SCENE's stated accuracy,
     with the expected cost, from the measured tables.
@@ -717,7 +743,7 @@ def advise(scene, tolerances, src):
     except (ValueError, SceneError) as exc:
         _err(str(exc), 2)
     try:
-        advice = advise_scene(sc, particles, load_tables(Path(src)), tol, critical)
+        advice = advise_scene(sc, particles, load_tables(Path(src) if src else paths.REFERENCE), tol, critical)
     except ValueError as exc:             # ResultsError: a table that is not what it should be
         _err(str(exc), 2)
     click.echo(f"# {sc.name}: {particles.n} bodies; tolerances force {tol.force:g}, energy {tol.energy:g}, "
@@ -729,16 +755,19 @@ def advise(scene, tolerances, src):
 @main.command()
 @click.option("--spec", "spec_path", type=click.Path(dir_okay=False), default="experiments/model.toml",
               show_default=True, help="the model's scales (TOML)")
-@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default=str(paths.results_dir()), show_default=True,
-              help="the measured tables (paper_serial, parallel_strong, parallel_weak, comm)")
-@click.option("--out", type=click.Path(dir_okay=False), default=str(paths.model_csv()), show_default=True,
-              help="the predictions at the spec's scales")
-@click.option("--validation", type=click.Path(dir_okay=False), default=str(paths.validation_csv()),
-              show_default=True, help="the model beside every measured point")
+@click.option("--from", "src", type=click.Path(file_okay=False, exists=True), default=None,
+              help="the measured tables (paper_serial, parallel_strong, parallel_weak) [default: the committed results/]")
+@click.option("--comm", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="the communication calibration [default: comm.csv of $DEMBENCH_RESULTS or runs/ where `make "
+              "model` calibrated, else --from's]")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="the predictions at the spec's scales [default: $DEMBENCH_RESULTS/model.csv, runs/ unless set]")
+@click.option("--validation", type=click.Path(dir_okay=False), default=None,
+              help="the model beside every measured point [default: model_validation.csv beside --out]")
 @click.option("--loo", type=click.Path(dir_okay=False), default=None,
               help="the model tested leave-one-CG-out: each point predicted without the measured CG nearest it "
               "(and without itself in the jitter fit) [default: model_loo.csv beside --validation]")
-def model(spec_path, src, out, validation, loo):
+def model(spec_path, src, comm, out, validation, loo):
     """The performance model: predictions at the spec's scales, and beside every measured point.
 
     \b
@@ -747,8 +776,12 @@ def model(spec_path, src, out, validation, loo):
     from .io.store import ResultsError
     from .model.study import beds_needed, load_inputs, run_model
 
+    src = src or str(paths.REFERENCE)
+    comm = comm or (str(paths.comm_csv()) if paths.comm_csv().is_file() else None)
+    out = out or str(paths.model_csv())
+    validation = validation or str(Path(out).with_name("model_validation.csv"))
     try:
-        spec, measured, comm = load_inputs(spec_path, src)
+        spec, measured, comm = load_inputs(spec_path, src, comm)
     except (SceneError, ResultsError) as exc:
         _err(f"model: {exc}", 2)
     loo = loo or str(Path(validation).with_name("model_loo.csv"))

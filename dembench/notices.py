@@ -21,22 +21,22 @@ def ellipsoid_spread(particles: Particles) -> float:
 
 
 def _sphere_saving() -> str:
-    """How much cheaper a sphere pair resolves than an ellipsoid pair, from the gate's baseline."""
+    """How much cheaper a sphere pair resolves than an ellipsoid pair: the median of the gate's values."""
     import tomllib
 
-    from .paths import CHECKOUT, baseline
+    from .paths import REFERENCE
 
     try:
-        data = tomllib.loads(baseline(CHECKOUT / "results").read_text())
-        return f"~{data['ratios']['resolution_ellipsoid_over_sphere']['measured']:.0f}x cheaper"
+        data = tomllib.loads((REFERENCE / "baseline" / "ratios.toml").read_text())
+        return f"~{data['ratios']['resolution_ellipsoid_over_sphere']['median']:.0f}x cheaper"
     except (OSError, KeyError, ValueError):
         return "far cheaper"
 
 
 def near_sphere_notice(particles: Particles) -> str | None:
     """When every non-sphere of `particles` is an ellipsoid within NEAR_SPHERE of a sphere: spheres
-    resolve far cheaper per candidate pair (dembench check's resolution_ellipsoid_over_sphere, as measured
-    in its baseline) at a surface error below that fraction of the radius. None otherwise."""
+    resolve far cheaper per candidate pair (dembench check's resolution_ellipsoid_over_sphere, the median of
+    its recorded values) at a surface error below that fraction of the radius. None otherwise."""
     kinds = set(np.unique(particles.kind).tolist())
     if ELLIPSOID not in kinds or POLY_ELLIPSOID in kinds:
         return None

@@ -9,25 +9,43 @@ from dembench.bench import check as gate
 from dembench.cli import main
 
 
-def test_band_direction_and_toml_round_trip(tmp_path):
-    values = {r.name: 2.0 for r in gate.RATIOS}
+def test_bands_come_from_every_sittings_spread_and_the_speedup_must_be_a_gain(tmp_path):
     path = tmp_path / "ratios.toml"
-    gate.write_bands(values, path)
-    bands = gate.load_bands(path)
+    first = {r.name: [2.0, 2.1] for r in gate.RATIOS}
+    gate.write_bands(first, path)
+    bands = gate.write_bands({r.name: [1.6, 2.0] for r in gate.RATIOS}, path)      # a second sitting
+    assert len(gate.load_sittings(path)) == 2
+    assert all(gate.load_bands(path)[k] == pytest.approx(v, rel=1e-3) for k, v in bands.items())
     for r in gate.RATIOS:
-        lo, hi = bands[r.name]
-        if r.better == "higher":
-            assert lo == pytest.approx(2.0 * (1 - gate.TOLERANCE)) and math.isinf(hi)
+        lo, hi = bands[r.name]                     # values 1.6-2.1: spread 0.5 beyond the worst
+        if r.gain:
+            assert lo == pytest.approx(gate.MIN_GAIN) and math.isinf(hi)      # 1.1 computed: held at the gain
+        elif r.better == "higher":
+            assert lo == pytest.approx(1.6 - 0.5) and math.isinf(hi)
         else:
-            assert lo == 0.0 and hi == pytest.approx(2.0 * (1 + gate.TOLERANCE))
+            assert lo == 0.0 and hi == pytest.approx(2.1 + 0.5)
+    flat = gate.band_from(gate.RATIOS[1], [1.0, 1.0])
+    assert flat == (0.0, pytest.approx(1.0 + gate.FLOOR))                   # no spread: the floor
+    for _ in range(gate.MAX_SITTINGS + 2):
+        gate.write_bands({r.name: [2.0] for r in gate.RATIOS}, path)
+    assert len(gate.load_sittings(path)) == gate.MAX_SITTINGS
+    with pytest.raises(Exception, match="below the required gain"):
+        gate.write_bands({r.name: [1.0] for r in gate.RATIOS}, path)
     res = CliRunner().invoke(main, ["check", "--baseline", str(tmp_path / "none.toml")])
     assert res.exit_code == 2 and "no baseline" in res.output
+
+
+def test_the_committed_bands_require_a_two_rank_speedup():
+    from dembench.paths import REFERENCE
+
+    bands = gate.load_bands(REFERENCE / "baseline" / "ratios.toml")
+    assert bands["parallel_speedup_2_ranks"][0] >= gate.MIN_GAIN > 1.0
 
 
 @pytest.mark.long
 def test_a_slowed_link_cell_kernel_fails_the_gate(tmp_path, monkeypatch):
     path = tmp_path / "ratios.toml"
-    gate.write_bands(gate.measure(quick=True), path)
+    gate.write_bands(gate.measure(quick=True), path, history=[])
     res = CliRunner().invoke(main, ["check", "--quick", "--baseline", str(path)])
     assert res.exit_code == 0, res.output
 

@@ -36,4 +36,6 @@ def test_the_readmes_python_example_runs(monkeypatch, capsys):
     monkeypatch.chdir(root)
     exec(compile(code, "README.md", "exec"), {})
     out = capsys.readouterr().out.splitlines()
-    assert abs(float(out[1].split()[0]) - 1e-5) < 1e-9 and "Table 1" in out[2], out
+    v = [float(x) for x in out[0].strip("[]").split()]
+    assert abs(v[0] - 0.075) < 0.005 and abs(v[1] - 0.425) < 0.005, out       # the collision happened
+    assert abs(float(out[2].split()[0]) - 1e-5) < 1e-9 and "Table 1" in out[3], out

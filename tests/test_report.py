@@ -4,6 +4,8 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
+from dembench import paths
+
 from dembench.cli import main
 from dembench.report import table
 
@@ -79,8 +81,12 @@ def test_a_table_reads_the_study_that_defines_it_and_a_users_csv_writes_beside_i
     assert res.exit_code == 0, res.output
     assert (tmp_path / "mine-table2.md").exists() and not (results / "tables" / "table2.md").exists()
     assert (results / "tables" / "table1.md").read_bytes() == before
-    res = CliRunner().invoke(main, ["table", "6"])
+    res = CliRunner().invoke(main, ["table", "6", "--results", str(results)])
     assert res.exit_code == 2 and "parallel_strong.csv: no such file" in res.output
+    res = CliRunner().invoke(main, ["table", "6"])            # not in the runs folder: the committed study
+    assert res.exit_code == 0, res.output
+    assert f"from {paths.REFERENCE / 'parallel_strong.csv'}" in res.output
+    assert (results / "tables" / "table6.md").exists()
 
 
 def test_unknown_table_is_refused():
@@ -145,6 +151,17 @@ def test_the_committed_tables_are_what_the_committed_csvs_give():
         rows = read_sweep_rows(paths.study_csv(paths.TABLE_STUDY[k], results))
         committed = (results / "tables" / f"table{k}.md").read_text()
         assert committed == table(k, rows) + "\n", f"table{k}.md differs from what its CSV gives: make tables"
+    from dembench.io.store import read_rows
+    from dembench.report import model_table6
+    from dembench.report.tables import emulated_table6
+
+    model = read_rows(results / "model.csv")
+    for n, name in ((1_000_000, "table6_model.md"), (150_000, "table6_model_150000.md")):
+        assert (results / "tables" / name).read_text() == model_table6(model, n=n) + "\n", \
+            f"{name} differs from what model.csv gives: make model-reference"
+    emulated = emulated_table6(read_rows(results / "emulated_scale.csv"), model, "ellipsoid", "yan2010", 1_000_000)
+    assert (results / "tables" / "table6_emulated.md").read_text() == emulated + "\n", \
+        "table6_emulated.md differs from what emulated_scale.csv gives: make emulate"
 
 
 def test_a_table_of_rows_on_two_bed_protocols_is_refused():

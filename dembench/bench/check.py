@@ -17,8 +17,9 @@ Inputs are synthetic and need no settled bed (a fresh CI machine has none): rand
 neighbours, for the resolvers, a lattice of spheres settling in a box for the step, and a lattice gas of
 ellipsoids for the MPI ratio (the one ratio measured in one mpiexec job of two ranks, bench/parallel_ratio.py,
 rather than in this process; skipped, not failed, on a machine with one core). Bands live in
-results/baseline/ratios.toml with the machine they were measured on; `update` rewrites them from a fresh
-measurement: a band is the measured value widened by TOLERANCE in the failing direction. A ratio outside
+results/baseline/ratios.toml with every sitting they were set from (machine, time, UPDATE_ROUNDS values of
+each ratio); `update` adds a sitting and sets each band from the last MAX_SITTINGS' values (band_from): the
+worst value widened by its measured spread, at least FLOOR of it; the 2-rank speedup must exceed MIN_GAIN. A ratio outside
 its band is measured again, up to RETRIES times, before it fails; each failure is reported with the
 machine's load, and a ratio that needs both cores (the MPI one) is measured again only once the other
 processes' load has fallen below QUIET_CORES (waiting up to QUIET_WAIT seconds).
@@ -33,8 +34,11 @@ from .. import paths
 
 import numpy as np
 
-BASELINE = paths.baseline()
-TOLERANCE = 0.35
+UPDATE_ROUNDS = 5        # measurements of every ratio in one `--update` sitting
+MAX_SITTINGS = 6         # the sittings a band is set from (the newest)
+SPREAD_WIDTH = 1.0       # a band reaches this many measured spreads beyond the worst value
+FLOOR = 0.10             # ... and at least this fraction of the median
+MIN_GAIN = 1.10          # a ratio that must show a gain: two ranks at least 10% faster than one
 RETRIES = 3
 QUIET_CORES = 0.3        # cores busy with other work below which the machine counts as quiet
 QUIET_WAIT = 180.0       # s: the longest wait for quiet before measuring anyway
@@ -46,6 +50,7 @@ class Ratio:
     name: str
     better: str          # "higher" or "lower"
     about: str
+    gain: bool = False   # must exceed MIN_GAIN whatever its spread
 
 
 RATIOS = (
@@ -55,7 +60,7 @@ RATIOS = (
     Ratio("resolution_poly_over_ellipsoid", "lower", "resolution per candidate pair, poly / ellipsoid"),
     Ratio("resolution_yan2010_over_support", "higher", "resolution per candidate pair, yan2010 / support"),
     Ratio("step_over_kernels", "lower", "whole step CPU / sum of its four phases' CPU"),
-    Ratio("parallel_speedup_2_ranks", "higher", "step wall time, 1 rank / 2 ranks, ellipsoid lattice gas"),
+    Ratio("parallel_speedup_2_ranks", "higher", "step wall time, 1 rank / 2 ranks, ellipsoid lattice gas", gain=True),
 )
 
 
@@ -173,11 +178,16 @@ def parallel_speedup(quick: bool = True) -> float:
     return best["serial"] / best["parallel"]
 
 
-def band_for(ratio: Ratio, value: float) -> tuple[float, float]:
-    """(lo, hi) of a freshly measured ratio: widened by TOLERANCE on the failing side, open on the other."""
+def band_from(ratio: Ratio, values) -> tuple[float, float]:
+    """(lo, hi) from every recorded measurement of a ratio (all sittings): its worst value widened, on the
+    failing side, by SPREAD_WIDTH x its measured spread (max - min), at least FLOOR x its median; open on the
+    other side. A ratio that must show a gain has its lower end at MIN_GAIN or above."""
+    v = np.asarray(values, dtype=float)
+    width = max(SPREAD_WIDTH * float(v.max() - v.min()), FLOOR * float(np.median(v)))
     if ratio.better == "higher":
-        return value * (1.0 - TOLERANCE), math.inf
-    return 0.0, value * (1.0 + TOLERANCE)
+        lo = float(v.min()) - width
+        return (max(lo, MIN_GAIN) if ratio.gain else lo), math.inf
+    return 0.0, float(v.max()) + width
 
 
 def passes(band, value) -> bool:
@@ -185,11 +195,12 @@ def passes(band, value) -> bool:
     return math.isnan(value) or band[0] <= value <= band[1]
 
 
-def load_bands(path=BASELINE) -> dict:
+def load_bands(path=None) -> dict:
     import tomllib
 
     from ..config import SceneError
 
+    path = path or paths.reference_baseline()
     try:
         data = tomllib.loads(Path(path).read_text())
     except FileNotFoundError:
@@ -203,21 +214,64 @@ def load_bands(path=BASELINE) -> dict:
     return bands
 
 
-def write_bands(values: dict, path=BASELINE, quick: bool = True):
-    from ..io.meta import machine, metadata
-    from ..io.atomic import atomic_write_text
+def load_sittings(path) -> list[dict]:
+    """The sittings recorded in a bands file: each {"machine": {...}, "values": {ratio: [values]}}; [] when
+    there is no such file."""
+    import tomllib
 
-    meta = {**metadata(), **machine()}
-    lines = ["# Bands of `dembench check` (regenerate: dembench check --update" + (" --quick" if quick else "") + ").",
-             f"# Each band is the measured value widened by {TOLERANCE:.0%} on the failing side.", "",
-             "[machine]"] + [f'{k} = "{v}"' for k, v in meta.items()] + [""]
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        return []
+    return [{"machine": {k: v for k, v in s.items() if k != "values"}, "values": s["values"]}
+            for s in data.get("sitting", [])]
+
+
+def measure_rounds(quick: bool = True, rounds: int = UPDATE_ROUNDS, log=None) -> dict:
+    """{ratio: [values]}: `rounds` measurements of every ratio, one sitting's."""
+    out: dict = {r.name: [] for r in RATIOS}
+    for k in range(rounds):
+        if log:
+            log(f"measuring round {k + 1} of {rounds}")
+        for name, v in measure(quick).items():
+            out[name].append(v)
+    return out
+
+
+def write_bands(values: dict, path=None, history=None) -> dict:
+    """Record a sitting ({ratio: [values]}, or {ratio: value}) after the last MAX_SITTINGS - 1 of `history`
+    (default: those already in `path`), and write every ratio's band from all their values (band_from).
+    Returns the bands. SceneError when a ratio that must show a gain measured none."""
+    from ..config import SceneError
+    from ..io.atomic import atomic_write_text
+    from ..io.meta import machine, metadata
+
+    path = Path(path or paths.baseline())
+    values = {k: [float(x) for x in (v if isinstance(v, (list, tuple)) else [v])] for k, v in values.items()}
+    history = load_sittings(path) if history is None else history
+    sittings = history[-(MAX_SITTINGS - 1):] + [{"machine": {**metadata(), **machine()}, "values": values}]
     for r in RATIOS:
-        lo, hi = band_for(r, values[r.name])
+        if r.gain and not any(math.isnan(x) for x in values[r.name]) and max(values[r.name]) < MIN_GAIN:
+            raise SceneError(f"{r.name}: measured {max(values[r.name]):.3g}, below the required gain {MIN_GAIN:g} "
+                             "on this machine: no band written")
+    lines = ["# Bands of `dembench check` (regenerate: make check-update, which adds a sitting).",
+             f"# A band is the worst value of the last {MAX_SITTINGS} sittings widened, on the failing side, by "
+             f"{SPREAD_WIDTH:g} x their spread (max - min),",
+             f"# at least {FLOOR:.0%} of their median; a ratio that must show a gain (the 2-rank speedup) is held at "
+             f">= {MIN_GAIN:g}.", ""]
+    bands = {}
+    for r in RATIOS:
+        every = [x for st in sittings for x in st["values"].get(r.name, []) if not math.isnan(x)]
+        lo, hi = band_from(r, every)
+        bands[r.name] = (lo, hi)
         lines += [f"[ratios.{r.name}]", f'about = "{r.about}"', f'better = "{r.better}"',
-                  f"measured = {values[r.name]:.4g}"]
-        lines += [f"lo = {lo:.4g}"] if r.better == "higher" else [f"hi = {hi:.4g}"]
-        lines.append("")
+                  f"median = {float(np.median(every)):.4g}", f"spread = {(max(every) - min(every)) / np.median(every):.3f}",
+                  f"values = {len(every)}", f"lo = {lo:.4g}" if r.better == "higher" else f"hi = {hi:.4g}", ""]
+    for st in sittings:
+        lines += ["[[sitting]]"] + [f'{k} = "{v}"' for k, v in st["machine"].items()] + ["[sitting.values]"]
+        lines += [f"{k} = [{', '.join(f'{x:.4g}' for x in v)}]" for k, v in st["values"].items()] + [""]
     atomic_write_text(path, "\n".join(lines))
+    return bands
 
 
 def cores_busy(seconds: float = 1.0) -> float:

@@ -375,10 +375,18 @@ def _run_point(spec: Spec, point: Point, todo, log, note=None):
 
 
 def summarize(rows: pd.DataFrame) -> pd.DataFrame:
-    """Median over repeats per (shape, resolver, cg, ranks, search): phase times (s/step), NSF, pairs,
-    contacts, and with several ranks, speedup, efficiency and overhead %."""
-    cols = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step", "nsf", "pairs", "contacts"]
-    if "ranks" in rows.columns and (rows["ranks"] > 1).any():
+    """Median over repeats per (shape, resolver, cg, ranks, search), columns named with their units as the
+    tables print them: phase times in ms per step, NSF in % (Table 1's), pairs, contacts, and with several
+    ranks speedup, efficiency and overhead %."""
+    times = ["t_neighbor", "t_resolution", "t_force", "t_integrate", "t_step"]
+    cols = times + ["nsf", "pairs", "contacts"]
+    parallel = "ranks" in rows.columns and (rows["ranks"] > 1).any()
+    if parallel:
+        times.append("t_comm")
         cols += ["t_comm", "speedup", "efficiency", "overhead_pct"]
     rows = ok_rows(rows)
-    return rows.groupby(["shape", "resolver", "cg", "ranks", "search"])[cols].median().reset_index()
+    out = rows.groupby(["shape", "resolver", "cg", "ranks", "search"])[cols].median().reset_index()
+    out[times] = 1e3 * out[times]
+    out["nsf"] = 100 * out["nsf"]
+    return out.rename(columns={**{t: f"{t} ms" for t in times}, "nsf": "NSF %",
+                               "overhead_pct": "overhead %"})

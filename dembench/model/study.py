@@ -18,20 +18,23 @@ from .scales import MODEL_COLUMNS, REFERENCE_N, bed_geometry, crossovers, leave_
 STUDIES = ("paper_serial", "parallel_strong", "parallel_weak")
 
 
-def load_inputs(spec_path, src) -> tuple[dict, pd.DataFrame, CommModel]:
+def load_inputs(spec_path, src, comm_path=None) -> tuple[dict, pd.DataFrame, CommModel]:
     """(spec, the measured rows of the three studies, the communication model) from the results folder
-    `src` (ResultsError or SceneError, one line, when a file is missing or malformed)."""
+    `src` and the calibration `comm_path` (default src/comm.csv); ResultsError or SceneError, one line, when a
+    file is missing or malformed."""
     src = Path(src)
+    comm_path = Path(comm_path) if comm_path else src / "comm.csv"
     spec = load_toml(spec_path)
-    missing = [f"{n}.csv" for n in STUDIES + ("comm",) if not (src / f"{n}.csv").exists()]
+    missing = [str(src / f"{n}.csv") for n in STUDIES if not (src / f"{n}.csv").exists()]
+    missing += [str(comm_path)] if not comm_path.exists() else []
     if missing:
-        raise ResultsError(f"{src}: no {', '.join(missing)} (the measured tables: `make tables`, `make "
+        raise ResultsError(f"no {', '.join(missing)} (the measured tables: `make tables`, `make "
                            "parallel`; comm.csv: `mpiexec -n 2 python -m dembench.model.calibrate`)")
     measured = pd.concat([read_sweep_rows(src / f"{name}.csv") for name in STUDIES], ignore_index=True)
     try:
-        comm = CommModel.from_row(read_rows(src / "comm.csv").iloc[-1])
+        comm = CommModel.from_row(read_rows(comm_path).iloc[-1])
     except (KeyError, IndexError) as exc:
-        raise ResultsError(f"{src / 'comm.csv'}: not a communication calibration ({exc})") from None
+        raise ResultsError(f"{comm_path}: not a communication calibration ({exc})") from None
     return spec, measured, comm
 
 

@@ -69,7 +69,8 @@ def _footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool =
     if "seed" in rows.columns and rows["seed"].nunique() > 1:      # points on several bed seeds
         keys = [k for k in ("shape", "resolver", "search", "cg", "ranks", "n") if k in rows.columns]
         n = ok_rows(rows).groupby(keys).size()
-        what = f"median of {n.min()}–{n.max()} rows per point (repeats × bed seeds)"
+        count = f"{n.min()}" if n.min() == n.max() else f"{n.min()}–{n.max()}"
+        what = f"median of {count} rows per point (repeats × bed seeds)"
     fig.text(0.01, 0.005, f"measured {provenance(rows)}\n"
              f"{what}{', bars: min-max' if bars else ''}{extra}", fontsize=7, color="0.35",
              ha="left", va="bottom", wrap=True)
@@ -144,8 +145,12 @@ def fig06_nsf(rows: pd.DataFrame):
 def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
     import matplotlib.pyplot as plt
 
+    from ..io.store import ResultsError
+
     rows = _serial(rows)
     rows = rows[rows["cg"] == cg]
+    if rows.empty:
+        raise ResultsError(f"no one-rank rows at CG {cg:,}, the CG of Fig. 7's phase shares")
     fig, axes = plt.subplots(2, 3, figsize=(7.6, 5.4))
     colors = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#bbbbbb"]
     reps = 1
@@ -175,11 +180,17 @@ def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
 def _time_vs_cg(rows: pd.DataFrame, value: str, k: int, title: str, ylabel: str):
     import matplotlib.pyplot as plt
 
+    from ..io.store import ResultsError
+
     rows = _serial(rows)
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.8), sharey=True)
+    shapes = [shape for shape in ("ellipsoid", "poly-ellipsoid") if (rows["shape"] == shape).any()]
+    if not shapes:
+        raise ResultsError("no one-rank ellipsoid or poly-ellipsoid rows (the paper's Figs. 9-10 have no spheres)")
+    fig, axes = plt.subplots(1, len(shapes), figsize=(4.0 * len(shapes), 3.8), sharey=True, squeeze=False)
+    axes = axes[0]
     t = paper.table(k)
     reps = 1
-    for ax, shape in zip(axes, ("ellipsoid", "poly-ellipsoid")):
+    for ax, shape in zip(axes, shapes):
         s = stats(rows[rows["shape"] == shape], ["search", "cg"], value)
         for search in ("brute", "cells"):
             d = s[s["search"] == search]
@@ -802,6 +813,9 @@ def _drawn(name, draw, tables, files):
                            "one kind (give --from a CSV of one)")
     try:
         fig = draw(*tables)
+    except ResultsError as exc:                 # the figure says which rows it lacks
+        plt.close("all")
+        raise ResultsError(f"{', '.join(map(str, files))}: figure {name}: {exc}") from None
     except (KeyError, ValueError, TypeError, IndexError) as exc:
         plt.close("all")
         raise ResultsError(f"{', '.join(map(str, files))}: figure {name} cannot be drawn from it "

@@ -22,7 +22,7 @@ import pandas as pd
 from .. import paper
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
-from ..paths import CHECKOUT, results_dir
+from ..paths import CHECKOUT, REFERENCE, reference_studies
 from .tables import split_by_machine, medians, model_table6
 
 TEMPLATE, OUTPUT = "RESULTS.in.md", "RESULTS.md"
@@ -478,7 +478,8 @@ class SearchBench(Csv):
 
 
 class Gate:
-    """results/baseline/ratios.toml: each ratio of `dembench check`, its measured baseline and its band."""
+    """results/baseline/ratios.toml: each ratio of `dembench check`, the sittings its band was set from (each
+    with its machine and values) and its band."""
 
     def __init__(self, path: Path):
         self.path = path
@@ -488,11 +489,29 @@ class Gate:
         return tomllib.loads(self.path.read_text())
 
     @property
+    def sittings(self) -> list[dict]:
+        return self.toml["sitting"]
+
+    @property
     def machine(self) -> dict:
-        return self.toml["machine"]
+        """The newest sitting's machine."""
+        return {k: v for k, v in self.sittings[-1].items() if k != "values"}
+
+    def machines(self) -> str:
+        """Each sitting, in words: its time (to the minute), host and CPU."""
+        return "; ".join(f"{s['timestamp'][:16].replace('T', ' ')} on `{s['host']}`, {s['cpu']}, commit {s['git']}"
+                         for s in self.sittings)
 
     def measured(self, name: str) -> float:
-        return float(self.toml["ratios"][name]["measured"])
+        """The median of every value the band was set from."""
+        return float(self.toml["ratios"][name]["median"])
+
+    def values(self, name: str) -> list[float]:
+        return [float(x) for s in self.sittings for x in s["values"].get(name, [])]
+
+    def span(self, name: str) -> tuple[float, float]:
+        v = self.values(name)
+        return min(v), max(v)
 
     def band(self, name: str) -> str:
         """'≥ lo' or '≤ hi'."""
@@ -501,10 +520,12 @@ class Gate:
 
     def table(self, leave_out=()) -> str:
         """Every ratio but those left out as Markdown: what it is, its baseline, its band."""
-        lines = ["| ratio | baseline | band |", "|---|---:|---:|"]
+        lines = ["| ratio | median | measured (min–max) | values | band |", "|---|---:|---:|---:|---:|"]
         for name, r in self.toml["ratios"].items():
             if name not in leave_out:
-                lines.append(f"| {r['about']} | {sig(r['measured'], 4)} | {self.band(name)} |")
+                lo, hi = self.span(name)
+                lines.append(f"| {r['about']} | {sig(r['median'], 4)} | {sig(lo, 4)}–{sig(hi, 4)} | "
+                             f"{len(self.values(name))} | {self.band(name)} |")
         return "\n".join(lines)
 
 
@@ -1191,9 +1212,9 @@ def advice(results: Path, scene: str, *tolerances: str) -> str:
 
 
 def measured_csvs(results: Path) -> list[Path]:
-    """The CSVs of measured rows under `results`: every *.csv but the emulation's (emulated_*.csv), which the
-    report reads only through its own accessors."""
-    return [p for p in sorted(results.glob("*.csv")) if not p.name.startswith("emulated_")]
+    """The CSVs of measured rows under `results`: the committed studies (paths.REFERENCE_STUDIES; a CSV of
+    one's own beside them is not read) but the emulation's (emulated_*.csv), read only by its accessors."""
+    return [p for p in reference_studies(results) if not p.name.startswith("emulated_")]
 
 
 def machines(results: Path) -> str:
@@ -1237,8 +1258,9 @@ def namespace(results: Path) -> dict:
     ns["emulate_check"] = EmulateCheck(results / "emulate_check.csv")
     ns["cache_study"] = CacheStudy(results / "cache_study.csv", results / "paper_serial.csv",
                                    results / "parallel_strong.csv", results / "emulated_scale.csv")
-    for path in sorted(results.glob("emulated_*.csv")):
-        ns[path.stem] = EmulatedScale(path)
+    for path in reference_studies(results):
+        if path.name.startswith("emulated_"):
+            ns[path.stem] = EmulatedScale(path)
     for path in measured_csvs(results):
         ns.setdefault(path.stem, Csv(path))
     return ns
@@ -1285,10 +1307,11 @@ def first_difference(a: str, b: str) -> str | None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m dembench.report.results_text", description=__doc__.split("\n")[0])
-    ap.add_argument("--results", type=Path, default=None, help="the results folder (default $DEMBENCH_RESULTS or ./results)")
+    ap.add_argument("--results", type=Path, default=REFERENCE, help="the results folder (default: the committed "
+                    "reference, CHECKOUT/results)")
     ap.add_argument("--check", action="store_true", help="compare with the RESULTS.md there instead of writing it")
     args = ap.parse_args(argv)
-    results = results_dir(args.results)
+    results = args.results
     template = results / TEMPLATE
     try:
         text = render(template.read_text(), results)

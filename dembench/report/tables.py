@@ -12,7 +12,8 @@ Table 7 (the paper shows weak scaling only as Figs. 17-18).
 
 Tables 1-5 use the one-rank rows. Medians over repeats of the rows with status ok; each cell shows ours, then the paper's in brackets where
 it has one (dembench/paper.py; the paper times a 2010 Xeon X5690 with its own resolvers, ours this
-machine). The spread column is (max - min) / median of the whole step over repeats, the worst over CG.
+machine). The step-time spread column is (max - min) / median of the whole step over a point's rows, the worst
+over CG: the step time's spread, not the table value's.
 """
 from __future__ import annotations
 
@@ -94,7 +95,7 @@ def table(k: int, rows: pd.DataFrame) -> str:
     fmt = (lambda v: _fmt(k, v))
     ratio_fmt = (lambda v: "–" if v is None else f"{v:.3f}")
     lines = [f"**{TITLES[k]}** — ours (the paper's in brackets)", "",
-             "| shape | resolver | search | " + " | ".join(f"CG {c:,}" for c in cgs) + " | spread |",
+             "| shape | resolver | search | " + " | ".join(f"CG {c:,}" for c in cgs) + " | step-time spread |",
              "|---|---|---|" + "---:|" * len(cgs) + "---:|"]
     get = {(r.shape, r.resolver, r.search, r.cg): r for r in med.itertuples()}
     raw = _one_rank(rows)
@@ -146,6 +147,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
     if k == 4:
         lines += _per_pair_block(get, groups, cgs, dagger)
     lo_reps, reps = int(med["repeats"].min()), int(med["repeats"].max())
+    lines += ["", "Step-time spread: (max − min) / median of the whole step's time over a point's rows (repeats × "
+              "bed seeds), the worst over CG; the spread of the step time, not of the value the table gives."]
     if k in (2, 3):
         lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its interval (report/intervals.py): "
                   f"with {MIN_SAMPLES} rows a side or more, a bootstrap 95% interval (bed seeds resampled alike for "
