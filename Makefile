@@ -58,6 +58,12 @@ paper-protocol:
 threshold-bed:
 	$(PY) experiments/threshold_bed.py --n 150
 
+# Between-sitting drift (issue 32, item 2): experiments/drift.toml's points as a sitting of their own (~3 min)
+# into results/drift.csv; run it at least three times, 30 minutes or more apart, then make results.
+drift:
+	$(VENV)/bin/dembench sweep --spec experiments/drift.toml --out results/drift.csv \
+		--experiment drift-$$(date -u +%Y%m%dT%H%M%S)
+
 # Strong and weak scaling on 1 and 2 ranks (issue 8): the sweeps of experiments/parallel_strong.toml and
 # parallel_weak.toml (they resume) and Tables 6 and 7 under results/tables/.
 parallel:

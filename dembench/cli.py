@@ -105,6 +105,9 @@ class _OneLineErrors(click.Group):
 @click.version_option(package_name="dembench")
 def main():
     """dembench: DEM neighbor-search benchmarks for spheres, ellipsoids and poly-ellipsoids."""
+    from .io.meta import sitting
+
+    sitting()           # this invocation's sitting, inherited by every process it starts
 
 
 @main.command()

@@ -42,6 +42,8 @@ def test_the_readme_user_commands_leave_the_reference_as_it_was(tmp_path):
     runs = tmp_path / "runs"
     rows = pd.read_csv(runs / "adhoc.csv")
     assert set(rows["status"]) == {"ok"} and set(rows["search"]) == {"brute", "cells"}
+    start, machine, boot = rows["sitting"].iloc[0].split("/")           # one sitting, its points' processes too
+    assert rows["sitting"].nunique() == 1 and start.endswith("Z") and machine.endswith(f"c-{os.uname().nodename}".lower())
     _run([dembench, "table", "1", "--from", "runs/adhoc.csv"], tmp_path, env)
     assert (runs / "adhoc-table1.md").read_text().startswith("**Table 1")
     drawn = _run([dembench, "figures", "--from", "runs/adhoc.csv"], tmp_path, env)

@@ -77,7 +77,7 @@ EMULATED_COLUMNS = [
     "rows_sent_x", "rows_sent_y", "rows_sent_z", "rows_received_x", "rows_received_y", "rows_received_z",
     "t_halo_modelled_here", "t_reduction_modelled_here", "t_halo_modelled_fdr", "t_reduction_modelled_fdr",
     "comm_calibration",
-    "status", "reason", "peak_mb", "version", "git", "host", "cpu", "timestamp", "cpu_caches", "mem_bw_gbs",
+    "status", "reason", "peak_mb", "version", "git", "host", "cpu", "timestamp", "sitting", "cpu_caches", "mem_bw_gbs",
     "cores", "load_avg", "python", "numpy", "numba"]
 
 

@@ -27,7 +27,6 @@ import hashlib
 import json
 import math
 import os
-import re
 import socket
 import subprocess
 import sys
@@ -100,9 +99,10 @@ def machine_description() -> dict:
 
 
 def machine_id(desc: dict) -> str:
-    """CPU model, cores and host name as one file name: two machines named alike but unlike inside differ."""
-    slug = re.sub(r"[^a-z0-9]+", "-", f"{desc['cpu']}-{desc['cores']}c-{desc['host']}".lower()).strip("-")
-    return slug[:120]
+    """The machine's file name (io.meta.machine_id of its CPU, cores and host)."""
+    from ..io.meta import machine_id as of
+
+    return of(desc["cpu"], desc["cores"], desc["host"])
 
 
 # ---- the points -----------------------------------------------------------------------------------------

@@ -36,7 +36,7 @@ from .spec import Point, Spec
 COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "replicated", "repeat",
            "steps", "t_neighbor",
            "t_resolution", "t_force", "t_integrate", "t_comm", "t_step", "nsf", "pairs", "contacts",
-           "version", "git", "host", "cpu", "timestamp", "cpu_caches", "mem_bw_gbs",
+           "version", "git", "host", "cpu", "timestamp", "sitting", "cpu_caches", "mem_bw_gbs",
            # beyond the contract: outcome, CPU time per step and phase, wall contacts, the bed and time step,
            # search builds, the machine
            "status", "reason", "cpu_step", "cpu_neighbor", "cpu_resolution", "cpu_force", "cpu_integrate",

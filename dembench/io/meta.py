@@ -107,11 +107,34 @@ def memory_bandwidth() -> float:
     return gbs
 
 
+def machine_id(cpu: str | None = None, cores: int | None = None, host: str | None = None) -> str:
+    """CPU model, cores and host name as one file name: two machines named alike but unlike inside differ."""
+    import re
+
+    cpu = cpu or cpu_model()
+    cores = cores or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count())
+    slug = re.sub(r"[^a-z0-9]+", "-", f"{cpu}-{cores}c-{host or socket.gethostname()}".lower()).strip("-")
+    return slug[:120]
+
+
+def sitting() -> str:
+    """The sitting a row is measured in: one invocation of a study command on one machine, as
+    'START/MACHINE/BOOT' (its start, UTC to the second; machine_id; the first 8 characters of the boot id).
+    Made once per invocation and handed to the processes it starts in $DEMBENCH_SITTING."""
+    here = os.environ.get("DEMBENCH_SITTING")
+    if not here:
+        start = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        here = f"{start}/{machine_id()}/{_boot_id()[:8]}"
+        os.environ["DEMBENCH_SITTING"] = here
+    return here
+
+
 def metadata() -> dict:
-    """Columns every result row carries: version, git, host, cpu, timestamp (UTC, ISO 8601), and the
-    machine's caches and measured memory bandwidth (GB/s)."""
+    """Columns every result row carries: version, git, host, cpu, timestamp (UTC, ISO 8601), the sitting
+    (one invocation of a study command on one machine), and the machine's caches and measured memory
+    bandwidth (GB/s)."""
     return {"version": __version__, "git": git_commit(), "host": socket.gethostname(), "cpu": cpu_model(),
-            "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), "sitting": sitting(),
             "cpu_caches": cpu_caches(), "mem_bw_gbs": memory_bandwidth()}
 
 
