@@ -10,6 +10,7 @@ from pathlib import Path
 import pandas as pd
 
 from dembench import paths
+from dembench.io.meta import machine_id
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -43,7 +44,7 @@ def test_the_readme_user_commands_leave_the_reference_as_it_was(tmp_path):
     rows = pd.read_csv(runs / "adhoc.csv")
     assert set(rows["status"]) == {"ok"} and set(rows["search"]) == {"brute", "cells"}
     start, machine, boot = rows["sitting"].iloc[0].split("/")           # one sitting, its points' processes too
-    assert rows["sitting"].nunique() == 1 and start.endswith("Z") and machine.endswith(f"c-{os.uname().nodename}".lower())
+    assert rows["sitting"].nunique() == 1 and start.endswith("Z") and machine == machine_id()
     _run([dembench, "table", "1", "--from", "runs/adhoc.csv"], tmp_path, env)
     assert (runs / "adhoc-table1.md").read_text().startswith("**Table 1")
     drawn = _run([dembench, "figures", "--from", "runs/adhoc.csv"], tmp_path, env)
