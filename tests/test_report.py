@@ -36,7 +36,7 @@ def test_table2_has_medians_ratios_and_the_papers_values():
     ratio = next(l for l in text.splitlines() if l.startswith("| ellipsoid | yan2010 | **brute / cells** |"))
     cell = ratio.split("|")[5].strip()                      # CG 2000: ratio [bootstrap interval] (paper's)
     value, interval, theirs = cell.split(" ", 1)[0], cell[cell.index("[") + 1:cell.index("]")], cell.split("(")[1]
-    assert value == f"{14 / 11:.3f}" and theirs == f"{0.271 / 0.235:.3f})"
+    assert value == f"{14 / 11:.3f}" and theirs == "1.155)"            # the ratio the paper prints
     lo, hi = (float(v) for v in interval.split(", "))
     assert lo <= 14 / 11 <= hi and hi - lo < 0.5
     support = next(l for l in text.splitlines() if l.startswith("| ellipsoid | support | brute |"))

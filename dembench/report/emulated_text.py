@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .. import paper
 from ..io.store import ok_rows
 from .tables import provenance
 
@@ -182,9 +183,8 @@ class EmulatedScale:
         """Markdown: per shape and bed, brute / cells at the fewest and the most nodes, the fewest nodes from which
         on the two stay alike (brute no more than LEVEL slower) and brute stays faster beyond LEVEL (and its CG),
         the model's (model.csv, the same rule) and the paper's where it gives one."""
-        # the paper: Table 6 (10^6 ellipsoids: brute / cells below 1 from 64 nodes) and its text on Fig. 12
-        # (poly-ellipsoids: brute faster from 4 nodes at 150k and from 32 nodes at 10^6)
-        paper_says = {("ellipsoid", 1_000_000): 64, ("poly-ellipsoid", 150_000): 4, ("poly-ellipsoid", 1_000_000): 32}
+        # the paper's text on Figs. 11 and 12 (paper.CROSSOVER_NODES)
+        paper_says = {key: int(v) for key, v in paper.CROSSOVER_NODES.items()}
         pct = f"{LEVEL:.0%}"
         lines = [f"| shape | bodies | nodes | brute / cells, fewest nodes | most nodes | within {pct} from | "
                  f"brute faster by > {pct} from | CG there | model: faster from | paper: faster from |",

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .. import paper
+from .. import paper, paper_code
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
 from ..paths import CHECKOUT, REFERENCE, reference_studies
@@ -1165,6 +1165,13 @@ def paper_nsf(shape: str, search: str, cg: int) -> float:
 
 
 def paper_ratio(k: int, shape: str, cg: int) -> float | None:
+    """Brute / cells as the paper prints it (Table 2); None where it prints none (derived_paper_ratio)."""
+    return paper.printed_ratio(k, shape, cg)
+
+
+def derived_paper_ratio(k: int, shape: str, cg: int) -> float | None:
+    """Brute / cells computed from the paper's printed times of Table k (a ratio it does not print: say
+    "derived" beside it)."""
     b, c = paper_value(k, shape, "brute", cg), paper_value(k, shape, "cells", cg)
     return b / c if b is not None and c else None
 
@@ -1231,9 +1238,10 @@ def machines(results: Path) -> str:
 
 def namespace(results: Path) -> dict:
     """The names a template's expressions may use."""
-    ns = {"np": np, "min": min, "max": max, "abs": abs, "all": all, "any": any, "format": format, "round": round, "len": len, "sorted": sorted, "sum": sum,
+    ns = {"np": np, "min": min, "max": max, "abs": abs, "all": all, "any": any, "format": format, "round": round, "len": len, "sorted": sorted, "sum": sum, "int": int, "float": float,
           "span": span, "sig": sig, "sci": sci, "sci_span": sci_span, "pct": pct, "signed": signed, "paper_value": paper_value, "paper_ms": paper_ms,
-          "paper_nsf": paper_nsf, "paper_ratio": paper_ratio, "paper": paper, "search_crossover": search_crossover,
+          "paper_nsf": paper_nsf, "paper_ratio": paper_ratio, "derived_paper_ratio": derived_paper_ratio,
+          "paper": paper, "paper_code": paper_code, "search_crossover": search_crossover,
           "serial": Serial(results / "paper_serial.csv"), "verlet_sweep": Serial(results / "verlet_sweep.csv"),
           "paper_protocol": Serial(results / "paper_protocol.csv"), "protocol_table": protocol_table,
           "gate": Gate(results / "baseline" / "ratios.toml"),

@@ -121,7 +121,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
             for c in cgs:
                 b, l_ = get.get((shape, resolver, "brute", c)), get.get((shape, resolver, "cells", c))
                 ours = _ratio(getattr(b, value, None), getattr(l_, value, None))
-                theirs = _ratio(_paper_value(k, shape, "brute", c), _paper_value(k, shape, "cells", c)) \
+                theirs = (paper.printed_ratio(2, shape, c) if k == 2 else
+                          _ratio(_paper_value(k, shape, "brute", c), _paper_value(k, shape, "cells", c))) \
                     if paperlike else None
                 pb, pc = points.get((shape, resolver, "brute", c)), points.get((shape, resolver, "cells", c))
                 interval = ""
@@ -140,7 +141,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 cells = []
                 for c in cgs:
                     ours = _ratio(getattr(ra.get(c), value, None), getattr(rb.get(c), value, None))
-                    theirs = _ratio(_paper_value(5, a, search, c), _paper_value(5, b, search, c))
+                    theirs = (paper.printed_ratio(5, a, c, search) if b == "ellipsoid" else
+                              _ratio(_paper_value(5, a, search, c), _paper_value(5, b, search, c)))
                     cells.append(_cell(ours, theirs, lambda v: "–" if v is None else f"{v:.2f}")
                                  + dagger((a, paper.PAPER_RESOLVER[a], search, c), (b, paper.PAPER_RESOLVER[b], search, c)))
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
@@ -153,7 +155,13 @@ def table(k: int, rows: pd.DataFrame) -> str:
         lines += ["", "Brute / cells rows: the ratio of medians, in square brackets its interval (report/intervals.py): "
                   f"with {MIN_SAMPLES} rows a side or more, a bootstrap 95% interval (bed seeds resampled alike for "
                   "both searches, then repeats within each); with fewer, the min–max envelope of the ratio. Where "
-                  "the points ran on one bed seed, either understates the spread between beds."]
+                  "the points ran on one bed seed, either understates the spread between beds.",
+                  "", "The paper's brute / cells in round brackets: " + (
+                      "as it prints it (its Table 2's ratio column)." if k == 2 else
+                      "derived (its Table 3's two times divided; it prints no such ratio).")]
+    if k == 5:
+        lines += ["", "The paper's poly-ellipsoid / ellipsoid in round brackets is as it prints it (its Table 5's "
+                  "poly/ellip row); its ellipsoid / sphere is derived (its two times divided; it prints none)."]
     if elsewhere:
         lines += ["", f"† measured on another machine than the rest ({main}): points whose settled beds are not yet "
                   "deposited where the rest was measured (`dembench beds list`); compare across † with care."]
@@ -343,7 +351,7 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
         for r in paper.table(6).itertuples():
             lines.append(f"| {r.nodes} | {r.ranks:,} | {1_000_000 // r.ranks:,} | {r.wall_brute:,.1f} | "
                          f"{r.wall_cells:,.1f} | {r.speedup_brute:g} | {r.speedup_cells:g} | "
-                         f"{r.efficiency_brute:g} | {r.efficiency_cells:g} | {r.wall_brute / r.wall_cells:.2f} |")
+                         f"{r.efficiency_brute:g} | {r.efficiency_cells:g} | {r.wall_ratio:.2f} |")
     else:
         beds = (" Beds: p mirror copies of the settled CG bed side by side, one per rank's block (the same work on "
                 "each rank; bench/beds.py replicated_bed)." if copies.any() else
@@ -375,7 +383,7 @@ def model_table6(model: pd.DataFrame, shape: str = "ellipsoid", resolver: str = 
         sb, sc = t.loc[first, ("t_step", "brute")] / b, t.loc[first, ("t_step", "cells")] / c
         rel = nodes / first
         theirs = ref.loc[nodes] if nodes in ref.index and n == 1_000_000 else None    # the paper ran 1M
-        paper_ratio = f"{theirs.wall_brute / theirs.wall_cells:.2f}" if theirs is not None else "–"
+        paper_ratio = f"{theirs.wall_ratio:.2f}" if theirs is not None else "–"
         lines.append(f"| {nodes:g} | {int(r[('ranks', 'cells')]):,} | {r[('cg', 'cells')]:,.0f} | {1e3 * b:,.3g} | "
                      f"{1e3 * c:,.3g} | {sb:.3g} | {sc:.3g} | {sb / rel:.3g} | {sc / rel:.3g} | "
                      f"{r[('overhead_pct', 'brute')]:.1f} | {r[('overhead_pct', 'cells')]:.1f} | {b / c:.2f} | "
@@ -425,7 +433,7 @@ def emulated_table6(rows: pd.DataFrame, model: pd.DataFrame | None = None, shape
         sc = get(t.loc[first], f"t_step_{network}", "cells") / c
         rel = nodes / first
         theirs = ref.loc[nodes] if nodes in ref.index and n == 1_000_000 and shape == "ellipsoid" else None
-        paper_ratio = f"{theirs.wall_brute / theirs.wall_cells:.2f}" if theirs is not None else "–"
+        paper_ratio = f"{theirs.wall_ratio:.2f}" if theirs is not None else "–"
         model_ratio = "–"
         if mod is not None and nodes in mod.index and {"brute", "cells"} <= set(mod.columns):
             model_ratio = f"{mod.loc[nodes, 'brute'] / mod.loc[nodes, 'cells']:.2f}"
