@@ -49,12 +49,37 @@ def interval_kind(a: pd.DataFrame, b: pd.DataFrame) -> str:
 
 
 def ratio_interval(a: pd.DataFrame, b: pd.DataFrame, value: str = "t_step", seed: int = 0,
-                   resamples: int = RESAMPLES) -> tuple[float, float, float]:
+                   resamples: int = RESAMPLES, drift: float | None = None) -> tuple[float, float, float]:
     """(median(a) / median(b), lo, hi): the ratio of the medians of `value` over rows a and b and its
     bootstrap 95% percentile interval, seeds drawn alike for a and b (fixed seed: the same rows give the
-    same interval); with fewer than MIN_SAMPLES rows a side, the envelope min(a)/max(b) .. max(a)/min(b)."""
+    same interval); with fewer than MIN_SAMPLES rows a side, the envelope min(a)/max(b) .. max(a)/min(b).
+    When a and b come from different sittings (report/drift.sitting_of) the interval is widened by the
+    between-sitting drift factor, `drift` or the one measured in the committed drift.csv: lo / f, hi x f."""
     if a.empty or b.empty:
         raise ValueError("a ratio of no rows")
+    ratio, lo, hi = _ratio_interval(a, b, value, seed, resamples)
+    if across_sittings(a, b):
+        f = drift if drift is not None else committed_drift()
+        lo, hi = lo / f, hi * f
+    return ratio, lo, hi
+
+
+def across_sittings(a: pd.DataFrame, b: pd.DataFrame) -> bool:
+    """Whether rows a and b were measured in different sittings (not the same set of them)."""
+    from .drift import sitting_of
+
+    return set(sitting_of(a)) != set(sitting_of(b))
+
+
+def committed_drift() -> float:
+    """The between-sitting drift factor measured in the committed results/drift.csv (1.0 before two sittings)."""
+    from ..paths import REFERENCE
+    from .drift import measured_factor
+
+    return measured_factor(str(REFERENCE / "drift.csv"))
+
+
+def _ratio_interval(a, b, value, seed, resamples) -> tuple[float, float, float]:
     ratio = float(a[value].median() / b[value].median())
     if interval_kind(a, b) == "range":
         return ratio, float(a[value].min() / b[value].max()), float(a[value].max() / b[value].min())

@@ -20,6 +20,8 @@ import numpy as np
 import pandas as pd
 
 from .. import paper, paper_code
+from . import words
+from .findings import findings_table
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
 from ..paths import CHECKOUT, REFERENCE, reference_studies
@@ -1247,7 +1249,7 @@ def namespace(results: Path) -> dict:
           "gate": Gate(results / "baseline" / "ratios.toml"),
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
           "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),
-          "machines": lambda: machines(results)}
+          "machines": lambda: machines(results), "words": words, "findings_table": findings_table}
     kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "hertz_radius_life": RadiusLife,
              "hertz_radius_energy": RadiusEnergy, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
              "model_validation": ModelValidation, "model_loo": ModelLoo, "model": Model, "reliability": Reliability,

@@ -258,7 +258,7 @@ def provenance(rows: pd.DataFrame) -> str:
     rows = ok_rows(rows)
     key = _machine_key(rows)
     commits = ", ".join(sorted(set(rows["git"].astype(str))))
-    tail = f", dembench {rows.iloc[0]['version']} @ {commits}"
+    tail = f", dembench {rows.iloc[0]['version']} @ {commits}, {sittings_words(rows)}"
     if key.nunique() == 1:
         return f"on {machine_of(rows.iloc[0])}{tail}"
     parts = []
@@ -267,6 +267,19 @@ def provenance(rows: pd.DataFrame) -> str:
         name = machine_of(grp.iloc[0])
         parts.append(f"{name} ({', '.join(groups)})" if groups else name)
     return f"on {key.nunique()} machines (not one: compare across them with care): {'; '.join(parts)}{tail}"
+
+
+def sittings_words(rows: pd.DataFrame) -> str:
+    """The sittings `rows` come from, in words: each recorded one by its start (UTC, to the minute); rows from
+    before sittings were recorded counted by machine and commit (report/drift.sitting_of)."""
+    from .drift import sitting_of
+
+    labels = sorted(set(sitting_of(rows)))
+    recorded = [x.split("/")[0][:16].replace("T", " ") for x in labels if not x.startswith("unrecorded")]
+    unrecorded = len(labels) - len(recorded)
+    parts = ([f"{len(recorded)} recorded ({', '.join(recorded)})"] if recorded else []) + (
+        [f"{unrecorded} unrecorded (told apart by machine and commit only)"] if unrecorded else [])
+    return f"{len(labels)} sitting{'s' if len(labels) != 1 else ''}: " + "; ".join(parts)
 
 
 def _footer(rows: pd.DataFrame, extra: str = "") -> str:
