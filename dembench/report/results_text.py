@@ -201,6 +201,17 @@ class Serial(Csv):
         """One shape's median `col` over another's at one CG (the same search)."""
         return self.v(shape, resolver, search, cg, col) / self.v(*other, search, cg, col)
 
+    def over_interval(self, shape, resolver, cg, col="t_resolution", search="cells",
+                      other=("sphere", "analytic")) -> str:
+        """"[lo, hi]": the bootstrap 95% interval of `over` (report/intervals.py), 3 significant digits."""
+        from .intervals import ratio_interval
+
+        rows = self.rows[self.rows["ranks"] == 1] if "ranks" in self.rows.columns else self.rows
+        pick = lambda sh, res: rows[(rows["shape"] == sh) & (rows["resolver"] == res) & (rows["search"] == search)
+                                    & (rows["cg"] == cg)]
+        _, lo, hi = ratio_interval(pick(shape, resolver), pick(*other), col)
+        return f"[{lo:.3g}, {hi:.3g}]"
+
     def share(self, shape, resolver, search, cg, col="t_resolution") -> float:
         """A phase's share of the step (a fraction) at one point."""
         return self.v(shape, resolver, search, cg, col) / self.v(shape, resolver, search, cg)
