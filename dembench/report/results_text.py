@@ -21,6 +21,7 @@ import pandas as pd
 
 from .. import paper, paper_code
 from . import words
+from .drift import Drift
 from .findings import findings_table
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
@@ -1277,6 +1278,7 @@ def namespace(results: Path) -> dict:
 
     ns["level"] = LEVEL
     ns["emulate_check"] = EmulateCheck(results / "emulate_check.csv")
+    ns["drift"] = Drift(results / "drift.csv")
     ns["cache_study"] = CacheStudy(results / "cache_study.csv", results / "paper_serial.csv",
                                    results / "parallel_strong.csv", results / "emulated_scale.csv")
     for path in reference_studies(results):
