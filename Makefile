@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -15,7 +15,7 @@ $(VENV)/bin/activate:
 
 # A user's own commands write into runs/ ($DEMBENCH_RESULTS: dembench/paths.py); only the targets that define
 # the committed reference write into results/.
-REFERENCE_TARGETS = tables paper-protocol threshold-bed parallel weak-replicated parallel-seeds emulate \
+REFERENCE_TARGETS = tables paper-protocol paper-code-beds threshold-bed parallel weak-replicated parallel-seeds emulate \
 	emulate-quick emulate-check emulate-sharing node-study cache-study figures check-update model-reference \
 	drift
 $(REFERENCE_TARGETS): export DEMBENCH_RESULTS := results
@@ -52,6 +52,11 @@ tables:
 # deposition (bench/beds.py protocol 2), beside the same points on ours in RESULTS.md (make results).
 paper-protocol:
 	$(VENV)/bin/dembench sweep --spec experiments/paper_protocol.toml
+
+# The paper code's own four settled ellipsoid beds (issue 32, item 4), shipped as protocol 3 (imported by
+# experiments/import_paper_code_beds.py), timed like the serial study: results/paper_code_beds.csv (resumes).
+paper-code-beds:
+	$(VENV)/bin/dembench sweep --spec experiments/paper_code_beds.toml
 
 # A bed deposited under the paper code's contact thresholds and one without (issue 21, item 6): the contacts
 # each keeps (results/threshold_bed.csv; two processes, ~15 min here).

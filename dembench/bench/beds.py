@@ -67,9 +67,11 @@ from . import shipped_beds
 
 BED_PROTOCOL = 1                        # the default: staged settling to static equilibrium
 PAPER_CODE_PROTOCOL = 2                 # the paper code's deposition
+PAPER_CODE_BEDS = 3                     # the paper code's own settled beds, imported (bench/paper_code_beds.py)
 PROTOCOLS = {BED_PROTOCOL: "settled to static equilibrium (E/1000 to E, then undamped)",
              PAPER_CODE_PROTOCOL: "the paper code's deposition (10 g, real E, until the translational kinetic "
-                                  "energy falls 3 decades; timed at 10 g)"}
+                                  "energy falls 3 decades; timed at 10 g)",
+             PAPER_CODE_BEDS: "the paper code's own settled beds (ParaEllip3d's files, imported; timed at 1 g)"}
 BED_HERTZ_RADIUS = "first-touch"        # scene key hertz_radius of every protocol's beds (physics/forces.py)
 STAGES = ((1000.0, 0.0), (100.0, 0.3), (10.0, 0.3), (1.0, 0.3), (1.0, 0.0))   # (modulus divisor, local damping)
 DT_FRACTION = 0.2
@@ -530,6 +532,12 @@ def _protocol_law(scene: dict) -> dict:
 def _deposit_into(path: Path, shape: str, n: int, seed: int, log, why: str, cache: Path | None = None,
                   shipped: bool = True, protocol: int = BED_PROTOCOL):
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))     # a deposition is never silent
+    if protocol == PAPER_CODE_BEDS:
+        from .paper_code_beds import SIZES
+
+        raise ValueError(f"protocol = {PAPER_CODE_BEDS}: the paper code's own beds are imported, not deposited: "
+                         f"shape = ellipsoid, seed = 1, n in {', '.join(map(str, SIZES))} (got {shape}, seed {seed}, "
+                         f"n = {n})")
     if n > TILE_MAX and protocol != BED_PROTOCOL:
         raise ValueError(f"n = {n}: protocol {protocol} beds are deposited whole, up to {TILE_MAX:,} bodies "
                          f"(only protocol {BED_PROTOCOL} tiles larger ones)")
