@@ -1161,6 +1161,42 @@ def protocol_table(study: Serial, shape: str = "ellipsoid") -> str:
     return "\n".join(lines)
 
 
+def paper_code_table(ours: Serial, theirs: Serial) -> str:
+    """Ellipsoids on our settled beds (paper_serial.csv, protocol 1, every seed) beside the same points on the
+    paper code's own four beds (paper_code_beds.csv, protocol 3), with the paper's printed values and
+    ParaEllip3d's own step on those beds (paper_code.SETTLED_BEDS_SECONDS, measured in another sitting): as
+    Markdown, CG 150-5,000, the paper's method (yan2010)."""
+    cgs = [c for c in paper.CG_345 if ("ellipsoid", "yan2010", "cells", c) in theirs.med]
+    lines = ["| | beds | " + " | ".join(f"CG {c:,}" for c in cgs) + " |", "|---|---|" + "---:|" * len(cgs)]
+    beds = (("ours (protocol 1)", ours), ("the paper code's (protocol 3)", theirs))
+    for label, serial in beds:
+        lines.append(f"| candidate pairs per body | {label} | " + " | ".join(
+            f"{serial.bed('ellipsoid', c, 'pairs'):.2f}" for c in cgs) + " |")
+    for search in ("brute", "cells"):
+        for label, serial in beds:
+            lines.append(f"| NSF %, {search} | {label} | " + " | ".join(
+                f"{serial.nsf('ellipsoid', 'yan2010', search, c):.2f}" for c in cgs) + " |")
+        lines.append(f"| NSF %, {search} | the paper's (Table 1) | " + " | ".join(
+            f"{paper_nsf('ellipsoid', search, c):.1f}" for c in cgs) + " |")
+    for search in ("brute", "cells"):
+        for label, serial in beds:
+            lines.append(f"| ms per step, {search} | {label} | " + " | ".join(
+                f"{serial.ms('ellipsoid', 'yan2010', search, c):.3g}" for c in cgs) + " |")
+    lines.append("| ms per step, ParaEllip3d O(n²) | the paper code's, its own code | " + " | ".join(
+        f"{1e3 * paper_code.SETTLED_BEDS_SECONDS[c]:.3g}" for c in cgs) + " |")
+    for label, serial in beds:
+        cells = []
+        for c in cgs:
+            r, lo, hi = serial.interval("ellipsoid", "yan2010", c)
+            cells.append(f"{r:.3f} [{lo:.3f}, {hi:.3f}]")
+        lines.append(f"| brute / cells | {label} | " + " | ".join(cells) + " |")
+    lines.append("| brute / cells | the paper's (Table 2, as printed) | " + " | ".join(
+        f"{paper_ratio(2, 'ellipsoid', c):.3f}" for c in cgs) + " |")
+    lines.append("| dembench brute / ParaEllip3d, same beds | the paper code's | " + " | ".join(
+        f"{theirs.v('ellipsoid', 'yan2010', 'brute', c) / paper_code.SETTLED_BEDS_SECONDS[c]:.2f}" for c in cgs) + " |")
+    return "\n".join(lines)
+
+
 def paper_value(k: int, shape: str, search: str, cg: int, col: str | None = None) -> float | None:
     """The paper's Table k value (s per step; NSF as a fraction), None where it has none."""
     from .tables import VALUE
@@ -1258,6 +1294,7 @@ def namespace(results: Path) -> dict:
           "paper": paper, "paper_code": paper_code, "search_crossover": search_crossover,
           "serial": Serial(results / "paper_serial.csv"), "verlet_sweep": Serial(results / "verlet_sweep.csv"),
           "paper_protocol": Serial(results / "paper_protocol.csv"), "protocol_table": protocol_table,
+          "paper_code_beds": Serial(results / "paper_code_beds.csv"), "paper_code_table": paper_code_table,
           "gate": Gate(results / "baseline" / "ratios.toml"),
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
           "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),
