@@ -148,6 +148,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 lines.append(f"| **{a} / {b}** | paper's | {search} | " + " | ".join(cells) + " | |")
     if k == 4:
         lines += _per_pair_block(get, groups, cgs, dagger)
+    else:
+        lines += _pairs_block(get, groups, cgs)
     lo_reps, reps = int(med["repeats"].min()), int(med["repeats"].max())
     lines += ["", "Step-time spread: (max − min) / median of the whole step's time over a point's rows (repeats × "
               "bed seeds), the worst over CG; the spread of the step time, not of the value the table gives."]
@@ -170,6 +172,22 @@ def table(k: int, rows: pd.DataFrame) -> str:
               f"settled bed of its size: {beds_used(_one_rank(rows))}; the paper's values (in brackets beside the rows of its own methods: spheres analytic, "
               "ellipsoids yan2010, poly-ellipsoids yan2010's octant pairs) are for its code on its machine."]
     return "\n".join(lines)
+
+
+def _pairs_block(get, groups, cgs) -> list[str]:
+    """The beds' candidate pairs per body by shape and CG (the step's mean, cells search), under every table:
+    what the cost follows (issue 32: beds are compared by it)."""
+    lines = ["", "The beds' candidate pairs per body (bounding spheres overlapping; the step's mean):", "",
+             "| shape | " + " | ".join(f"CG {c:,}" for c in cgs) + " |", "|---|" + "---:|" * len(cgs)]
+    for shape in sorted({s for s, _ in groups}, key=SHAPE_ORDER.get):
+        resolver = next(rv for s, rv in groups if s == shape)
+        cells = []
+        for c in cgs:
+            r = get.get((shape, resolver, "cells", c)) or get.get((shape, resolver, "brute", c))
+            pairs, n = getattr(r, "pairs", None), getattr(r, "n", None) or c
+            cells.append("–" if r is None or pairs is None or pairs != pairs else f"{pairs / n:.2f}")
+        lines.append(f"| {shape} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def _per_pair_block(get, groups, cgs, dagger) -> list[str]:
