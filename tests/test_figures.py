@@ -18,7 +18,7 @@ def _fixture(tmp_path: Path) -> Path:
     src.mkdir()
     serial = pd.read_csv(RESULTS / "paper_serial.csv")
     serial[serial["cg"].isin([150, 2000])].to_csv(src / "paper_serial.csv", index=False)
-    for name in ("parallel_strong.csv", "parallel_weak.csv", "resolver_cost.csv", "energy_drift.csv",
+    for name in ("parallel_strong.csv", "parallel_weak.csv", "parallel_weak_replicated.csv", "resolver_cost.csv", "energy_drift.csv",
                  "resolver_accuracy.csv", "timestep.csv", "skin.csv", "resting.csv", "bed_stability.csv", "impact.csv", "representation.csv"):
         shutil.copy(RESULTS / name, src / name)
     for name in ("emulated_scale.csv", "cache_study.csv", "model.csv"):     # the emulation's, where committed
@@ -59,7 +59,7 @@ def test_a_missing_table_skips_its_figures_and_says_so(tmp_path):
         if csv.name != "skin.csv":
             csv.unlink()
     res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(tmp_path / "f")])
-    assert res.exit_code == 0 and "fig17_weak_scaling: skipped (no parallel_weak.csv" in res.output
+    assert res.exit_code == 0 and "fig17_weak_scaling: skipped (no parallel_weak_replicated.csv" in res.output
     assert (tmp_path / "f" / "skin_rule.png").exists()
     assert not (tmp_path / "f" / "fig17_weak_scaling.png").exists()
 

@@ -391,36 +391,47 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
 
 
 def fig17_weak_scaling(rows: pd.DataFrame):
+    """Figs. 17-18 from the replicated weak-scaling study (one mirror copy of the CG bed per rank: the same work
+    on every rank): each series' step on P ranks over its step on one, with the bootstrap 95% interval of that
+    ratio (report/intervals.py), on a linear axis; the band is the report's "flat" (within ±10% of 1)."""
     import matplotlib.pyplot as plt
 
+    from .intervals import ratio_interval
+    from .words import LEVEL
+
     rows = ok_rows(rows)
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.9))
+    fig, ax = plt.subplots(figsize=(7.6, 4.2))
     ranks = sorted(rows["ranks"].unique())
-    reps = 1
     series = sorted({(s, c, se) for s, c, se in zip(rows["shape"], rows["cg"], rows["search"])},
                     key=lambda g: (SHAPES.index(g[0]), g[1], g[2]))
-    for shape, cg, search in series:
+    ax.axhspan(1 - LEVEL, 1 + LEVEL, color="0.9", zorder=0, label=f"within ±{LEVEL:.0%} of 1 (\"flat\")")
+    ax.axhline(1.0, color="0.5", lw=0.8, zorder=1)
+    offsets = np.linspace(-0.12, 0.12, max(len(series), 1))
+    reps = 1
+    for (shape, cg, search), dx in zip(series, offsets):
         d = rows[(rows["shape"] == shape) & (rows["cg"] == cg) & (rows["search"] == search)]
-        s = stats(d, ["ranks"], "t_step")
-        reps = max(reps, int(s["repeats"].max()))
-        ls = STYLE[search]
-        mfc = COLOR[shape] if cg == rows["cg"].max() else "white"
-        label = f"{shape}, CG {cg:,}, {search}"
-        _errorbar(axes[0], s["ranks"], s.assign(median=1e3 * s["median"], lo=1e3 * s["lo"], hi=1e3 * s["hi"]),
-                  color=COLOR[shape], ls=ls, marker=MARK[search], mfc=mfc, label=label)
-        thr = s.assign(median=cg / s["median"], lo=cg / s["hi"], hi=cg / s["lo"])
-        _errorbar(axes[1], s["ranks"], thr, color=COLOR[shape], ls=ls, marker=MARK[search], mfc=mfc)
-    for ax, name in zip(axes, ("time per step (ms)", "throughput per rank (particle-steps / s)")):
-        ax.set_xscale("log", base=2)
-        ax.set_yscale("log")
-        ax.set_xticks(ranks, [str(r) for r in ranks])
-        ax.set_xlabel("MPI ranks (bed = CG x ranks)")
-        ax.set_ylabel(name)
-    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=4, frameon=False, fontsize=7)
-    fig.suptitle("Weak scaling at fixed CG (paper Figs. 17-18): flat lines are perfect scaling", y=0.99,
-                 fontsize=10)
-    _footer(fig, rows, reps, "; filled: the coarse CG")
-    fig.tight_layout(rect=(0, 0.07, 1, 0.80))
+        one = d[d["ranks"] == ranks[0]]
+        if one.empty:
+            continue
+        pts = []
+        for p in ranks:
+            mine = d[d["ranks"] == p]
+            if len(mine):
+                r, lo, hi = ratio_interval(mine, one, "t_step")
+                pts.append((p, r, lo, hi))
+                reps = max(reps, len(mine))
+        x = np.array([p for p, *_ in pts], dtype=float) + dx
+        r = np.array([v for _, v, _, _ in pts])
+        err = np.array([[v - lo for _, v, lo, _ in pts], [hi - v for _, v, _, hi in pts]])
+        ax.errorbar(x, r, yerr=err, color=COLOR[shape], ls=STYLE[search], marker=MARK[search], capsize=3,
+                    mfc=COLOR[shape] if cg == rows["cg"].max() else "white", label=f"{shape}, CG {cg:,}, {search}")
+    ax.set_xticks(ranks, [str(r) for r in ranks])
+    ax.set_xlabel("MPI ranks (one copy of the CG bed a rank)")
+    ax.set_ylabel("step time / its time on 1 rank")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    fig.suptitle("Weak scaling at fixed CG (paper Figs. 17-18), measured: step on P ranks over 1 rank", fontsize=10)
+    _footer(fig, rows, reps, "; bars: bootstrap 95% intervals of the ratio; filled: the coarse CG", bars=False)
+    fig.tight_layout(rect=(0, 0.08, 1, 0.95))
     return fig
 
 
@@ -762,7 +773,7 @@ FIGURES = (
     ("fig11_wall_vs_ranks", ("parallel_strong.csv", "?model.csv"), fig11_wall_vs_ranks),
     ("fig13_overhead", ("parallel_strong.csv",), fig13_overhead),
     ("fig15_speedup", ("parallel_strong.csv", "?model.csv"), fig15_speedup),
-    ("fig17_weak_scaling", ("parallel_weak.csv",), fig17_weak_scaling),
+    ("fig17_weak_scaling", ("parallel_weak_replicated.csv",), fig17_weak_scaling),
     ("speed_accuracy", ("resolver_cost.csv", "energy_drift.csv"), speed_accuracy),
     ("resolver_pareto", ("resolver_accuracy.csv", "resolver_cost.csv"), resolver_pareto),
     ("timestep_accuracy", ("timestep.csv",), timestep_accuracy),
@@ -866,7 +877,7 @@ def _scaling_rows(rows: pd.DataFrame, kind: str) -> pd.DataFrame:
 # which rows of a sweep CSV stand for each study's CSV
 SWEEP_STUDIES = {"paper_serial.csv": lambda r: r[r["ranks"] == 1],
                  "parallel_strong.csv": lambda r: _scaling_rows(r, "strong"),
-                 "parallel_weak.csv": lambda r: _scaling_rows(r, "weak")}
+                 "parallel_weak_replicated.csv": lambda r: _scaling_rows(r, "weak")}
 
 
 def render_sweep(csv: Path, out: Path, log=None) -> list[Path]:

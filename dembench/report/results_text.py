@@ -672,13 +672,14 @@ class Scaling(Csv):
         return "\n".join(lines)
 
     def flat_words(self, size, search: str = "cells") -> str:
-        """Per (shape, resolver) at `size` (weak), whether the time per step stays flat from 1 to 2 ranks by
-        the interval of T(CG, 1) / T(2 CG, 2): flat (it holds 1), slower or faster on 2 ranks, in words."""
+        """Per (shape, resolver) at `size` (weak), the efficiency T(CG, 1) / T(2 CG, 2) with its interval and
+        its word by report/words.flat: "flat" only within ±10% of 1, else slower / faster on 2 ranks where the
+        interval excludes 1, else "not resolved"."""
         out = []
         for s, r in self.groups:
             if size in self.sizes(s, r):
                 e, lo, hi = self.one_over(s, r, search, size)
-                word = "flat" if lo <= 1 <= hi else "slower on 2 ranks" if hi < 1 else "faster on 2 ranks"
+                word = words.flat(lo, hi, up="faster on 2 ranks", down="slower on 2 ranks")
                 out.append(f"{s}s {e:.2f} [{lo:.2f}, {hi:.2f}], {word}")
         return "; ".join(out)
 
