@@ -89,3 +89,37 @@ def test_a_figure_is_not_drawn_from_rows_of_two_kinds_of_bed(tmp_path):
     res = CliRunner().invoke(main, ["figures", "--from", str(tmp_path / "mine.csv"), "--out", str(tmp_path / "f")])
     assert res.exit_code != 0 or "fig06_nsf.png" not in res.output, res.output
     assert "rows on beds of protocols 1, 2; a figure is drawn from one kind" in res.output, res.output
+
+
+def test_no_figure_has_overlapping_labels(tmp_path, monkeypatch):
+    """Every figure drawn from the fixture tables, its texts' boxes checked pairwise as the PNG is drawn."""
+    import dembench.report.figures as figures
+
+    src = _fixture(tmp_path)
+    found, drawn = [], []
+    original = figures.png_bytes
+
+    def checked(fig):
+        drawn.append(fig)
+        found.extend(figures.label_overlaps(fig))
+        return original(fig)
+
+    monkeypatch.setattr(figures, "png_bytes", checked)
+    res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(tmp_path / "f")])
+    assert res.exit_code == 0, res.output
+    assert len(drawn) >= 15 and not found, f"overlapping labels: {found}"
+
+
+def test_two_labels_in_one_place_are_caught():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from dembench.report.figures import label_overlaps
+
+    fig, ax = plt.subplots()
+    ax.text(0.5, 0.5, "one label")
+    ax.text(0.52, 0.5, "another label")
+    assert label_overlaps(fig) == [("one label", "another label")]
+    plt.close(fig)

@@ -133,6 +133,9 @@ def fig06_nsf(rows: pd.DataFrame):
                 mew=1.0, label=f"paper: {shape}, {search}")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())       # a narrow CG range would label 2e2, 3e2, ... on top
     ax.set_xlabel("CG (particles per core)")
     ax.set_ylabel("NSF = T_neighbor / (T_neighbor + T_resolution)  (%)")
     ax.set_title("Neighbor search fraction vs granularity (paper Figs. 6, 8)")
@@ -151,7 +154,7 @@ def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
     rows = rows[rows["cg"] == cg]
     if rows.empty:
         raise ResultsError(f"no one-rank rows at CG {cg:,}, the CG of Fig. 7's phase shares")
-    fig, axes = plt.subplots(2, 3, figsize=(7.6, 5.4))
+    fig, axes = plt.subplots(2, 3, figsize=(8.6, 5.6))
     colors = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#bbbbbb"]
     reps = 1
     for col, shape in enumerate(SHAPES):
@@ -168,12 +171,21 @@ def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
             parts.append(max(med["t_step"] - sum(parts), 0.0))
             ax.pie(parts, colors=colors, startangle=90, counterclock=False,
                    autopct=lambda v: f"{v:.0f}%" if v >= 4 else "", pctdistance=0.72, textprops={"fontsize": 7})
-            ax.set_title(f"{shape} ({d['resolver'].iloc[0]}), {search}\n{1e3 * med['t_step']:.3g} ms per step",
-                         fontsize=8)
+            theirs = ""
+            if cg in paper.CG_345:          # the paper's shares at this CG, derived from its Tables 3-5
+                def t(k, col, shape=shape, search=search):
+                    p = paper.table(k)
+                    return float(p[(p["shape"] == shape) & (p["search"] == search) & (p["cg"] == cg)][col].iloc[0])
+                whole = t(5, "t_step")
+                theirs = (f"\npaper: search {100 * t(3, 't_neighbor') / whole:.0f}%, "
+                          f"resolution {100 * t(4, 't_resolution') / whole:.0f}%")
+            ax.set_title(f"{shape} ({d['resolver'].iloc[0]}), {search}\n{1e3 * med['t_step']:.3g} ms per step{theirs}",
+                         fontsize=7.5)
     fig.legend(list(PHASES) + ["driver"], loc="upper center", ncol=5, frameon=False)
     fig.suptitle(f"Phase time shares at CG {cg:,} (paper Fig. 7)", y=0.93, fontsize=10)
-    _footer(fig, rows, reps, "; shares of the median step", bars=False)
-    fig.subplots_adjust(top=0.82, bottom=0.08, wspace=0.1, hspace=0.3)
+    _footer(fig, rows, reps, "; shares of the median step; the paper's shares derived from its Tables 3-5 "
+            "(neighbor and resolution over overall computation)", bars=False)
+    fig.subplots_adjust(top=0.80, bottom=0.08, wspace=0.1, hspace=0.45)
     return fig
 
 
@@ -204,6 +216,9 @@ def _time_vs_cg(rows: pd.DataFrame, value: str, k: int, title: str, ylabel: str)
                         ms=6, lw=0.9, label=f"{search} (paper)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        from matplotlib.ticker import NullFormatter
+
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("CG (particles per core)")
         drawn = _serial_resolver(rows)[shape]
         ax.set_title(f"{shape} ({drawn}{'' if drawn == PAPER_RESOLVER[shape] else ': the paper method not measured yet'})",
@@ -313,17 +328,17 @@ def fig13_overhead(rows: pd.DataFrame):
 
     rows = _parallel(rows)
     rows = rows[rows["ranks"] > 1]
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.9), gridspec_kw={"width_ratios": (1.2, 2.4)})
     reps = 1
     labels, values, colors = [], [], []
     for shape, resolver in _groups(rows):
         d = rows[(rows["shape"] == shape) & (rows["resolver"] == resolver) & (rows["search"] == "cells")]
         if not d.empty:
             reps = max(reps, len(d))
-            labels.append(f"{shape}\n({resolver})")
+            labels.append(f"{SHORT[shape]}\n{resolver}")
             values.append(d["overhead_pct"].agg(["median", "min", "max"]).to_numpy())
             colors.append(_color(shape, resolver))
-    _bars(axes[0], labels, values, colors)
+    _bars(axes[0], labels, values, colors, fontsize=6)
     axes[0].set_title("by shape (cells)")
     labels, values, colors = [], [], []
     for shape, resolver in _groups(rows):
@@ -670,7 +685,7 @@ def impact_energy(rows: pd.DataFrame):
                  "hollow: 10 um grains)", fontsize=9)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
     _note(fig, rows, "two bodies, 1 m/s and 1 cm/s, restitution 1, friction 0, 0.2 dt_crit; one impact per point", sep="; ")
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
 
 
@@ -714,6 +729,10 @@ def representation_ladder(rows: pd.DataFrame):
                              color="0.4")
         axes[1].set_xscale("log")
         axes[1].set_yscale("log")
+        from matplotlib.ticker import NullFormatter
+
+        axes[1].xaxis.set_minor_formatter(NullFormatter())       # 3e1 and 4e1 would collide
+        axes[1].yaxis.set_minor_formatter(NullFormatter())
         axes[1].set_xlabel("cost: wall µs per step per grain, settled bed of 500 (one core)")
         axes[1].set_ylabel("|relative error| against the ellipsoid (floor 1e-4)")
         axes[1].set_title("Bulk outcome against cost", fontsize=10)
@@ -782,6 +801,43 @@ FIGURES = (
     ("impact_energy", ("impact.csv",), impact_energy),
     ("representation_ladder", ("representation.csv",), representation_ladder),
 ) + tuple(EMULATED_FIGURES)
+
+
+def label_overlaps(fig, slack: float = 1.0) -> list[tuple[str, str]]:
+    """Pairs of the figure's visible, non-empty texts (titles, labels, tick labels, legend entries, notes)
+    whose boxes overlap by more than `slack` pixels each way, drawn as the PNG will be."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    ticks, drawn = set(), []                   # tick labels: only those of ticks inside the view, as drawn
+    for ax in fig.axes:
+        if ax.name == "3d":                    # a bed picture: matplotlib lays out its projected axes' labels
+            ticks.update(id(t) for t in ax.findobj(Text))
+            continue
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            span = (hi - lo) * 1e-9
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                for label in (tick.label1, tick.label2):
+                    ticks.add(id(label))
+                    if lo - span <= tick.get_loc() <= hi + span and tick.get_visible():
+                        drawn.append(label)
+    texts = [t for t in fig.findobj(Text) if id(t) not in ticks] + drawn
+    boxes = []
+    for t in texts:
+        if t.get_visible() and t.get_text().strip() and t.get_alpha() != 0:
+            b = t.get_window_extent(renderer)
+            if b.width > 0 and b.height > 0:
+                boxes.append((t.get_text().strip(), b))
+    out = []
+    for i, (ta, a) in enumerate(boxes):
+        for tb, b in boxes[i + 1:]:
+            w = min(a.x1, b.x1) - max(a.x0, b.x0)
+            h = min(a.y1, b.y1) - max(a.y0, b.y0)
+            if w > slack and h > slack:
+                out.append((ta, tb))
+    return out
 
 
 def png_bytes(fig) -> bytes:
