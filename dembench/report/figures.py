@@ -50,7 +50,8 @@ PHASES = ("neighbor", "resolution", "force", "integrate")
 RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e",      # the fast resolver beside the paper's (red, green)
                   ("poly-ellipsoid", "support"): "#bcbd22"}
 PAPER_RESOLVER = paper.PAPER_RESOLVER
-MODEL = {"ls": ":", "lw": 1.3, "alpha": 0.9}          # the performance model's lines: never a measurement's style
+# the performance model's lines: thin, and never a measurement's style (solid brute, dashed cells); one per search
+MODEL = {"brute": {"ls": "-.", "lw": 0.8, "alpha": 0.85}, "cells": {"ls": ":", "lw": 0.9, "alpha": 0.85}}
 RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
       "legend.fontsize": 8, "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.dpi": 100,
       "savefig.dpi": 120, "axes.grid": True, "grid.alpha": 0.3, "path.simplify": False}
@@ -92,7 +93,8 @@ def _color(shape: str, resolver: str) -> str:
 def _errorbar(ax, x, s: pd.DataFrame, **kw):
     med = s["median"].to_numpy()
     err = np.vstack([med - s["lo"].to_numpy(), s["hi"].to_numpy() - med])
-    ax.errorbar(x, med, yerr=err, capsize=2, lw=1.3, ms=4, **kw)
+    kw = {"lw": 1.3, "ms": 4, **kw}
+    ax.errorbar(x, med, yerr=err, capsize=2, **kw)
 
 
 def _serial(rows: pd.DataFrame) -> pd.DataFrame:
@@ -290,11 +292,11 @@ def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
             reps = max(reps, int(d["repeats"].max()))
             for ax in axes:
                 _errorbar(ax, d["ranks"], d.assign(median=1e3 * d["median"], lo=1e3 * d["lo"], hi=1e3 * d["hi"]),
-                          color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search],
-                          label=f"{shape} ({resolver}), {search}" if ax is axes[0] else None)
+                          color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search], ms=6.5, lw=1.8,
+                          label=f"{shape} ({resolver}), {search}, measured" if ax is axes[0] else None)
                 curve = _model(model, shape, resolver, search, "t_step", int(rows["n"].iloc[0]))
                 if curve is not None:
-                    ax.plot(curve[0], 1e3 * curve[1], color=_color(shape, resolver), **MODEL)
+                    ax.plot(curve[0], 1e3 * curve[1], color=_color(shape, resolver), **MODEL[search])
     ranks = sorted(set(rows["ranks"].unique()) | _model_ranks(model, int(rows["n"].iloc[0])))
     for ax, loglog in zip(axes, (False, True)):
         ax.set_xscale("log", base=2)
@@ -306,21 +308,22 @@ def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
         ax.set_title("log ranks, log time" if loglog else "log ranks, linear time")
     n = int(rows["n"].iloc[0])
     _model_legend(axes[0], model)
-    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.075), ncol=3, frameon=False, fontsize=7)
+    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.1), ncol=3, frameon=False, fontsize=7)
     fig.suptitle(f"Strong scaling, {n:,} particles: wall time vs ranks (our analog of the paper's Figs. 11-12,\n"
                  "whose values are for 10^6 ellipsoids on up to 16,384 ranks: Table 6)", y=0.99, fontsize=9)
     _footer(fig, rows, reps, _MODEL_NOTE if model is not None and not model.empty else "")
-    fig.tight_layout(rect=(0, 0.26, 1, 0.92))
+    fig.tight_layout(rect=(0, 0.30, 1, 0.92))
     return fig
 
 
-_MODEL_NOTE = "; points: measured; dotted lines: the performance model (model.csv), a prediction beyond the ranks measured"
+_MODEL_NOTE = "; points: measured; thin lines: the model (model.csv): beyond 2 ranks, extrapolation"
 
 
 def _model_legend(ax, model):
     """A legend entry (collected by the figure's legend) telling the model's dotted lines from the points."""
     if model is not None and not model.empty:
-        ax.plot([], [], color="0.3", **MODEL, label="model (dembench model): a prediction, not measured")
+        for search in ("brute", "cells"):
+            ax.plot([], [], color="0.3", **MODEL[search], label=f"model, {search} (dembench model): a prediction")
 
 
 def fig13_overhead(rows: pd.DataFrame):
@@ -384,10 +387,10 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
                 s = stats(d, ["ranks"], col)
                 reps = max(reps, int(s["repeats"].max()))
                 _errorbar(ax, s["ranks"], s, color=_color(shape, resolver), ls=STYLE[search], marker=MARK[search],
-                          label=f"{shape} ({resolver}), {search}" if col == "speedup" else None)
+                          ms=6.5, lw=1.8, label=f"{shape} ({resolver}), {search}, measured" if col == "speedup" else None)
                 curve = _model(model, shape, resolver, search, col, int(rows["n"].iloc[0]))
                 if curve is not None:
-                    ax.plot(*curve, color=_color(shape, resolver), **MODEL)
+                    ax.plot(*curve, color=_color(shape, resolver), **MODEL[search])
     axes[0].plot(ranks, ranks, color="k", lw=0.8, label="ideal")
     axes[1].axhline(1.0, color="k", lw=0.8)
     for ax, name in zip(axes, ("speedup T(1) / T(p)", "efficiency speedup / p")):
@@ -396,12 +399,12 @@ def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
         ax.set_xlabel("MPI ranks")
         ax.set_ylabel(name)
     _model_legend(axes[0], model)
-    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.075), ncol=3, frameon=False, fontsize=7)
+    fig.legend(loc="lower center", bbox_to_anchor=(0.5, 0.1), ncol=3, frameon=False, fontsize=7)
     fig.suptitle(f"Strong scaling, {int(rows['n'].iloc[0]):,} particles: speedup and efficiency (our analog of the "
                  "paper's Figs. 15-16,\nwhose values are for 10^6 ellipsoids on up to 16,384 ranks: Table 6)", y=0.99,
                  fontsize=9)
     _footer(fig, rows, reps, _MODEL_NOTE if model is not None and not model.empty else "")
-    fig.tight_layout(rect=(0, 0.26, 1, 0.92))
+    fig.tight_layout(rect=(0, 0.30, 1, 0.92))
     return fig
 
 
