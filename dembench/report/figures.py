@@ -462,7 +462,7 @@ def speed_accuracy(cost: pd.DataFrame, drift: pd.DataFrame):
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
     cg = cost["cg"].max()
     c = cost[(cost["cg"] == cg) & (cost["shape"] == "ellipsoid")]
-    c = c[c["start"].isin(["warm", "cold"]) & ~((c["resolver"] == "support") & (c["start"] == "cold"))]
+    c = c[c["start"] == "cold"]                      # like for like: every resolver from a cold start
     gas = drift[drift["scene"].str.contains("gas")]
     for _, r in c.iterrows():
         d = gas[gas["resolver"] == r["resolver"]]
@@ -479,7 +479,7 @@ def speed_accuracy(cost: pd.DataFrame, drift: pd.DataFrame):
     ax.set_ylim(1e-7, 1)
     ax.set_xlabel("cost per candidate pair (µs), settled ellipsoid bed")
     ax.set_ylabel("|relative energy change|, elastic ellipsoid gas")
-    ax.set_title("Speed against accuracy, ellipsoid resolvers (lower left is better)")
+    ax.set_title("Speed against accuracy, ellipsoid resolvers, cold starts (lower left is better)")
     steps = int(gas["steps"].iloc[0]) if len(gas) else 0
     _footer(fig, pd.concat([cost.iloc[:1], drift.iloc[:1]]).ffill(), int(c["repeats"].max()) if len(c) else 1,
             f"; energy over {steps:,} steps of a frictionless elastic gas", bars=False)
@@ -500,7 +500,7 @@ def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1
     error of each resolver against the overlap (solid: ellipsoid poses, dashed: poly-ellipsoid poses)."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(13.2, 4.3))
+    fig, axes = plt.subplots(1, 3, figsize=(13.2, 5.0))
     cg = cost["cg"].max()
     poly_pose = accuracy["pair"].astype(str).str.startswith("poly")
     band = (accuracy["overlap"] >= resting[0]) & (accuracy["overlap"] <= resting[1])
@@ -510,15 +510,18 @@ def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1
         c = c[~((c["resolver"] == "support") & (c["start"] == "cold"))].set_index("resolver")["us_per_pair"]
         worst = accuracy[band & poses].groupby("resolver")["force_error"].max()
         for name, (color, marker) in VARIANT_STYLE.items():
-            if name in c.index and name in worst.index:
-                ax.plot(c[name], max(worst[name], 1e-16), marker=marker, color=color, ms=9, ls="none", label=name)
+            if name in c.index and name in worst.index:       # hollow and smaller where two may coincide
+                hollow = name in ("support-plain", "support-few", "yan2010-f32")
+                ax.plot(c[name], max(worst[name], 1e-16), marker=marker, color=color, ms=7 if hollow else 11,
+                        mfc="none" if hollow else color, mew=1.6, ls="none", label=name)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(0.2, 20)
         ax.set_xlabel(f"cost per candidate pair (µs), settled bed of {cg:,}")
-        ax.set_ylabel(f"worst normal-force error, overlaps {resting[0]:g}-{resting[1]:g}")
+        decade = lambda v: f"$10^{{{int(round(np.log10(v)))}}}$"
+        ax.set_ylabel(f"worst normal-force error, overlaps {decade(resting[0])}–{decade(resting[1])}")
         ax.set_title(f"{title}: speed against accuracy", fontsize=10)
-        ax.legend(loc="center left", fontsize=7)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=7, frameon=False)
     ax = axes[2]
     for poses, ls in ((~poly_pose, "-"), (poly_pose, "--")):
         curve = accuracy[poses].groupby(["resolver", "overlap"])["depth_error"].max().reset_index()
@@ -534,13 +537,13 @@ def resolver_pareto(accuracy: pd.DataFrame, cost: pd.DataFrame, resting=(1e-6, 1
     ax.set_xlabel("overlap / smallest semi-axis of the pair")
     ax.set_ylabel("worst relative depth error")
     ax.set_title("Where each resolver fails (dashed: poly)", fontsize=10)
-    ax.legend(fontsize=6)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=6, frameon=False)
     n_pairs = accuracy[~poly_pose].groupby(["pair", "seed"]).ngroups
     n_poly = accuracy[poly_pose].groupby(["pair", "seed"]).ngroups
     _note(fig, accuracy, f"accuracy: {n_pairs} ellipsoid poses (1:0.8:0.6, disks 1:1:0.1, needles 1:0.1:0.1, needle-disk) and "
           f"{n_poly} poly-ellipsoid poses x {accuracy['overlap'].nunique()} overlaps against 50-digit references; "
           f"cost: min of {int(cost['repeats'].max())} repeats; support-few measured from cold starts")
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
 
 
@@ -653,7 +656,7 @@ def stability_map(rows: pd.DataFrame, resting: pd.DataFrame | None = None, beds:
 
 def impact_energy(rows: pd.DataFrame):
     """Elastic frictionless impacts (impact.csv): the energy change of each impact by resolver, coloured by
-    shape, marker by pose (random / near-parallel), hollow for the 10 um grains; impacts a guard stopped
+    shape, marker by pose (random / near-parallel), hollow for the 10 µm grains; impacts a guard stopped
     are drawn at the top, missed ones at the bottom."""
     import matplotlib.pyplot as plt
 
@@ -685,7 +688,7 @@ def impact_energy(rows: pd.DataFrame):
     ax.set_xticks(range(len(resolvers)), resolvers, fontsize=8)
     ax.set_ylabel("|kinetic energy change| over the impact")
     ax.set_title("Elastic impacts: energy kept? (dotted: 1e-3; top row: stopped by the energy guard; "
-                 "hollow: 10 um grains)", fontsize=9)
+                 "hollow: 10 µm grains)", fontsize=9)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
     _note(fig, rows, "two bodies, 1 m/s and 1 cm/s, restitution 1, friction 0, 0.2 dt_crit; one impact per point", sep="; ")
     fig.tight_layout(rect=(0, 0.07, 1, 1))
