@@ -33,8 +33,10 @@ def test_the_paper_code_scene_has_its_lattice_sieves_damping_and_gravity():
     assert sizes <= {1.0e-3, 1.15e-3, 1.2e-3, 1.3e-3, 1.4e-3}
     gaps = np.diff(np.unique(np.round(p.x[:, 0], 9)))
     assert gaps.min() == pytest.approx(2.8e-3, rel=1e-6)                  # spacing: the largest diameter
-    with pytest.raises(ValueError, match="protocol = 3: allowed: 1, 2"):
-        beds.bed_scene("sphere", 8, 1, protocol=3)
+    with pytest.raises(ValueError, match="protocol = 4: allowed: 1, 2, 3"):
+        beds.bed_scene("sphere", 8, 1, protocol=4)
+    with pytest.raises(ValueError, match="imported .* not deposited"):
+        beds.bed_scene("ellipsoid", 150, 1, protocol=3)
 
 
 def test_a_paper_code_bed_falls_until_its_translational_energy_is_three_decades_below_the_peak(cache):
@@ -58,8 +60,8 @@ def test_a_spec_chooses_the_protocol_and_rows_record_it():
     assert {p.protocol for p in spec_from_dict({**base, "protocol": 2}).points()} == {2}
     both = spec_from_dict({**base, "protocol": [1, 2]}).points()
     assert [p.protocol for p in both] == [1, 2]              # the same point on each protocol's bed, side by side
-    with pytest.raises(SceneError, match="protocol = 3: allowed: 1, 2"):
-        spec_from_dict({**base, "protocol": 3})
+    with pytest.raises(SceneError, match="protocol = 4: allowed: 1, 2, 3"):
+        spec_from_dict({**base, "protocol": 4})
     import pandas as pd
 
     old = pd.DataFrame([{"shape": "sphere", "t_step": 1.0}])

@@ -122,6 +122,9 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
         raise ValueError(f"shape = {shape!r}: allowed: {', '.join(SHAPE_AXES)}")
     if protocol not in PROTOCOLS:
         raise ValueError(f"protocol = {protocol!r}: allowed: {', '.join(map(str, PROTOCOLS))}")
+    if protocol == PAPER_CODE_BEDS:
+        raise ValueError(f"protocol = {PAPER_CODE_BEDS}: the paper code's own beds are imported "
+                         "(bench/paper_code_beds.py), not deposited: they have no deposition scene")
     paper_code = protocol == PAPER_CODE_PROTOCOL
     axes = SHAPE_AXES[shape]
     if paper_code:                       # the sieves give the major semi-axis; the others keep their ratios
