@@ -276,7 +276,7 @@ def provenance(rows: pd.DataFrame) -> str:
     rows = ok_rows(rows)
     key = _machine_key(rows)
     commits = ", ".join(sorted(set(rows["git"].astype(str))))
-    tail = f", dembench {rows.iloc[0]['version']} @ {commits}, {sittings_words(rows)}"
+    tail = f", dembench {rows.iloc[0]['version']} @ {commits}, {len(rows):,} rows, {sittings_words(rows)}"
     if key.nunique() == 1:
         return f"on {machine_of(rows.iloc[0])}{tail}"
     parts = []
