@@ -571,6 +571,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
         click.echo(text)
         return
 
+    own_sources = bool(sources)
     if sources:
         first = Path(sources[0])
         path = Path(out_dir) / f"table{number}.md" if out_dir else first.with_name(f"{first.stem}-table{number}.md")
@@ -581,9 +582,11 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
         sources = (study,)
         path = Path(out_dir or paths.tables_dir(results)) / f"table{number}.md"
     _check_writable(path, "--out")
+    beside_path = read_path("paper_code_beds.csv") if not own_sources and number <= 5 else None
     try:
         rows = pd.concat([read_sweep_rows(s) for s in sources], ignore_index=True)
-        text = table(number, rows)
+        beside = read_sweep_rows(beside_path) if beside_path is not None and beside_path.exists() else None
+        text = table(number, rows, beside)
     except ValueError as exc:              # ResultsError among them
         _err(str(exc), 2)
     atomic_write_text(path, text + "\n")

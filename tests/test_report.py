@@ -147,10 +147,12 @@ def test_the_committed_tables_are_what_the_committed_csvs_give():
     from dembench.io.store import read_sweep_rows
 
     results = paths.CHECKOUT / "results"
+    beside = read_sweep_rows(results / "paper_code_beds.csv")
     for k in range(1, 8):
         rows = read_sweep_rows(paths.study_csv(paths.TABLE_STUDY[k], results))
         committed = (results / "tables" / f"table{k}.md").read_text()
-        assert committed == table(k, rows) + "\n", f"table{k}.md differs from what its CSV gives: make tables"
+        assert committed == table(k, rows, beside if k <= 5 else None) + "\n", \
+            f"table{k}.md differs from what its CSV gives: make tables"
     from dembench.io.store import read_rows
     from dembench.report import model_table6
     from dembench.report.tables import emulated_table6

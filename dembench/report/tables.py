@@ -77,8 +77,9 @@ def _cell(ours, theirs, fmt) -> str:
     return fmt(ours) + (f" ({fmt(theirs)})" if theirs is not None else "")
 
 
-def table(k: int, rows: pd.DataFrame) -> str:
-    """Table k (1-7) as Markdown from sweep rows."""
+def table(k: int, rows: pd.DataFrame, beside: pd.DataFrame | None = None) -> str:
+    """Table k (1-7) as Markdown from sweep rows; Tables 1-5 with `beside` (rows on the paper code's own beds,
+    protocol 3: paper_code_beds.csv) get its ellipsoid rows, the paper's method, under ours."""
     if k not in TITLES:
         raise ValueError(f"table = {k}: allowed: {', '.join(map(str, sorted(TITLES)))}")
     if k in (6, 7):
@@ -132,6 +133,8 @@ def table(k: int, rows: pd.DataFrame) -> str:
                 cells.append(ratio_fmt(ours) + interval + (f" ({ratio_fmt(theirs)})" if theirs is not None else "")
                              + dagger((shape, resolver, "brute", c), (shape, resolver, "cells", c)))
             lines.append(f"| {shape} | {resolver} | **brute / cells** | " + " | ".join(cells) + " | |")
+    if beside is not None and len(ok_rows(beside)):
+        lines += _beside_rows(k, beside, cgs, fmt, ratio_fmt)
     if k == 5:
         for a, b in (("poly-ellipsoid", "ellipsoid"), ("ellipsoid", "sphere")):
             for search in ("brute", "cells"):
@@ -149,7 +152,10 @@ def table(k: int, rows: pd.DataFrame) -> str:
     if k == 4:
         lines += _per_pair_block(get, groups, cgs, dagger)
     else:
-        lines += _pairs_block(get, groups, cgs)
+        lines += _pairs_block(get, groups, cgs, beside)
+    if beside is not None and len(ok_rows(beside)):
+        lines += ["", "Rows \"ellipsoid, the paper code's beds\": the paper code's own four settled beds (ParaEllip3d's "
+                  f"files, protocol 3, `paper_code_beds.csv`), measured {provenance(beside)}; the paper's method."]
     lo_reps, reps = int(med["repeats"].min()), int(med["repeats"].max())
     lines += ["", "Step-time spread: (max − min) / median of the whole step's time over a point's rows (repeats × "
               "bed seeds), the worst over CG; the spread of the step time, not of the value the table gives."]
@@ -174,7 +180,37 @@ def table(k: int, rows: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def _pairs_block(get, groups, cgs) -> list[str]:
+def _beside_rows(k: int, beside: pd.DataFrame, cgs, fmt, ratio_fmt) -> list[str]:
+    """Table k's rows of the paper code's beds (the paper's method on ellipsoids), in the main table's columns,
+    the paper's values in brackets; for Tables 2-3 the brute / cells row with its interval."""
+    from .intervals import ratio_interval
+
+    med = {(r.search, int(r.cg)): r for r in medians(beside).itertuples() if r.shape == "ellipsoid"
+           and r.resolver == paper.PAPER_RESOLVER["ellipsoid"]}
+    value, label = VALUE[k], "ellipsoid, the paper code's beds"
+    lines = []
+    for search in ("brute", "cells"):
+        cells = [_cell(getattr(med[(search, c)], value), _paper_value(k, "ellipsoid", search, c), fmt)
+                 if (search, c) in med else "–" for c in cgs]
+        lines.append(f"| {label} | yan2010 | {search} | " + " | ".join(cells) + " | |")
+    if k in (2, 3):
+        raw = _one_rank(ok_rows(beside))
+        cells = []
+        for c in cgs:
+            pick = lambda se: raw[(raw["shape"] == "ellipsoid") & (raw["resolver"] == "yan2010") & (raw["cg"] == c)
+                                  & (raw["search"] == se)]
+            if pick("brute").empty or pick("cells").empty:
+                cells.append("–")
+                continue
+            r, lo, hi = ratio_interval(pick("brute"), pick("cells"), value)
+            theirs = paper.printed_ratio(2, "ellipsoid", c) if k == 2 else _ratio(
+                _paper_value(k, "ellipsoid", "brute", c), _paper_value(k, "ellipsoid", "cells", c))
+            cells.append(f"{ratio_fmt(r)} [{lo:.3f}, {hi:.3f}]" + (f" ({ratio_fmt(theirs)})" if theirs else ""))
+        lines.append(f"| {label} | yan2010 | **brute / cells** | " + " | ".join(cells) + " | |")
+    return lines
+
+
+def _pairs_block(get, groups, cgs, beside: pd.DataFrame | None = None) -> list[str]:
     """The beds' candidate pairs per body by shape and CG (the step's mean, cells search), under every table:
     what the cost follows (issue 32: beds are compared by it)."""
     lines = ["", "The beds' candidate pairs per body (bounding spheres overlapping; the step's mean):", "",
@@ -187,6 +223,11 @@ def _pairs_block(get, groups, cgs) -> list[str]:
             pairs, n = getattr(r, "pairs", None), getattr(r, "n", None) or c
             cells.append("–" if r is None or pairs is None or pairs != pairs else f"{pairs / n:.2f}")
         lines.append(f"| {shape} | " + " | ".join(cells) + " |")
+    if beside is not None and len(ok_rows(beside)):
+        theirs = {int(r.cg): r.pairs / r.n for r in medians(beside).itertuples()
+                  if r.shape == "ellipsoid" and r.search == "cells" and r.resolver == "yan2010"}
+        lines.append("| ellipsoid, the paper code's beds | " + " | ".join(
+            f"{theirs[c]:.2f}" if c in theirs else "–" for c in cgs) + " |")
     return lines
 
 
