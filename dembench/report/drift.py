@@ -71,7 +71,7 @@ class Drift:
             return f"{n} sitting so far: no drift measured yet"
         f = self.factors()
         gaps = self.gaps_minutes()
-        apart = f"{gaps[0]:.0f}" if len(gaps) == 1 else f"{min(gaps):.0f}–{max(gaps):.0f}"
+        apart = f"{min(gaps):.0f}" if round(min(gaps)) == round(max(gaps)) else f"{min(gaps):.0f}–{max(gaps):.0f}"
         return (f"{n} sittings ({', '.join(s.split('/')[0] for s in self.sittings())}; {apart} min apart), {len(f)} "
                 "points: a point's sitting medians lie up to "
                 f"{f.max():.2f}× apart (median over points {f.median():.2f}×)")
