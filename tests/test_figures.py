@@ -4,6 +4,7 @@ import shutil
 from pathlib import Path
 
 import numpy as np
+import pytest
 import pandas as pd
 from click.testing import CliRunner
 
@@ -123,3 +124,19 @@ def test_two_labels_in_one_place_are_caught():
     ax.text(0.52, 0.5, "another label")
     assert label_overlaps(fig) == [("one label", "another label")]
     plt.close(fig)
+
+
+@pytest.mark.long
+def test_every_committed_figure_says_what_its_csvs_give(tmp_path):
+    """Every figure drawn again from the committed CSVs says what the committed one says: its titles, labels,
+    ticks, legend and footer (row count, commit, sittings) as results/figures/texts.json records them."""
+    import json
+
+    from dembench.report.figures import render_all
+
+    render_all(RESULTS, tmp_path)
+    committed = json.loads((RESULTS / "figures" / "texts.json").read_text())
+    again = json.loads((tmp_path / "texts.json").read_text())
+    assert sorted(again) == sorted(committed), "a figure is missing or new: make figures"
+    stale = [name for name in committed if committed[name] != again[name]]
+    assert not stale, f"figures whose texts are not what their CSVs give: {stale}: make figures"

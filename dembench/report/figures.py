@@ -37,7 +37,7 @@ import numpy as np
 import pandas as pd
 
 from .. import paper
-from ..io.atomic import atomic_write_bytes
+from ..io.atomic import atomic_write_bytes, atomic_write_text
 from ..io.store import ok_rows
 
 from .emulated_figures import FIGURES as EMULATED_FIGURES
@@ -894,7 +894,20 @@ def _drawn(name, draw, tables, files):
         raise ResultsError(f"{', '.join(map(str, files))}: figure {name} cannot be drawn from it "
                            f"({type(exc).__name__}: {' '.join(str(exc).split())[:120]}): not the rows it "
                            "expects") from None
-    return f"{name}.png", png_bytes(fig)
+    data = png_bytes(fig)
+    TEXTS[name] = figure_texts(fig)
+    return f"{name}.png", data
+
+
+TEXTS: dict = {}        # figure name -> its texts as last drawn (render_all writes them beside the PNGs)
+
+
+def figure_texts(fig) -> list[str]:
+    """Every visible text of a drawn figure (titles, labels, tick labels, legend entries, footer), in draw order:
+    what a figure says, independent of how its pixels are rasterised."""
+    from matplotlib.text import Text
+
+    return [t.get_text() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
 
 
 def render_all(src: Path, out: Path, log=None) -> list[Path]:
@@ -921,6 +934,10 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
             tables = [read_rows(p) if p.exists() else None for p, _ in paths]
             drawn.append(_drawn(name, draw, tables, [p for p, _ in paths if p.exists()]))
     written = _write(drawn, out)
+    import json
+
+    atomic_write_text(out / "texts.json", json.dumps({name[:-4]: TEXTS[name[:-4]] for name, _ in drawn},
+                                                     indent=0, ensure_ascii=False) + "\n")
     for snap in sorted((src / "snapshots").glob("*.h5")):     # pictures of the committed snapshots
         written.append(render(snap, out / f"bed_{snap.stem}.png"))
     if log:
