@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: parallel-20000-seeds paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -15,7 +15,7 @@ $(VENV)/bin/activate:
 
 # A user's own commands write into runs/ ($DEMBENCH_RESULTS: dembench/paths.py); only the targets that define
 # the committed reference write into results/.
-REFERENCE_TARGETS = tables paper-protocol paper-code-beds threshold-bed parallel weak-replicated parallel-seeds emulate \
+REFERENCE_TARGETS = tables paper-protocol paper-code-beds parallel-20000-seeds threshold-bed parallel weak-replicated parallel-seeds emulate \
 	emulate-quick emulate-check emulate-sharing node-study cache-study figures check-update model-reference \
 	drift
 $(REFERENCE_TARGETS): export DEMBENCH_RESULTS := results
@@ -82,6 +82,11 @@ parallel:
 weak-replicated:
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak_replicated.toml
 	$(VENV)/bin/dembench sweep --spec experiments/parallel_weak_replicated_seeds.toml
+
+# Strong scaling on the 20,000-body beds of seeds 2 and 3, fast resolvers (issue 32, item 4; ~15 min here):
+# results/parallel_strong_20000_seeds.csv (resumes), read beside parallel_strong.csv's seed-1 rows.
+parallel-20000-seeds:
+	$(VENV)/bin/dembench sweep --spec experiments/parallel_strong_20000_seeds.toml
 
 # Strong-scaling speedups over three bed seeds (issue 21): 500 bodies on 1 and 2 ranks, every shape, seeds
 # 1-3; results/parallel_strong_seeds.csv (resumes).

@@ -520,7 +520,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
     paper's values beside ours, and 7 (weak scaling); `6 --model`: Table 6 predicted at the paper's scale.
 
     \b
-    Example: dembench table 1 --from results/adhoc.csv"""
+    Example: dembench table 1 --from runs/adhoc.csv"""
     import pandas as pd
 
     from .io.atomic import atomic_write_text

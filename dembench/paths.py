@@ -22,7 +22,7 @@ TABLE_STUDY = {**dict.fromkeys((1, 2, 3, 4, 5), "paper_serial"), 6: "parallel_st
 # every committed results/*.csv is named here). emulated_*: the emulation's rows, read only by its accessors.
 REFERENCE_STUDIES = (
     "paper_serial", "paper_protocol", "verlet_sweep", "parallel_strong", "parallel_weak",
-    "parallel_weak_replicated", "parallel_strong_seeds", "comm", "model", "model_validation", "model_loo",
+    "parallel_weak_replicated", "parallel_strong_seeds", "parallel_strong_20000_seeds", "comm", "model", "model_validation", "model_loo",
     "search_bench", "resolver_cost", "resolver_cost_octant_pairs", "resolver_accuracy", "timestep", "skin",
     "resting", "bed_stability", "impact", "energy_drift", "representation", "hertz_radius_life",
     "hertz_radius_energy", "threshold_bed", "peer_liggghts", "peer_ellipsoid", "reliability",

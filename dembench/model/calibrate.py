@@ -1,6 +1,6 @@
 """Measure the communication model's constants on this machine: run under `mpiexec -n 2`.
 
-    .venv/bin/mpiexec -n 2 -bind-to core .venv/bin/python -m dembench.model.calibrate [--out results/comm.csv]
+    .venv/bin/mpiexec -n 2 -bind-to core .venv/bin/python -m dembench.model.calibrate [--out runs/comm.csv; make model-reference: results/]
 
 Ping-pong of float64 messages from 8 bytes to 1 MiB (one-way time = half the round trip, min over
 repeats), fitted as t = latency + bytes / bandwidth by least squares over all sizes; the allreduce of

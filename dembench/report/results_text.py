@@ -1275,6 +1275,16 @@ def measured_csvs(results: Path) -> list[Path]:
     return [p for p in reference_studies(results) if not p.name.startswith("emulated_")]
 
 
+def pooled(a: "Scaling", b: "Scaling") -> "Scaling":
+    """b's rows with a's rows of the same (shape, resolver, n) series: one study measured on more beds (seed 1
+    in a, seeds 2 and 3 in b), as a Scaling."""
+    keys = set(zip(b.rows["shape"], b.rows["resolver"], b.rows["n"]))
+    mine = a.rows[[k in keys for k in zip(a.rows["shape"], a.rows["resolver"], a.rows["n"])]]
+    both = Scaling(b.path, b.mode)
+    both.rows = pd.concat([mine, b.rows], ignore_index=True)
+    return both
+
+
 def machines(results: Path) -> str:
     """The machines the CSVs under `results` were measured on, each with the CSVs it measured, in words."""
     seen: dict[str, list[str]] = {}
@@ -1312,6 +1322,8 @@ def namespace(results: Path) -> dict:
     ns["parallel_weak"] = Scaling(results / "parallel_weak.csv", "weak")
     ns["parallel_weak_replicated"] = Scaling(results / "parallel_weak_replicated.csv", "weak")
     ns["parallel_strong_seeds"] = Scaling(results / "parallel_strong_seeds.csv", "strong")
+    ns["parallel_strong_20000_seeds"] = Scaling(results / "parallel_strong_20000_seeds.csv", "strong")
+    ns["pooled"] = pooled
     from .emulated_text import LEVEL, CacheStudy, EmulateCheck, EmulatedScale
 
     ns["level"] = LEVEL
