@@ -45,7 +45,10 @@ def test_the_committed_bands_require_a_two_rank_speedup():
 @pytest.mark.long
 def test_a_slowed_link_cell_kernel_fails_the_gate(tmp_path, monkeypatch):
     path = tmp_path / "ratios.toml"
-    gate.write_bands(gate.measure(quick=True), path, history=[])
+    from dembench.paths import REFERENCE
+
+    committed = gate.load_sittings(REFERENCE / "baseline" / "ratios.toml")      # the spread the gate's bands have
+    gate.write_bands(gate.measure(quick=True), path, history=committed)
     res = CliRunner().invoke(main, ["check", "--quick", "--baseline", str(path)])
     assert res.exit_code == 0, res.output
 
