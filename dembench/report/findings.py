@@ -36,6 +36,12 @@ def _row(fid, claim, paper_says, ours, lo, hi, word, where, digits=3) -> str:
     return f"| {fid} | {claim} | {paper_says} | {interval(ours, lo, hi, digits)} | {word} | {where} |"
 
 
+def verdicts(table: str, fid: str) -> str:
+    """The verdict column of a findings table's rows of finding `fid`, joined ("; ")."""
+    cells = [line.split(" | ") for line in table.splitlines() if line.startswith(f"| {fid} |")]
+    return "; ".join(dict.fromkeys(c[4] for c in cells))
+
+
 def _flat_words(lo, hi) -> str:
     word = flat(lo, hi)
     return flat_verdict(lo, hi) + (f" ({word})" if word not in ("flat", "not resolved") else "")

@@ -1275,6 +1275,15 @@ def measured_csvs(results: Path) -> list[Path]:
     return [p for p in reference_studies(results) if not p.name.startswith("emulated_")]
 
 
+def finding(ns: dict, fid: str) -> str:
+    """Finding `fid`'s verdict by its interval, as the findings table at the top gives it (cached: drawn once)."""
+    from .findings import verdicts
+
+    if "_findings" not in ns:
+        ns["_findings"] = findings_table(ns["serial"], ns["emulated_scale"], ns["parallel_weak_replicated"])
+    return verdicts(ns["_findings"], fid)
+
+
 def pooled(a: "Scaling", b: "Scaling") -> "Scaling":
     """b's rows with a's rows of the same (shape, resolver, n) series: one study measured on more beds (seed 1
     in a, seeds 2 and 3 in b), as a Scaling."""
@@ -1309,7 +1318,8 @@ def namespace(results: Path) -> dict:
           "gate": Gate(results / "baseline" / "ratios.toml"),
           "verlet_profile": Profile(results / "peer_liggghts_verlet_profile.txt"),
           "jitter": lambda: model_jitter(results), "advice": lambda *a: advice(results, *a),
-          "machines": lambda: machines(results), "words": words, "findings_table": findings_table}
+          "machines": lambda: machines(results), "words": words, "findings_table": findings_table,
+          "finding": lambda fid: finding(ns, fid)}
     kinds = {"resolver_cost": ResolverCost, "resolver_cost_octant_pairs": ResolverCost, "hertz_radius_life": RadiusLife,
              "hertz_radius_energy": RadiusEnergy, "peer_liggghts": PeerLiggghts, "search_bench": SearchBench,
              "model_validation": ModelValidation, "model_loo": ModelLoo, "model": Model, "reliability": Reliability,
