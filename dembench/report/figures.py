@@ -874,7 +874,7 @@ def mixed_beds(rows: pd.DataFrame | None) -> str:
 
 
 def _drawn(name, draw, tables, files):
-    """(out name, PNG bytes) of one figure; rows it cannot be drawn from raise ResultsError naming the files,
+    """(out name, PNG bytes, its texts) of one figure; rows it cannot be drawn from raise ResultsError naming the files,
     and so do rows of two kinds of bed (mixed_beds)."""
     import matplotlib.pyplot as plt
 
@@ -895,11 +895,7 @@ def _drawn(name, draw, tables, files):
                            f"({type(exc).__name__}: {' '.join(str(exc).split())[:120]}): not the rows it "
                            "expects") from None
     data = png_bytes(fig)
-    TEXTS[name] = figure_texts(fig)
-    return f"{name}.png", data
-
-
-TEXTS: dict = {}        # figure name -> its texts as last drawn (render_all writes them beside the PNGs)
+    return f"{name}.png", data, figure_texts(fig)
 
 
 def figure_texts(fig) -> list[str]:
@@ -936,7 +932,7 @@ def render_all(src: Path, out: Path, log=None) -> list[Path]:
     written = _write(drawn, out)
     import json
 
-    atomic_write_text(out / "texts.json", json.dumps({name[:-4]: TEXTS[name[:-4]] for name, _ in drawn},
+    atomic_write_text(out / "texts.json", json.dumps({name[:-4]: texts for name, _, texts in drawn},
                                                      indent=0, ensure_ascii=False) + "\n")
     for snap in sorted((src / "snapshots").glob("*.h5")):     # pictures of the committed snapshots
         written.append(render(snap, out / f"bed_{snap.stem}.png"))
@@ -996,6 +992,6 @@ def render_sweep(csv: Path, out: Path, log=None) -> list[Path]:
 
 
 def _write(drawn, out: Path) -> list[Path]:
-    for name, data in drawn:
+    for name, data, _ in drawn:
         atomic_write_bytes(out / name, data)
-    return [out / name for name, _ in drawn]
+    return [out / name for name, _, _ in drawn]

@@ -56,20 +56,21 @@ def findings_table(serial, emulated, weak) -> str:
              "|---|---|---:|---:|---|---|"]
     where_serial = _where(s, "measured", "1 rank")
 
-    # F1: NSF falls with the shape's complexity: poly-ellipsoid over ellipsoid, brute, CG 2,000 (Table 1)
-    a = _pick(s, shape="poly-ellipsoid", resolver="yan2010", search="brute", cg=2000)
-    b = _pick(s, shape="ellipsoid", resolver="yan2010", search="brute", cg=2000)
-    r, lo, hi = ratio_interval(a, b, "nsf")
-    p = float(paper.NSF_PERCENT[("poly-ellipsoid", "brute")][3]) / float(paper.NSF_PERCENT[("ellipsoid", "brute")][3])
-    lines.append(_row("F1", "NSF falls as the shape gets more complex: poly-ellipsoid / ellipsoid NSF, brute, CG 2,000",
-                      f"{p:.3f} (derived: 4.0 / 13.2)", r, lo, hi, verdict(lo, hi, p), where_serial))
-    # F2: NSF falls as CG falls: CG 150 over CG 5,000, ellipsoids (yan2010), brute
-    a = _pick(s, shape="ellipsoid", resolver="yan2010", search="brute", cg=150)
-    b = _pick(s, shape="ellipsoid", resolver="yan2010", search="brute", cg=5000)
-    r, lo, hi = ratio_interval(a, b, "nsf")
-    p = float(paper.NSF_PERCENT[("ellipsoid", "brute")][1]) / float(paper.NSF_PERCENT[("ellipsoid", "brute")][4])
-    lines.append(_row("F2", "NSF falls as CG falls: ellipsoid brute NSF at CG 150 / at 5,000",
-                      f"{p:.3f} (derived: 1.3 / 27.3)", r, lo, hi, verdict(lo, hi, p), where_serial))
+    def nsf_row(fid, claim, mine, other, theirs, their_other):
+        """An NSF ratio row: ours (rows `mine` over `other`) against the paper's Table 1 values (shape, search,
+        CG index) divided, a ratio it does not print."""
+        r, lo, hi = ratio_interval(_pick(s, **mine), _pick(s, **other), "nsf")
+        pa, pb = (paper.NSF_PERCENT[k[:2]][k[2]] for k in (theirs, their_other))
+        p = float(pa) / float(pb)
+        lines.append(_row(fid, claim, f"{p:.3f} (derived: {pa} / {pb})", r, lo, hi, verdict(lo, hi, p), where_serial))
+
+    brute = dict(resolver="yan2010", search="brute")
+    nsf_row("F1", "NSF falls as the shape gets more complex: poly-ellipsoid / ellipsoid NSF, brute, CG 2,000",
+            dict(shape="poly-ellipsoid", cg=2000, **brute), dict(shape="ellipsoid", cg=2000, **brute),
+            ("poly-ellipsoid", "brute", paper.CG.index(2000)), ("ellipsoid", "brute", paper.CG.index(2000)))
+    nsf_row("F2", "NSF falls as CG falls: ellipsoid brute NSF at CG 150 / at 5,000",
+            dict(shape="ellipsoid", cg=150, **brute), dict(shape="ellipsoid", cg=5000, **brute),
+            ("ellipsoid", "brute", paper.CG.index(150)), ("ellipsoid", "brute", paper.CG.index(5000)))
     # F3, F4: brute / cells of the whole step, ellipsoids (yan2010), CG 5,000 and 50 (Table 2's printed ratios)
     for fid, cg, claim in (("F3", 5000, "O(n) wins at coarse CG: brute / cells step, ellipsoids, CG 5,000"),
                            ("F4", 50, "at CG ≤ ~150 O(n²) is as fast or faster: brute / cells step, ellipsoids, CG 50")):
