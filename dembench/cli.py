@@ -9,6 +9,7 @@ import click
 from . import paths
 from .config import SceneError
 from .progress import Progress
+from .validate import InputError
 
 
 def _err(msg: str, code: int):
@@ -19,11 +20,12 @@ def _err(msg: str, code: int):
 def _abort(comm, exc, code: int):
     """End the run on an error. Raised on every rank alike (`collective`): rank 0 says it and every rank
     exits. Else print it from the rank it happened on and abort the whole job (no rank left waiting)."""
+    text = os_error_line(exc) if isinstance(exc, OSError) else " ".join(str(exc).split())
     if comm is None or getattr(exc, "collective", False):
         if comm is None or comm.Get_rank() == 0:
-            click.echo(f"dembench: {exc}", err=True)
+            click.echo(f"dembench: {text}", err=True)
         sys.exit(code)
-    click.echo(f"dembench: rank {comm.Get_rank()}: {exc}", err=True)
+    click.echo(f"dembench: rank {comm.Get_rank()}: {text}", err=True)
     sys.stderr.flush()
     comm.Abort(code)
 
@@ -83,6 +85,30 @@ def _name_list(allowed):
     return check
 
 
+def os_error_line(exc: OSError) -> str:
+    """An OSError (the machine refusing a write or a read) in one line: what, and where when known."""
+    import errno
+
+    if exc.errno == errno.EFBIG or "file too large" in str(exc).lower():
+        return "a file grew past this process's file-size limit (ulimit -f): nothing half-written was kept"
+    if exc.errno == errno.ENOSPC:
+        return "the disk is full: nothing half-written was kept"
+    where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+    text = f"{' '.join(str(exc.strerror or exc).split())[:300]}{where}"
+    if "shared object" in text or "cannot allocate memory" in text.lower():
+        text = f"cannot load its libraries{memory_limit_hint()} ({text[:120]})"
+    return text
+
+
+def memory_limit_hint() -> str:
+    """', under an address-space limit of N MiB (ulimit -v)' when one is set, else ''."""
+    import resource
+
+    soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+    return "" if soft == resource.RLIM_INFINITY else f", out of memory under an address-space limit of " \
+                                                       f"{soft / 2 ** 20:.0f} MiB (ulimit -v; it needs about 1 GiB)"
+
+
 class _OneLineErrors(click.Group):
     """click's group, with a usage error (a bad option or argument) told in one line on stderr, exit 2."""
 
@@ -98,6 +124,16 @@ class _OneLineErrors(click.Group):
         except click.exceptions.Abort:
             click.echo("dembench: interrupted", err=True)
             sys.exit(130)
+        except InputError as exc:           # an input refused deep in a command: still one line
+            click.echo(f"dembench: {exc}", err=True)
+            sys.exit(2)
+        except OSError as exc:              # the machine refused: a full disk, a file-size limit, a lost folder
+            click.echo(f"dembench: {os_error_line(exc)}", err=True)
+            sys.exit(1)
+        except MemoryError:
+            click.echo(f"dembench: out of memory{memory_limit_hint() or ' (free memory is below what this needs)'}",
+                       err=True)
+            sys.exit(1)
         sys.exit(code if isinstance(code, int) else 0)
 
 
@@ -112,7 +148,8 @@ def main():
 
 @main.command()
 @click.argument("scene", type=click.Path(dir_okay=False))
-@click.option("--steps", type=click.IntRange(min=0), default=None, help="steps to run (default: the scene's)")
+@click.option("--steps", type=click.IntRange(min=0, max=10 ** 12), default=None,
+              help="steps to run (default: the scene's)")
 @click.option("--search", callback=lambda ctx, param, value: _strategy(value), default=None,
               help="override the scene's search: brute, cells, tree, verlet or auto")
 @click.option("--output", type=click.Path(dir_okay=False), default=None,
@@ -125,7 +162,10 @@ def main():
               help="continue from a snapshot of --output of the same scene (checked: bodies, material, walls), "
                    "with its contact history, on any number of ranks: --steps more steps [default: the "
                    "scene's steps left]")
-def run(scene, steps, search, output, every, restart):
+@click.option("--legacy", is_flag=True, default=False,
+              help="accept a --restart snapshot without checksums or physics attribute (an older dembench's), "
+                   "unchecked")
+def run(scene, steps, search, output, every, restart, legacy):
     """Run a scene file (TOML) and print a summary; under mpiexec, on that many ranks.
 
     \b
@@ -140,15 +180,25 @@ def run(scene, steps, search, output, every, restart):
     try:
         sc = load_scene(scene, search)          # every rank reads it: a bad file fails on all alike
         if output:
+            from .io.outputs import guard, guard_series
+
+            # --output may be the --restart: a run continues its own snapshot (read whole before the first
+            # write; every write atomic, so the previous one stays until the next is complete)
+            inputs = {"the scene": scene}
+            guard({"--output": output, "its XDMF index": Path(output).with_suffix(".xmf") if every else None},
+                  inputs)
+            inputs["--restart"] = restart
+            if every:
+                guard_series(output, inputs)
             _check_writable(output, "--output")
-    except SceneError as exc:
+    except (SceneError, InputError) as exc:
         _err(str(exc), 2) if rank == 0 else sys.exit(2)
     resumed = None
     if restart:
         from .io.hdf5 import SnapshotError
 
         try:
-            resumed = read_restart(restart, sc)        # every rank reads it
+            resumed = read_restart(restart, sc, legacy)        # every rank reads it
         except (SnapshotError, SceneError) as exc:
             _err(str(exc), 2) if rank == 0 else sys.exit(2)
     total = steps_to_run(sc, resumed[1] if resumed else None, steps)
@@ -287,12 +337,19 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
     if steps is not None:
         data["steps"] = steps
     if out is None and experiment is not None:
+        from .validate import name
+
+        try:
+            name("--experiment", experiment)
+        except InputError as exc:
+            _err(str(exc), 2)
         data["out"] = str(paths.study_csv(experiment))
     default_name = Path(spec_path).stem if spec_path else "adhoc"
     try:
         spec = spec_from_dict(data, name=default_name)
     except SceneError as exc:
         _err(str(exc), 2)
+    _guard({"--out" if out else "out": spec.out}, {"--spec": spec_path})
     _check_writable(spec.out, "--out" if out else "out")
     from .io.store import ResultsError, read_sweep_rows
 
@@ -486,6 +543,16 @@ def _emulate_check(shape, searches, resolvers, repeats):
         _err(f"{len(bad)} rank steps off by more than {ec.BOUND:.0%}", 1)
 
 
+def _guard(outputs: dict, inputs: dict | None = None):
+    """Refuse, before any work, an output that is one of the command's inputs or another of its outputs."""
+    from .io.outputs import guard
+
+    try:
+        guard(outputs, inputs)
+    except InputError as exc:
+        _err(str(exc), 2)
+
+
 def _check_writable(path, what: str):
     """Refuse, before any work, an output that cannot be written (a probe file is created beside it)."""
     from .io.atomic import probe_writable
@@ -581,6 +648,7 @@ def table_cmd(number, sources, results_dir, out_dir, model_csv, model_n, emulate
             _err(f"{study}: no such file (the study that defines Table {number}); give --from a sweep CSV", 2)
         sources = (study,)
         path = Path(out_dir or paths.tables_dir(results)) / f"table{number}.md"
+    _guard({"--out": path}, {"--from": list(sources)})
     _check_writable(path, "--out")
     beside_path = read_path("paper_code_beds.csv") if not own_sources and number <= 5 else None
     try:
@@ -704,7 +772,9 @@ def figures(src, results_dir, out):
               help="colour each body by its particle-particle contacts or its speed")
 @click.option("--max", "max_particles", type=click.IntRange(min=1), default=3000, show_default=True,
               help="draw at most this many bodies (the highest ones)")
-def render(snapshot, out, color_by, max_particles):
+@click.option("--legacy", is_flag=True, default=False,
+              help="accept a file without checksums (an older dembench's), unchecked")
+def render(snapshot, out, color_by, max_particles, legacy):
     """Draw the particles of an HDF5 snapshot (a settled bed, or `run --output`) as shaded surfaces.
 
     \b
@@ -712,11 +782,12 @@ def render(snapshot, out, color_by, max_particles):
     from .io.hdf5 import SnapshotError
     from .report.render import render as draw
 
+    label = "-o" if out else "the PNG (the snapshot's name with .png)"
     out = out or str(Path(snapshot).with_suffix(".png"))
-
+    _guard({label: out}, {"the snapshot": snapshot})
     _check_writable(out, "-o")
     try:
-        click.echo(draw(snapshot, out, color_by=color_by, max_particles=max_particles))
+        click.echo(draw(snapshot, out, color_by=color_by, max_particles=max_particles, legacy=legacy))
     except SnapshotError as exc:
         _err(str(exc), 2)
 
@@ -786,13 +857,25 @@ def model(spec_path, src, comm, out, validation, loo):
     comm = comm or (str(paths.comm_csv()) if paths.comm_csv().is_file() else None)
     out = out or str(paths.model_csv())
     validation = validation or str(Path(out).with_name("model_validation.csv"))
+    loo = loo or str(Path(validation).with_name("model_loo.csv"))
+    from .io.outputs import guard_kind
+    from .model.scales import MODEL_COLUMNS
+    from .model.study import STUDIES
+
+    _guard({"--out": out, "--validation": validation, "--loo": loo},
+           {"--spec": spec_path, "--comm": comm, "--from": [Path(src) / f"{n}.csv" for n in STUDIES]})
+    try:
+        guard_kind("--out", out, tuple(MODEL_COLUMNS), "model predictions")
+        guard_kind("--validation", validation, ("t_measured", "t_model"), "the model's validation")
+        guard_kind("--loo", loo, ("t_measured", "t_model"), "the model's leave-one-CG-out test")
+    except InputError as exc:
+        _err(str(exc), 2)
+    for path, what in ((out, "--out"), (validation, "--validation"), (loo, "--loo")):
+        _check_writable(path, what)
     try:
         spec, measured, comm = load_inputs(spec_path, src, comm)
     except (SceneError, ResultsError) as exc:
         _err(f"model: {exc}", 2)
-    loo = loo or str(Path(validation).with_name("model_loo.csv"))
-    for path, what in ((out, "--out"), (validation, "--validation"), (loo, "--loo")):
-        _check_writable(path, what)
     needed = beds_needed(spec, measured)
     beds_first = to_deposit(needed)
     click.echo(f"model: {len(spec['series'])} series at {len(spec['n'])} sizes, and beside the measured "
@@ -889,7 +972,10 @@ def beds_deposit(shape, n, seed, protocol):
     from .bench import shipped_beds
     from .bench.beds import rebuild
 
-    scene, particles, info = rebuild(shape, n, seed, log=lambda m: click.echo(m, err=True), protocol=protocol)
+    try:
+        scene, particles, info = rebuild(shape, n, seed, log=lambda m: click.echo(m, err=True), protocol=protocol)
+    except ValueError as exc:           # InputError, a protocol's limits
+        _err(str(exc), 2)
     entry = shipped_beds.find(shape, n, seed, protocol)
     now = shipped_beds.loaded_statistics(scene, particles)
     click.echo(f"deposited in {info['build_seconds'] / 60:.1f} min -> the cache")

@@ -1,7 +1,8 @@
-"""Scene specs: TOML or a dict -> frozen dataclasses. All input validation lives here.
+"""Scene specs: TOML or a dict -> frozen dataclasses, through the shared checks of dembench/validate.py.
 
 A bad field raises `SceneError` with one line naming the field, the value given and what is allowed,
-e.g. ``material.poisson_ratio = 0.7: must be in [0, 0.5)``. Units are SI throughout.
+e.g. ``material.poisson_ratio = 0.7: must be in [0, 0.5)``. Units are SI throughout; every number is
+finite and within its physical range (validate.RANGES).
 """
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import validate
 from .particles import KIND_NAMES, MAX_MEMBERS
+from .validate import InputError
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 SHAPES = tuple(KIND_NAMES.values())  # shapes the engine can run
@@ -18,7 +21,7 @@ SIEVING = ("linear", "discrete")      # how [generate] gradation draws a size (s
 HERTZ_RADIUS = ("tracked", "first-touch", "local")   # the laws of R* over a contact's life (physics/forces.py)
 
 
-class SceneError(ValueError):
+class SceneError(InputError):
     """A scene or experiment field is missing, malformed or out of range (message: one line)."""
 
 
@@ -112,45 +115,44 @@ class _Table:
         self.used.add(key)
         return self.data.get(key, default)
 
-    def number(self, key, default=REQUIRED, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
-        """The number at `key` (default when absent: REQUIRED refuses its absence; None is a default)."""
+    def number(self, key, default=REQUIRED, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False,
+               kind=None):
+        """The number at `key` (default when absent: REQUIRED refuses its absence; None is a default), finite
+        and in [lo, hi] narrowed by the physical range validate.RANGES[kind]."""
         self.used.add(key)
         if key not in self.data:
             if default is REQUIRED:
                 raise SceneError(f"{self._name(key)}: missing (required)")
             return default
-        v = self.data[key]
-        kind = "an integer" if integer else "a number"
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
-            raise SceneError(f"{self._name(key)} = {v!r}: must be {kind}")
-        if not math.isfinite(v):
-            raise SceneError(f"{self._name(key)} = {v!r}: must be finite")
-        bad = ((lo is not None and (v < lo or (lo_open and v == lo)))
-               or (hi is not None and (v > hi or (hi_open and v == hi))))
-        if bad:
-            left = "(" if lo_open else "["
-            right = ")" if hi_open else "]"
-            rng = f"{left}{lo if lo is not None else '-inf'}, {hi if hi is not None else 'inf'}{right}"
-            raise SceneError(f"{self._name(key)} = {v!r}: must be in {rng}")
-        return int(v) if integer else float(v)
+        try:
+            return validate.number(self._name(key), self.data[key], lo=lo, hi=hi, lo_open=lo_open,
+                                   hi_open=hi_open, integer=integer, kind=kind)
+        except InputError as exc:
+            raise SceneError(str(exc)) from None
 
-    def vector(self, key, length, default=REQUIRED, *, sizes=None, positive=False):
+    def vector(self, key, length, default=REQUIRED, *, sizes=None, positive=False, kind=None):
+        """The list of `length` (or one of `sizes`) numbers at `key`, each finite and in the physical range
+        of `kind` (validate.RANGES), > 0 when `positive`."""
         self.used.add(key)
         if key not in self.data:
             if default is REQUIRED:
                 raise SceneError(f"{self._name(key)}: missing (required)")
             return default
-        v = self.data[key]
-        allowed = sizes or (length,)
-        want = " or ".join(str(s) for s in allowed)
-        if (not isinstance(v, list) or len(v) not in allowed
-                or not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)):
-            raise SceneError(f"{self._name(key)} = {v!r}: must be a list of {want} numbers")
-        if not all(math.isfinite(c) for c in v):
-            raise SceneError(f"{self._name(key)} = {v!r}: must be finite")
-        if positive and not all(c > 0 for c in v):
-            raise SceneError(f"{self._name(key)} = {v!r}: every value must be > 0")
-        return tuple(float(c) for c in v)
+        try:
+            return validate.vector(self._name(key), self.data[key], sizes or (length,), kind=kind,
+                                   lo=0.0 if positive else None, lo_open=positive)
+        except InputError as exc:
+            raise SceneError(str(exc)) from None
+
+    def quaternion(self, key, default):
+        """A unit quaternion (w, x, y, z) from the non-zero 4-vector at `key` (any scale)."""
+        self.used.add(key)
+        if key not in self.data:
+            return default
+        try:
+            return validate.quaternion(self._name(key), self.data[key])
+        except InputError as exc:
+            raise SceneError(str(exc)) from None
 
     def choice(self, key, allowed, default=REQUIRED):
         self.used.add(key)
@@ -182,10 +184,10 @@ class _Table:
 def _material(data) -> Material:
     t = _Table(data, "material")
     m = Material(
-        density=t.number("density", Material.density, lo=0, lo_open=True),
-        youngs_modulus=t.number("youngs_modulus", Material.youngs_modulus, lo=0, lo_open=True),
+        density=t.number("density", Material.density, kind="density"),
+        youngs_modulus=t.number("youngs_modulus", Material.youngs_modulus, kind="youngs_modulus"),
         poisson_ratio=t.number("poisson_ratio", Material.poisson_ratio, lo=0.0, hi=0.5, hi_open=True),
-        friction=t.number("friction", Material.friction, lo=0.0),
+        friction=t.number("friction", Material.friction, kind="friction"),
         restitution=t.number("restitution", Material.restitution, lo=0.0, hi=1.0, lo_open=True),
     )
     t.finish()
@@ -194,8 +196,8 @@ def _material(data) -> Material:
 
 def _box(data) -> Box:
     t = _Table(data, "box")
-    lo = t.vector("lo", 3)
-    hi = t.vector("hi", 3)
+    lo = t.vector("lo", 3, kind="coordinate")
+    hi = t.vector("hi", 3, kind="coordinate")
     for k in range(3):
         if not hi[k] > lo[k]:
             raise SceneError(f"box.hi = {list(hi)}: must exceed box.lo = {list(lo)} on every axis")
@@ -216,19 +218,17 @@ def _box(data) -> Box:
 def _particle(data, k) -> ParticleSpec:
     where = f"particle[{k}]"
     t = _Table(data, where)
-    axes = t.vector("axes", 1, sizes=(1, 3, 6), positive=True)
-    q = t.vector("orientation", 4, ParticleSpec.orientation)
-    norm = math.sqrt(sum(c * c for c in q))
-    if norm == 0:
-        raise SceneError(f"{where}.orientation = {list(q)}: must be a non-zero quaternion (w, x, y, z)")
+    axes = t.vector("axes", 1, sizes=(1, 3, 6), kind="length")
+    q = t.quaternion("orientation", ParticleSpec.orientation)
     members = t.number("members", 0, lo=0, hi=MAX_MEMBERS, integer=True)
     if members and len(axes) != 3:
         raise SceneError(f"{where}.members = {members}: a clump is fitted in an ellipsoid: give 3 axes "
                          f"(got {len(axes)})")
-    p = ParticleSpec(axes=axes, position=t.vector("position", 3),
-                     velocity=t.vector("velocity", 3, ParticleSpec.velocity),
-                     orientation=tuple(c / norm for c in q),
-                     angular_velocity=t.vector("angular_velocity", 3, ParticleSpec.angular_velocity),
+    p = ParticleSpec(axes=axes, position=t.vector("position", 3, kind="coordinate"),
+                     velocity=t.vector("velocity", 3, ParticleSpec.velocity, kind="velocity"),
+                     orientation=q,
+                     angular_velocity=t.vector("angular_velocity", 3, ParticleSpec.angular_velocity,
+                                               kind="angular_velocity"),
                      members=members)
     t.finish()
     return p
@@ -243,34 +243,28 @@ def _generate(data, box: Box | None) -> Generate:
     sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,), "clump": (3,)}[shape]
     members = t.number("members", REQUIRED, lo=1, hi=MAX_MEMBERS, integer=True) if shape == "clump" else 0
     if shape in ("ellipsoid", "clump") and t.has("ratios"):
-        a = t.vector("axes", 1, positive=True)
+        a = t.vector("axes", 1, kind="length")
         ratios = t.vector("ratios", 2, positive=True)
         if not all(0 < r <= 1 for r in ratios):
             raise SceneError(f"generate.ratios = {list(ratios)}: must be b/a and c/a in (0, 1]")
         axes = (a[0], a[0] * ratios[0], a[0] * ratios[1])
     else:
-        axes = t.vector("axes", sizes[0], sizes=sizes, positive=True)
+        axes = t.vector("axes", sizes[0], sizes=sizes, kind="length")
     orientation = t.raw("orientation", "random")
-    if orientation == "random":
-        orientation = None
-    elif (isinstance(orientation, list) and len(orientation) == 4
-          and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in orientation)
-          and any(c != 0 for c in orientation)):
-        norm = math.sqrt(sum(c * c for c in orientation))
-        orientation = tuple(float(c) / norm for c in orientation)
-    else:
-        raise SceneError(f"generate.orientation = {orientation!r}: allowed: \"random\" or a non-zero "
-                         "quaternion [w, x, y, z]")
+    if isinstance(orientation, str) and orientation != "random":
+        raise SceneError(f"generate.orientation = {orientation!r}: allowed: \"random\" or a non-zero quaternion "
+                         "[w, x, y, z]")
+    orientation = None if orientation == "random" else t.quaternion("orientation", None)
     g = Generate(
         shape=shape,
-        count=t.number("count", REQUIRED, lo=0, integer=True),
+        count=t.number("count", REQUIRED, lo=0, hi=validate.MAX_BODIES, integer=True),
         axes=axes,
         size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
-        speed=t.number("speed", 0.0, lo=0.0),
+        speed=t.number("speed", 0.0, lo=0.0, kind="velocity"),
         spacing=t.number("spacing", 1.05, lo=1.0, hi=10.0),
         jitter=t.number("jitter", 0.25, lo=0.0, hi=0.5),
-        lo=t.vector("lo", 3) if t.has("lo") else None,
-        hi=t.vector("hi", 3) if t.has("hi") else None,
+        lo=t.vector("lo", 3, kind="coordinate") if t.has("lo") else None,
+        hi=t.vector("hi", 3, kind="coordinate") if t.has("hi") else None,
         orientation=orientation,
         members=members,
         gradation=_gradation(t.raw("gradation", [])),
@@ -296,7 +290,11 @@ def _gradation(raw) -> tuple:
         for r in raw)
     if not ok:
         raise SceneError(f"generate.gradation = {raw!r}: must be a list of [size (m), fraction passing] pairs")
-    pts = tuple((float(a), float(f)) for a, f in raw)
+    try:
+        pts = tuple((validate.number("generate.gradation size", a, kind="length"),
+                     validate.number("generate.gradation fraction passing", f)) for a, f in raw)
+    except InputError as exc:
+        raise SceneError(str(exc)) from None
     sizes, passing = [a for a, _ in pts], [f for _, f in pts]
     if any(a <= 0 for a in sizes) or any(b <= a for a, b in zip(sizes, sizes[1:])):
         raise SceneError(f"generate.gradation sizes = {sizes}: must be positive and increasing")
@@ -318,12 +316,12 @@ def scene_from_dict(data: dict, name: str = "scene") -> Scene:
     particles = tuple(_particle(p, k) for k, p in enumerate(plist))
     generate = _generate(t.raw("generate"), box) if t.has("generate") else None
     scene = Scene(
-        dt=t.number("dt", REQUIRED, lo=0.0, lo_open=True),
-        steps=t.number("steps", 0, lo=0, integer=True),
+        dt=t.number("dt", REQUIRED, kind="dt"),
+        steps=t.number("steps", 0, lo=0, hi=validate.MAX_STEPS, integer=True),
         material=_material(t.raw("material", {})),
-        gravity=t.vector("gravity", 3, (0.0, 0.0, -9.81)),
+        gravity=t.vector("gravity", 3, (0.0, 0.0, -9.81), kind="gravity"),
         search=t.choice("search", tuple(STRATEGIES), "cells"),
-        skin=t.number("skin", None, lo=0.0, lo_open=True),
+        skin=t.number("skin", None, kind="length"),
         resolver=t.choice("resolver", tuple(RESOLVERS), None),
         paper_thresholds=t.boolean("paper_thresholds", False),
         seed=t.number("seed", 1, lo=0, integer=True),
@@ -360,39 +358,29 @@ BYTES_PER_BODY = 4096
 
 
 def _check_memory(scene: Scene):
-    """Refuse up front a scene whose arrays cannot fit in this machine's memory (the estimate in the message)."""
+    """Refuse up front a scene whose arrays cannot fit in the memory free here (the estimate in the message)."""
     n = len(scene.particles) + (scene.generate.count if scene.generate is not None else 0)
     need = n * BYTES_PER_BODY * max(scene.generate.members if scene.generate is not None else 1, 1)
-    have = physical_memory()
-    if have and need > have:
-        raise SceneError(f"generate.count = {n}: needs about {need / 2 ** 30:.3g} GiB ({BYTES_PER_BODY} bytes per "
-                         f"body), more than this machine's {have / 2 ** 30:.3g} GiB of memory")
-
-
-def physical_memory() -> int:
-    """Bytes of physical memory (0 where unknown)."""
-    import os
-
     try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return 0
+        validate.fits_in_memory("generate.count", n, need, f"{BYTES_PER_BODY} bytes per body")
+    except InputError as exc:
+        raise SceneError(str(exc)) from None
 
 
 MAX_TOML_BYTES = 16 * 2 ** 20      # a scene or spec larger than this is not one (and /dev/zero never ends)
 
 
 def load_toml(path) -> dict:
-    """The TOML file's content; SceneError (one line) when it is missing, unreadable, larger than
-    MAX_TOML_BYTES, not UTF-8 or UTF-16 text (a BOM tells UTF-16), or not valid TOML."""
+    """The TOML file's content; SceneError (one line) when it is missing, not a regular file (a FIFO, a
+    device, a folder), unreadable, larger than MAX_TOML_BYTES, not UTF-8 or UTF-16 text (a BOM tells UTF-16), or not valid TOML."""
     path = Path(path)
+    try:
+        validate.regular_file("", path)
+    except InputError as exc:
+        raise SceneError(str(exc).strip()) from None
     try:
         with open(path, "rb") as fh:
             raw = fh.read(MAX_TOML_BYTES + 1)
-    except FileNotFoundError:
-        raise SceneError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{path}: is a directory, not a TOML file") from None
     except OSError as exc:
         raise SceneError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     if len(raw) > MAX_TOML_BYTES:

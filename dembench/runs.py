@@ -19,13 +19,13 @@ def load_scene(path, search: str | None = None) -> Scene:
     return replace(sc, search=search) if search else sc
 
 
-def read_restart(path, scene: Scene):
+def read_restart(path, scene: Scene, legacy: bool = False):
     """(particles, state) of the snapshot at `path`, checked to continue `scene` (SnapshotError naming what
-    differs otherwise)."""
+    differs otherwise); `legacy`: a file without checksums or physics attribute read unchecked."""
     from .io.snapshot import check_continues, read_snapshot
     from .particles import CLUMP
 
-    particles, state, attrs = read_snapshot(path)
+    particles, state, attrs = read_snapshot(path, legacy)
     built = build_particles(scene)
     members = int(built.members.max()) if np.any(built.kind == CLUMP) else 1
     check_continues(path, particles, state, attrs, scene, built, members)

@@ -1,6 +1,8 @@
 """Scene builders: particles from a Scene (explicit and lattice-generated), walls from its box."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .config import Scene, SceneError
@@ -15,15 +17,19 @@ def walls_of(scene: Scene) -> Walls:
     return Walls.box(scene.box.lo, scene.box.hi, scene.box.walls)
 
 
-def lattice_sites(lo, hi, spacing: float) -> np.ndarray:
-    """Simple-cubic sites (k,3) in the region lo..hi (m) at `spacing` (m), x fastest, then y, then z."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    counts = np.floor((hi - lo) / spacing + 1e-9).astype(int)
-    if np.any(counts < 1):
-        return np.zeros((0, 3))
-    axes = [lo[d] + spacing * (0.5 + np.arange(counts[d])) for d in range(3)]
-    z, y, x = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
-    return np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
+def lattice_capacity(lo, hi, spacing: float) -> tuple[int, int, int]:
+    """Simple-cubic sites along x, y, z that fit in the region lo..hi (m) at `spacing` (m): Python ints,
+    nothing allocated (a region of 10^12 sites is counted, not built)."""
+    return tuple(max(int(math.floor((h - l) / spacing + 1e-9)), 0) for l, h in zip(lo, hi))
+
+
+def lattice_sites(lo, hi, spacing: float, count: int) -> np.ndarray:
+    """The first `count` simple-cubic sites (count, 3) of the region lo..hi (m) at `spacing` (m), x fastest,
+    then y, then z; only those sites are built (count must not exceed the lattice_capacity)."""
+    nx, ny, _ = lattice_capacity(lo, hi, spacing)
+    k = np.arange(count, dtype=np.int64)
+    index = np.stack([k % nx, (k // nx) % ny, k // (nx * ny)], axis=1) if count else np.zeros((0, 3), np.int64)
+    return np.asarray(lo, float) + spacing * (0.5 + index)
 
 
 def sieve_sizes(gradation, u: np.ndarray, sieving: str = "linear") -> np.ndarray:
@@ -58,11 +64,14 @@ def build_particles(scene: Scene) -> Particles:
         spacing = g.spacing * 2.0 * float(gen_axes.max())
         lo = g.lo if g.lo is not None else scene.box.lo
         hi = g.hi if g.hi is not None else scene.box.hi
-        sites = lattice_sites(lo, hi, spacing)
-        if sites.shape[0] < g.count:
-            raise SceneError(f"generate.count = {g.count}: only {sites.shape[0]} lattice sites fit in "
-                             f"{list(lo)} .. {list(hi)} at spacing {spacing:.4g} m (allowed: <= {sites.shape[0]})")
-        pos = sites[: g.count]
+        fit = math.prod(lattice_capacity(lo, hi, spacing))
+        if fit == 0:
+            raise SceneError(f"generate.axes = {list(g.axes)}: one lattice site (spacing {spacing:.4g} m) does not "
+                             f"fit in the region {list(lo)} .. {list(hi)} (allowed: smaller bodies or a larger region)")
+        if fit < g.count:
+            raise SceneError(f"generate.count = {g.count}: only {fit} lattice sites fit in "
+                             f"{list(lo)} .. {list(hi)} at spacing {spacing:.4g} m (allowed: <= {fit})")
+        pos = lattice_sites(lo, hi, spacing, g.count)
         gap = spacing - 2.0 * gen_axes.max(axis=1)
         pos = pos + rng.uniform(-g.jitter, g.jitter, pos.shape) * gap[:, None]
         axes.extend(gen_axes)

@@ -407,8 +407,12 @@ class Simulation:
             self.counters[k] = 0
 
     def run(self, steps: int | None = None, progress=None, progress_every: int = 100) -> "Simulation":
-        """Advance `steps` steps (default: the scene's). `progress(k)` is called with steps done so far."""
-        steps = self.scene.steps if steps is None else int(steps)
+        """Advance `steps` steps (default: the scene's; an integer in [0, validate.MAX_STEPS]). `progress(k)`
+        is called with steps done so far. The energy check runs every ENERGY_CHECK_EVERY steps and at the
+        end of the run."""
+        from .validate import MAX_STEPS, number
+
+        steps = self.scene.steps if steps is None else number("steps", steps, lo=0, hi=MAX_STEPS, integer=True)
         self.warm_up()
         if not self._primed:
             self._prime()
@@ -416,6 +420,8 @@ class Simulation:
             self._step()
             if progress is not None and ((k + 1) % progress_every == 0 or k + 1 == steps):
                 progress(k + 1)
+        if steps and self.step_count % ENERGY_CHECK_EVERY:
+            self._check_energy()          # a run shorter than the cadence, or its tail, is checked too
         return self
 
     # ---- restart ---------------------------------------------------------------------------------

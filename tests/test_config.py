@@ -21,14 +21,20 @@ def _with(path, value):
 
 
 @pytest.mark.parametrize("path, value, pattern", [
-    ("dt", -1.0, r"^dt = -1.0: must be in \(0.0, inf\]$"),
+    ("dt", -1.0, r"^dt = -1.0: must be in \[1e-15, 1.0\] \(s\)$"),
+    ("dt", float("nan"), r"^dt = nan: must be finite$"),
+    ("dt", 5e-324, r"^dt = 5e-324: must be in \[1e-15, 1.0\] \(s\)$"),
+    ("material.youngs_modulus", 5e-324, r"^material.youngs_modulus = 5e-324: must be in \[1000.0, 1e\+13\] \(Pa\)$"),
+    ("material.density", 1e308, r"^material.density = 1e\+308: must be in \[1.0, 100000.0\] \(kg/m\^3\)$"),
+    ("gravity", [0, 0, 1e308], r"^gravity = \[0.0, 0.0, 1e\+308\]: every value must be in \[-10000.0, 10000.0\] \(m/s\^2\)$"),
+    ("steps", 2 ** 63 - 1, r"^steps = 9223372036854775807: must be in \[0, 1000000000000\]$"),
     ("dt", "fast", r"^dt = 'fast': must be a number$"),
     ("steps", 1.5, r"^steps = 1.5: must be an integer$"),
     ("search", "octree", r"^search = 'octree': allowed: brute, cells, tree, verlet, auto$"),
-    ("skin", 0.0, r"^skin = 0.0: must be in \(0.0, inf\]$"),
+    ("skin", 0.0, r"^skin = 0.0: must be in \[1e-09, 1000.0\] \(m\)$"),
     ("material.poisson_ratio", 0.7, r"^material.poisson_ratio = 0.7: must be in \[0.0, 0.5\)$"),
     ("material.restitution", 0.0, r"^material.restitution = 0.0: must be in \(0.0, 1.0\]$"),
-    ("material.density", 0, r"^material.density = 0: must be in \(0, inf\]$"),
+    ("material.density", 0, r"^material.density = 0: must be in \[1.0, 100000.0\] \(kg/m\^3\)$"),
     ("material.colour", "red", r"^material.colour: unknown key \(allowed: .*density.*\)$"),
     ("box.walls", ["x-", "w+"], r"^box.walls = \['x-', 'w\+'\]: allowed: true, false or a list"),
     ("box.hi", [0.01, -1, 0.01], r"^box.hi = \[0.01, -1.0, 0.01\]: must exceed box.lo"),

@@ -56,6 +56,49 @@ def test_damping_factor_is_speed_independent_and_monotone():
         assert e == pytest.approx(0.5, rel=2e-3)
 
 
+def test_damped_step_factor_is_the_leapfrog_dashpot_limit():
+    """The closed form against the characteristic roots of the damped leapfrog, at the limit and past it."""
+    from dembench.physics.material import damped_step_factor
+
+    for gamma in (0.0, 0.22, 2.27, 268.0):
+        z, h = 0.5 * gamma, 2.0 * damped_step_factor(gamma)
+        for scale, stable in ((0.999, True), (1.001, False)):
+            roots = np.roots([1.0, (scale * h) ** 2 + 2 * z * scale * h - 2.0, 1.0 - 2 * z * scale * h])
+            assert (np.abs(roots).max() <= 1.0 + 1e-9) == stable, (gamma, scale, roots)
+
+
+def _head_on_at(fraction, e=1e-6):
+    """Kinetic energy after / before of a head-on pair (1 m/s apart) run 400 us at `fraction` of the damped
+    Hertz limit, or "stopped" when a guard ends the run."""
+    from dembench.simulation import InstabilityError
+
+    data = _two_spheres(e, v0=0.5)
+    data["allow_unstable"] = True
+    data["dt"] = fraction * Simulation.from_dict(data).critical.hertz
+    sim = Simulation.from_dict(data)
+    ke0 = sim.energy()["kinetic"]
+    try:
+        sim.run(int(4e-4 / data["dt"]))
+    except InstabilityError:
+        return "stopped"
+    return sim.energy()["kinetic"] / ke0
+
+
+def test_a_near_zero_restitution_is_stable_at_its_damped_step_and_not_past_it():
+    assert _head_on_at(1.0) <= 1e-6                         # at rest: e^2 = 1e-12 of the energy is left
+    assert _head_on_at(1.5) <= 1e-6                         # the limit errs on the safe side (docs/physics.md)
+    past = _head_on_at(2.0)
+    assert past == "stopped" or past > 1e-2                  # the dashpot keeps or pumps energy in
+    assert _head_on_at(3.0) == "stopped"
+
+
+def test_the_critical_step_counts_the_dashpot():
+    soft = Simulation.from_dict(dict(_two_spheres(1e-6), allow_unstable=True)).critical
+    stiff = Simulation.from_dict(_two_spheres(1.0)).critical
+    assert soft.damping == pytest.approx(0.0037, abs=2e-4) and stiff.damping == 1.0
+    assert soft.hertz == pytest.approx(stiff.hertz * soft.damping, rel=1e-12)
+
+
 def test_sphere_resting_on_wall_has_hertz_static_overlap():
     r = 1e-3
     mat = dict(QUARTZ, restitution=0.3, friction=0.5)

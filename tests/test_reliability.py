@@ -35,12 +35,19 @@ def outcomes(tmp_path_factory):
     return {r["case"]: r for r in rows}
 
 
-def test_the_catalogue_covers_every_command_and_mpi():
-    assert len(CASES) >= 40
-    commands = {c.args[0] for c in CASES}
-    assert {"run", "sweep", "table", "figures", "render", "advise", "model"} <= commands
+def test_the_catalogue_covers_every_command_mpi_and_every_class():
+    assert len(CASES) >= 150
+    commands = {c.args[0] for c in CASES if c.args}
+    assert {"run", "sweep", "table", "figures", "render", "advise", "model", "beds"} <= commands
     assert {2, 3} <= {c.ranks for c in CASES}
     assert len({c.name for c in CASES}) == len(CASES)
+    # issue 33's classes: outputs that are inputs, names, numbers, sizes, physics, snapshots, faults, the API
+    # and tables, valid inputs; each with cases of its own
+    for prefix, least in (("out=in:", 10), ("name:", 6), ("number:", 30), ("size:", 10), ("physics:", 2),
+                          ("snapshot:", 8), ("fault:", 6), ("api:", 10), ("valid:", 10)):
+        assert sum(c.name.startswith(prefix) for c in CASES) >= least, prefix
+    assert any(c.python for c in CASES) and any(c.env for c in CASES) and any(c.limits for c in CASES)
+    assert any(c.signal for c in CASES) and any(c.links for c in CASES)
 
 
 @pytest.mark.long
@@ -50,6 +57,7 @@ def test_a_hostile_input_is_refused_in_one_clear_line(outcomes, name):
     assert row["outcome"] == "clear", row
     case = next(c for c in CASES if c.name == name)
     assert row["seconds"] < case.limit
+    assert "Traceback" not in row["stderr"]
 
 
 @pytest.mark.long

@@ -162,6 +162,48 @@ def unbalanced_force(sim: Simulation) -> float:
     return float(np.sqrt((sim.f ** 2).sum(axis=1)).mean() / fn.mean())
 
 
+# A bed timed as settled must rest on its floor: with the tangential springs reset (a loaded bed stores
+# none), the floor's normal forces carry the bed's weight within this band (a settled bed: 0.8-1.2; a bed
+# lifted off its floor: 0). Its stored velocities: kinetic energy under protocol 1's KE_BOUND.
+SUPPORT_BAND = (0.5, 1.5)
+
+
+def settled_state(scene: dict, particles: Particles) -> dict:
+    """Whether the bed (scene dict, Particles) is at rest as loaded, measured: settled_ke, its kinetic
+    energy over protocol 1's bound KE_BOUND n m g r (means over bodies; <= 1 settled); settled_support, the
+    floor's (z-) normal force over the bed's weight, from one force evaluation at the stored state (in
+    SUPPORT_BAND settled); settled, both. Outside the timed steps."""
+    sim = Simulation(scene_from_dict(dict(scene, allow_unstable=True)), particles.copy())
+    sim.run(0)
+    p = sim.particles
+    g = float(np.linalg.norm(sim.g))
+    bound = KE_BOUND * float(p.mass.mean()) * g * float(p.r_bound.mean()) * p.n
+    ke = sim.energy()["kinetic"] / bound if bound > 0 else float("inf")
+    wc = sim.wall_contacts
+    names = list(sim.walls.names)
+    floor = names.index("z-") if "z-" in names else -1
+    held = float(wc.fn[: wc.count][wc.j[: wc.count] == floor].sum()) if floor >= 0 else 0.0
+    weight = float(p.mass.sum()) * g
+    support = held / weight if weight > 0 else float("nan")
+    ok = bool(ke <= 1.0 and SUPPORT_BAND[0] <= support <= SUPPORT_BAND[1])
+    return {"settled_ke": float(ke), "settled_support": support, "settled": ok}
+
+
+def check_settled(scene: dict, particles: Particles, shape: str, n: int, seed: int, protocol: int) -> dict:
+    """settled_state of a bed about to be timed; a bed of protocol 1 or 2 (settled by dembench: shipped, cached
+    or tiled) that is not at rest is refused (InputError naming the bed and both measures); the paper code's
+    imported beds are measured and recorded, not refused."""
+    from ..validate import InputError
+
+    state = settled_state(scene, particles)
+    if not state["settled"] and protocol != PAPER_CODE_BEDS:
+        raise InputError(f"the {shape} bed of {n} bodies (seed {seed}, protocol {protocol}) is not at rest: kinetic "
+                         f"energy {state['settled_ke']:.3g} of its bound, its floor holds {state['settled_support']:.3g} "
+                         f"of its weight (allowed: <= 1 and {SUPPORT_BAND[0]}-{SUPPORT_BAND[1]}); delete the cached "
+                         "bed (dembench beds list) to deposit it again")
+    return state
+
+
 CHUNK = 500        # steps between two looks at a deposition stage's stopping rule (and its checkpoints)
 
 
@@ -526,6 +568,20 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
                          shipped, protocol)
 
 
+def _check_deposit(path: Path, n: int):
+    """Before a deposition starts: the bed's size within bounds and memory, and its cache folder writable
+    (not a file, not read-only), so that minutes of work are not lost at the end (InputError, one line)."""
+    from .. import validate
+    from ..config import BYTES_PER_BODY
+    from ..io.atomic import probe_writable
+
+    validate.number("n", n, lo=2, hi=validate.MAX_BODIES, integer=True)
+    validate.fits_in_memory("n", n, n * BYTES_PER_BODY, f"{BYTES_PER_BODY} bytes per body")
+    why = probe_writable(path)
+    if why:
+        raise validate.InputError(f"the bed cache {path.parent} (DEMBENCH_CACHE) cannot be written ({why})")
+
+
 def _protocol_law(scene: dict) -> dict:
     """The bed's scene with the contact law it was settled under (beds stored before the scene key existed
     were settled under BED_HERTZ_RADIUS)."""
@@ -544,6 +600,7 @@ def _deposit_into(path: Path, shape: str, n: int, seed: int, log, why: str, cach
     if n > TILE_MAX and protocol != BED_PROTOCOL:
         raise ValueError(f"n = {n}: protocol {protocol} beds are deposited whole, up to {TILE_MAX:,} bodies "
                          f"(only protocol {BED_PROTOCOL} tiles larger ones)")
+    _check_deposit(path, n)
     which = "" if protocol == BED_PROTOCOL else f", protocol {protocol}: {PROTOCOLS[protocol]}"
     log(f"depositing a {shape} bed of {n} particles (seed {seed}{which}) -> {path}{why}; "
         f"{deposit_estimate(shape, n, path.parent, shipped, protocol)}")

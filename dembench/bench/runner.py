@@ -55,7 +55,10 @@ COLUMNS = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "see
            # (left out of the contacts; shapes/resolve.py)
            "fallbacks", "dropped",
            # a per-rank row (a spec with per_rank): the rank whose times these are, and its halo rows
-           "rank", "halo"]
+           "rank", "halo",
+           # the bed as loaded, measured (beds.settled_state): at rest, its kinetic energy over protocol 1's
+           # bound, the floor's normal force over its weight
+           "settled", "settled_ke", "settled_support"]
 KEY = ["experiment", "shape", "search", "resolver", "n", "ranks", "cg", "seed", "protocol", "replicated", "repeat",
        "steps"]
 LEGACY_SEED = 1        # the bed seed of rows stored before rows recorded theirs (every committed spec's)
@@ -136,6 +139,9 @@ def point_rows(spec: Spec, point: Point, repeats, log=None):
             from .shipped_beds import loaded_statistics
 
             info = dict(info, **loaded_statistics(scene, particles))
+        from .beds import check_settled
+
+        info = dict(info, **check_settled(scene, particles, point.shape, point.n, point.seed, point.protocol))
     if comm:
         scene, info = comm.bcast((scene, info), root=0)
     steps = spec.steps or auto_steps(point.shape, point.cg)
@@ -165,7 +171,9 @@ def _row(spec: Spec, point: Point, repeat: int, s: dict, scene: dict, info: dict
                 oversubscribed=point.ranks > (start["cores"] or 1), peak_mb=s["peak_mb"],
                 peak_mb_mean=s["peak_mb_mean"], scaling=_scaling(spec), halo_mean=s["halo_mean"],
                 t_halo=s["t_halo"], t_migration=s["t_migration"], t_reduction=s["t_reduction"],
-                fallbacks=s["fallbacks"], dropped=s["dropped"], rank=s.get("rank"), halo=s.get("halo"))
+                fallbacks=s["fallbacks"], dropped=s["dropped"], rank=s.get("rank"), halo=s.get("halo"),
+                settled=info.get("settled"), settled_ke=info.get("settled_ke"),
+                settled_support=info.get("settled_support"))
 
 
 def _scaling(spec: Spec) -> str:
@@ -251,10 +259,20 @@ def estimate_seconds(spec: Spec, reference: pd.DataFrame | None) -> tuple[float,
     return total, unknown
 
 
-def sweep(spec: Spec, force: bool = False, log=None, progress=None, note=None) -> pd.DataFrame:
-    """Run every repeat of every point of `spec` not already in spec.out (all of them with force); returns
-    this run's rows. log(line): a point begun, skipped, done or failed, and what its process says (a
-    deposition); note(line): each repeat's time; progress(done, total, label) after each point."""
+def sweep(spec: Spec | dict, force: bool = False, log=None, progress=None, note=None) -> pd.DataFrame:
+    """Run every repeat of every point of `spec` (a Spec, or a spec dict: spec_from_dict) not already in
+    spec.out (all of them with force); returns this run's rows. log(line): a point begun, skipped, done or
+    failed, and what its process says (a deposition); note(line): each repeat's time; progress(done, total,
+    label) after each point."""
+    if isinstance(spec, dict):
+        from .spec import spec_from_dict
+
+        spec = spec_from_dict(spec)
+    if not isinstance(spec, Spec):
+        from ..validate import InputError
+
+        raise InputError(f"spec = {type(spec).__name__}: must be a Spec (spec_from_dict, spec_from_toml) or a "
+                         "spec dict")
     have = set()
     done = read_rows(spec.out)
     if len(done) and not {"seed", "protocol", "replicated"} <= set(done.columns):   # rows older than the bed's key

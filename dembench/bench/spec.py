@@ -31,7 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import paper, paths
+from .. import paper, paths, validate
 from ..config import SceneError, _Table, load_toml
 
 RESOLVER_ALIASES = ("paper", "fast")
@@ -136,7 +136,7 @@ def _names(t: _Table, key: str, allowed, default=None) -> tuple:
     return tuple(dict.fromkeys(v))
 
 
-def _ints(t: _Table, key: str, default=None, lo: int = 1) -> tuple:
+def _ints(t: _Table, key: str, default=None, lo: int = 1, hi: int = validate.MAX_BODIES) -> tuple:
     t.used.add(key)
     v = t.data.get(key, default)
     if v is None:
@@ -149,6 +149,8 @@ def _ints(t: _Table, key: str, default=None, lo: int = 1) -> tuple:
     for c in v:
         if c < lo:
             raise SceneError(f"{key} = {c}: must be >= {lo}")
+        if c > hi:
+            raise SceneError(f"{key} = {c}: must be <= {hi:,}")
     return tuple(dict.fromkeys(v))
 
 
@@ -160,13 +162,17 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
     if "n" in data and "cg" in data:
         raise SceneError("cg and n: give one (cg: particles per rank, weak scaling; n: the bed, strong scaling)")
     t = _Table(data, "")
-    spec_name = str(t.raw("name", name))
+    try:
+        spec_name = validate.name("name" if "name" in data else "experiment", t.raw("name", name))
+    except validate.InputError as exc:
+        raise SceneError(str(exc)) from None
     out = t.raw("out", str(paths.study_csv(spec_name)))
     if not isinstance(out, str) or not out.endswith(".csv"):
         raise SceneError(f"out = {out!r}: must be a path ending in .csv")
     steps = t.raw("steps", "auto")
-    if steps != "auto" and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 1):
-        raise SceneError(f"steps = {steps!r}: must be \"auto\" or an integer >= 1")
+    if steps != "auto" and (isinstance(steps, bool) or not isinstance(steps, int)
+                            or not 1 <= steps <= validate.MAX_STEPS):
+        raise SceneError(f"steps = {steps!r}: must be \"auto\" or an integer in [1, {validate.MAX_STEPS:.0e}]")
     spec = Spec(
         name=spec_name, out=out,
         shapes=_names(t, "shapes", paper.SHAPES),
@@ -174,14 +180,14 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         ns=_ints(t, "n", lo=2) if "n" in data else (),
         searches=_names(t, "search", tuple(STRATEGIES), ["brute", "cells"]),
         resolvers=_names(t, "resolver", RESOLVER_ALIASES + tuple(RESOLVERS), ["paper"]),
-        ranks=_ints(t, "ranks", [1]),
+        ranks=_ints(t, "ranks", [1], hi=validate.MAX_RANKS),
         steps=None if steps == "auto" else steps,
-        warmup=t.number("warmup", 20, lo=0, integer=True),
-        repeats=t.number("repeats", 3, lo=1, integer=True),
+        warmup=t.number("warmup", 20, lo=0, hi=validate.MAX_STEPS, integer=True),
+        repeats=t.number("repeats", 3, lo=1, hi=10 ** 6, integer=True),
         seeds=_ints(t, "seed", [1], lo=0),
         protocols=_protocols(t),
         interleave=t.boolean("interleave", False),
-        timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True),
+        timeout=t.number("timeout", DEFAULT_TIMEOUT, lo=0.0, lo_open=True, hi=1e7),
         replicate=t.boolean("replicate", False),
         per_rank=t.boolean("per_rank", False),
     )
@@ -206,18 +212,24 @@ def _protocols(t: _Table) -> tuple[int, ...]:
     return protocols
 
 
-def _check_memory(spec: Spec):
-    """Refuse up front a point whose bed cannot fit in this machine's memory, with the estimate."""
-    from ..config import BYTES_PER_BODY, physical_memory
+# Memory of one rank's process beyond its bodies' arrays: the interpreter, numpy and the JIT's code
+# (the 20,000-body points of results/parallel_strong.csv peak at 264-283 MB, ~200 MB of it this).
+BYTES_PER_PROCESS = 200 * 2 ** 20
 
-    have = physical_memory()
+
+def _check_memory(spec: Spec):
+    """Refuse up front a point whose bed, or whose ranks' processes, cannot fit in the memory free here."""
+    from ..config import BYTES_PER_BODY
+
     biggest = max(spec.ns) if spec.ns else max(spec.cgs) * max(spec.ranks)
-    need = biggest * BYTES_PER_BODY
-    if have and need > have:
-        key = "n" if spec.ns else "cg"
-        raise SceneError(f"{key} = {max(spec.ns or spec.cgs)}: a bed of {biggest:,} bodies needs about "
-                         f"{need / 2 ** 30:.3g} GiB ({BYTES_PER_BODY} bytes per body), more than this machine's "
-                         f"{have / 2 ** 30:.3g} GiB of memory")
+    key = "n" if spec.ns else "cg"
+    try:
+        validate.fits_in_memory(key, max(spec.ns or spec.cgs), biggest * BYTES_PER_BODY,
+                                f"a bed of {biggest:,} bodies, {BYTES_PER_BODY} bytes per body")
+        validate.fits_in_memory("ranks", max(spec.ranks), max(spec.ranks) * BYTES_PER_PROCESS,
+                                f"{BYTES_PER_PROCESS // 2 ** 20} MiB per rank's process")
+    except validate.InputError as exc:
+        raise SceneError(str(exc)) from None
 
 
 def spec_from_toml(path) -> Spec:

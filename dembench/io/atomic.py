@@ -20,6 +20,12 @@ def _mode_for(path: Path) -> int:
         return 0o666 & ~umask
 
 
+def _temp_prefix(path: Path) -> str:
+    """A temporary file's name starts with the target's (cut to 64 characters: a target name of up to 255
+    characters, the file system's limit, still leaves room for the random part)."""
+    return f".{path.name[:64]}."
+
+
 @contextmanager
 def atomic_path(path, before_rename=None):
     """Yields a temporary path beside `path`; when the block ends without an exception the file written
@@ -27,7 +33,7 @@ def atomic_path(path, before_rename=None):
     previous file as it was). before_rename(): called between the sync and the rename (fault injection)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
         yield tmp
@@ -59,7 +65,18 @@ def locked(path):
     Blocks until the lock is free; released when the block ends or the process dies."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path.with_name(f".{path.name}.lock"), "a") as fh:
+    lock = path.with_name(f".{path.name[:200]}.lock")
+    try:        # never through a link planted where the lock goes (its target would be created or truncated)
+        fd = os.open(lock, os.O_WRONLY | os.O_CREAT | os.O_APPEND | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError as exc:
+        import errno
+
+        if exc.errno == errno.ELOOP:
+            from ..validate import InputError
+
+            raise InputError(f"{lock}: the lock file of {path.name} is a symbolic link (refused: remove it)") from None
+        raise
+    with os.fdopen(fd, "a") as fh:
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
         try:
             yield
@@ -82,7 +99,7 @@ def probe_writable(path) -> str | None:
                     return f"{folder} is a file, not a folder"
                 break
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), suffix=".probe", dir=path.parent)
         os.close(fd)
         os.unlink(tmp)
     except OSError as exc:

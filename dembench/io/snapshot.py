@@ -27,7 +27,7 @@ import numpy as np
 
 from ..particles import KIND_NAMES, Particles
 from ..shapes.contacts import bodies_in_contact
-from .hdf5 import (SnapshotError, atomic_h5, open_h5, read_attrs, read_dataset, read_particle_group,
+from .hdf5 import (SnapshotError, atomic_h5, particle_bytes, open_h5, read_attrs, read_dataset, read_particle_group,
                    write_dataset, write_particle_group)
 
 # fault injection for the tests: seconds to hold a finished temporary file before renaming it, so a test
@@ -62,7 +62,8 @@ def write_snapshot(path, sim, attrs: dict):
         return
     pause = float(os.environ.get(_PAUSE_ENV) or 0.0)
     attrs = dict(attrs, physics=scene_physics(sim.scene))
-    with atomic_h5(path, before_rename=(lambda: time.sleep(pause)) if pause else None) as h:
+    nbytes = particle_bytes(p) + sum(np.asarray(v).nbytes for v in state.values()) + 100 * p.n
+    with atomic_h5(path, before_rename=(lambda: time.sleep(pause)) if pause else None, nbytes=nbytes) as h:
         write_particle_group(h, p)
         write_dataset(h, "particles/contacts", bodies_in_contact(state["contacts/i"], state["contacts/j"], p.n))
         write_dataset(h, "particles/orientation_tensor", orientation_tensor(p).reshape(p.n, 9))
@@ -72,11 +73,12 @@ def write_snapshot(path, sim, attrs: dict):
             h.attrs[k] = json.dumps(v)
 
 
-def read_snapshot(path) -> tuple[Particles, dict, dict]:
+def read_snapshot(path, legacy: bool = False) -> tuple[Particles, dict, dict]:
     """(particles, state for Simulation.restore, attrs) of a snapshot; SnapshotError (one line) when the
-    file is not one, misses a dataset or fails a checksum."""
+    file is not one, misses a dataset, a checksum or its physics (unless `legacy`), fails a checksum, or
+    holds a state no run could have left (check_state)."""
     with open_h5(path) as h:
-        p = read_particle_group(h, path)
+        p = read_particle_group(h, path, legacy)
         if "state" not in h:
             raise SnapshotError(f"{path}: a particle file without a run state (not written by `dembench run "
                                 "--output`): it can be drawn, not restarted")
@@ -85,11 +87,44 @@ def read_snapshot(path) -> tuple[Particles, dict, dict]:
         for name in STATE_REQUIRED:
             if name not in names:
                 raise SnapshotError(f"{path}: no dataset /state/{name}: not a complete snapshot")
-        state = {name: read_dataset(h, f"state/{name}", path) for name in names}
+        state = {name: read_dataset(h, f"state/{name}", path, legacy) for name in names}
         attrs = read_attrs(h, path)
+    check_state(path, p, state, attrs, legacy)
     for key, like in (("offset", "radius"), ("wall_offset", "wall_radius")):   # none before the tracked law
         state.setdefault(f"history/{key}", np.zeros(state[f"history/{like}"].shape))
     return p, state, attrs
+
+
+def check_state(path, p: Particles, state: dict, attrs: dict, legacy: bool = False):
+    """Refuse (SnapshotError, one line) a snapshot state no run leaves: its physics attribute missing (unless
+    `legacy`: the material and walls could not be checked), a time or step that is not a finite count, a
+    non-finite value in a float dataset, a history count past its slots or negative."""
+    from ..validate import MAX_STEPS, RANGES
+
+    if "physics" not in attrs and not legacy:
+        raise SnapshotError(f"{path}: no physics attribute (the material and walls it ran under): written by "
+                            "an older dembench or another program; pass --legacy to restart it unchecked")
+    t_hi = RANGES["time"][1]
+    for key, ok in (("time", lambda v: isinstance(v, (int, float)) and not isinstance(v, bool)
+                     and 0 <= v <= t_hi),
+                    ("step", lambda v: isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= MAX_STEPS)):
+        if key in attrs and not ok(attrs[key]):
+            raise SnapshotError(f"{path}: attribute {key} = {attrs[key]!r}: must be a "
+                                f"{'time in [0, 1e9] s' if key == 'time' else f'step count in [0, {MAX_STEPS:.0e}]'}")
+    for key, hi in (("time", t_hi), ("step", MAX_STEPS)):
+        v = state.get(key)
+        if v is not None and (v.shape != () or not np.isfinite(v) or not 0 <= float(v) <= hi):
+            raise SnapshotError(f"{path}: /state/{key} = {v.tolist()!r}: must be one number in [0, {hi:g}]")
+    for name, a in state.items():
+        if a.dtype.kind == "f" and not np.isfinite(a).all():
+            raise SnapshotError(f"{path}: /state/{name} holds a value that is not finite")
+        if a.dtype.kind == "f" and a.dtype != np.float64:
+            raise SnapshotError(f"{path}: /state/{name} is {a.dtype}, must be float64")
+    count, partner = state.get("history/count"), state.get("history/partner")
+    if count is not None and partner is not None and len(count) and partner.ndim == 2:
+        if count.min() < 0 or count.max() > partner.shape[1]:
+            raise SnapshotError(f"{path}: /state/history/count reaches {int(count.max())} where a body holds "
+                                f"{partner.shape[1]} contacts at most (and it cannot be negative)")
 
 
 def check_continues(path, particles: Particles, state: dict, attrs: dict, scene, built: Particles, members: int):
@@ -117,7 +152,7 @@ def check_continues(path, particles: Particles, state: dict, attrs: dict, scene,
         if len(bad):
             k = bad[0]
             differ(f"{what} of body {mine.id[k]}", np.round(a[k], 12).tolist(), np.round(b[k], 12).tolist())
-    physics = attrs.get("physics")
+    physics = attrs.get("physics")          # absent only from a legacy file (check_state)
     if physics is not None:
         here = json.loads(json.dumps(scene_physics(scene)))
         for key in ("material", "walls"):

@@ -5,19 +5,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from ..validate import InputError
 from .atomic import atomic_write_text, locked
 
 __all__ = ["ResultsError", "append_rows", "measured_rows", "ok_rows", "read_rows", "read_sweep_rows", "update_rows"]
 
 # what a file must hold to be read as sweep rows (a table or the model is built from them)
 SWEEP_COLUMNS = ("shape", "search", "resolver", "cg", "t_step")
+MODEL_ONLY = ("t_compute", "t_wait", "kappa")      # the model's predictions have these (model/scales.py)
 SWEEP_NUMBERS = ("n", "ranks", "cg", "steps", "t_neighbor", "t_resolution", "t_force", "t_integrate", "t_comm",
                  "t_step", "nsf", "pairs", "contacts")
 
 
-class ResultsError(ValueError):
+class ResultsError(InputError):
     """A results file cannot be read as the rows asked for (message: one line naming the file)."""
 
 
@@ -63,10 +66,42 @@ def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
     return frame
 
 
+TIMES = ("t_neighbor", "t_resolution", "t_force", "t_integrate", "t_comm", "t_step")     # s, >= 0
+
+
+def check_sweep_frame(frame, where="rows") -> pd.DataFrame:
+    """`frame` if it holds sweep rows as a table reads them, else ResultsError naming `where`, the column
+    and the row: a DataFrame with the sweep columns, its timings and counts numbers, every time finite and
+    >= 0 (s), NSF in [0, 1] (empty cells, a failed point's, are allowed)."""
+    if not isinstance(frame, pd.DataFrame):
+        raise ResultsError(f"{where}: must be a pandas DataFrame of sweep rows (got {type(frame).__name__})")
+    missing = [c for c in SWEEP_COLUMNS if c not in frame.columns]
+    if missing and len(frame.columns):
+        raise ResultsError(f"{where}: not sweep rows (no column {missing[0]}; a sweep's CSV has "
+                           f"{', '.join(SWEEP_COLUMNS)}, ...)")
+    if all(c in frame.columns for c in MODEL_ONLY):
+        raise ResultsError(f"{where}: the performance model's predictions (columns {', '.join(MODEL_ONLY)}), not "
+                           "measured sweep rows")
+    for c in SWEEP_NUMBERS:
+        if c not in frame.columns:
+            continue
+        values = pd.to_numeric(frame[c], errors="coerce")
+        bad = values.isna() & frame[c].notna()
+        lo, hi = (0.0, 1.0) if c == "nsf" else (0.0, float("inf"))
+        bad |= values.notna() & ~((values >= lo) & (values <= hi) & np.isfinite(values))
+        if bad.any():
+            k = int(bad.values.argmax())
+            what = "a fraction in [0, 1]" if c == "nsf" else ("a finite time >= 0 (s)" if c in TIMES
+                                                                  else "a finite number >= 0")
+            raise ResultsError(f"{where}: column {c} holds {frame[c].iloc[k]!r} in row {k + 1}: must be {what}")
+    return frame
+
+
 def read_sweep_rows(path) -> pd.DataFrame:
-    """read_rows with the sweep columns required and their timings and counts numeric: measured rows only
-    (an emulated row, bench/emulate.py, is never read as a measurement)."""
-    return measured_rows(read_rows(path, SWEEP_COLUMNS, SWEEP_NUMBERS))
+    """read_rows with the sweep columns required and their timings and counts numeric and in range
+    (check_sweep_frame): measured rows only (an emulated row, bench/emulate.py, is never read as a
+    measurement)."""
+    return measured_rows(check_sweep_frame(read_rows(path, SWEEP_COLUMNS, SWEEP_NUMBERS), str(path)))
 
 
 def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | None = None):

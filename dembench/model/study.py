@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..config import load_toml
+from ..config import REQUIRED, SceneError, _Table, load_toml
 from ..io.meta import metadata
 from ..io.atomic import atomic_write_text
 from ..io.store import ResultsError, ok_rows, read_rows, read_sweep_rows
@@ -24,7 +24,7 @@ def load_inputs(spec_path, src, comm_path=None) -> tuple[dict, pd.DataFrame, Com
     file is missing or malformed."""
     src = Path(src)
     comm_path = Path(comm_path) if comm_path else src / "comm.csv"
-    spec = load_toml(spec_path)
+    spec = model_spec(load_toml(spec_path))
     missing = [str(src / f"{n}.csv") for n in STUDIES if not (src / f"{n}.csv").exists()]
     missing += [str(comm_path)] if not comm_path.exists() else []
     if missing:
@@ -36,6 +36,39 @@ def load_inputs(spec_path, src, comm_path=None) -> tuple[dict, pd.DataFrame, Com
     except (KeyError, IndexError) as exc:
         raise ResultsError(f"{comm_path}: not a communication calibration ({exc})") from None
     return spec, measured, comm
+
+
+def model_spec(data: dict) -> dict:
+    """The model's scales validated (SceneError, one line naming the field): n and nodes non-empty lists of
+    positive integers, ranks_per_node >= 1, series non-empty [shape, resolver] pairs the engine has,
+    searches among brute and cells, measured_n and measured_ranks as the measured study's."""
+    from ..paper import SHAPES
+    from ..shapes import RESOLVERS
+    from ..validate import MAX_BODIES, MAX_RANKS
+
+    def ints(key, lo, hi):
+        v = t.raw(key)
+        if (not isinstance(v, list) or not v or
+                not all(isinstance(c, int) and not isinstance(c, bool) and lo <= c <= hi for c in v)):
+            raise SceneError(f"{key} = {v!r}: must be a non-empty list of integers in [{lo}, {hi:,}]")
+        return v
+
+    t = _Table(data, "")
+    series = t.raw("series")
+    if (not isinstance(series, list) or not series or not all(
+            isinstance(x, list) and len(x) == 2 and x[0] in SHAPES and x[1] in RESOLVERS for x in series)):
+        raise SceneError(f"series = {series!r}: must be a non-empty list of [shape, resolver] pairs (shapes: "
+                         f"{', '.join(SHAPES)}; resolvers: {', '.join(RESOLVERS)})")
+    searches = t.raw("searches")
+    if not isinstance(searches, list) or not searches or not all(s in ("brute", "cells") for s in searches):
+        raise SceneError(f"searches = {searches!r}: must be a non-empty list from brute, cells")
+    spec = {"n": ints("n", 2, MAX_BODIES), "nodes": ints("nodes", 1, 10 ** 6),
+            "ranks_per_node": t.number("ranks_per_node", REQUIRED, lo=1, hi=MAX_RANKS, integer=True),
+            "series": series, "searches": searches,
+            "measured_n": t.number("measured_n", REQUIRED, lo=2, hi=MAX_BODIES, integer=True),
+            "measured_ranks": ints("measured_ranks", 1, MAX_RANKS)}
+    t.finish()
+    return spec
 
 
 def beds_needed(spec: dict, measured: pd.DataFrame) -> list[tuple]:

@@ -97,23 +97,41 @@ def hertz_contact_time(m_star: float, r_star: float, e_star: float, speed: float
     return 2.868 * (m_star ** 2 / (r_star * e_star ** 2 * speed)) ** 0.2
 
 
+def damped_step_factor(gamma: float) -> float:
+    """omega dt at the stability limit of the explicit dashpot, over the undamped limit 2: sqrt(1 + z^2) - z
+    with the damping ratio z = gamma / 2 (eta = gamma sqrt(m* S) is z times the critical 2 sqrt(m* S)).
+
+    Velocity Verlet evaluates the dashpot at the half-kicked velocity, so a contact of stiffness S, mass m*
+    and damping eta steps as the leapfrog x+ - 2x + x- = -h^2 x - 2 z h (x - x-), h = omega dt, omega =
+    sqrt(S/m*). Its characteristic polynomial z^2 + (h^2 + 2 z h - 2) z + (1 - 2 z h) has both roots in the
+    unit circle (Jury) iff z h <= 1 and h^2 + 4 z h <= 4, i.e. h <= 2 (sqrt(1 + z^2) - z), which is the
+    tighter of the two for every z >= 0 (docs/physics.md). Undamped (z = 0): h <= 2."""
+    z = 0.5 * gamma
+    return math.sqrt(1.0 + z * z) - z
+
+
 @dataclass(frozen=True)
 class CriticalStep:
     """The critical time step and its two ingredients (s)."""
 
     dt: float          # min(rayleigh, hertz)
     rayleigh: float    # Rayleigh time of the smallest particle
-    hertz: float       # central-difference limit 2 sqrt(m*/S_n) at the largest expected impact overlap
+    hertz: float       # the damped central-difference limit 2 sqrt(m*/S_n) damped_step_factor(gamma) at
+                       # the largest expected impact overlap
     speed: float       # impact speed assumed for the Hertz limit (m/s)
+    damping: float = 1.0   # damped_step_factor(gamma): the Hertz limit over the undamped one
 
 
 def critical_time_step(r_min: float, m_min: float, material, law: ContactLaw, speed: float) -> CriticalStep:
     """Critical step for the smallest particle (radius r_min, mass m_min) of a scene whose largest
-    relative impact speed is `speed` (m/s): a time step above it is unstable or cannot resolve contacts."""
+    relative impact speed is `speed` (m/s): a time step above it is unstable or cannot resolve contacts. The
+    Hertz limit counts the dashpot the restitution implies (damped_step_factor: 0.895 of the undamped limit
+    at e = 0.7, 0.0037 at e = 1e-6)."""
     t_r = rayleigh_time(r_min, material.density, material.youngs_modulus, material.poisson_ratio)
     speed = max(speed, 1e-3)
     # a wall contact (m* = m, R* = r) is stiffer per unit mass than a pair of equal spheres
     delta = hertz_max_overlap(m_min, r_min, law.e_star, speed)
     s_n = 2.0 * law.e_star * math.sqrt(r_min * delta)
-    t_h = 2.0 * math.sqrt(m_min / s_n)
-    return CriticalStep(dt=min(t_r, t_h), rayleigh=t_r, hertz=t_h, speed=speed)
+    factor = damped_step_factor(law.gamma)
+    t_h = 2.0 * math.sqrt(m_min / s_n) * factor
+    return CriticalStep(dt=min(t_r, t_h), rayleigh=t_r, hertz=t_h, speed=speed, damping=factor)

@@ -75,8 +75,10 @@ def contact_counts(particles, scene: dict | None = None) -> np.ndarray:
     return bodies_in_contact(con.i[:con.count], con.j[:con.count], particles.n)
 
 
-def render(path, out, color_by: str = "contacts", max_particles: int = 3000, title: str | None = None):
-    """Draw the snapshot at `path` to the PNG `out` (deterministic: same file, same bytes)."""
+def render(path, out, color_by: str = "contacts", max_particles: int = 3000, title: str | None = None,
+           legacy: bool = False):
+    """Draw the snapshot at `path` to the PNG `out` (deterministic: same file, same bytes); `legacy`: a file
+    without checksums drawn unchecked."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -90,7 +92,7 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
 
     if color_by not in COLOR_BY:
         raise ValueError(f"color_by = {color_by!r}: allowed: {', '.join(COLOR_BY)}")
-    particles, attrs = read_particles(path)
+    particles, attrs = read_particles(path, legacy)
     if particles.n > max_particles:         # the top layers: what a camera above the bed sees
         keep = np.sort(np.argsort(-particles.x[:, 2], kind="stable")[:max_particles])
         shown = particles.take(keep)

@@ -818,7 +818,7 @@ class Model(Csv):
 class Reliability(Csv):
     """reliability.csv or reliability_before.csv: one hostile case per row, its outcome and seconds."""
 
-    OUTCOMES = ("clear", "unclear", "accepted", "crash", "hang", "lost")
+    OUTCOMES = ("clear", "unclear", "accepted", "refused", "crash", "hang", "lost")
 
     def count(self, outcome: str) -> int:
         return int((self.rows["outcome"] == outcome).sum())
@@ -842,7 +842,9 @@ class Reliability(Csv):
         now, then = self.groups(), before.groups()
         lines = ["| cases | tried | clear before | clear now |", "|---|---:|---:|---:|"]
         for g, r in now.iterrows():
-            lines.append(f"| {g} | {r.tried} | {then.loc[g, 'clear']} | {r.clear} |")
+            before_clear = (f"{then.loc[g, 'clear']} of {then.loc[g, 'tried']}" if g in then.index
+                            else "– (new class)")
+            lines.append(f"| {g} | {r.tried} | {before_clear} | {r.clear} |")
         return "\n".join(lines)
 
 
@@ -1285,12 +1287,17 @@ def finding(ns: dict, fid: str) -> str:
 
 
 def pooled(a: "Scaling", b: "Scaling") -> "Scaling":
-    """b's rows with a's rows of the same (shape, resolver, n) series: one study measured on more beds (seed 1
-    in a, seeds 2 and 3 in b), as a Scaling."""
-    keys = set(zip(b.rows["shape"], b.rows["resolver"], b.rows["n"]))
-    mine = a.rows[[k in keys for k in zip(a.rows["shape"], a.rows["resolver"], a.rows["n"])]]
+    """b's rows with a's rows of the same (shape, resolver, n, search) series: one study measured on more beds
+    (seed 1 in a, seeds 2 and 3 in b), as a Scaling. Only b's beds measured on every rank count b has are
+    taken (a study in progress adds a series once a bed of it is complete)."""
+    series = ["shape", "resolver", "n", "search"]
+    ranks = set(b.rows["ranks"])
+    full = b.rows.groupby(series + ["seed"])["ranks"].transform(lambda r: set(r) >= ranks)
+    done = b.rows[full.astype(bool).values]
+    keys = set(map(tuple, done[series].values.tolist()))
+    mine = a.rows[[k in keys for k in map(tuple, a.rows[series].values.tolist())]]
     both = Scaling(b.path, b.mode)
-    both.rows = pd.concat([mine, b.rows], ignore_index=True)
+    both.rows = pd.concat([mine, done], ignore_index=True)
     return both
 
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import pandas as pd
 
 from .. import paper
-from ..io.store import ok_rows
+from ..io.store import ResultsError, check_sweep_frame, ok_rows
 from .intervals import MIN_SAMPLES, ratio_interval
 
 TITLES = {6: "Table 6: strong scaling (ms per step, speedup, efficiency, parallel overhead %)",
@@ -82,6 +82,12 @@ def table(k: int, rows: pd.DataFrame, beside: pd.DataFrame | None = None) -> str
     protocol 3: paper_code_beds.csv) get its ellipsoid rows, the paper's method, under ours."""
     if k not in TITLES:
         raise ValueError(f"table = {k}: allowed: {', '.join(map(str, sorted(TITLES)))}")
+    check_sweep_frame(rows, "rows")
+    if rows.empty or not len(rows.columns):
+        raise ResultsError("rows: no sweep rows to build the table from (the CSV is empty)")
+    rows = _with_provenance(rows)
+    if beside is not None:
+        check_sweep_frame(beside, "beside")
     if k in (6, 7):
         return scaling_table(k, rows)
     if "protocol" in rows.columns and rows["protocol"].fillna(1).nunique() > 1:
@@ -291,11 +297,23 @@ def machine_of(r) -> str:
     cores = f", {int(r['cores'])} cores" if "cores" in r and pd.notna(r["cores"]) else ""
     caches = f", {r['cpu_caches']}" if "cpu_caches" in r and pd.notna(r["cpu_caches"]) else ""
     bw = f", {r['mem_bw_gbs']:g} GB/s" if "mem_bw_gbs" in r and pd.notna(r["mem_bw_gbs"]) else ""
-    return f"{r['host']} / {r['cpu']}{cores}{caches}{bw}"
+    return f"{r.get('host', 'unrecorded')} / {r.get('cpu', 'unrecorded')}{cores}{caches}{bw}"
+
+
+PROVENANCE = ("version", "git", "host", "cpu", "timestamp", "sitting")   # io/meta.metadata's words
+
+
+def _with_provenance(rows: pd.DataFrame) -> pd.DataFrame:
+    """rows, with "unrecorded" in every provenance column they lack (rows built by hand, or by an old
+    dembench): a table says where its rows come from, and says so when they do not."""
+    missing = [c for c in PROVENANCE if c not in rows.columns]
+    return rows.assign(**{c: "unrecorded" for c in missing}) if missing else rows
 
 
 def _machine_key(rows: pd.DataFrame) -> pd.Series:
-    return rows["host"].astype(str) + " / " + rows["cpu"].astype(str)
+    """host / cpu of each row ("unrecorded" where a row, e.g. one built by hand, has no such column)."""
+    col = (lambda c: rows[c].astype(str) if c in rows.columns else pd.Series("unrecorded", index=rows.index))
+    return col("host") + " / " + col("cpu")
 
 
 def split_by_machine(rows: pd.DataFrame) -> tuple[str, set]:

@@ -37,11 +37,17 @@ class PairContact:
     octants: tuple = None  # poly-ellipsoids: the octant (0-7, bit k: negative along axis k) of each body
 
 
-def _two_bodies(kinds, axes, qs, xs) -> Particles:
-    """Particles of the given bodies (q: the shape frame's orientation, normalised here), density 1."""
-    q = np.array([np.asarray(v, float) / np.linalg.norm(v) for v in qs])
-    return Particles.build(np.arange(len(kinds)), np.array([expand_axes(a) for a in axes]),
-                           np.array([np.asarray(x, float) for x in xs]), 1.0, q=q)
+def _two_bodies(kinds, axes, qs, xs, names=("a", "b")) -> Particles:
+    """Particles of the given bodies, density 1, each input checked as a scene's (validate: semi-axes of
+    1, 3 or 6 lengths in the physical range, q any finite non-zero 4-vector, normalised here, x a finite
+    position; lists, tuples, arrays and numpy scalars alike): InputError, one line, naming the argument."""
+    from ..validate import quaternion, vector
+
+    label = (lambda what, n: f"{what}_{n}" if n else what)
+    ax = [vector(label("axes", n), a, (1, 3, 6), kind="length") for n, a in zip(names, axes)]
+    q = np.array([quaternion(label("q", n), v) for n, v in zip(names, qs)])
+    x = np.array([vector(label("x", n), v, (3,), kind="coordinate") for n, v in zip(names, xs)])
+    return Particles.build(np.arange(len(kinds)), np.array([expand_axes(a) for a in ax]), x, 1.0, q=q)
 
 
 def _pair_contact(con: Contacts, k: int, poly: bool, wall: bool = False) -> PairContact:
@@ -83,7 +89,7 @@ def wall_contact(kind, axes, q, x, normal, offset) -> PairContact | None:
     """One body against the plane normal . p = offset (normal (3,) unit, pointing out of the wall into the
     space), as the engine resolves it: None when apart, else the PairContact (normal into the wall;
     octants: the body's octant)."""
-    p = _two_bodies((kind,), (axes,), (q,), (x,))
+    p = _two_bodies((kind,), (axes,), (q,), (x,), names=("",))
     model = ContactModel(p.kind.tolist(), RESOLVERS[default_resolver(p.kind.tolist())], capacity=1)
     model.resolve(p, np.zeros((0, 2), dtype=np.int64))          # the body's frames
     out = model.resolve_walls(p, np.array([0]), 1, np.asarray(normal, float)[None, :],
