@@ -26,7 +26,8 @@ REFERENCE_STUDIES = (
     "search_bench", "resolver_cost", "resolver_cost_octant_pairs", "resolver_accuracy", "timestep", "skin",
     "resting", "bed_stability", "impact", "energy_drift", "representation", "hertz_radius_life",
     "hertz_radius_energy", "threshold_bed", "peer_liggghts", "peer_ellipsoid", "reliability",
-    "reliability_before", "paper_code_beds", "emulate_check", "emulate_check_measured", "cache_study", "drift", "emulated_check", "emulated_scale", "emulated_sharing")
+    "reliability_before", "paper_code_beds", "emulate_check", "emulate_check_measured", "cache_study", "drift", "emulated_check", "emulated_scale", "emulated_sharing",
+    "step_before_after")
 
 
 def results_dir(given=None) -> Path:

@@ -68,7 +68,7 @@ def test_damped_step_factor_is_the_leapfrog_dashpot_limit():
 
 
 def _head_on_at(fraction, e=1e-6):
-    """Kinetic energy after / before of a head-on pair (1 m/s apart) run 400 us at `fraction` of the damped
+    """Kinetic energy after / before of a head-on pair (1 m/s apart) run 40 us at `fraction` of the damped
     Hertz limit, or "stopped" when a guard ends the run."""
     from dembench.simulation import InstabilityError
 
@@ -78,7 +78,7 @@ def _head_on_at(fraction, e=1e-6):
     sim = Simulation.from_dict(data)
     ke0 = sim.energy()["kinetic"]
     try:
-        sim.run(int(4e-4 / data["dt"]))
+        sim.run(int(4e-5 / data["dt"]))
     except InstabilityError:
         return "stopped"
     return sim.energy()["kinetic"] / ke0

@@ -10,6 +10,7 @@ Damping:   eta = gamma sqrt(m* S) on both normal and tangential relative velocit
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -62,6 +63,7 @@ def _hertz_restitution(gamma, h):
     return 0.0
 
 
+@functools.lru_cache(maxsize=64)      # a bisection over RK4 impacts: seconds for e near 0, the same each time
 def damping_for_restitution(e: float, tol: float = 1e-10) -> float:
     """The damping factor gamma for which a Hertz contact with eta = gamma sqrt(m* S_n) rebounds with
     restitution e (independent of speed, mass, radius and stiffness for this damping form)."""
