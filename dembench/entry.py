@@ -30,10 +30,61 @@ def check_environment(env=os.environ):
     return None
 
 
+SUPERVISED = "DEMBENCH_SUPERVISED"
+
+
+def _mpi_rank() -> str | None:
+    """This process's rank when an MPI process manager (MPICH's hydra: PMI_RANK / PMI_SIZE) started it among
+    several, else None."""
+    size = os.environ.get("PMI_SIZE") or os.environ.get("OMPI_COMM_WORLD_SIZE")
+    rank = os.environ.get("PMI_RANK") or os.environ.get("OMPI_COMM_WORLD_RANK")
+    return rank if size and size.isdigit() and int(size) > 1 and rank is not None else None
+
+
+def supervise(rank: str) -> int:
+    """Under mpiexec, before MPI is initialised: fork; the child runs the command (the rank's work, the same
+    MPI process to the process manager: it inherits the PMI connection) and this process waits for it, so
+    that a rank killed by a signal (kill -9, the out-of-memory killer) is reported in one line naming the
+    rank and the signal, where mpiexec alone ends the job in silence. The child dies with its supervisor
+    (PR_SET_PDEATHSIG), and SIGINT / SIGTERM / SIGHUP reach it. Returns the exit status to pass on."""
+    child = os.fork()
+    if child == 0:
+        os.environ[SUPERVISED] = "1"
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)       # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+        if os.getppid() == 1:                  # the supervisor died before the death signal was set
+            os._exit(1)
+        return -1
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, lambda signum, frame: os.kill(child, signum))
+    while True:
+        try:
+            _, status = os.waitpid(child, 0)
+            break
+        except InterruptedError:
+            continue
+    if os.WIFSIGNALED(status):
+        sig = os.WTERMSIG(status)
+        name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else str(sig)
+        print(f"dembench: rank {rank} (pid {child}) was killed by {name}; mpiexec ends the job", file=sys.stderr,
+              flush=True)
+        return 128 + sig
+    return os.WEXITSTATUS(status)
+
+
 def main():
     why = check_environment()
     if why:
         _say(why, 2)
+    rank = _mpi_rank()
+    if rank is not None and not os.environ.get(SUPERVISED):
+        code = supervise(rank)
+        if code >= 0:
+            sys.exit(code)
     signal.signal(signal.SIGTERM, _terminated)
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)     # past a file-size limit a write fails (EFBIG): one line
     try:

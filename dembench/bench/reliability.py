@@ -81,6 +81,7 @@ class Case:
     valid: bool = False            # a valid input: must succeed (exit 0), `expect` in its stdout
     links: dict = field(default_factory=dict)     # name -> target: symbolic links made in the case's folder
     writes: tuple[str, ...] = ()   # a valid case: given files it is asked to rewrite (its outputs)
+    kill_rank: tuple = ()          # (rank, signal name, seconds): that rank's worker process killed then
 
 
 def _cases() -> list[Case]:
@@ -402,6 +403,9 @@ def _round_two() -> list[Case]:
              "file-size limit", {"x.csv": "{valid_row}"}, limits={"RLIMIT_FSIZE": 0}))
     add(Case("fault: an address-space limit", ("run", "{fx}/three.toml"), "memory",
              limits={"RLIMIT_AS": 150 * 2 ** 20}))
+    add(Case("fault: mpi 2, one rank killed by SIGKILL", ("run", "{d}/s.toml"), "rank 1", ranks=2,
+             files={"s.toml": GEN.format(steps=2000000, side=0.02, count=200, axes="1e-3")},
+             kill_rank=(1, "SIGKILL", 15.0)))
     # ---- 8. tables, figures, the model and the Python API
     add(Case("table: an empty CSV", ("table", "1", "--from", "{d}/x.csv", "--out", "{d}/t"), "empty", {"x.csv": ""}))
     add(Case("table: a header only", ("table", "1", "--from", "{d}/x.csv", "--out", "{d}/t"), "empty",
@@ -599,6 +603,32 @@ def command(case: Case, folder: Path, fixtures: Path) -> list[str]:
     return cmd
 
 
+def _rank_workers(root: int, rank: int) -> list[int]:
+    """The pids of the descendants of process `root` doing rank `rank`'s work: under dembench's supervisor
+    (entry.supervise), the child of the process mpiexec started for that rank."""
+    parent = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                parent[int(entry.name)] = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                pass
+    below, frontier = set(), {root}
+    while frontier:
+        frontier = {pid for pid, pp in parent.items() if pp in frontier} - below
+        below |= frontier
+    def rank_of(pid):
+        try:
+            env = Path(f"/proc/{pid}/environ").read_bytes().decode(errors="replace").split("\0")
+        except OSError:
+            return None
+        return next((v.split("=", 1)[1] for v in env if v.startswith("PMI_RANK=")), None)
+
+    # the worker is the supervisor's child: it inherited PMI_RANK, and so had its parent (/proc's environ is
+    # the one a process was started with, so DEMBENCH_SUPERVISED, set after the fork, is not seen there)
+    return [pid for pid in below if rank_of(pid) == str(rank) and rank_of(parent.get(pid)) == str(rank)]
+
+
 def try_case(case: Case, folder: Path, fixtures: Path) -> dict:
     """Run one case in `folder` (made afresh); returns its row: outcome, exit status, seconds, stderr."""
     if folder.exists():
@@ -634,6 +664,13 @@ def try_case(case: Case, folder: Path, fixtures: Path) -> dict:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, errors="replace",
                             start_new_session=True, env=env, preexec_fn=limits if case.limits else None)
     try:
+        if case.kill_rank:
+            rank, name, delay = case.kill_rank
+            try:
+                out, err = proc.communicate(timeout=delay)
+            except subprocess.TimeoutExpired:
+                for pid in _rank_workers(proc.pid, rank):
+                    os.kill(pid, getattr(signal, name))
         if case.signal:
             try:
                 out, err = proc.communicate(timeout=case.signal[1])
