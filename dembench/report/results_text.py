@@ -652,9 +652,11 @@ class Scaling(Csv):
         r = r[r["n" if self.mode == "strong" else "cg"] == size]
         return ratio_interval(r[r["ranks"] == 1], r[r["ranks"] == ranks])
 
-    def seeds(self, shape, resolver, size) -> list[int]:
-        """The bed seeds measured at one size."""
+    def seeds(self, shape, resolver, size, search=None) -> list[int]:
+        """The bed seeds measured at one size (with one search, when given)."""
         r = self.where(shape=shape, resolver=resolver)
+        if search is not None:
+            r = r[r["search"] == search]
         return sorted(int(v) for v in r[r["n" if self.mode == "strong" else "cg"] == size]["seed"].unique())
 
     def speedup_table(self, ranks: int = 2) -> str:
@@ -668,7 +670,7 @@ class Scaling(Csv):
                     x, lo, hi = self.one_over(s, r, search, z, ranks)
                     word = "superlinear" if lo > ranks else "sublinear" if hi < ranks else "not told apart"
                     lines.append(f"| {s} | {r} | {z:,} | {search} | {x:.2f} [{lo:.2f}, {hi:.2f}] | {word} | "
-                                 f"{', '.join(map(str, self.seeds(s, r, z)))} |")
+                                 f"{', '.join(map(str, self.seeds(s, r, z, search)))} |")
         return "\n".join(lines)
 
     def flat_words(self, size, search: str = "cells") -> str:
@@ -697,7 +699,7 @@ class Scaling(Csv):
                     dep = deposited.v(s, r, search, 2, "efficiency", z)
                     lines.append(f"| {s} | {z:,} | {search} | {1 + deposited.denser(s, r, z):.3f} | "
                                  f"{1 + self.denser(s, r, z):.3f} | {dep:.2f} | {eff:.2f} [{lo:.2f}, {hi:.2f}] | "
-                                 f"{', '.join(map(str, self.seeds(s, r, z)))} |")
+                                 f"{', '.join(map(str, self.seeds(s, r, z, search)))} |")
         return "\n".join(lines)
 
     def weak_table(self) -> str:
