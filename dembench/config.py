@@ -6,7 +6,6 @@ finite and within its physical range (validate.RANGES).
 """
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,44 +114,34 @@ class _Table:
         self.used.add(key)
         return self.data.get(key, default)
 
-    def number(self, key, default=REQUIRED, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False,
-               kind=None):
-        """The number at `key` (default when absent: REQUIRED refuses its absence; None is a default), finite
-        and in [lo, hi] narrowed by the physical range validate.RANGES[kind]."""
+    def _checked(self, key, default, check):
+        """check(field name, value) of the value at `key` (default when absent: REQUIRED refuses its absence;
+        None is a default like any other); validate's InputError as a SceneError."""
         self.used.add(key)
         if key not in self.data:
             if default is REQUIRED:
                 raise SceneError(f"{self._name(key)}: missing (required)")
             return default
         try:
-            return validate.number(self._name(key), self.data[key], lo=lo, hi=hi, lo_open=lo_open,
-                                   hi_open=hi_open, integer=integer, kind=kind)
+            return check(self._name(key), self.data[key])
         except InputError as exc:
             raise SceneError(str(exc)) from None
+
+    def number(self, key, default=REQUIRED, *, lo=None, hi=None, lo_open=False, hi_open=False, integer=False,
+               kind=None):
+        """The number at `key`, finite and in [lo, hi] narrowed by the physical range validate.RANGES[kind]."""
+        return self._checked(key, default, lambda name, v: validate.number(
+            name, v, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, integer=integer, kind=kind))
 
     def vector(self, key, length, default=REQUIRED, *, sizes=None, positive=False, kind=None):
         """The list of `length` (or one of `sizes`) numbers at `key`, each finite and in the physical range
         of `kind` (validate.RANGES), > 0 when `positive`."""
-        self.used.add(key)
-        if key not in self.data:
-            if default is REQUIRED:
-                raise SceneError(f"{self._name(key)}: missing (required)")
-            return default
-        try:
-            return validate.vector(self._name(key), self.data[key], sizes or (length,), kind=kind,
-                                   lo=0.0 if positive else None, lo_open=positive)
-        except InputError as exc:
-            raise SceneError(str(exc)) from None
+        return self._checked(key, default, lambda name, v: validate.vector(
+            name, v, sizes or (length,), kind=kind, lo=0.0 if positive else None, lo_open=positive))
 
     def quaternion(self, key, default):
         """A unit quaternion (w, x, y, z) from the non-zero 4-vector at `key` (any scale)."""
-        self.used.add(key)
-        if key not in self.data:
-            return default
-        try:
-            return validate.quaternion(self._name(key), self.data[key])
-        except InputError as exc:
-            raise SceneError(str(exc)) from None
+        return self._checked(key, default, validate.quaternion)
 
     def choice(self, key, allowed, default=REQUIRED):
         self.used.add(key)

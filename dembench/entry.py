@@ -46,7 +46,8 @@ def supervise(rank: str) -> int:
     MPI process to the process manager: it inherits the PMI connection) and this process waits for it, so
     that a rank killed by a signal (kill -9, the out-of-memory killer) is reported in one line naming the
     rank and the signal, where mpiexec alone ends the job in silence. The child dies with its supervisor
-    (PR_SET_PDEATHSIG), and SIGINT / SIGTERM / SIGHUP reach it. Returns the exit status to pass on."""
+    (PR_SET_PDEATHSIG), and SIGINT / SIGTERM / SIGHUP reach it. Returns the exit status to pass on (1 for a
+    child killed by a signal), or -1 in the child."""
     child = os.fork()
     if child == 0:
         os.environ[SUPERVISED] = "1"
@@ -72,7 +73,7 @@ def supervise(rank: str) -> int:
         name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else str(sig)
         print(f"dembench: rank {rank} (pid {child}) was killed by {name}; mpiexec ends the job", file=sys.stderr,
               flush=True)
-        return 128 + sig
+        return 1            # a failure, said: not 128 + sig, which would say this process was killed
     return os.WEXITSTATUS(status)
 
 
