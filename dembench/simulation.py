@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .config import Scene, SceneError, scene_from_dict, scene_from_toml
+from .validate import MAX_STEPS, number
 from .particles import CLUMP, KIND_NAMES, SPHERE, Particles, clump_ratios
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
@@ -410,8 +411,6 @@ class Simulation:
         """Advance `steps` steps (default: the scene's; an integer in [0, validate.MAX_STEPS]). `progress(k)`
         is called with steps done so far. The energy check runs every ENERGY_CHECK_EVERY steps and at the
         end of the run."""
-        from .validate import MAX_STEPS, number
-
         steps = self.scene.steps if steps is None else number("steps", steps, lo=0, hi=MAX_STEPS, integer=True)
         self.warm_up()
         if not self._primed:

@@ -39,9 +39,9 @@ def measured_rows(rows: pd.DataFrame) -> pd.DataFrame:
     return rows[~flag.values]
 
 
-def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
-    """The CSV's rows (empty when the file is missing or empty); ResultsError when it is not a CSV, lacks
-    one of `columns`, or holds a non-number in one of `numbers` (empty cells are allowed)."""
+def read_rows(path) -> pd.DataFrame:
+    """The CSV's rows (empty when the file is missing or empty); ResultsError when it is not a CSV. What the
+    rows must hold is checked by their reader (check_sweep_frame for sweep rows)."""
     path = Path(path)
     if not path.exists() or path.stat().st_size == 0:
         return pd.DataFrame()
@@ -50,20 +50,9 @@ def read_rows(path, columns=(), numbers=()) -> pd.DataFrame:
             head = fh.read(65536)
         if b"\x00" in head:
             raise ResultsError(f"{path}: not a CSV file of result rows (binary)")
-        frame = pd.read_csv(path)
+        return pd.read_csv(path)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise ResultsError(f"{path}: not a CSV file of result rows ({' '.join(str(exc).split())[:100]})") from None
-    missing = [c for c in columns if c not in frame.columns]
-    if missing:
-        raise ResultsError(f"{path}: not sweep rows (no column {missing[0]}; a sweep's CSV has "
-                           f"{', '.join(SWEEP_COLUMNS)}, ...)")
-    for c in numbers:
-        if c in frame.columns and frame[c].dtype.kind not in "iuf":
-            bad = (pd.to_numeric(frame[c], errors="coerce").isna() & frame[c].notna()).values
-            if bad.any():
-                k = int(bad.argmax())
-                raise ResultsError(f"{path}: column {c} holds a non-number ({frame[c].iloc[k]!r} in row {k + 1})")
-    return frame
 
 
 TIMES = ("t_neighbor", "t_resolution", "t_force", "t_integrate", "t_comm", "t_step")     # s, >= 0
@@ -86,9 +75,12 @@ def check_sweep_frame(frame, where="rows") -> pd.DataFrame:
         if c not in frame.columns:
             continue
         values = pd.to_numeric(frame[c], errors="coerce")
-        bad = values.isna() & frame[c].notna()
+        text = (values.isna() & frame[c].notna()).values
+        if text.any():
+            k = int(text.argmax())
+            raise ResultsError(f"{where}: column {c} holds a non-number ({frame[c].iloc[k]!r} in row {k + 1})")
         lo, hi = (0.0, 1.0) if c == "nsf" else (0.0, float("inf"))
-        bad |= values.notna() & ~((values >= lo) & (values <= hi) & np.isfinite(values))
+        bad = values.notna() & ~((values >= lo) & (values <= hi) & np.isfinite(values))
         if bad.any():
             k = int(bad.values.argmax())
             what = "a fraction in [0, 1]" if c == "nsf" else ("a finite time >= 0 (s)" if c in TIMES
@@ -101,7 +93,7 @@ def read_sweep_rows(path) -> pd.DataFrame:
     """read_rows with the sweep columns required and their timings and counts numeric and in range
     (check_sweep_frame): measured rows only (an emulated row, bench/emulate.py, is never read as a
     measurement)."""
-    return measured_rows(check_sweep_frame(read_rows(path, SWEEP_COLUMNS, SWEEP_NUMBERS), str(path)))
+    return measured_rows(check_sweep_frame(read_rows(path), str(path)))
 
 
 def append_rows(path, rows: list[dict], columns: list[str], key: list[str] | None = None):

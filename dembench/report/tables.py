@@ -297,7 +297,7 @@ def machine_of(r) -> str:
     cores = f", {int(r['cores'])} cores" if "cores" in r and pd.notna(r["cores"]) else ""
     caches = f", {r['cpu_caches']}" if "cpu_caches" in r and pd.notna(r["cpu_caches"]) else ""
     bw = f", {r['mem_bw_gbs']:g} GB/s" if "mem_bw_gbs" in r and pd.notna(r["mem_bw_gbs"]) else ""
-    return f"{r.get('host', 'unrecorded')} / {r.get('cpu', 'unrecorded')}{cores}{caches}{bw}"
+    return f"{r['host']} / {r['cpu']}{cores}{caches}{bw}"
 
 
 PROVENANCE = ("version", "git", "host", "cpu", "timestamp", "sitting")   # io/meta.metadata's words
@@ -311,9 +311,7 @@ def _with_provenance(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def _machine_key(rows: pd.DataFrame) -> pd.Series:
-    """host / cpu of each row ("unrecorded" where a row, e.g. one built by hand, has no such column)."""
-    col = (lambda c: rows[c].astype(str) if c in rows.columns else pd.Series("unrecorded", index=rows.index))
-    return col("host") + " / " + col("cpu")
+    return rows["host"].astype(str) + " / " + rows["cpu"].astype(str)
 
 
 def split_by_machine(rows: pd.DataFrame) -> tuple[str, set]:
