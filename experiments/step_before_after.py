@@ -1,6 +1,6 @@
 """The step's time before and after a change, in one sitting: for each shape and search, the settled bed timed
 by this checkout's dembench and by another checkout's (a worktree of the commit before), one process per
-repeat, the two interleaved, so drift spreads over both alike. Rows into a CSV (one per process) and the
+repeat (pinned to one core, the median of five timed blocks), the two interleaved, so drift spreads over both alike. Rows into a CSV (one per process) and the
 medians and their ratio printed.
 
     git worktree add /tmp/before <commit>
@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -24,23 +25,26 @@ from dembench.io.atomic import atomic_write_text
 from dembench.io.meta import metadata
 
 ROOT = Path(__file__).resolve().parents[1]
-# one timed point: the settled bed, its fast resolver, warm-up, then `steps` timed steps; prints t_step (s)
-POINT = """
-import json, sys
+# one timed point: the settled bed, its fast resolver; BLOCKS times (warm-up, then `steps` timed steps), the
+# median block's t_step printed (s): one slow block (a page fault, a timer interrupt storm) does not move it
+BLOCKS = 5
+POINT = f"""
+import json, statistics, sys
 from dembench.bench.beds import settled_bed
 from dembench.bench.runner import measure
 from dembench.bench.spec import resolver_for
 shape, n, search, steps = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 scene, p, _ = settled_bed(shape, n, 1)
-s = measure(scene, p, search, resolver_for(shape, "fast"), steps, 20)
-print(json.dumps({"t_step": s["t_step"]}))
+t = [measure(scene, p, search, resolver_for(shape, "fast"), steps, 20)["t_step"] for _ in range({BLOCKS})]
+print(json.dumps({{"t_step": statistics.median(t)}}))
 """
 STEPS = {"sphere": 400, "ellipsoid": 100, "poly-ellipsoid": 60}
 
 
 def one(code: Path, shape: str, n: int, search: str) -> float:
     env = dict(os.environ, PYTHONPATH=str(code), NUMBA_NUM_THREADS="1")
-    out = subprocess.run([sys.executable, "-c", POINT, shape, str(n), search, str(STEPS[shape])], env=env,
+    pin = ["taskset", "-c", str(os.cpu_count() - 1)] if shutil.which("taskset") else []   # one core, always the same
+    out = subprocess.run(pin + [sys.executable, "-c", POINT, shape, str(n), search, str(STEPS[shape])], env=env,
                          capture_output=True, text=True, check=True, cwd=code).stdout
     return json.loads(out.strip().splitlines()[-1])["t_step"]
 
