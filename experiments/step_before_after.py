@@ -1,79 +1,127 @@
-"""The step's time before and after a change, in one sitting: for each shape and search, the settled bed timed
-by this checkout's dembench and by another checkout's (a worktree of the commit before), one process per
-repeat (pinned to one core, the median of five timed blocks), the two interleaved, so drift spreads over both alike. Rows into a CSV (one per process) and the
-medians and their ratio printed.
+"""The step's time before and after a change, in one sitting and one process: for each shape and search,
+the settled bed stepped by this checkout's dembench and by another checkout's (a copy of its package loaded
+as `dembench_before`), in alternating timed blocks of the same length on the same core, so that the
+machine's drift (on a shared VM, the same point runs up to 2x slower from one minute to the next) falls
+on both alike. One row per block into a CSV; printed per shape and search: each side's median step and the
+median of the paired block ratios after / before with its bootstrap 95% interval.
 
     git worktree add /tmp/before <commit>
     python experiments/step_before_after.py --before /tmp/before --out results/step_before_after.csv
 
-(issue 33: validation must stay outside the step's loops: after / before within 2% on the median of >= 7
-interleaved repeats.)
+(issues 33 and 34: a change outside the step's loops must leave after / before within 2%, the median of
+>= 7 interleaved repeats in one sitting.)
 """
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from dembench.io.atomic import atomic_write_text
 from dembench.io.meta import metadata
 
 ROOT = Path(__file__).resolve().parents[1]
-# one timed point: the settled bed, its fast resolver; BLOCKS times (warm-up, then `steps` timed steps), the
-# median block's t_step printed (s): one slow block (a page fault, a timer interrupt storm) does not move it
-BLOCKS = 5
-POINT = f"""
-import json, statistics, sys
-from dembench.bench.beds import settled_bed
-from dembench.bench.runner import measure
-from dembench.bench.spec import resolver_for
-shape, n, search, steps = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
-scene, p, _ = settled_bed(shape, n, 1)
-t = [measure(scene, p, search, resolver_for(shape, "fast"), steps, 20)["t_step"] for _ in range({BLOCKS})]
-print(json.dumps({{"t_step": statistics.median(t)}}))
-"""
-STEPS = {"sphere": 400, "ellipsoid": 100, "poly-ellipsoid": 60}
+STEPS = {"sphere": 400, "ellipsoid": 100, "poly-ellipsoid": 60}      # per block: 0.2-1 s here
+POINTS = [(shape, search) for shape in STEPS for search in ("brute", "cells")]
 
 
-def one(code: Path, shape: str, n: int, search: str) -> float:
-    env = dict(os.environ, PYTHONPATH=str(code), NUMBA_NUM_THREADS="1")
-    pin = ["taskset", "-c", str(os.cpu_count() - 1)] if shutil.which("taskset") else []   # one core, always the same
-    out = subprocess.run(pin + [sys.executable, "-c", POINT, shape, str(n), search, str(STEPS[shape])], env=env,
-                         capture_output=True, text=True, check=True, cwd=code).stdout
-    return json.loads(out.strip().splitlines()[-1])["t_step"]
+def package_copy(checkout: Path, into: Path) -> Path:
+    """The checkout's dembench package copied as `dembench_before` under `into` (its shipped beds linked,
+    not copied); returns `into` for sys.path."""
+    target = into / "dembench_before"
+    shutil.copytree(checkout / "dembench", target, ignore=shutil.ignore_patterns("__pycache__", "data"))
+    os.symlink(checkout / "dembench" / "data", target / "data")
+    return into
+
+
+def simulation(package: str, shape: str, n: int, search: str):
+    """A Simulation of the settled bed (seed 1, the shape's fast resolver) built by `package`'s own code."""
+    beds = importlib.import_module(f"{package}.bench.beds")
+    spec = importlib.import_module(f"{package}.bench.spec")
+    config = importlib.import_module(f"{package}.config")
+    engine = importlib.import_module(f"{package}.simulation")
+    scene, particles, _ = beds.settled_bed(shape, n, 1)
+    sc = config.scene_from_dict({**scene, "search": search, "resolver": spec.resolver_for(shape, "fast")})
+    return engine.Simulation(sc, particles.copy())
+
+
+def paired_blocks(shape: str, n: int, search: str, blocks: int, warmup: int = 20) -> list[dict]:
+    """`blocks` timed blocks of each side, alternating (before first in even blocks), after a warm-up."""
+    sims = {"before": simulation("dembench_before", shape, n, search), "after": simulation("dembench", shape, n, search)}
+    for sim in sims.values():
+        sim.run(warmup)
+    rows = []
+    for block in range(blocks):
+        for which in (("before", "after") if block % 2 == 0 else ("after", "before")):
+            sim = sims[which]
+            sim.reset_timers()
+            sim.run(STEPS[shape])
+            rows.append({"shape": shape, "search": search, "n": n, "which": which, "repeat": block,
+                         "t_step": sim.summary()["t_step"]})
+    return rows
+
+
+def ratio_interval(after: np.ndarray, before: np.ndarray, resamples: int = 4000) -> tuple[float, float, float]:
+    """(median of the paired ratios after / before, its bootstrap 95% interval)."""
+    r = after / before
+    draws = np.median(r[np.random.default_rng(0).integers(0, len(r), (resamples, len(r)))], axis=1)
+    return float(np.median(r)), float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))
+
+
+def summary(frame: pd.DataFrame) -> pd.DataFrame:
+    out = []
+    for (shape, search), g in frame.groupby(["shape", "search"], sort=False):
+        w = g.pivot(index="repeat", columns="which", values="t_step")
+        ratio, lo, hi = ratio_interval(w["after"].to_numpy(), w["before"].to_numpy())
+        out.append({"shape": shape, "search": search, "blocks": len(w), "before_ms": 1e3 * w["before"].median(),
+                    "after_ms": 1e3 * w["after"].median(), "after/before": ratio, "lo": lo, "hi": hi,
+                    "block spread": float(w["before"].max() / w["before"].min())})
+    return pd.DataFrame(out)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--before", required=True, help="a checkout of the commit before (git worktree add)")
+    ap.add_argument("--before", type=Path, help="a checkout of the commit before (git worktree add)")
     ap.add_argument("--out", default="runs/step_before_after.csv")
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--blocks", type=int, default=15, help="timed blocks per side and point (>= 7)")
     ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--point", nargs=2, metavar=("SHAPE", "SEARCH"), help=argparse.SUPPRESS)   # one child's work
+    ap.add_argument("--copy", type=Path, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
-    before = Path(a.before).resolve()
+    if a.point:                       # a child: one point, its rows as JSON on stdout
+        sys.path.insert(0, str(a.copy))
+        print(json.dumps(paired_blocks(a.point[0], a.n, a.point[1], a.blocks)))
+        return 0
+    if a.before is None:
+        ap.error("--before is required")
     commit = lambda path: subprocess.run(["git", "-C", str(path), "rev-parse", "--short", "HEAD"],   # noqa: E731
                                          capture_output=True, text=True).stdout.strip()
+    codes = {"before": commit(a.before), "after": commit(ROOT)}
+    pin = ["taskset", "-c", str(os.cpu_count() - 1)] if shutil.which("taskset") else []   # one core, always the same
     rows = []
-    for repeat in range(a.repeats):
-        for shape in ("sphere", "ellipsoid", "poly-ellipsoid"):
-            for search in ("brute", "cells"):
-                for which, code in (("before", before), ("after", ROOT)) if repeat % 2 == 0 else \
-                        (("after", ROOT), ("before", before)):
-                    t = one(code, shape, a.n, search)
-                    rows.append({"shape": shape, "search": search, "n": a.n, "which": which, "code": commit(code),
-                                 "repeat": repeat, "t_step": t})
-                    print(f"{repeat} {shape:15s} {search:6s} {which:6s} {t * 1e3:.3f} ms", file=sys.stderr)
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = package_copy(a.before.resolve(), Path(tmp))
+        for shape, search in POINTS:          # one process per point: nothing carried over between points
+            out = subprocess.run(pin + [sys.executable, __file__, "--point", shape, search, "--copy", str(copy),
+                                        "--blocks", str(a.blocks), "--n", str(a.n)],
+                                 env=dict(os.environ, NUMBA_NUM_THREADS="1"), capture_output=True, text=True,
+                                 check=True, cwd=ROOT).stdout
+            got = json.loads(out.strip().splitlines()[-1])
+            rows += [dict(r, code=codes[r["which"]]) for r in got]
+            print(summary(pd.DataFrame(got)).to_string(index=False, float_format=lambda v: f"{v:.4g}"),
+                  file=sys.stderr, flush=True)
     frame = pd.DataFrame(rows).assign(**metadata())
     atomic_write_text(a.out, frame.to_csv(index=False))
-    med = frame.groupby(["shape", "search", "which"])["t_step"].median().unstack()
-    med["after / before"] = med["after"] / med["before"]
-    print(med.to_string(float_format=lambda v: f"{v:.4g}"))
+    print(summary(frame).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     return 0
 
 
