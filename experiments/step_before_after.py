@@ -30,7 +30,9 @@ from dembench.io.atomic import atomic_write_text
 from dembench.io.meta import metadata
 
 ROOT = Path(__file__).resolve().parents[1]
-STEPS = {"sphere": 400, "ellipsoid": 100, "poly-ellipsoid": 60}      # per block: 0.2-1 s here
+# steps per block (about 0.05-0.25 s here: short blocks follow the drift closely, many of them narrow the
+# interval of the paired ratio)
+STEPS = {"sphere": 100, "ellipsoid": 25, "poly-ellipsoid": 15}
 POINTS = [(shape, search) for shape in STEPS for search in ("brute", "cells")]
 
 
@@ -56,7 +58,9 @@ def simulation(package: str, shape: str, n: int, search: str):
 
 def paired_blocks(shape: str, n: int, search: str, blocks: int, warmup: int = 20) -> list[dict]:
     """`blocks` timed blocks of each side, alternating (before first in even blocks), after a warm-up."""
-    sims = {"before": simulation("dembench_before", shape, n, search), "after": simulation("dembench", shape, n, search)}
+    order = ("before", "after") if POINTS.index((shape, search)) % 2 == 0 else ("after", "before")
+    sims = {which: simulation("dembench_before" if which == "before" else "dembench", shape, n, search)
+            for which in order}          # built in turn, first one side, then the other (their arrays' places)
     for sim in sims.values():
         sim.run(warmup)
     rows = []
@@ -65,8 +69,9 @@ def paired_blocks(shape: str, n: int, search: str, blocks: int, warmup: int = 20
             sim = sims[which]
             sim.reset_timers()
             sim.run(STEPS[shape])
+            s = sim.summary()
             rows.append({"shape": shape, "search": search, "n": n, "which": which, "repeat": block,
-                         "t_step": sim.summary()["t_step"]})
+                         "steps": STEPS[shape], "t_step": s["t_step"], "cpu_step": s.get("cpu_step")})
     return rows
 
 
@@ -92,7 +97,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", type=Path, help="a checkout of the commit before (git worktree add)")
     ap.add_argument("--out", default="runs/step_before_after.csv")
-    ap.add_argument("--blocks", type=int, default=15, help="timed blocks per side and point (>= 7)")
+    ap.add_argument("--blocks", type=int, default=60, help="timed blocks per side and point (>= 7)")
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--point", nargs=2, metavar=("SHAPE", "SEARCH"), help=argparse.SUPPRESS)   # one child's work
     ap.add_argument("--copy", type=Path, help=argparse.SUPPRESS)
