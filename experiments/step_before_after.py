@@ -2,7 +2,8 @@
 the settled bed stepped by this checkout's dembench and by another checkout's (a copy of its package loaded
 as `dembench_before`), in alternating timed blocks of the same length on the same core, so that the
 machine's drift (on a shared VM, the same point runs up to 2x slower from one minute to the next) falls
-on both alike. One row per block into a CSV; printed per shape and search: each side's median step and the
+on both alike; each point twice, in two processes, once with each side's simulation built first (where
+the arrays land moves a step by up to 7%, whichever code it is). One row per block into a CSV; printed per shape and search: each side's median step and the
 median of the paired block ratios after / before with its bootstrap 95% interval.
 
     git worktree add /tmp/before <commit>
@@ -56,11 +57,13 @@ def simulation(package: str, shape: str, n: int, search: str):
     return engine.Simulation(sc, particles.copy())
 
 
-def paired_blocks(shape: str, n: int, search: str, blocks: int, warmup: int = 20) -> list[dict]:
-    """`blocks` timed blocks of each side, alternating (before first in even blocks), after a warm-up."""
-    order = ("before", "after") if POINTS.index((shape, search)) % 2 == 0 else ("after", "before")
+def paired_blocks(shape: str, n: int, search: str, blocks: int, first: str, warmup: int = 20) -> list[dict]:
+    """`blocks` timed blocks of each side, alternating (before first in even blocks), after a warm-up; the
+    side `first` built first (where a simulation's arrays land moves its step by up to 7% here, so each point
+    runs in two processes, one per order, and the ratio pools both)."""
+    order = (first, "after" if first == "before" else "before")
     sims = {which: simulation("dembench_before" if which == "before" else "dembench", shape, n, search)
-            for which in order}          # built in turn, first one side, then the other (their arrays' places)
+            for which in order}
     for sim in sims.values():
         sim.run(warmup)
     rows = []
@@ -70,7 +73,8 @@ def paired_blocks(shape: str, n: int, search: str, blocks: int, warmup: int = 20
             sim.reset_timers()
             sim.run(STEPS[shape])
             s = sim.summary()
-            rows.append({"shape": shape, "search": search, "n": n, "which": which, "repeat": block,
+            rows.append({"shape": shape, "search": search, "n": n, "which": which, "built_first": first,
+                         "repeat": block,
                          "steps": STEPS[shape], "t_step": s["t_step"], "cpu_step": s.get("cpu_step")})
     return rows
 
@@ -85,10 +89,13 @@ def ratio_interval(after: np.ndarray, before: np.ndarray, resamples: int = 4000)
 def summary(frame: pd.DataFrame) -> pd.DataFrame:
     out = []
     for (shape, search), g in frame.groupby(["shape", "search"], sort=False):
-        w = g.pivot(index="repeat", columns="which", values="t_step")
+        w = g.pivot(index=["built_first", "repeat"], columns="which", values="t_step")
         ratio, lo, hi = ratio_interval(w["after"].to_numpy(), w["before"].to_numpy())
+        by_order = {f: float((v["after"] / v["before"]).median()) for f, v in w.groupby(level=0)}
         out.append({"shape": shape, "search": search, "blocks": len(w), "before_ms": 1e3 * w["before"].median(),
                     "after_ms": 1e3 * w["after"].median(), "after/before": ratio, "lo": lo, "hi": hi,
+                    "before built first": by_order.get("before", np.nan),
+                    "after built first": by_order.get("after", np.nan),
                     "block spread": float(w["before"].max() / w["before"].min())})
     return pd.DataFrame(out)
 
@@ -97,14 +104,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", type=Path, help="a checkout of the commit before (git worktree add)")
     ap.add_argument("--out", default="runs/step_before_after.csv")
-    ap.add_argument("--blocks", type=int, default=60, help="timed blocks per side and point (>= 7)")
+    ap.add_argument("--blocks", type=int, default=30, help="timed blocks per side, point and build order (>= 7)")
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--point", nargs=2, metavar=("SHAPE", "SEARCH"), help=argparse.SUPPRESS)   # one child's work
     ap.add_argument("--copy", type=Path, help=argparse.SUPPRESS)
+    ap.add_argument("--first", default="before", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.point:                       # a child: one point, its rows as JSON on stdout
         sys.path.insert(0, str(a.copy))
-        print(json.dumps(paired_blocks(a.point[0], a.n, a.point[1], a.blocks)))
+        print(json.dumps(paired_blocks(a.point[0], a.n, a.point[1], a.blocks, a.first)))
         return 0
     if a.before is None:
         ap.error("--before is required")
@@ -115,12 +123,14 @@ def main(argv=None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         copy = package_copy(a.before.resolve(), Path(tmp))
-        for shape, search in POINTS:          # one process per point: nothing carried over between points
-            out = subprocess.run(pin + [sys.executable, __file__, "--point", shape, search, "--copy", str(copy),
-                                        "--blocks", str(a.blocks), "--n", str(a.n)],
-                                 env=dict(os.environ, NUMBA_NUM_THREADS="1"), capture_output=True, text=True,
-                                 check=True, cwd=ROOT).stdout
-            got = json.loads(out.strip().splitlines()[-1])
+        for shape, search in POINTS:          # one process per point and order: nothing carried over
+            got = []
+            for first in ("before", "after"):
+                out = subprocess.run(pin + [sys.executable, __file__, "--point", shape, search, "--copy", str(copy),
+                                            "--blocks", str(a.blocks), "--n", str(a.n), "--first", first],
+                                     env=dict(os.environ, NUMBA_NUM_THREADS="1"), capture_output=True, text=True,
+                                     check=True, cwd=ROOT).stdout
+                got += json.loads(out.strip().splitlines()[-1])
             rows += [dict(r, code=codes[r["which"]]) for r in got]
             print(summary(pd.DataFrame(got)).to_string(index=False, float_format=lambda v: f"{v:.4g}"),
                   file=sys.stderr, flush=True)
