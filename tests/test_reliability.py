@@ -47,13 +47,15 @@ def test_the_catalogue_covers_every_command_mpi_and_every_class():
                           ("snapshot:", 8), ("fault:", 6), ("api:", 10), ("valid:", 10)):
         assert sum(c.name.startswith(prefix) for c in CASES) >= least, prefix
     assert any(c.python for c in CASES) and any(c.env for c in CASES) and any(c.limits for c in CASES)
-    assert any(c.signal for c in CASES) and any(c.links for c in CASES)
+    assert any(c.signal for c in CASES) and any(c.links for c in CASES) and any(c.frozen for c in CASES)
 
 
 @pytest.mark.long
 @pytest.mark.parametrize("name", [c.name for c in CASES])
 def test_a_hostile_input_is_refused_in_one_clear_line(outcomes, name):
     row = outcomes[name]
+    if row["outcome"] == "untestable":            # a read-only folder cannot be made here (root, no chattr)
+        pytest.skip(row["stderr"])
     assert row["outcome"] == "clear", row
     case = next(c for c in CASES if c.name == name)
     assert row["seconds"] < case.limit
@@ -63,7 +65,9 @@ def test_a_hostile_input_is_refused_in_one_clear_line(outcomes, name):
 @pytest.mark.long
 def test_the_counts_add_up(outcomes):
     c = counts(list(outcomes.values()))
-    assert c["tried"] == len(CASES) and c["clear"] == len(CASES), c
+    untestable = sum(r["outcome"] == "untestable" for r in outcomes.values())
+    assert untestable <= sum(bool(case.frozen) for case in CASES)
+    assert c["tried"] == len(CASES) and c["clear"] + untestable == len(CASES), c
 
 
 # ---- the scene loader under random input ------------------------------------------------------------------

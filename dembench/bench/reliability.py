@@ -11,6 +11,7 @@ dembench ...`) in a process of its own on files made for it, and its outcome is 
     hang      still running at the time limit (killed)
     lost      a file the case was given changed (bytes or permissions), or a file appeared beside them (a
               leftover temporary file, a write outside the requested place)
+    untestable  not run: its read-only folder (frozen) cannot be made here (root without chattr)
 
 A case is a `dembench` command line, or (python = "...") a snippet of the Python API run by `python -c`,
 whose documented errors (ValueError and its kin: InputError, SceneError, ...) it prints as one line and
@@ -82,6 +83,7 @@ class Case:
     links: dict = field(default_factory=dict)     # name -> target: symbolic links made in the case's folder
     writes: tuple[str, ...] = ()   # a valid case: given files it is asked to rewrite (its outputs)
     kill_rank: tuple = ()          # (rank, signal name, seconds): that rank's worker process killed then
+    frozen: tuple[str, ...] = ()   # folders made read-only for the case, for root too (chattr +i): _freeze
 
 
 def _cases() -> list[Case]:
@@ -406,6 +408,16 @@ def _round_two() -> list[Case]:
     add(Case("fault: mpi 2, one rank killed by SIGKILL", ("run", "{d}/s.toml"), "rank 1", ranks=2,
              files={"s.toml": GEN.format(steps=2000000, side=0.02, count=200, axes="1e-3")},
              kill_rank=(1, "SIGKILL", 15.0)))
+    add(Case("fault: a truncated shipped manifest.json, beds list", ("beds", "list"), "not a bed manifest",
+             env={"PYTHONPATH": "{fx}/pkg", "PYTHONDONTWRITEBYTECODE": "1"}))
+    add(Case("fault: a truncated shipped manifest.json, sweep", ("sweep", "--shape", "sphere", "--cg", "150",
+             "--repeats", "1", "--out", "{d}/s.csv"), "not a bed manifest",
+             env={"PYTHONPATH": "{fx}/pkg", "PYTHONDONTWRITEBYTECODE": "1"}))
+    add(Case("fault: a read-only bed cache, beds deposit", ("beds", "deposit", "--shape", "sphere", "--n", "40",
+             "--seed", "9"), "cannot be written", {"c/keep": ""}, env={"DEMBENCH_CACHE": "{d}/c"}, frozen=("c",)))
+    add(Case("fault: NaN in a cached bed, sweep", ("sweep", "--shape", "sphere", "--cg", "150", "--seed", "9",
+             "--repeats", "1", "--out", "{d}/s.csv"), "not finite",
+             {"cache/sphere-n150-seed9-p1.h5": b"{nanbed}"}, env={"DEMBENCH_CACHE": "{d}/cache"}))
     # ---- 8. tables, figures, the model and the Python API
     add(Case("table: an empty CSV", ("table", "1", "--from", "{d}/x.csv", "--out", "{d}/t"), "empty", {"x.csv": ""}))
     add(Case("table: a header only", ("table", "1", "--from", "{d}/x.csv", "--out", "{d}/t"), "empty",
@@ -563,9 +575,51 @@ def prepare_fixtures(root: Path):
     edited("count.h5", "state/history/count", lambda a: np.where(np.arange(len(a)) == 0, 10 ** 6, a))
     edited("nan.h5", "particles/x", lambda a: np.where(np.arange(a.size).reshape(a.shape) == 0, np.nan, a))
     edited("kind9.h5", "particles/kind", lambda a: np.full_like(a, 9))
+    _nan_bed(root / "nanbed.h5")
+    _package_with_truncated_manifest(root / "pkg")
     (root / "results").mkdir(exist_ok=True)
     (root / "model.toml").write_text('ranks_per_node = 16\nnodes = [1]\nseries = [["sphere", "analytic"]]\n'
                                      'searches = ["cells"]\nn = [2500]\nmeasured_n = 20000\nmeasured_ranks = [1]\n')
+
+
+def _nan_bed(path: Path):
+    """The shipped 150-sphere bed (seed 1) with one NaN coordinate, its checksum made to match, as a cached
+    bed file: only the finiteness check can refuse it."""
+    import numpy as np
+
+    from . import shipped_beds
+    from ..io.hdf5 import read_particles, write_particles
+
+    particles, attrs = read_particles(shipped_beds.SHIPPED_DIR / shipped_beds.bed_file("sphere", 150, 1, 1))
+    particles.x[3, 2] = np.nan
+    write_particles(path, particles, attrs)
+
+
+def _package_with_truncated_manifest(root: Path):
+    """A copy of the dembench package under root (beds' data files left out) whose shipped manifest.json is
+    cut in half: a damaged installation, run with PYTHONPATH=root."""
+    from . import shipped_beds
+
+    package = Path(__file__).resolve().parents[1]
+    if root.exists():
+        shutil.rmtree(root)
+    shutil.copytree(package, root / package.name, ignore=shutil.ignore_patterns("*.h5", "__pycache__"))
+    manifest = root / package.name / shipped_beds.SHIPPED_DIR.relative_to(package) / shipped_beds.MANIFEST
+    text = manifest.read_bytes()
+    manifest.write_bytes(text[:len(text) // 2])
+
+
+def _freeze(path: Path, frozen: bool) -> bool:
+    """Make a folder read-only (mode 0o555 and, as root, whom mode bits do not stop, the immutable attribute)
+    or writable again; False when it cannot be made read-only here."""
+    os.chmod(path, 0o555 if frozen else 0o755)
+    if os.geteuid() == 0 and shutil.which("chattr"):
+        done = subprocess.run(["chattr", "+i" if frozen else "-i", str(path)], capture_output=True)
+        if frozen and done.returncode != 0:
+            return False
+    elif os.geteuid() == 0 and frozen:
+        return False
+    return True
 
 
 def _fingerprint(folder: Path) -> dict:
@@ -632,6 +686,9 @@ def _rank_workers(root: int, rank: int) -> list[int]:
 def try_case(case: Case, folder: Path, fixtures: Path) -> dict:
     """Run one case in `folder` (made afresh); returns its row: outcome, exit status, seconds, stderr."""
     if folder.exists():
+        for name in case.frozen:                       # a run killed before it could thaw them
+            if (folder / name).is_dir():
+                _freeze(folder / name, False)
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
     for name, content in case.files.items():
@@ -640,14 +697,20 @@ def try_case(case: Case, folder: Path, fixtures: Path) -> dict:
         if content == "{fifo}":
             os.mkfifo(target)
             continue
-        if content == b"{three}":
-            content = (fixtures / "three.h5").read_bytes()
+        if content in (b"{three}", b"{nanbed}"):
+            content = (fixtures / content.decode().strip("{}")).with_suffix(".h5").read_bytes()
         content = SPECIAL_CSV[content]() if isinstance(content, str) and content in SPECIAL_CSV else content
         target.write_bytes(content if isinstance(content, bytes) else content.encode())
     for name in case.read_only:
         os.chmod(folder / name, 0o444)
     for name, target in case.links.items():
         os.symlink(_fill(target, folder, fixtures), folder / name)
+    if not all(_freeze(folder / name, True) for name in case.frozen):
+        for name in case.frozen:
+            _freeze(folder / name, False)
+        return {"case": case.name, "command": " ".join(["dembench", *case.args]), "outcome": "untestable",
+                "exit": None, "seconds": 0.0, "stderr": "a folder cannot be made read-only here (root without "
+                "chattr or CAP_LINUX_IMMUTABLE)", "changed": ""}
     before = _fingerprint(folder)
     env = dict(os.environ, CI="true", DEMBENCH_RESULTS=str(folder / "runs"),
                **{k: _fill(v, folder, fixtures) for k, v in case.env.items()})
@@ -685,6 +748,8 @@ def try_case(case: Case, folder: Path, fixtures: Path) -> dict:
     seconds = time.perf_counter() - t0
     lines = [ln for ln in err.splitlines() if ln.strip()]
     after = _fingerprint(folder)
+    for name in case.frozen:
+        _freeze(folder / name, False)
     rc = proc.returncode
     if case.valid:          # given files unchanged; the outputs it was asked for may appear
         given_changed = any(after.get(k) != v for k, v in before.items() if k not in case.writes)
@@ -729,7 +794,7 @@ def try_all(work: Path, cases=None, workers: int = 2, log=None) -> list[dict]:
 
 
 def counts(rows: list[dict]) -> dict:
-    outcomes = ("clear", "unclear", "accepted", "refused", "crash", "hang", "lost")
+    outcomes = ("clear", "unclear", "accepted", "refused", "crash", "hang", "lost", "untestable")
     got = [r["outcome"] for r in rows]
     return {"tried": len(rows), **{o: got.count(o) for o in outcomes}}
 
