@@ -17,7 +17,7 @@ $(VENV)/bin/activate:
 # the committed reference write into results/.
 REFERENCE_TARGETS = tables paper-protocol paper-code-beds parallel-20000-seeds threshold-bed parallel weak-replicated parallel-seeds emulate \
 	emulate-quick emulate-check emulate-sharing node-study cache-study figures check-update model-reference \
-	drift
+	drift memory
 $(REFERENCE_TARGETS): export DEMBENCH_RESULTS := results
 
 # The test suite (one worker per core; the end-to-end `long` tests are in test-long), then the performance
@@ -65,6 +65,10 @@ threshold-bed:
 
 # Between-sitting drift (issue 32, item 2): experiments/drift.toml's points as a sitting of their own (~3 min)
 # into results/drift.csv; run it at least three times, 30 minutes or more apart, then make results.
+# Peak resident set of 10^6 ellipsoids stepping on one rank (three runs, ~1 min each): results/memory.csv.
+memory:
+	$(PY) experiments/memory_study.py --scene experiments/million_ellipsoids.toml --out results/memory.csv
+
 drift:
 	$(VENV)/bin/dembench sweep --spec experiments/drift.toml --out results/drift.csv \
 		--experiment drift-$$(date -u +%Y%m%dT%H%M%S)

@@ -48,18 +48,14 @@ def test_flat_superlinear_and_the_verdicts():
     assert words.flat_verdict(0.95, 1.05) == "reproduced" and words.flat_verdict(1.2, 1.3) == "contradicted"
 
 
-def line_of(text: str, at: int) -> str:
-    return text[text.rfind("\n", 0, at) + 1:].lstrip()
-
-
 def bold_numbers_without_interval(report: str) -> list[str]:
     """Bold spans of a rendered report that state a number but no interval ("[lo, hi]"): ids (F1, Table 6,
     Fig. 7, issue 12), CG and bed sizes and 10^k do not count as numbers stated."""
     out = []
     for m in re.finditer(r"\*\*(.+?)\*\*", report, flags=re.S):
         span = " ".join(m.group(1).split())
-        if line_of(report, m.start()).startswith("|") or span.startswith("Table"):
-            continue                       # a table's own marks and its title: the tables' footers state them
+        if span.startswith("Table"):
+            continue                       # a table's title
         bare = re.sub(r'"[^"]*"|\b(F\d|Tables? \d+(–\d+)?|Figs?\. \d+(–\d+)?|issue \d+|CG ≤? ?~?[\d,]+( down to [\d,]+)?|'
                       r"n = [\d,]+|[\d,]+ (bodies|ellipsoids|spheres|particles|ranks|nodes)|10[⁰¹²³⁴⁵⁶⁷⁸⁹]+|Eq\. \d|"
                       r"O\(n²?\)|\d-rank|yan2010[\w-]*)", "", span)
@@ -73,3 +69,4 @@ def test_every_bold_number_carries_its_interval():
     found = bold_numbers_without_interval(report)
     assert not found, f"bold numbers without an interval in RESULTS.md: {found}"
     assert bold_numbers_without_interval("**4.6× faster**") and not bold_numbers_without_interval("**1.16 [1.1, 1.24]**")
+    assert bold_numbers_without_interval("| 27,000 | dembench | **0.0456** |")       # a table cell is no exception

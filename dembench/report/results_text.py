@@ -162,6 +162,29 @@ class Csv:
         """(min, max) of `column` over the ok rows matching."""
         return span(self.where(**match)[column])
 
+    def ratio_of(self, col: str, a: dict, b: dict) -> tuple[float, float, float]:
+        """(ratio, lo, hi): `col`'s median over the rows matching `a` over the rows matching `b`, and the 95%
+        interval of that ratio (report/intervals.ratio_interval)."""
+        from .intervals import ratio_interval
+
+        return ratio_interval(self.where(**a), self.where(**b), col)
+
+    def compare(self, col: str, a: dict, b: dict, above: str = "above", below: str = "below",
+                level: str = "not told apart from") -> str:
+        """The word for `col`'s median over the rows matching `a` against the rows matching `b` (docs/words.md):
+        `above` when the 95% interval of their ratio (report/intervals.ratio_interval) excludes 1 from above,
+        `below` from below, else `level`."""
+        _, lo, hi = self.ratio_of(col, a, b)
+        s = words.side(lo, hi)
+        return above if s == "above" else below if s == "below" else level
+
+    def all_say(self, col: str, pairs, want: str) -> str:
+        """For comparisons (a, b) of `col` (compare's): "every" when each one's interval says `want` ("above" or
+        "below"), "not every" when one says the other side, else "unresolved"."""
+        said = [self.compare(col, a, b) for a, b in pairs]
+        return ("every" if all(w == want for w in said) else
+                "not every" if any(w in ("above", "below") and w != want for w in said) else "unresolved")
+
     @property
     def commits(self) -> str:
         return commits(self.rows)
@@ -421,8 +444,7 @@ class PeerLiggghts(Csv):
             for code, label in labels.items():
                 r = self.where(code=self.CODES[code], N=N)
                 med = f"{self.us(code, N):.4f}"
-                lines.append(f"| {N:,} | {label} | {self.us(code, N, stat='min'):.4f} / "
-                             + (f"**{med}**" if code == "verlet" else med)
+                lines.append(f"| {N:,} | {label} | {self.us(code, N, stat='min'):.4f} / {med}"
                              + f" | {r['contacts_per_particle'].median():.3f} | {int(r['neighbor_builds'].median()):,} |")
         return "\n".join(lines)
 
@@ -476,17 +498,16 @@ class SearchBench(Csv):
         return worst
 
     def table(self, ns, methods, input: str = "bed") -> str:
-        """ns per particle per call as Markdown, one row per n, the fastest of brute, cells, tree in bold."""
+        """ns per particle per call as Markdown, one row per n (no cell marked: one process's min of 5 repeats
+        carries no interval, so no cell is called the fastest)."""
         t = self.where(input=input).pivot_table(index="n", columns="method", values="ns_per_particle")
         lines = []
         for n in ns:
             r = t.loc[n]
-            best = min(r[m] for m in ("brute", "cells", "tree") if m in r and r[m] == r[m])
             cells = []
             for m in methods:
                 v = r.get(m, np.nan)
-                txt = "–" if v != v else f"{v:,.0f}"
-                cells.append(f"**{txt}**" if v == best else txt)
+                cells.append("–" if v != v else f"{v:,.0f}")
             lines.append(f"| {n:,} | " + " | ".join(cells) + " |")
         return "\n".join(lines)
 
@@ -628,7 +649,7 @@ class Scaling(Csv):
 
     def strong_table(self) -> str:
         """The strong-scaling summary as Markdown: ms per step 1 → 2 ranks, speedups, cells' efficiency and
-        overhead, brute / cells (ellipsoids' efficiency, the target's, in bold)."""
+        overhead, brute / cells."""
         lines = ["| shape | resolver | brute ms 1 → 2 ranks | cells ms 1 → 2 ranks | speedup brute | speedup cells | "
                  "efficiency cells | overhead % cells | brute / cells 1 → 2 ranks |",
                  "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -637,7 +658,7 @@ class Scaling(Csv):
             lines.append(f"| {s} | {r} | {sig(self.ms(s, r, 'brute', 1))} → {sig(self.ms(s, r, 'brute', 2))} | "
                          f"{sig(self.ms(s, r, 'cells', 1))} → {sig(self.ms(s, r, 'cells', 2))} | "
                          f"{self.v(s, r, 'brute', 2, 'speedup'):.2f} | {self.v(s, r, 'cells', 2, 'speedup'):.2f} | "
-                         + (f"**{eff}**" if s == "ellipsoid" else eff)
+                         + eff
                          + f" | {self.v(s, r, 'cells', 2, 'overhead_pct'):.1f} | "
                          f"{sig(self.over(s, r, 1))} → {sig(self.over(s, r, 2))} |")
         return "\n".join(lines)
@@ -937,7 +958,7 @@ class ResolverAccuracy(Csv):
     def pose_count(self, poly: bool = False) -> int:
         return int(self.poses("support", poly).groupby(["pair", "seed"]).ngroups)
 
-    def cells(self, resolver, cost: "ResolverCost", poly=False, bold_contacts=False) -> str:
+    def cells(self, resolver, cost: "ResolverCost", poly=False) -> str:
         """One row's measured cells as Markdown: µs per pair on the settled 2,000 bed (cost), worst force error
         at overlaps >= 1e-6, worst depth error at 1e-8 (with the misses among them), missed, bed contacts."""
         shape = "poly-ellipsoid" if poly else "ellipsoid"
@@ -953,7 +974,7 @@ class ResolverAccuracy(Csv):
                            err(self.worst(resolver, "depth_error", poly, overlap=1e-8),
                                self.missed(resolver, poly, 1e-8, 1e-8)),
                            str(self.missed(resolver, poly)),
-                           f"**{contacts}**" if bold_contacts else contacts])
+                           contacts])
 
 
 class Impact(Csv):
@@ -1317,7 +1338,7 @@ def machines(results: Path) -> str:
 
 def namespace(results: Path) -> dict:
     """The names a template's expressions may use."""
-    ns = {"np": np, "min": min, "max": max, "abs": abs, "all": all, "any": any, "format": format, "round": round, "len": len, "sorted": sorted, "sum": sum, "int": int, "float": float,
+    ns = {"np": np, "min": min, "max": max, "abs": abs, "all": all, "any": any, "format": format, "round": round, "len": len, "sorted": sorted, "sum": sum, "int": int, "float": float, "dict": dict,
           "span": span, "sig": sig, "sci": sci, "sci_span": sci_span, "pct": pct, "signed": signed, "paper_value": paper_value, "paper_ms": paper_ms,
           "paper_nsf": paper_nsf, "paper_ratio": paper_ratio, "derived_paper_ratio": derived_paper_ratio,
           "paper": paper, "paper_code": paper_code, "search_crossover": search_crossover,
@@ -1334,7 +1355,7 @@ def namespace(results: Path) -> dict:
              "model_validation": ModelValidation, "model_loo": ModelLoo, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
-             "peer_ellipsoid": PeerEllipsoid}
+             "peer_ellipsoid": PeerEllipsoid, "memory": Csv}
     for name, kind in kinds.items():
         ns[name] = kind(results / f"{name}.csv")
     ns["parallel_strong"] = Scaling(results / "parallel_strong.csv", "strong")

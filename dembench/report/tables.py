@@ -379,7 +379,7 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
         raise ValueError(f"table = {k}: rows on beds deposited whole and on replicated ones: a table is built from "
                          "one kind (give --from a CSV of one)")
     size = size_column(mode)
-    cols = ["t_step", "t_neighbor", "speedup", "efficiency", "overhead_pct", "halo_mean", "t_comm"]
+    cols = ["t_step", "t_neighbor", "speedup", "efficiency", "overhead_pct", "halo_mean", "t_comm", "pairs"]
     med = rows.groupby(["shape", "resolver", size, "ranks", "search"])[cols].median()
     reps = int(rows.groupby(["shape", "resolver", size, "ranks", "search"]).size().max())
     over = rows.groupby(["shape", "resolver", size, "ranks"])["oversubscribed"].any() \
@@ -388,13 +388,13 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
     if k == 6:
         lines += ["| shape | resolver | n | ranks | CG | brute ms | cells ms | speedup brute | speedup cells | "
                   "efficiency brute | efficiency cells | overhead % brute | overhead % cells | brute / cells | "
-                  "brute neighbor speedup (n²/p argument) |",
-                  "|---|---|---:|---:|---:|" + "---:|" * 10]
+                  "brute neighbor speedup (n²/p argument) | candidate pairs per body |",
+                  "|---|---|---:|---:|---:|" + "---:|" * 11]
     else:
         lines += ["| shape | resolver | CG | ranks | n | brute ms | cells ms | efficiency brute | "
                   "efficiency cells | overhead % brute | overhead % cells | brute / cells | "
-                  "throughput brute (particle-steps/s/rank) | throughput cells |",
-                  "|---|---|---:|---:|---:|" + "---:|" * 9]
+                  "throughput brute (particle-steps/s/rank) | throughput cells | candidate pairs per body |",
+                  "|---|---|---:|---:|---:|" + "---:|" * 10]
     get = med.to_dict("index")
     f3 = (lambda v: "–" if v is None or v != v else f"{v:.3g}")
     f1 = (lambda v: "–" if v is None or v != v else f"{v:.1f}")
@@ -410,6 +410,8 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
             n = z if k == 6 else z * p
             cg = z // p if k == 6 else z
             ms = [f3(1e3 * t) if t is not None else "–" for t in (tb, tc)]
+            per_body = (c or b).get("pairs")
+            per_body = "–" if per_body is None or per_body != per_body else f"{per_body / n:.2f}"
             if k == 6:
                 argument = "–"
                 if one_b and b and p > 1:
@@ -420,17 +422,18 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
                 lines.append(f"| {shape} | {resolver} | {n:,} | {p}{flag} | {cg:,} | {ms[0]} | {ms[1]} | "
                              f"{f3(b.get('speedup'))} | {f3(c.get('speedup'))} | {f3(b.get('efficiency'))} | "
                              f"{f3(c.get('efficiency'))} | {f1(b.get('overhead_pct'))} | "
-                             f"{f1(c.get('overhead_pct'))} | {ratio} | {argument} |")
+                             f"{f1(c.get('overhead_pct'))} | {ratio} | {argument} | {per_body} |")
             else:
                 thr = [f"{cg / t:,.0f}" if t else "–" for t in (tb, tc)]
                 lines.append(f"| {shape} | {resolver} | {cg:,} | {p}{flag} | {n:,} | {ms[0]} | {ms[1]} | "
                              f"{f3(b.get('efficiency'))} | {f3(c.get('efficiency'))} | {f1(b.get('overhead_pct'))} | "
-                             f"{f1(c.get('overhead_pct'))} | {ratio} | {thr[0]} | {thr[1]} |")
+                             f"{f1(c.get('overhead_pct'))} | {ratio} | {thr[0]} | {thr[1]} | {per_body} |")
     if k == 6:
         note = (" Speedup = T(1) / T(p), efficiency = speedup / p, overhead % = 100 T_comm / T_step (halo "
                 "refresh, migration and the waiting inside them, mean over ranks). The last column: brute's "
                 "neighbor-estimate speedup, measured, and in brackets the pair-count argument "
-                "n(n-1)/2 / (k(k-1)/2 + k h) with k = n/p own and h halo rows per rank.")
+                "n(n-1)/2 / (k(k-1)/2 + k h) with k = n/p own and h halo rows per rank. Candidate pairs per body: the cells rows' (else brute's) "
+                "bounding-sphere pairs over all ranks (a pair with a halo copy counted one half on each side) / n.")
         lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note), "",
                   "The paper's Table 6 (1,000,000 ellipsoids, 16 ranks per node; wall seconds of the whole run; "
                   "speedup and efficiency relative to one node, as the paper gives them):",
@@ -446,7 +449,8 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
                 " Beds: a settled bed of CG p bodies for p ranks, each deposited whole (its packing and "
                 "coordination differ from the CG bed's: bed_coordination in the rows).")
         note = (" Efficiency = T(CG, 1) / T(CG p, p); throughput = CG / T (particle-steps per second per "
-                "rank); constant time per step means perfect weak scaling (the paper's Figs. 17-18)." + beds)
+                "rank); constant time per step means perfect weak scaling (the paper's Figs. 17-18). Candidate pairs "
+                "per body: the cells rows' (else brute's) bounding-sphere pairs over all ranks / n." + beds)
         lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note)]
     return "\n".join(lines)
 
