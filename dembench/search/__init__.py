@@ -7,13 +7,10 @@ and a sweep's search axis are this dict's keys.
 """
 from .auto import AutoSearch
 from .base import SearchStrategy, sort_pairs
-from .brute import BruteForce
-from .cells import LinkCells
-from .tree import BoundingVolumeTree
+from .direct import DIRECT
 from .verlet import SKIN_FRACTION, VerletList, default_skin
 
-STRATEGIES: dict[str, type[SearchStrategy]] = {s.name: s for s in (BruteForce, LinkCells, BoundingVolumeTree,
-                                                                   VerletList, AutoSearch)}
+STRATEGIES: dict[str, type[SearchStrategy]] = {**DIRECT, VerletList.name: VerletList, AutoSearch.name: AutoSearch}
 
 
 def make_strategy(name: str, skin: float | None = None) -> SearchStrategy:

@@ -25,6 +25,7 @@ from .. import __version__
 from ..io.cache import cache_root
 from ..io.atomic import atomic_write_text
 from .base import SearchStrategy, checked
+from .direct import DIRECT
 
 CANDIDATES = ("brute", "cells", "tree")
 CAL_N = (16, 32, 48, 64, 96, 128, 256, 512, 1024, 4096)
@@ -62,13 +63,11 @@ def cpu_seconds_per_call(fn, budget=0.02, repeats=5, warm=True):
 
 def measure_calibration() -> dict:
     """{"n": [...], "spread": [...], "seconds": {strategy: [[s per call for each n] per spread]}, host, version}."""
-    from . import STRATEGIES
-
     seconds = {name: [] for name in CANDIDATES}
     for spread in CAL_SPREAD:
         clouds = [calibration_cloud(n, spread) for n in CAL_N]
         for name in CANDIDATES:
-            s = STRATEGIES[name]()
+            s = DIRECT[name]()
             seconds[name].append([cpu_seconds_per_call(lambda: s.pairs(x, r)) for x, r in clouds])
     return {"n": list(CAL_N), "spread": list(CAL_SPREAD), "seconds": seconds, "host": socket.gethostname(),
             "version": __version__}
@@ -137,10 +136,6 @@ class AutoSearch(SearchStrategy):
         """Structure builds of the strategies it chose."""
         return sum(s.builds for s in self._strategies.values())
 
-    def new(self) -> "AutoSearch":
-        """A fresh auto search over the same table."""
-        return type(self)(self.table)
-
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
         """SearchStrategy.pairs by the strategy the table picks for n bodies of this size spread (chosen
         again when n changes)."""
@@ -149,13 +144,11 @@ class AutoSearch(SearchStrategy):
         return self._inner.pairs(x, r_bound, n_owned)
 
     def _choose(self, x, r):
-        from . import STRATEGIES
-
         if self.table is None:
             self.table = calibration()
         positive = r[r > 0]
         spread = float(positive.max() / np.median(positive)) if positive.size else 1.0
         self.choice, self._n = choose(self.table, x.shape[0], spread), x.shape[0]
         if self.choice not in self._strategies:
-            self._strategies[self.choice] = STRATEGIES[self.choice]()
+            self._strategies[self.choice] = DIRECT[self.choice]()
         self._inner = self._strategies[self.choice]

@@ -66,10 +66,6 @@ class SearchStrategy:
         self.calls = 0
         self.builds = 0
 
-    def new(self) -> "SearchStrategy":
-        """A fresh instance like this one, with its own buffers and state."""
-        return type(self)()
-
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
         """Candidate pairs (m,2) int64, i < j, sorted by (i, j), of bodies with centres x (n,3) m whose
         bounding spheres r_bound (n,) m overlap; with n_owned only pairs with at least one row < n_owned."""

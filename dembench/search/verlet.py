@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from .base import SearchStrategy, checked
+from .direct import DIRECT
 
 SKIN_FRACTION = 0.2     # default skin: this fraction of the largest bounding radius at the first build
 
@@ -78,23 +79,16 @@ class VerletList(SearchStrategy):
 
     def __init__(self, base: str = "cells", skin: float | None = None, every: int | None = None):
         super().__init__(skin)
-        from . import STRATEGIES
-
-        if base not in STRATEGIES or base == self.name:
-            raise ValueError(f"verlet base = {base!r}: allowed: "
-                             f"{', '.join(k for k in STRATEGIES if k not in ('verlet', 'auto'))}")
+        if base not in DIRECT:
+            raise ValueError(f"verlet base = {base!r}: allowed: {', '.join(DIRECT)}")
         if skin is not None and not skin > 0:
             raise ValueError(f"verlet skin = {skin!r}: must be > 0 (m)")
         if every is not None and not (isinstance(every, int) and every >= 1):
             raise ValueError(f"verlet every = {every!r}: must be an integer >= 1 (steps)")
         self.base_name, self.skin, self.every = base, skin, every
-        self.base = STRATEGIES[base]()
+        self.base = DIRECT[base]()
         self._list = None
         self._since = 0
-
-    def new(self) -> "VerletList":
-        """A fresh list over the same base, skin and rule."""
-        return type(self)(self.base_name, self.skin, self.every)
 
     def pairs(self, x: np.ndarray, r_bound: np.ndarray, n_owned: int | None = None) -> np.ndarray:
         """SearchStrategy.pairs from the list, rebuilt by the base strategy when the skin may have been
