@@ -372,10 +372,11 @@ def _sweep(spec_path, shapes, cgs, ns, ranks, searches, resolvers, steps, warmup
                  + f" (from the committed studies' step times in {studies[0].parent}, once the beds are there)")
         if unknown:
             guess += f" for {len(points) - unknown} points, and {unknown} with no committed point of their kind"
-    click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
-    from .bench.beds import to_deposit
+    from .bench.beds import check_cached, to_deposit
 
-    beds_first = to_deposit(p.bed for p in points)
+    beds_first = to_deposit(p.bed for p in points)        # reads the shipped manifest: a damaged one stops here
+    check_cached(p.bed for p in points)                   # and a damaged cached bed
+    click.echo(f"sweep {spec.name}: {len(points)} points x {spec.repeats} repeats -> {spec.out}; {guess}", err=True)
     if beds_first:
         click.echo(f"  first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}",
                    err=True)

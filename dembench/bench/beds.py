@@ -526,6 +526,30 @@ def deposit_estimate(shape: str, n: int, cache: Path, shipped: bool = True, prot
             else f"about {seconds:.0f} s")
 
 
+CHECK_BEFORE_MB = 200          # cached beds up to this size are read and checked before a sweep starts
+
+
+def check_cached(needed, cache: Path | None = None):
+    """Read and check (io/hdf5.check_particles: dtypes, finiteness, ids, kinds, quaternions) every cached bed
+    of `needed` (to_deposit's tuples) that is not shipped, up to CHECK_BEFORE_MB each, so that a damaged
+    one stops a sweep before anything is written (validate.InputError, one line); larger ones are checked
+    when their point reads them."""
+    from .. import validate
+
+    cache = cache or cache_dir()
+    for shape, n, seed, protocol in sorted({tuple(b) + (BED_PROTOCOL,) * (4 - len(b)) for b in needed}):
+        path = cache / shipped_beds.bed_file(shape, n, seed, protocol)
+        if shipped_beds.find(shape, n, seed, protocol) is not None or not path.is_file():
+            continue
+        if path.stat().st_size > CHECK_BEFORE_MB * 2 ** 20:
+            continue
+        try:
+            read_particles(path)
+        except (OSError, KeyError, ValueError) as exc:
+            said = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+            raise validate.InputError(f"cached bed {said}: delete it to deposit it again") from None
+
+
 def to_deposit(needed, cache: Path | None = None) -> list[str]:
     """Of the beds `needed` ((shape, n, seed) or (shape, n, seed, protocol) tuples), those neither shipped
     nor cached, each as "shape n (estimate)": what a job will deposit before it starts its own work."""

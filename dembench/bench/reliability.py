@@ -417,7 +417,7 @@ def _round_two() -> list[Case]:
              "--seed", "9"), "cannot be written", {"c/keep": ""}, env={"DEMBENCH_CACHE": "{d}/c"}, frozen=("c",)))
     add(Case("fault: NaN in a cached bed, sweep", ("sweep", "--shape", "sphere", "--cg", "150", "--seed", "9",
              "--repeats", "1", "--out", "{d}/s.csv"), "not finite",
-             {"cache/sphere-n150-seed9-p1.h5": b"{nanbed}"}, env={"DEMBENCH_CACHE": "{d}/cache"}))
+             {"cache/beds/sphere-n150-seed9-p1.h5": b"{nanbed}"}, env={"DEMBENCH_CACHE": "{d}/cache"}))
     # ---- 8. tables, figures, the model and the Python API
     add(Case("table: an empty CSV", ("table", "1", "--from", "{d}/x.csv", "--out", "{d}/t"), "empty", {"x.csv": ""}))
     add(Case("table: a header only", ("table", "1", "--from", "{d}/x.csv", "--out", "{d}/t"), "empty",
@@ -588,11 +588,11 @@ def _nan_bed(path: Path):
     import numpy as np
 
     from . import shipped_beds
-    from ..io.hdf5 import read_particles, write_particles
+    from ..io.hdf5 import write_particles
 
-    particles, attrs = read_particles(shipped_beds.SHIPPED_DIR / shipped_beds.bed_file("sphere", 150, 1, 1))
+    scene, particles, info = shipped_beds.read(shipped_beds.SHIPPED_DIR / shipped_beds.bed_file("sphere", 150, 1, 1))
     particles.x[3, 2] = np.nan
-    write_particles(path, particles, attrs)
+    write_particles(path, particles, {"scene": scene, "info": info})       # as beds.py caches a bed
 
 
 def _package_with_truncated_manifest(root: Path):
@@ -612,14 +612,15 @@ def _package_with_truncated_manifest(root: Path):
 def _freeze(path: Path, frozen: bool) -> bool:
     """Make a folder read-only (mode 0o555 and, as root, whom mode bits do not stop, the immutable attribute)
     or writable again; False when it cannot be made read-only here."""
-    os.chmod(path, 0o555 if frozen else 0o755)
-    if os.geteuid() == 0 and shutil.which("chattr"):
-        done = subprocess.run(["chattr", "+i" if frozen else "-i", str(path)], capture_output=True)
-        if frozen and done.returncode != 0:
-            return False
-    elif os.geteuid() == 0 and frozen:
-        return False
-    return True
+    if not frozen:
+        if os.geteuid() == 0 and shutil.which("chattr"):
+            subprocess.run(["chattr", "-i", str(path)], capture_output=True)
+        os.chmod(path, 0o755)
+        return True
+    os.chmod(path, 0o555)
+    if os.geteuid() != 0:
+        return True
+    return bool(shutil.which("chattr")) and subprocess.run(["chattr", "+i", str(path)], capture_output=True).returncode == 0
 
 
 def _fingerprint(folder: Path) -> dict:

@@ -379,7 +379,8 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
         raise ValueError(f"table = {k}: rows on beds deposited whole and on replicated ones: a table is built from "
                          "one kind (give --from a CSV of one)")
     size = size_column(mode)
-    cols = ["t_step", "t_neighbor", "speedup", "efficiency", "overhead_pct", "halo_mean", "t_comm", "pairs"]
+    cols = ["t_step", "t_neighbor", "speedup", "efficiency", "overhead_pct", "halo_mean", "t_comm"]
+    cols += ["pairs"] if "pairs" in rows.columns else []
     med = rows.groupby(["shape", "resolver", size, "ranks", "search"])[cols].median()
     reps = int(rows.groupby(["shape", "resolver", size, "ranks", "search"]).size().max())
     over = rows.groupby(["shape", "resolver", size, "ranks"])["oversubscribed"].any() \
