@@ -1080,6 +1080,25 @@ LIGGGHTS_SUPERQUADRIC = {(1000, 6e-6): (0.624, 0.767), (1000, 1e-5): (0.680, 0.7
                          (8000, 6e-6): (0.626, 0.684), (8000, 1e-5): (0.730, 0.810)}
 
 
+class StepBeforeAfter(Csv):
+    """step_before_after.csv: the step's time of two commits timed in alternating blocks in one process
+    (experiments/step_before_after.py), one row per block and side."""
+
+    def table(self) -> str:
+        """Per shape and search: each side's median ms per step, the median of the paired block ratios after /
+        before and its bootstrap 95% interval (blocks resampled)."""
+        lines = ["| shape | search | blocks a side | before ms | after ms | after / before [95%] |",
+                 "|---|---|---:|---:|---:|---:|"]
+        for (shape, search), g in self.rows.groupby(["shape", "search"], sort=False):
+            w = g.pivot(index=["built_first", "repeat"], columns="which", values="t_step")
+            r = (w["after"] / w["before"]).to_numpy()
+            draws = np.median(r[np.random.default_rng(0).integers(0, len(r), (4000, len(r)))], axis=1)
+            lo, hi = np.percentile(draws, [2.5, 97.5])
+            lines.append(f"| {shape} | {search} | {len(w)} | {1e3 * w['before'].median():.3g} | "
+                         f"{1e3 * w['after'].median():.3g} | {words.interval(float(np.median(r)), lo, hi, digits=4)} |")
+        return "\n".join(lines)
+
+
 class PeerEllipsoid(Csv):
     """peer_ellipsoid.csv: dembench on the peer ellipsoid scene by resolver, N and dt; µs per
     particle-step (us_per_pstep and each phase's t_*), medians over repeats."""
@@ -1355,7 +1374,7 @@ def namespace(results: Path) -> dict:
              "model_validation": ModelValidation, "model_loo": ModelLoo, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
-             "peer_ellipsoid": PeerEllipsoid, "memory": Csv}
+             "peer_ellipsoid": PeerEllipsoid, "memory": Csv, "step_before_after": StepBeforeAfter}
     for name, kind in kinds.items():
         ns[name] = kind(results / f"{name}.csv")
     ns["parallel_strong"] = Scaling(results / "parallel_strong.csv", "strong")
