@@ -60,10 +60,10 @@ from ..io.meta import git_commit, metadata
 from ..particles import Particles
 from ..progress import Progress
 from ..quaternion import from_matrix, matrices, multiply
-from ..search import STRATEGIES
-from ..shapes import body_frames, shape_frames
 from ..simulation import Simulation
 from . import shipped_beds
+from .bed_physics import (DEPOSITION_RESOLVER, PAPER_CODE_DAMPING_RATIO, PAPER_MATERIAL, bed_statistics,
+                          paper_code_restitution)
 
 BED_PROTOCOL = 1                        # the default: staged settling to static equilibrium
 PAPER_CODE_PROTOCOL = 2                 # the paper code's deposition
@@ -82,35 +82,22 @@ MAX_STEPS = 400_000
 PAPER_CODE_MAX_STEPS = 2_000_000        # protocol 2 runs at the real modulus: 268,000 steps for 150 ellipsoids
 CHECKPOINT_SECONDS = 300.0
 TILE_MAX = 5000
-PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
-                  "restitution": 0.5}
 # nominal semi-axes; sizes spread +-1/6: radius or major semi-axis 1.0-1.4 mm; ellipsoids b/a = 0.8,
 # c/a = 0.6 (the paper code's reference input); poly-ellipsoids (a+, a-, b+, b-, c+, c-) = a (1, 0.8,
 # 0.8, 0.6, 0.6, 0.5) (our choice: the paper gives no dimensions); non-spheres deposited with `support`
 SHAPE_AXES = {"sphere": [1.2e-3], "ellipsoid": [1.2e-3, 0.96e-3, 0.72e-3],
               "poly-ellipsoid": [1.2e-3, 0.96e-3, 0.96e-3, 0.72e-3, 0.72e-3, 0.6e-3]}
-DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support", "poly-ellipsoid": "support"}
 SIZE_SPREAD = 1.0 / 6.0
 LATTICE_SPACING = 1.05
 # protocol 2: the reference input's sieves (major semi-axis m, fraction passing), drawn discretely; its
 # gravity amplification, contactDamp (times 2 sqrt(m* k_n), k_n the Hertz tangent stiffness) and stopping rule
 PAPER_CODE_SIEVES = ((1.0e-3, 0.1), (1.15e-3, 0.3), (1.2e-3, 0.6), (1.3e-3, 0.8), (1.4e-3, 1.0))
 PAPER_CODE_GRAVITY = 10.0
-PAPER_CODE_DAMPING_RATIO = 0.55
 PAPER_CODE_DECADES = 3.0
 
 
 def cache_dir() -> Path:
     return cache_root() / "beds"
-
-
-def paper_code_restitution(zeta: float = PAPER_CODE_DAMPING_RATIO) -> float:
-    """The restitution of the paper code's normal damping, contactDamp zeta times 2 sqrt(m* k_n) on the Hertz
-    tangent stiffness k_n (../shared/research/contact.md section 1.3): in this engine's form eta = gamma
-    sqrt(m* S_n), gamma = 2 zeta, and the restitution is that of the damped Hertz impact at that gamma."""
-    from ..physics.material import _hertz_restitution
-
-    return float(_hertz_restitution(2.0 * zeta, 1e-3))
 
 
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
@@ -344,36 +331,6 @@ def _run_stages(stages, start, checkpoint: Checkpoint | None, log) -> tuple[Simu
                 checkpoint.save(sim, k, steps)
         steps.append(rule(sim, checkpoint))
     return sim, steps, checkpoint.seconds() if checkpoint is not None else time.perf_counter() - t0
-
-
-def bed_statistics(sim: Simulation) -> dict:
-    """Coordination number (particle-particle contacts per particle x 2), candidate pairs per particle, and
-    the packing fraction sampled by 20,000 points in the bed below its rough top (two radii under the
-    highest surface) and one radius in from the side walls."""
-    p = sim.particles
-    n = p.n
-    con = sim.contacts.count
-    pairs = STRATEGIES["cells"]().pairs(p.x, p.r_bound).shape[0]
-    d = float(p.r_bound.max())
-    lo = np.asarray(sim.scene.box.lo) + np.array([d, d, 0.0])
-    hi = np.array([sim.scene.box.hi[0] - d, sim.scene.box.hi[1] - d, float((p.x[:, 2] + p.r_bound).max()) - 2 * d])
-    phi = float("nan")
-    if np.all(hi > lo):
-        rng = np.random.default_rng(0)
-        pts = rng.uniform(lo, hi, (20000, 3))
-        x = np.vstack([p.x, pts])
-        r = np.concatenate([p.r_bound, np.zeros(len(pts))])
-        hit = STRATEGIES["cells"]().pairs(x, r)           # point j within the bounding sphere of body i
-        hit = hit[hit[:, 1] >= n]
-        R, _, _ = body_frames(p.q, p.axes)
-        M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
-        b = hit[:, 0]
-        v = np.einsum("kji,kj->ki", M[b], pts[hit[:, 1] - n] - o[b])      # in each body's shape frame
-        ax = np.where(v >= 0, p.axes[b][:, 0::2], p.axes[b][:, 1::2])     # the octant's semi-axes
-        inside = ((v / ax) ** 2).sum(axis=1) <= 1.0
-        phi = len(np.unique(hit[inside, 1])) / len(pts)
-    return {"coordination": 2.0 * con / max(n, 1), "pairs_per_particle": pairs / max(n, 1),
-            "wall_contacts": int(sim.wall_contacts.count), "packing_fraction": phi}
 
 
 def _static(scene: dict, label: str, bound: float, log) -> tuple:

@@ -96,7 +96,7 @@ def read_bed(folder, n: int, density: float = 2650.0) -> tuple[dict, Particles]:
 
 def scene(box: dict, n: int) -> dict:
     """The bed's scene dict (module docstring); dt 0.2 of the critical step, set by the caller."""
-    from .beds import DEPOSITION_RESOLVER, PAPER_MATERIAL, paper_code_restitution
+    from .bed_physics import DEPOSITION_RESOLVER, PAPER_MATERIAL, paper_code_restitution
 
     return {"dt": 0.0, "steps": 0, "gravity": [0.0, 0.0, -GRAVITY], "search": "cells", "seed": 1,
             "resolver": DEPOSITION_RESOLVER["ellipsoid"],

@@ -141,7 +141,7 @@ def loaded_statistics(scene: dict, particles: Particles) -> dict:
     """bed_statistics of the bed as a run starts from it (contacts at the stored state, nothing stepped)."""
     from ..config import scene_from_dict
     from ..simulation import Simulation
-    from .beds import bed_statistics
+    from .bed_physics import bed_statistics
 
     sim = Simulation(scene_from_dict(scene), particles.copy())
     sim.run(0)

@@ -30,7 +30,6 @@ until then they show the measured points only. Inputs named "?file" are optional
 """
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +40,7 @@ from ..io.atomic import atomic_write_bytes, atomic_write_text
 from ..io.store import ok_rows
 
 from .emulated_figures import FIGURES as EMULATED_FIGURES
-from .palette import COLOR, SHORT
+from .palette import COLOR, RC, SHORT, png_bytes
 
 SHAPES = paper.SHAPES
 STYLE = {"brute": "-", "cells": "--"}
@@ -52,11 +51,6 @@ RESOLVER_COLOR = {("ellipsoid", "support"): "#ff7f0e",      # the fast resolver 
 PAPER_RESOLVER = paper.PAPER_RESOLVER
 # the performance model's lines: thin, and never a measurement's style (solid brute, dashed cells); one per search
 MODEL = {"brute": {"ls": "-.", "lw": 0.8, "alpha": 0.85}, "cells": {"ls": ":", "lw": 0.9, "alpha": 0.85}}
-RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
-      "legend.fontsize": 8, "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.dpi": 100,
-      "savefig.dpi": 120, "axes.grid": True, "grid.alpha": 0.3, "path.simplify": False}
-
-
 def stats(rows: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
     """Median, min and max of `value` over repeats per `keys`, and the repeat count."""
     g = ok_rows(rows).groupby(keys)[value]
@@ -844,16 +838,6 @@ def label_overlaps(fig, slack: float = 1.0) -> list[tuple[str, str]]:
             if w > slack and h > slack:
                 out.append((ta, tb))
     return out
-
-
-def png_bytes(fig) -> bytes:
-    """The figure as PNG with no metadata that changes between runs (software version, dates)."""
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None})
-    plt.close(fig)
-    return buf.getvalue()
 
 
 def mixed_beds(rows: pd.DataFrame | None) -> str:

@@ -85,7 +85,7 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from .figures import RC, png_bytes
+    from .palette import RC, png_bytes
     from ..io.atomic import atomic_write_bytes
     from ..io.hdf5 import read_particles
     from ..particles import KIND_NAMES

@@ -1,0 +1,106 @@
+"""The package's modules import one another as a DAG, function-level imports included (issue 34): the graph
+is built from the source (every `import` and `from ... import` of a dembench module anywhere in a file), and
+a cycle fails the test. Cycles still to be taken apart are listed by name; the list may only shrink (a
+listed cycle that is gone fails too, so that it is struck off)."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "dembench"
+# issue 34, still open: particles' mass properties call the clump template, whose module reads particles'
+# kinds (the shape registry takes them apart); Simulation.from_scene builds a ParallelSimulation for a
+# communicator of several ranks
+STILL_CYCLIC = {frozenset({"dembench.particles", "dembench.shapes.clump"}),
+                frozenset({"dembench.simulation", "dembench.parallel.simulation"})}
+
+
+def modules() -> dict[str, Path]:
+    out = {}
+    for path in PACKAGE.rglob("*.py"):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return out
+
+
+def import_graph() -> dict[str, set[str]]:
+    """module -> the dembench modules it imports (a name imported from a package that is itself a module of
+    the package counts as that module)."""
+    mods = modules()
+
+    def known(name: str) -> str:
+        while name not in mods and "." in name:
+            name = name.rsplit(".", 1)[0]
+        return name
+
+    graph = {m: set() for m in mods}
+    for m, path in mods.items():
+        here = m.split(".") if path.name == "__init__.py" else m.split(".")[:-1]
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names if a.name.split(".")[0] == "dembench"]
+            elif isinstance(node, ast.ImportFrom):
+                base = (".".join(here[:len(here) - node.level + 1] + ([node.module] if node.module else []))
+                        if node.level else node.module or "")
+                if base.split(".")[0] != "dembench":
+                    continue
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in mods else base for a in node.names]
+            else:
+                continue
+            graph[m] |= {known(t) for t in targets} - {m}
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[frozenset]:
+    """The strongly connected components of more than one module (Tarjan, iterative)."""
+    index, low, on, stack, out, counter = {}, {}, set(), [], [], [0]
+    for root in graph:
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = counter[0]
+        counter[0] += 1
+        stack.append(root)
+        on.add(root)
+        while work:
+            v, children = work[-1]
+            w = next(children, None)
+            if w is not None:
+                if w not in index:
+                    index[w] = low[w] = counter[0]
+                    counter[0] += 1
+                    stack.append(w)
+                    on.add(w)
+                    work.append((w, iter(sorted(graph[w]))))
+                elif w in on:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                comp = set()
+                while True:
+                    w = stack.pop()
+                    on.discard(w)
+                    comp.add(w)
+                    if w == v:
+                        break
+                if len(comp) > 1:
+                    out.append(frozenset(comp))
+    return out
+
+
+def test_modules_import_one_another_as_a_dag():
+    found = set(cycles(import_graph()))
+    assert not found - STILL_CYCLIC, f"import cycles: {[sorted(c) for c in found - STILL_CYCLIC]}"
+    assert not STILL_CYCLIC - found, f"no longer cyclic (strike them off): {[sorted(c) for c in STILL_CYCLIC - found]}"
+
+
+def test_the_scan_finds_a_cycle_and_function_level_imports():
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [frozenset({"a", "b", "c"})]
+    assert not cycles({"a": {"b"}, "b": set()})
+    graph = import_graph()
+    assert "dembench.shapes.clump" in graph["dembench.particles"]       # imported inside mass_properties
+    assert "dembench.search.direct" in graph["dembench.search.verlet"]
