@@ -35,11 +35,28 @@ def _fixture(tmp_path: Path) -> Path:
     return src
 
 
-def test_figures_are_drawn_from_the_tables_alone_and_repeat_byte_for_byte(tmp_path):
+def test_figures_are_drawn_from_the_tables_alone_without_overlapping_labels_and_repeat_byte_for_byte(
+        tmp_path, monkeypatch):
+    """One render of every figure from the fixture tables, each figure's texts' boxes checked pairwise as its
+    PNG is drawn (figures.label_overlaps), then three figures drawn again, byte for byte the same."""
+    import dembench.report.figures as figures
+    import dembench.report.palette as palette
+
     src = _fixture(tmp_path)
     out = tmp_path / "figures"
+    found, drawn = [], []
+    original = palette.png_bytes
+
+    def checked(fig):
+        drawn.append(fig)
+        found.extend(figures.label_overlaps(fig))
+        return original(fig)
+
+    monkeypatch.setattr(figures, "png_bytes", checked)        # figures.py's own name for it
+    monkeypatch.setattr(palette, "png_bytes", checked)        # render.py reads it from palette when it draws
     res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(out)])
     assert res.exit_code == 0, res.output
+    assert len(drawn) >= 16 and not found, f"overlapping labels: {found}"
     names = sorted(p.name for p in out.glob("*.png"))
     drawable = [name for name, inputs, _ in FIGURES if all((src / f).exists() for f in inputs if not f.startswith("?"))]
     assert len(drawable) >= 15 and names == sorted([f"{name}.png" for name in drawable] + ["bed_small.png"])
@@ -90,25 +107,6 @@ def test_a_figure_is_not_drawn_from_rows_of_two_kinds_of_bed(tmp_path):
     res = CliRunner().invoke(main, ["figures", "--from", str(tmp_path / "mine.csv"), "--out", str(tmp_path / "f")])
     assert res.exit_code != 0 or "fig06_nsf.png" not in res.output, res.output
     assert "rows on beds of protocols 1, 2; a figure is drawn from one kind" in res.output, res.output
-
-
-def test_no_figure_has_overlapping_labels(tmp_path, monkeypatch):
-    """Every figure drawn from the fixture tables, its texts' boxes checked pairwise as the PNG is drawn."""
-    import dembench.report.figures as figures
-
-    src = _fixture(tmp_path)
-    found, drawn = [], []
-    original = figures.png_bytes
-
-    def checked(fig):
-        drawn.append(fig)
-        found.extend(figures.label_overlaps(fig))
-        return original(fig)
-
-    monkeypatch.setattr(figures, "png_bytes", checked)
-    res = CliRunner().invoke(main, ["figures", "--from", str(src), "--out", str(tmp_path / "f")])
-    assert res.exit_code == 0, res.output
-    assert len(drawn) >= 15 and not found, f"overlapping labels: {found}"
 
 
 def test_two_labels_in_one_place_are_caught():
