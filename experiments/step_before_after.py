@@ -29,6 +29,7 @@ import pandas as pd
 
 from dembench.io.atomic import atomic_write_text
 from dembench.io.meta import metadata
+from dembench.report.intervals import paired_ratio_interval
 
 ROOT = Path(__file__).resolve().parents[1]
 # steps per block (about 0.05-0.25 s here: short blocks follow the drift closely, many of them narrow the
@@ -79,18 +80,11 @@ def paired_blocks(shape: str, n: int, search: str, blocks: int, first: str, warm
     return rows
 
 
-def ratio_interval(after: np.ndarray, before: np.ndarray, resamples: int = 4000) -> tuple[float, float, float]:
-    """(median of the paired ratios after / before, its bootstrap 95% interval)."""
-    r = after / before
-    draws = np.median(r[np.random.default_rng(0).integers(0, len(r), (resamples, len(r)))], axis=1)
-    return float(np.median(r)), float(np.percentile(draws, 2.5)), float(np.percentile(draws, 97.5))
-
-
 def summary(frame: pd.DataFrame) -> pd.DataFrame:
     out = []
     for (shape, search), g in frame.groupby(["shape", "search"], sort=False):
         w = g.pivot(index=["built_first", "repeat"], columns="which", values="t_step")
-        ratio, lo, hi = ratio_interval(w["after"].to_numpy(), w["before"].to_numpy())
+        ratio, lo, hi = paired_ratio_interval(w["after"].to_numpy(), w["before"].to_numpy())
         by_order = {f: float((v["after"] / v["before"]).median()) for f, v in w.groupby(level=0)}
         out.append({"shape": shape, "search": search, "blocks": len(w), "before_ms": 1e3 * w["before"].median(),
                     "after_ms": 1e3 * w["after"].median(), "after/before": ratio, "lo": lo, "hi": hi,

@@ -489,10 +489,8 @@ CHECK_BEFORE_MB = 200          # cached beds up to this size are read and checke
 def check_cached(needed, cache: Path | None = None):
     """Read and check (io/hdf5.check_particles: dtypes, finiteness, ids, kinds, quaternions) every cached bed
     of `needed` (to_deposit's tuples) that is not shipped, up to CHECK_BEFORE_MB each, so that a damaged
-    one stops a sweep before anything is written (validate.InputError, one line); larger ones are checked
-    when their point reads them."""
-    from .. import validate
-
+    one stops a sweep before anything is written (read_cached's error); larger ones are checked when their
+    point reads them."""
     cache = cache or cache_dir()
     for shape, n, seed, protocol in sorted({tuple(b) + (BED_PROTOCOL,) * (4 - len(b)) for b in needed}):
         path = cache / shipped_beds.bed_file(shape, n, seed, protocol)
@@ -500,11 +498,19 @@ def check_cached(needed, cache: Path | None = None):
             continue
         if path.stat().st_size > CHECK_BEFORE_MB * 2 ** 20:
             continue
-        try:
-            read_particles(path)
-        except (OSError, KeyError, ValueError) as exc:
-            said = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
-            raise validate.InputError(f"cached bed {said}: delete it to deposit it again") from None
+        read_cached(path)
+
+
+def read_cached(path: Path) -> tuple[Particles, dict]:
+    """(particles, attributes) of a cached bed file, checked as every particle file is (io/hdf5); a damaged
+    one: validate.InputError, one line, saying to delete it."""
+    from .. import validate
+
+    try:
+        return read_particles(path)
+    except (OSError, KeyError, ValueError) as exc:
+        said = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+        raise validate.InputError(f"cached bed {said}: delete it to deposit it again") from None
 
 
 def to_deposit(needed, cache: Path | None = None) -> list[str]:
@@ -540,10 +546,7 @@ def settled_bed(shape: str, n: int, seed: int = 1, log=None, cache: Path | None 
         return _protocol_law(scene), particles, info
     path = (cache or cache_dir()) / shipped_beds.bed_file(shape, n, seed, protocol)
     if path.exists():
-        try:
-            particles, attrs = read_particles(path)
-        except (OSError, KeyError, ValueError) as exc:
-            raise RuntimeError(f"cached bed {path} is unreadable ({exc}): delete it to deposit it again") from None
+        particles, attrs = read_cached(path)
         return _protocol_law(attrs["scene"]), particles, attrs["info"]
     return _deposit_into(path, shape, n, seed, log, ": not shipped (dembench beds list) and not cached", cache,
                          shipped, protocol)

@@ -99,6 +99,18 @@ def _ratio_interval(a, b, value, seed, resamples) -> tuple[float, float, float]:
     return ratio, float(lo), float(hi)
 
 
+def paired_ratio_interval(a: np.ndarray, b: np.ndarray, seed: int = 0,
+                          resamples: int = RESAMPLES) -> tuple[float, float, float]:
+    """(median of a / b, lo, hi) for paired measurements (a[k] and b[k] timed side by side, as in
+    experiments/step_before_after.py): the median of the ratios and its bootstrap 95% interval, the pairs
+    resampled."""
+    r = np.asarray(a, float) / np.asarray(b, float)
+    draws = np.median(r[np.random.default_rng(seed).integers(0, len(r), (resamples, len(r)))], axis=1)
+    tail = 100.0 * (1.0 - LEVEL) / 2.0
+    lo, hi = np.percentile(draws, [tail, 100.0 - tail])
+    return float(np.median(r)), float(lo), float(hi)
+
+
 def verdict(lo: float, hi: float, against: float = 1.0) -> str:
     """'above' / 'below' when the interval [lo, hi] excludes `against` on that side, else 'level'."""
     return "above" if lo > against else "below" if hi < against else "level"

@@ -23,6 +23,7 @@ from .. import paper, paper_code
 from . import words
 from .drift import Drift
 from .findings import findings_table
+from .intervals import paired_ratio_interval
 from ..io.atomic import atomic_write_text
 from ..io.store import ok_rows
 from ..paths import CHECKOUT, REFERENCE, reference_studies
@@ -1086,16 +1087,14 @@ class StepBeforeAfter(Csv):
 
     def table(self) -> str:
         """Per shape and search: each side's median ms per step, the median of the paired block ratios after /
-        before and its bootstrap 95% interval (blocks resampled)."""
+        before and its bootstrap 95% interval (report/intervals.paired_ratio_interval)."""
         lines = ["| shape | search | blocks a side | before ms | after ms | after / before [95%] |",
                  "|---|---|---:|---:|---:|---:|"]
         for (shape, search), g in self.rows.groupby(["shape", "search"], sort=False):
             w = g.pivot(index=["built_first", "repeat"], columns="which", values="t_step")
-            r = (w["after"] / w["before"]).to_numpy()
-            draws = np.median(r[np.random.default_rng(0).integers(0, len(r), (4000, len(r)))], axis=1)
-            lo, hi = np.percentile(draws, [2.5, 97.5])
+            ratio, lo, hi = paired_ratio_interval(w["after"].to_numpy(), w["before"].to_numpy())
             lines.append(f"| {shape} | {search} | {len(w)} | {1e3 * w['before'].median():.3g} | "
-                         f"{1e3 * w['after'].median():.3g} | {words.interval(float(np.median(r)), lo, hi, digits=4)} |")
+                         f"{1e3 * w['after'].median():.3g} | {words.interval(ratio, lo, hi, digits=4)} |")
         return "\n".join(lines)
 
 

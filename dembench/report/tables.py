@@ -431,10 +431,11 @@ def scaling_table(k: int, rows: pd.DataFrame) -> str:
                              f"{f1(c.get('overhead_pct'))} | {ratio} | {thr[0]} | {thr[1]} | {per_body} |")
     if k == 6:
         note = (" Speedup = T(1) / T(p), efficiency = speedup / p, overhead % = 100 T_comm / T_step (halo "
-                "refresh, migration and the waiting inside them, mean over ranks). The last column: brute's "
-                "neighbor-estimate speedup, measured, and in brackets the pair-count argument "
-                "n(n-1)/2 / (k(k-1)/2 + k h) with k = n/p own and h halo rows per rank. Candidate pairs per body: the cells rows' (else brute's) "
-                "bounding-sphere pairs over all ranks (a pair with a halo copy counted one half on each side) / n.")
+                "refresh, migration and the waiting inside them, mean over ranks). Brute neighbor speedup: "
+                "brute's neighbor-estimate speedup, measured, and in brackets the pair-count argument "
+                "n(n-1)/2 / (k(k-1)/2 + k h) with k = n/p own and h halo rows per rank. Candidate pairs per "
+                "body: the cells rows' (else brute's) bounding-sphere pairs over all ranks (a pair with a halo "
+                "copy counted one half on each side) / n.")
         lines += ["", _footer(rows, f" Median of up to {reps} repeats." + note), "",
                   "The paper's Table 6 (1,000,000 ellipsoids, 16 ranks per node; wall seconds of the whole run; "
                   "speedup and efficiency relative to one node, as the paper gives them):",
