@@ -675,7 +675,7 @@ def compile_cmd(jobs):
     """
     from .compile import compile_kernels
 
-    click.echo("compiling the numba kernels (a fresh checkout: ~2 min; cached: seconds)", err=True)
+    click.echo("compiling the numba kernels (once per checkout: LLVM for the largest, then the cache)", err=True)
     try:
         seconds = compile_kernels(jobs, log=lambda m: click.echo(m, err=True))
     except RuntimeError as exc:

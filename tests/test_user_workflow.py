@@ -64,9 +64,7 @@ def test_the_readme_user_commands_leave_the_reference_as_it_was(tmp_path):
     assert (runs / "tables" / "table6_model_2500.md").is_file()
 
     assert _snapshot() == before, "a user's command changed a file under results/"
-    assert _git_status() == status
-    check = _run([sys.executable, "-m", "dembench.report.results_text", "--check"], ROOT, env)
-    assert "is what" in check.stdout
+    assert _git_status() == status                  # RESULTS.md too (that the CSVs give it: test_results_text)
 
 
 def test_the_report_reads_only_the_committed_studies(tmp_path):

@@ -808,7 +808,7 @@ def label_overlaps(fig, slack: float = 1.0) -> list[tuple[str, str]]:
     whose boxes overlap by more than `slack` pixels each way, drawn as the PNG will be."""
     from matplotlib.text import Text
 
-    fig.canvas.draw()
+    fig.draw_without_rendering()               # the layout and the texts' extents, no pixels
     renderer = fig.canvas.get_renderer()
     ticks, drawn = set(), []                   # tick labels: only those of ticks inside the view, as drawn
     for ax in fig.axes:

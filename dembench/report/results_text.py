@@ -121,11 +121,13 @@ class Csv:
         return ok_rows(pd.read_csv(self.path))
 
     def _matching(self, rows: pd.DataFrame, match: dict) -> pd.DataFrame:
+        # one mask over the matched columns, then one take: the text asks ~1,000 of these of wide frames
+        mask = np.ones(len(rows), dtype=bool)
         for k, v in match.items():
-            rows = rows[rows[k] == v]
-        if rows.empty:
+            mask &= (rows[k] == v).to_numpy()
+        if not mask.any():
             raise KeyError(f"{self.path.name}: no rows with {match}")
-        return rows
+        return rows[mask]
 
     def provenance(self) -> str:
         """Where the rows were measured (report.tables.provenance)."""
