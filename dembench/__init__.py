@@ -3,7 +3,8 @@ and the harness that measures which search wins for which shape, granularity and
 
 The Python face (imported on first use, so `import dembench` stays cheap):
 
-    Simulation                      a run: Simulation.from_toml(path) / from_dict(data, comm=None), .run(steps)
+    Simulation                      a run: Simulation.from_toml(path) / from_dict(data), .run(steps)
+    ParallelSimulation              one over MPI ranks: ParallelSimulation.from_dict(data, comm) on every rank
     Scene, scene_from_toml, scene_from_dict    validated scene specs (SceneError: one line)
     STRATEGIES, make_strategy       neighbor searches by name
     contact                         one pair's contact (depth, normal, point, Hertz radius)
@@ -17,7 +18,7 @@ import importlib
 
 __version__ = "0.1.0"
 
-_API = {"Simulation": "simulation", "InstabilityError": "simulation", "Scene": "config",
+_API = {"Simulation": "simulation", "ParallelSimulation": "parallel.simulation", "InstabilityError": "simulation", "Scene": "config",
         "SceneError": "config", "scene_from_toml": "config", "scene_from_dict": "config",
         "STRATEGIES": "search", "make_strategy": "search", "contact": "shapes", "Particles": "particles",
         "spec_from_dict": "bench.spec", "spec_from_toml": "bench.spec", "sweep": "bench.runner",

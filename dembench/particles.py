@@ -29,9 +29,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-SPHERE, ELLIPSOID, POLY_ELLIPSOID, CLUMP = 0, 1, 2, 3
-MAX_MEMBERS = 64      # spheres per clump: history keys hold a member pair in 12 bits (physics/history.py)
-KIND_NAMES = {SPHERE: "sphere", ELLIPSOID: "ellipsoid", POLY_ELLIPSOID: "poly-ellipsoid", CLUMP: "clump"}
+from .kinds import CLUMP, ELLIPSOID, KIND_NAMES, MAX_MEMBERS, POLY_ELLIPSOID, SPHERE     # noqa: F401  (read from here)
+from .quaternion import conjugate, from_matrix, multiply, principal_frame
 
 
 def expand_axes(axes) -> np.ndarray:
@@ -85,15 +84,6 @@ def poly_moments(axes6: np.ndarray):
     return V, S / V, M
 
 
-def principal_frame(inertia_tensor: np.ndarray):
-    """Principal moments (3,) ascending and the right-handed rotation P (3,3) whose columns are the
-    principal axes, of a symmetric inertia tensor: I = P diag(moments) P^T."""
-    moments, P = np.linalg.eigh(inertia_tensor)
-    if np.linalg.det(P) < 0:
-        P[:, 2] *= -1.0
-    return moments, P
-
-
 def poly_bounding_radius(axes6: np.ndarray, centre: np.ndarray, samples: int = 200) -> float:
     """Bounding radius (m) of a poly-ellipsoid about `centre` (octant frame): the largest distance over a
     dense parametric sampling of each octant's surface patch, with a 1e-3 margin, never above the
@@ -120,8 +110,6 @@ def mass_properties(kind: np.ndarray, axes: np.ndarray, density: float, members=
     density (kg/m^3). Spheres and ellipsoids are closed form (I = m/5 (b^2+c^2, a^2+c^2, a^2+b^2));
     poly-ellipsoids from their octant moments: I_cm = rho (tr M 1 - M) - m (|d|^2 1 - d d^T),
     diagonalised; clumps (members (n,): their sphere counts) from their template (shapes/clump.py)."""
-    from .quaternion import from_matrix
-
     kind = np.asarray(kind)
     n = kind.shape[0]
     a, b, c = axes[:, 0], axes[:, 2], axes[:, 4]
@@ -222,7 +210,6 @@ class Particles:
         q = np.array(q, dtype=np.float64).reshape(n, 4)
         poly = kind == POLY_ELLIPSOID
         if np.any(poly):
-            from .quaternion import conjugate, multiply
             q[poly] = multiply(q[poly], conjugate(shape_q[poly]))     # R_body = R_shape S^T
         return cls(id=ids, kind=kind, axes=axes, x=x, v=zeros.copy() if v is None else v,
                    w=zeros.copy() if w is None else w, q=q, mass=mass, inertia=inertia, r_bound=r_bound,

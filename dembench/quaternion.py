@@ -70,3 +70,12 @@ def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 def conjugate(q: np.ndarray) -> np.ndarray:
     return np.asarray(q, float) * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def principal_frame(inertia_tensor: np.ndarray):
+    """Principal moments (3,) ascending and the right-handed rotation P (3,3) whose columns are the
+    principal axes, of a symmetric inertia tensor: I = P diag(moments) P^T."""
+    moments, P = np.linalg.eigh(inertia_tensor)
+    if np.linalg.det(P) < 0:
+        P[:, 2] *= -1.0
+    return moments, P

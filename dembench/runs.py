@@ -45,12 +45,12 @@ def simulation(scene: Scene, comm=None, restart=None):
     from .simulation import Simulation
 
     parallel = comm is not None and comm.Get_size() > 1
-    if restart is None:
-        return Simulation.from_scene(scene, comm) if parallel else Simulation(scene, build_particles(scene))
-    particles, state = restart
     if parallel:
         from .parallel.simulation import ParallelSimulation
-
+    if restart is None:
+        return ParallelSimulation.from_scene(scene, comm) if parallel else Simulation(scene, build_particles(scene))
+    particles, state = restart
+    if parallel:
         return ParallelSimulation(scene, particles if comm.Get_rank() == 0 else None, comm).restore(state)
     return Simulation(scene, particles).restore(state)
 

@@ -94,6 +94,13 @@ class InstabilityError(RuntimeError):
         super().__init__(f"unstable at step {step}, particle {particle}: {reason}")
 
 
+def _one_rank(comm):
+    """Raises SceneError when comm has several ranks: a Simulation is serial (parallel/simulation.py)."""
+    if comm is not None and comm.Get_size() > 1:
+        raise SceneError(f"comm: {comm.Get_size()} ranks given to Simulation; build a parallel run with "
+                         "dembench.ParallelSimulation.from_dict(data, comm)")
+
+
 class Simulation:
     """A DEM run of one scene. `particles` is the live state (rows may be reordered; `gather()` sorts by id).
 
@@ -108,9 +115,8 @@ class Simulation:
     def __init__(self, scene: Scene, particles: Particles, comm=None, system: System | None = None):
         """system: all the run's bodies' System (a parallel run gives every rank the same); default: that of
         `particles`."""
-        if comm is not None and comm.Get_size() > 1 and type(self) is Simulation:
-            raise SceneError(f"comm: {comm.Get_size()} ranks given to Simulation; build a parallel run with "
-                             "Simulation.from_dict(data, comm=comm) (or dembench.parallel.ParallelSimulation)")
+        if type(self) is Simulation:
+            _one_rank(comm)
         system = system or System.of(particles)
         self.clump = clump_template(*system.clump_key) if system.clump_key else None
         self.members = self.clump.k if self.clump else 1     # contact slots per body and wall
@@ -167,8 +173,7 @@ class Simulation:
     # ---- construction -------------------------------------------------------------------------
     @classmethod
     def from_dict(cls, data: dict, comm=None, name: str = "scene") -> "Simulation":
-        """A run of the scene dict; with a communicator of more than one rank, the parallel run (every rank
-        calls this; rank 0 builds the particles and scatters them)."""
+        """A run of the scene dict (a serial one; ParallelSimulation.from_dict for several ranks)."""
         return cls.from_scene(scene_from_dict(data, name=name), comm)
 
     @classmethod
@@ -177,11 +182,7 @@ class Simulation:
 
     @classmethod
     def from_scene(cls, scene: Scene, comm=None) -> "Simulation":
-        if comm is not None and comm.Get_size() > 1:
-            from .parallel.simulation import ParallelSimulation, collectively
-
-            particles = collectively(comm, lambda: build_particles(scene))    # rank 0 builds them
-            return ParallelSimulation(scene, particles, comm)
+        _one_rank(comm)
         return cls(scene, build_particles(scene), comm=comm)
 
     def _critical_step(self):

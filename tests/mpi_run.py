@@ -5,6 +5,7 @@ import sys
 import numpy as np
 from mpi4py import MPI
 
+from dembench.parallel.simulation import ParallelSimulation
 from dembench.simulation import Simulation
 
 SCENE = {"dt": 2e-7, "seed": 5, "gravity": [0.0, 0.0, -9.81],
@@ -36,7 +37,7 @@ def main(out: str, steps: int, shape: str):
         scene["generate"] = {**SCENE["generate"], "shape": shape, "axes": [0.8e-3, 0.64e-3, 0.48e-3], "speed": 3.0}
         if shape == "clump":
             scene["generate"]["members"] = 4
-    sim = Simulation.from_dict(scene, comm=comm if comm.Get_size() > 1 else None)
+    sim = (ParallelSimulation.from_dict(scene, comm) if comm.Get_size() > 1 else Simulation.from_dict(scene))
     counts = []
     for _ in range(steps):
         sim.run(1)

@@ -1,7 +1,6 @@
 """The package's modules import one another as a DAG, function-level imports included (issue 34): the graph
 is built from the source (every `import` and `from ... import` of a dembench module anywhere in a file), and
-a cycle fails the test. Cycles still to be taken apart are listed by name; the list may only shrink (a
-listed cycle that is gone fails too, so that it is struck off)."""
+a cycle fails the test."""
 from __future__ import annotations
 
 import ast
@@ -9,11 +8,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "dembench"
-# issue 34, still open: particles' mass properties call the clump template, whose module reads particles'
-# kinds (the shape registry takes them apart); Simulation.from_scene builds a ParallelSimulation for a
-# communicator of several ranks
-STILL_CYCLIC = {frozenset({"dembench.particles", "dembench.shapes.clump"}),
-                frozenset({"dembench.simulation", "dembench.parallel.simulation"})}
 
 
 def modules() -> dict[str, Path]:
@@ -93,9 +87,8 @@ def cycles(graph: dict[str, set[str]]) -> list[frozenset]:
 
 
 def test_modules_import_one_another_as_a_dag():
-    found = set(cycles(import_graph()))
-    assert not found - STILL_CYCLIC, f"import cycles: {[sorted(c) for c in found - STILL_CYCLIC]}"
-    assert not STILL_CYCLIC - found, f"no longer cyclic (strike them off): {[sorted(c) for c in STILL_CYCLIC - found]}"
+    found = cycles(import_graph())
+    assert not found, f"import cycles: {[sorted(c) for c in found]}"
 
 
 def test_the_scan_finds_a_cycle_and_function_level_imports():

@@ -34,13 +34,14 @@ def measure(n: int, steps: int, rounds: int, comm) -> dict | None:
     from mpi4py import MPI
 
     from ..parallel import wait_for_all
+    from ..parallel.simulation import ParallelSimulation
     from ..simulation import Simulation
 
     rank = comm.Get_rank()
     scene = gas_scene(n)
     serial = Simulation.from_dict(scene).run(steps) if rank == 0 else None
     wait_for_all(comm)
-    parallel = Simulation.from_dict(scene, comm=comm).run(steps)
+    parallel = ParallelSimulation.from_dict(scene, comm).run(steps)
     best = {"serial": math.inf, "parallel": math.inf}
     for _ in range(rounds):
         if rank == 0:

@@ -39,7 +39,7 @@ def with_scaling(rows: pd.DataFrame) -> pd.DataFrame:
         out["t_step"] = np.nan
     if "scaling" not in out.columns:
         out["scaling"] = "weak"
-    out["scaling"] = out["scaling"].fillna("weak")
+    out["scaling"] = out["scaling"].astype(object).fillna("weak")      # an all-empty column is read as float
     for column in ("seed", "protocol"):
         out[column] = out[column].fillna(1) if column in out.columns else 1
     out["replicated"] = replicated_flags(out["replicated"]) if "replicated" in out.columns else False

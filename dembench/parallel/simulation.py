@@ -27,6 +27,7 @@ from ..particles import MAX_MEMBERS, Particles
 from ..physics.material import critical_time_step
 from ..shapes.planes import max_displacement
 from ..config import SceneError
+from ..scene import build_particles
 from ..simulation import InstabilityError, Simulation, System, scene_resolver
 from ..search.verlet import default_skin
 from .decomposition import BlockGrid, grid_dims, halo_width
@@ -100,6 +101,12 @@ class ParallelSimulation(Simulation):
         self._moved = np.zeros(4)      # (largest displacement, a guard tripped: 1 else 0): this rank's, all's
         self._fault = None             # (step, particle id, reason) of the first guard that tripped here
         self._relayout(owned, [self.history.take(np.arange(owned.n))])
+
+    @classmethod
+    def from_scene(cls, scene, comm=None) -> "ParallelSimulation":
+        """The parallel run of a scene (from_dict, from_toml likewise): every rank calls it, rank 0 builds the
+        particles and scatters them."""
+        return cls(scene, collectively(comm, lambda: build_particles(scene)), comm)
 
     # ---- decomposition ----------------------------------------------------------------------------
     def _relayout(self, owned: Particles, history_parts):

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ..particles import CLUMP, MAX_MEMBERS
+from ..kinds import CLUMP, MAX_MEMBERS
+from ..quaternion import principal_frame
 
 FIT_CELLS = 48        # coverage samples per major axis in the greedy fit (at least 5 across c)
 CANDIDATE_CELLS = 16  # candidate centres per semi-major axis (at least 4 per c), the centre among them
@@ -148,8 +149,6 @@ def _union_moments(points, pos, r, cell_volume):
 @functools.lru_cache(maxsize=32)
 def clump_template(ratios: tuple, k: int) -> ClumpTemplate:
     """The k-sphere clump fitted inside the ellipsoid (1, ratios[0], ratios[1]) (module docstring)."""
-    from ..particles import principal_frame
-
     if not 1 <= k <= MAX_MEMBERS:
         raise ValueError(f"members = {k}: allowed: 1 to {MAX_MEMBERS}")
     ax = np.array([1.0, float(ratios[0]), float(ratios[1])])
