@@ -16,7 +16,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import records
 from .config import Scene, SceneError, scene_from_dict, scene_from_toml
 from .validate import MAX_STEPS, number
 from .particles import CLUMP, KIND_NAMES, SPHERE, Particles, clump_ratios
@@ -136,12 +135,6 @@ class Simulation:
         self.f = np.zeros((n, 3))
         self.t = np.zeros((n, 3))
         self.g = np.asarray(scene.gravity, dtype=np.float64)
-        tangential = self.law.friction > 0.0
-        self.force_law = records.force_law(      # springs kept when friction acts, or R* over a contact's life
-            self.law.e_star, self.law.g_star, self.law.gamma, self.law.friction, scene.dt, tangential,
-            tangential or not self.spheres_only, HERTZ_RADIUS_LAWS[scene.hertz_radius])
-        self.planes = records.planes(self.walls.normals, self.walls.offsets)
-        self._bodies_of = None                   # (rows, f, t, own count) and their records.Bodies
         self.time = 0.0
         self.step_count = 0
         self.timers = dict.fromkeys(PHASES, 0.0)
@@ -213,45 +206,49 @@ class Simulation:
         return smallest
 
     # ---- the step -------------------------------------------------------------------------------
-    def bodies(self):
-        """The kernels' records.Bodies of the rows now (made again when the rows, f, t or n_owned change)."""
-        key, cached = (self.particles, self.f, self.t, self.n_owned), self._bodies_of
-        if cached is None or any(a is not b for a, b in zip(key[:3], cached[0][:3])) or key[3] != cached[0][3]:
-            self._bodies_of = cached = (key, records.bodies(*key))
-        return cached[1]
-
     def _contacts_and_forces(self, reset: bool = True):
         """Neighbor estimate, resolution and forces at the current positions, each phase's wall and CPU
         time added to the timers. reset=False: f and t already hold gravity and zero (kick_drift set them)."""
-        p = self.particles
+        p, sc, law = self.particles, self.scene, self.law
         t0, c0 = time.perf_counter(), time.process_time()
         builds = self.search.builds
         pairs = self.search.pairs(p.x, p.r_bound, self.n_owned)
         t1, c1 = time.perf_counter(), time.process_time()
         built = self.search.builds - builds
         self.counters["search_builds"] += built
-        bodies = self.bodies()
-        con = self.contact_model.resolve(p, pairs, bodies)
+        con = self.contact_model.resolve(p, pairs)
         self.counters["fallbacks"] += self.contact_model.fallbacks
         self.counters["dropped"] += self.contact_model.dropped
         follows = self._walls_follow_search
         if follows and self.wall_list.skin is None:
             self.wall_list.skin = self.search.skin
         rows, n_rows = self.wall_list.rows(p.x, p.r_bound, self.n_owned, rebuild=built > 0 if follows else None)
-        wcon = self.contact_model.resolve_walls(p, rows, n_rows, self.planes, self.wall_contacts, bodies)
+        wcon = self.contact_model.resolve_walls(p, rows, n_rows, self.walls.normals, self.walls.offsets,
+                                                self.wall_contacts)
         t2, c2 = time.perf_counter(), time.process_time()
+        tangential = law.friction > 0.0
+        track = tangential or not self.spheres_only     # springs, or R* held over a contact's life
+        law_r = HERTZ_RADIUS_LAWS[sc.hertz_radius]
         h = self.history
         while True:
             if reset:
-                reset_forces(bodies, self.g)
+                reset_forces(self.f, self.t, p.mass, self.g, self.n_owned)
             reset = True                   # a retry with more history slots starts from scratch
-            pairs_done = pair_forces(bodies, con.rows, con.count, self.force_law, h.current(), h.next())
-            if pairs_done.slots_needed <= h.next_slots:
+            nc, npart, nspring, nrad, noff = h.next_buffers
+            e_pair, need, worst, worst_c = pair_forces(
+                p.id, p.x, p.v, p.w, p.mass, p.r_bound, self.n_owned, con.i, con.j, con.sub, con.depth, con.normal,
+                con.point, con.radius, con.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential, track,
+                law_r, h.count, h.partner, h.spring, h.radius, h.offset, nc, npart, nspring, nrad, noff, self.f, self.t,
+                con.fn, con.ft)
+            if need <= npart.shape[1]:
                 break
-            h.grow(2 * pairs_done.slots_needed)
+            h.grow(2 * need)
         h.swap()
-        walls_done = wall_forces(bodies, wcon.rows, wcon.count, self.members, self.force_law, self.step_count,
-                                 h.walls())
+        e_wall, wworst, wworst_c = wall_forces(
+            p.x, p.v, p.w, p.mass, p.r_bound, wcon.i, wcon.j, wcon.sub, self.members, wcon.depth, wcon.normal,
+            wcon.point, wcon.radius, wcon.count, law.e_star, law.g_star, law.gamma, law.friction, sc.dt, tangential,
+            law_r, self.step_count, h.wall_spring, h.wall_radius, h.wall_offset, h.wall_step, self.f, self.t, wcon.fn,
+            wcon.ft)
         t3, c3 = time.perf_counter(), time.process_time()
         tm, cm = self.timers, self.cpu_timers
         tm["neighbor"] += t1 - t0
@@ -260,7 +257,7 @@ class Simulation:
         cm["neighbor"] += c1 - c0
         cm["resolution"] += c2 - c1
         cm["force"] += c3 - c2
-        self._elastic = pairs_done.energy + walls_done.energy
+        self._elastic = e_pair + e_wall
         n_pairs, n_contacts = pairs.shape[0], con.count
         if self.n_owned < p.n:             # MPI: a pair with a halo row is counted on both ranks, half here
             n_pairs -= 0.5 * int(np.count_nonzero(pairs[:, 1] >= self.n_owned))
@@ -268,8 +265,7 @@ class Simulation:
         self.counters["pairs"] += n_pairs
         self.counters["contacts"] += n_contacts
         self.counters["wall_contacts"] += wcon.count
-        self._check_overlap(pairs_done.worst_overlap, pairs_done.worst_contact, walls_done.worst_overlap,
-                            walls_done.worst_contact)
+        self._check_overlap(worst, worst_c, wworst, wworst_c)
 
     def _check_overlap(self, worst, worst_c, wworst, wworst_c):
         self.max_overlap = max(self.max_overlap, worst, wworst)
@@ -334,7 +330,8 @@ class Simulation:
     def _step(self):
         p, dt = self.particles, self.scene.dt
         t0, c0 = time.perf_counter(), time.process_time()
-        bad = kick_drift(self.bodies(), self.g, 0.5 * dt, dt, self.scene.local_damping)
+        bad = kick_drift(p.x, p.v, p.w, p.q, self.f, self.t, p.mass, p.inertia, p.kind, self.g, 0.5 * dt, dt,
+                         self.n_owned, self.scene.local_damping)
         travel = dt * largest_travel(p.v, p.w, p.r_bound, self._inv_smallest2, self.n_owned)
         t1, c1 = time.perf_counter(), time.process_time()
         self.step_count += 1
@@ -345,7 +342,8 @@ class Simulation:
         self._contacts_and_forces(reset=reset)
         t3, c3 = time.perf_counter(), time.process_time()
         p = self.particles                 # an exchange may have laid the rows out anew
-        kick(self.bodies(), 0.5 * dt, self.scene.local_damping)
+        kick(p.v, p.w, self.f, self.t, p.mass, p.inertia, p.q, p.kind, 0.5 * dt, self.n_owned,
+             self.scene.local_damping)
         t4, c4 = time.perf_counter(), time.process_time()
         self.cpu_time += c4 - c0
         self.wall_time += t4 - t0

@@ -84,7 +84,6 @@ def _resolution_timers(n: int):
     """Functions () -> None resolving the candidate pairs of each lattice as the engine does (its contact
     model: the bodies' frames, then the pairs, warm-started from the same pairs' last normals), and their
     pair counts."""
-    from ..records import bodies
     from ..search import STRATEGIES
     from ..shapes import RESOLVERS, ContactModel
 
@@ -93,12 +92,11 @@ def _resolution_timers(n: int):
                          ("poly-ellipsoid", ("support",))):
         p = lattice_bodies(shape, n)
         pairs = STRATEGIES["cells"]().pairs(p.x, p.r_bound)
-        rows = bodies(p, np.zeros((p.n, 3)), np.zeros((p.n, 3)), p.n)
         for name in names:
             model = ContactModel(set(p.kind.tolist()), RESOLVERS[name], capacity=len(pairs) + 1)
-            model.resolve(p, pairs, rows)             # last step's contacts: the warm starts
+            model.resolve(p, pairs)                   # last step's contacts: the warm starts
             out[shape if shape == "sphere" else f"{shape}:{name}"] = (
-                lambda model=model, p=p, pairs=pairs, rows=rows: model.resolve(p, pairs, rows), len(pairs))
+                lambda model=model, p=p, pairs=pairs: model.resolve(p, pairs), len(pairs))
     return out
 
 

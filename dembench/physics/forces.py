@@ -25,8 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..kinds import MAX_MEMBERS
-from ..records import ForceSums
+from ..particles import MAX_MEMBERS
 from .history import SUB_STRIDE
 
 FIRST_TOUCH, TRACKED, LOCAL = 0, 1, 2
@@ -107,25 +106,18 @@ def _apply(f, t, i, sign, fx, fy, fz, px, py, pz, x):
 
 
 @njit(cache=True)
-def pair_forces(bodies, contacts, count, law, old, new):
-    """Accumulate the forces of the first `count` particle-particle contacts (ContactRows; their fn, ft
-    written) into the Bodies' f, t (n,3) for its own rows; sub: the touching members of clumps
-    (contacts.py), part of the history key. Records: dembench/records.py.
+def pair_forces(ids, x, v, w, mass, r_bound, n_owned, ci, cj, sub, depth, normal, point, radius, count,
+                e_star, g_star, gamma, mu, dt, tangential, track, law,
+                h_count, h_partner, h_spring, h_radius, h_offset, n_count, n_partner, n_spring, n_radius, n_offset,
+                f, t, fn_out, ft_out):
+    """Accumulate the forces of `count` particle-particle contacts into f, t (n,3) for owned rows;
+    sub: the touching members of clumps (contacts.py), part of the history key.
 
-    With law.track, history is read from the Springs `old` and written to `new` (see history.py): a contact
-    that existed last step keeps its spring and, by law.radius_law (the module's docstring), its R*
-    (FIRST_TOUCH: its radius is overwritten with it) or its elastic energy (TRACKED: the offset re-expressed
-    at the resolver's R*). Returns ForceSums (slots_needed: the most history slots a body needed)."""
-    ids, x, v, w, mass, r_bound, n_owned = bodies.id, bodies.x, bodies.v, bodies.w, bodies.mass, bodies.r_bound, \
-        bodies.owned
-    f, t = bodies.f, bodies.t
-    ci, cj, sub, depth, normal, point, radius = contacts.i, contacts.j, contacts.sub, contacts.depth, \
-        contacts.normal, contacts.point, contacts.radius
-    fn_out, ft_out = contacts.fn, contacts.ft
-    e_star, g_star, gamma, mu, dt = law.e_star, law.g_star, law.gamma, law.mu, law.dt
-    tangential, track, radius_law = law.tangential, law.track, law.radius_law
-    h_count, h_partner, h_spring, h_radius, h_offset = old.count, old.partner, old.spring, old.radius, old.offset
-    n_count, n_partner, n_spring, n_radius, n_offset = new.count, new.partner, new.spring, new.radius, new.offset
+    With `track`, history is read from (h_count, h_partner, h_spring, h_radius, h_offset) and written to
+    the n_ arrays (see history.py): a contact that existed last step keeps its spring and, by `law` (the
+    module's docstring), its R* (FIRST_TOUCH: radius[c] is overwritten with it) or its elastic energy
+    (TRACKED: the offset re-expressed at the resolver's R*). Returns (elastic energy J, slots needed,
+    largest overlap / smaller radius, its contact)."""
     slots = n_partner.shape[1]
     for k in range(n_count.shape[0]):
         n_count[k] = 0
@@ -159,9 +151,9 @@ def pair_forces(bodies, contacts, count, law, old, new):
                     xi[0] = sign * h_spring[owner, s, 0]
                     xi[1] = sign * h_spring[owner, s, 1]
                     xi[2] = sign * h_spring[owner, s, 2]
-                    if radius_law == FIRST_TOUCH:
+                    if law == FIRST_TOUCH:
                         radius[c] = h_radius[owner, s]
-                    elif radius_law == TRACKED:
+                    elif law == TRACKED:
                         offset = elastic_offset(depth[c], h_offset[owner, s], h_radius[owner, s], radius[c])
                     break
         fx, fy, fz, fn, e = contact_force(depth[c] + offset, nx, ny, nz, radius[c], m_star, vx, vy, vz, xi,
@@ -190,23 +182,18 @@ def pair_forces(bodies, contacts, count, law, old, new):
         r_min = min(r_bound[i], r_bound[j])
         if depth[c] > worst * r_min:           # no division per contact
             worst, worst_k = depth[c] / r_min, c
-    return ForceSums(energy, need, worst, worst_k)
+    return energy, need, worst, worst_k
 
 
 @njit(cache=True)
-def wall_forces(bodies, contacts, count, members, law, step, walls):
-    """Accumulate the forces of the first `count` particle-wall contacts (ContactRows: j the wall index, sub
-    a clump's member) into the Bodies' f, t; history (WallSprings) slot wall * members + sub (members: the
-    most a body has, 1 without clumps). The wall is body j, at rest; a contact that existed at step - 1
-    keeps its spring and, by law.radius_law, its R* or its elastic energy (pair_forces).
-    Returns ForceSums (slots_needed 0: wall slots are fixed; worst_overlap over the body's radius)."""
-    x, v, w, mass, r_bound, f, t = bodies.x, bodies.v, bodies.w, bodies.mass, bodies.r_bound, bodies.f, bodies.t
-    ci, cj, sub, depth, normal, point, radius = contacts.i, contacts.j, contacts.sub, contacts.depth, \
-        contacts.normal, contacts.point, contacts.radius
-    fn_out, ft_out = contacts.fn, contacts.ft
-    e_star, g_star, gamma, mu, dt = law.e_star, law.g_star, law.gamma, law.mu, law.dt
-    tangential, radius_law = law.tangential, law.radius_law
-    wall_spring, wall_radius, wall_offset, wall_step = walls.spring, walls.radius, walls.offset, walls.step
+def wall_forces(x, v, w, mass, r_bound, ci, cj, sub, members, depth, normal, point, radius, count,
+                e_star, g_star, gamma, mu, dt, tangential, law, step, wall_spring, wall_radius, wall_offset,
+                wall_step, f, t, fn_out, ft_out):
+    """Accumulate the forces of `count` particle-wall contacts (cj = wall index, sub = a clump's member)
+    into f, t; history slot wall * members + sub (members: the most a body has, 1 without clumps).
+    The wall is body j, at rest; a contact that existed last step keeps its spring and, by `law`, its R*
+    or its elastic energy (pair_forces).
+    Returns (elastic energy J, largest overlap / radius, its contact)."""
     energy = 0.0
     worst, worst_k = 0.0, -1
     xi = np.zeros(3)
@@ -221,9 +208,9 @@ def wall_forces(bodies, contacts, count, members, law, step, walls):
         offset = 0.0
         if wall_step[i, wall] == step - 1:
             xi[0], xi[1], xi[2] = wall_spring[i, wall, 0], wall_spring[i, wall, 1], wall_spring[i, wall, 2]
-            if radius_law == FIRST_TOUCH:
+            if law == FIRST_TOUCH:
                 radius[c] = wall_radius[i, wall]
-            elif radius_law == TRACKED:
+            elif law == TRACKED:
                 offset = elastic_offset(depth[c], wall_offset[i, wall], wall_radius[i, wall], radius[c])
         else:
             xi[0] = xi[1] = xi[2] = 0.0
@@ -241,4 +228,4 @@ def wall_forces(bodies, contacts, count, members, law, step, walls):
         _apply(f, t, i, -1.0, fx, fy, fz, px, py, pz, x)
         if depth[c] > worst * r_bound[i]:
             worst, worst_k = depth[c] / r_bound[i], c
-    return ForceSums(energy, 0, worst, worst_k)
+    return energy, worst, worst_k

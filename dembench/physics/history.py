@@ -31,8 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import records
-from ..kinds import MAX_MEMBERS
+from ..particles import MAX_MEMBERS
 
 SUB_STRIDE = MAX_MEMBERS * MAX_MEMBERS      # partner keys: id * SUB_STRIDE + member pair
 
@@ -61,21 +60,9 @@ class ContactHistory:
         return self.partner.shape[1]
 
     @property
-    def next_slots(self) -> int:
-        """Partner slots per body of the buffers the force phase writes into."""
-        return self._next[1].shape[1]
-
-    def current(self):
-        """records.Springs of the history the force phase reads (last step's)."""
-        return records.springs(self.count, self.partner, self.spring, self.radius, self.offset)
-
-    def next(self):
-        """records.Springs of the buffers the force phase writes this step's history into."""
-        return records.springs(*self._next)
-
-    def walls(self):
-        """records.WallSprings of the wall slots."""
-        return records.wall_springs(self.wall_spring, self.wall_radius, self.wall_offset, self.wall_step)
+    def next_buffers(self):
+        """(count, partner, spring, radius, offset) the force phase writes this step's history into."""
+        return self._next
 
     def grow(self, slots: int):
         """Make room for `slots` per particle in the write buffers (the read side keeps its contents)."""

@@ -14,14 +14,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ..kinds import SPHERE
+from ..particles import SPHERE
+
 
 
 @njit(cache=True)
-def reset_forces(bodies, g):
-    """The Bodies' f = m g (gravity), t = 0 for its own rows (f, t (n,3) N and N m; g (3,) m/s^2)."""
-    f, t, mass = bodies.f, bodies.t, bodies.mass
-    for i in range(bodies.owned):
+def reset_forces(f, t, mass, g, n_owned):
+    """f = m g (gravity), t = 0 for rows < n_owned. f, t (n,3) N and N m; mass (n,) kg; g (3,) m/s^2."""
+    for i in range(n_owned):
         for d in range(3):
             f[i, d] = mass[i] * g[d]
             t[i, d] = 0.0
@@ -113,23 +113,19 @@ def _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha):
     return bad
 
 
-@njit(cache=True)
-def kick(bodies, h, alpha):
-    """The Bodies' v += f/m h and the torque impulse t h on the angular momentum, own rows (h in s).
+def kick(v, w, f, t, mass, inertia, q, kind, h, n_owned, alpha):
+    """v += f/m h and the torque impulse t h on the angular momentum, rows < n_owned (h in s).
 
     alpha > 0 applies Cundall's local damping, f_d - alpha |f_d| sign(v_d) per component (likewise for
     torques against w): a preparation tool for quasi-static packing, off (0) in dynamic runs."""
-    b = bodies
-    _advance(None, b.v, b.w, b.q, b.f, b.t, b.mass, b.inertia, b.kind, None, h, 0.0, b.owned, alpha)
+    _advance(None, v, w, q, f, t, mass, inertia, kind, None, h, 0.0, n_owned, alpha)
 
 
-@njit(cache=True)
-def kick_drift(bodies, g, h, dt, alpha):
-    """The start of a step in one pass over the Bodies' own rows: kick(h), the drift over dt (x += v dt,
+def kick_drift(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha):
+    """The start of a step in one pass over the rows < n_owned: kick(h), the drift over dt (x += v dt,
     non-spheres rotate freely: see the module docstring), then f = m g, t = 0 for the force phase to
     accumulate into. Returns the first row whose position or orientation is not finite, else -1."""
-    b = bodies
-    return _advance(b.x, b.v, b.w, b.q, b.f, b.t, b.mass, b.inertia, b.kind, g, h, dt, b.owned, alpha)
+    return _advance(x, v, w, q, f, t, mass, inertia, kind, g, h, dt, n_owned, alpha)
 
 
 @njit(cache=True, fastmath=True)

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..particles import CLUMP, KIND_NAMES, POLY_ELLIPSOID, Particles, expand_axes
-from .. import records
 from .contacts import Contacts
 from .driver import ContactModel
 from .planes import WallList, Walls
@@ -93,8 +92,8 @@ def wall_contact(kind, axes, q, x, normal, offset) -> PairContact | None:
     p = _two_bodies((kind,), (axes,), (q,), (x,), names=("",))
     model = ContactModel(p.kind.tolist(), RESOLVERS[default_resolver(p.kind.tolist())], capacity=1)
     model.resolve(p, np.zeros((0, 2), dtype=np.int64))          # the body's frames
-    plane = records.planes(np.asarray(normal, float)[None, :], np.array([float(offset)]))
-    out = model.resolve_walls(p, np.array([0]), 1, plane, Contacts(1))
+    out = model.resolve_walls(p, np.array([0]), 1, np.asarray(normal, float)[None, :],
+                              np.array([float(offset)]), Contacts(1))
     if out.count == 0:
         return None
     return _pair_contact(out, 0, POLY_ELLIPSOID in p.kind, wall=True)

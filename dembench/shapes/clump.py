@@ -183,15 +183,12 @@ def _member(x, R, scale, pos, r, kind, i, m):
 
 
 @njit(cache=True)
-def _resolve_clump_pairs(bodies, frames, clumps, pairs, out):
+def _resolve_clump_pairs(x, kind, scale, R, pos, r, pairs, ci, cj, sub, depth, normal, point, radius):
     """Member-member contacts of the candidate pairs (p,2) of a scene of clumps (kind 3) and spheres
-    (kind 0). Clumps: the scene's template (pos, r) and each body's scale (n,): a clump's major semi-axis, a
-    sphere's radius (m); Frames R (n,3,3) orientations. Row c of the ContactRows `out`: bodies ci < cj,
-    sub = m_i * MAX_MEMBERS + m_j, depth (m), normal from i to j, point (midway in the overlap),
-    R* = r_i r_j / (r_i + r_j). Returns the number of contacts; rows past the arrays' capacity are counted,
-    not written (the caller grows the arrays and calls again)."""
-    x, kind, R, pos, r, scale = bodies.x, bodies.kind, frames.R, clumps.pos, clumps.r, clumps.scale
-    ci, cj, sub, depth, normal, point, radius = out.i, out.j, out.sub, out.depth, out.normal, out.point, out.radius
+    (kind 0). scale (n,): a clump's major semi-axis, a sphere's radius (m); R (n,3,3) orientations;
+    pos, r: the scene's template. Row c: bodies ci < cj, sub = m_i * MAX_MEMBERS + m_j, depth (m), normal from i
+    to j, point (midway in the overlap), R* = r_i r_j / (r_i + r_j). Returns the number of contacts; rows
+    past the arrays' capacity are counted, not written (the caller grows the arrays and calls again)."""
     cap = ci.shape[0]
     c = 0
     k = pos.shape[0]
@@ -227,12 +224,10 @@ def _resolve_clump_pairs(bodies, frames, clumps, pairs, out):
 
 
 @njit(cache=True)
-def _resolve_clump_walls(bodies, frames, clumps, rows, n_rows, walls, out):
-    """Member-wall contacts of bodies rows[:n_rows] (Planes `walls`: inward normals (w,3), offsets (w,)) into
-    the ContactRows `out`; sub = the member. Returns the count; rows past capacity are counted, not written."""
-    x, kind, R, pos, r, scale = bodies.x, bodies.kind, frames.R, clumps.pos, clumps.r, clumps.scale
-    wn, wd = walls.normals, walls.offsets
-    ci, cj, sub, depth, normal, point, radius = out.i, out.j, out.sub, out.depth, out.normal, out.point, out.radius
+def _resolve_clump_walls(x, kind, scale, R, pos, r, rows, n_rows, wn, wd, ci, cj, sub, depth, normal, point,
+                        radius):
+    """Member-wall contacts of bodies rows[:n_rows] (walls: inward normals wn (w,3), offsets wd (w,));
+    sub = the member. Returns the count; rows past capacity are counted, not written."""
     cap = ci.shape[0]
     c = 0
     k = pos.shape[0]

@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..records import contact_rows
-
 _FIELDS = {"i": ((), np.int64), "j": ((), np.int64), "sub": ((), np.int64), "depth": ((), np.float64), "normal": ((3,), np.float64),
            "point": ((3,), np.float64), "radius": ((), np.float64), "octant": ((), np.int64), "fn": ((), np.float64),
            "ft": ((3,), np.float64)}
@@ -39,7 +37,6 @@ class Contacts:
     def _alloc(self, cap):
         for name, (tail, dtype) in _FIELDS.items():
             setattr(self, name, np.zeros((cap,) + tail, dtype=dtype))
-        self.rows = contact_rows(self)          # the kernels' record of these arrays (records.ContactRows)
 
     @property
     def capacity(self) -> int:

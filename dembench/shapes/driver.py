@@ -16,7 +16,6 @@ from collections import namedtuple
 
 import numpy as np
 
-from .. import records
 from ..particles import CLUMP, SPHERE, Particles
 from .clump import _resolve_clump_pairs, _resolve_clump_walls
 from .contacts import Contacts
@@ -25,11 +24,11 @@ from .resolvers import Resolver
 from .sphere import _resolve_spheres
 
 SPHERES, CLUMPS, BODIES = "spheres", "clumps", "bodies"
-FrameArrays = namedtuple("FrameArrays", "R A Q M o")     # records.Frames holds the same arrays for the kernels
+Frames = namedtuple("Frames", "R A Q M o")
 
 
-def _frames(n: int) -> FrameArrays:
-    return FrameArrays(*(np.zeros((n, 3, 3)) for _ in range(4)), np.zeros((n, 3)))
+def _frames(n: int) -> Frames:
+    return Frames(*(np.zeros((n, 3, 3)) for _ in range(4)), np.zeros((n, 3)))
 
 
 class ContactModel:
@@ -46,9 +45,7 @@ class ContactModel:
         self.contacts = Contacts(capacity)       # this step's
         self.previous = Contacts(capacity)       # the last step's: the warm starts (BODIES)
         self.frames = _frames(0)
-        self._frames_record = records.frames(*self.frames)
-        self._clumps = None                      # clumps: records.Clumps of the last resolve()
-        self._mode = records.resolver_mode(*resolver.kernel_args(), self.paper_thresholds)
+        self._scale = np.zeros(0)                # clumps: a clump's major semi-axis, a sphere's radius (m)
         self.fallbacks = self.dropped = 0        # of the last resolve()
 
     def _check(self, p: Particles, pairs: np.ndarray):
@@ -58,27 +55,26 @@ class ContactModel:
             raise TypeError(f"particles.x: {p.x.dtype} {p.x.shape}; expected float64 ({p.n}, 3)")
         if self.mode != SPHERES and self.frames.R.shape[0] != p.n:
             self.frames = _frames(p.n)
-            self._frames_record = records.frames(*self.frames)
 
-    def resolve(self, p: Particles, pairs: np.ndarray, bodies=None) -> Contacts:
+    def resolve(self, p: Particles, pairs: np.ndarray) -> Contacts:
         """Resolve candidate pairs (m,2) of bodies p into self.contacts (returned); self.fallbacks and
-        self.dropped count the pairs the other method resolved and those none did (shapes/resolve.py).
-        bodies: p's records.Bodies (a Simulation's; default: one made here)."""
+        self.dropped count the pairs the other method resolved and those none did (shapes/resolve.py)."""
         self._check(p, pairs)
-        bodies = bodies or records.bodies(p, np.zeros((p.n, 3)), np.zeros((p.n, 3)), p.n)
         self.fallbacks = self.dropped = 0
         con = self.contacts
         if self.mode == SPHERES:
             con.reserve(pairs.shape[0])
-            con.count = _resolve_spheres(bodies, pairs, con.rows)
+            con.count = _resolve_spheres(p.x, p.r_bound, pairs, con.i, con.j, con.depth, con.normal, con.point,
+                                         con.radius)
         elif self.mode == CLUMPS:
             R, A, Q, _, _ = self.frames
             body_frames_into(p.q, p.axes, R, A, Q)
             tpl = self.clump
-            self._clumps = records.clumps(tpl.pos, tpl.r, np.where(p.kind == CLUMP, p.axes[:, 0], p.r_bound))
+            scale = self._scale = np.where(p.kind == CLUMP, p.axes[:, 0], p.r_bound)
             con.reserve(pairs.shape[0])
             while True:                  # members may touch at several places: grow and resolve again
-                con.count = _resolve_clump_pairs(bodies, self._frames_record, self._clumps, pairs, con.rows)
+                con.count = _resolve_clump_pairs(p.x, p.kind, scale, R, tpl.pos, tpl.r, pairs, con.i, con.j,
+                                                 con.sub, con.depth, con.normal, con.point, con.radius)
                 if con.count <= con.capacity:
                     break
                 con.reserve(con.count)
@@ -89,22 +85,27 @@ class ContactModel:
             R, A, Q, M, o = self.frames
             body_frames_into(p.q, p.axes, R, A, Q)
             shape_frames_into(p.x, R, p.shape_q, p.shape_offset, M, o)
-            done = _resolve_bodies(bodies, self._frames_record, pairs, self._mode, prev.rows, prev.count, con.rows)
-            con.count, self.fallbacks, self.dropped = done.count, done.fallbacks, done.dropped
+            con.count, self.fallbacks, self.dropped = _resolve_bodies(
+                p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, *self.resolver.kernel_args(),
+                self.paper_thresholds, prev.i, prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal,
+                con.point, con.radius, con.octant)
         return con
 
-    def resolve_walls(self, p: Particles, rows: np.ndarray, n_rows: int, planes, out: Contacts,
-                      bodies=None) -> Contacts:
-        """Contacts of bodies rows[:n_rows] with the records.Planes `planes` (normals into the space) into
-        `out` (returned; grown as needed). Uses the frames of the last resolve(); bodies as there."""
-        bodies = bodies or records.bodies(p, np.zeros((p.n, 3)), np.zeros((p.n, 3)), p.n)
+    def resolve_walls(self, p: Particles, rows: np.ndarray, n_rows: int, normals: np.ndarray, offsets: np.ndarray,
+                      out: Contacts) -> Contacts:
+        """Contacts of bodies rows[:n_rows] with the planes normals (k,3) . x = offsets (k,) (normals into the
+        space) into `out` (returned; grown as needed). Uses the frames of the last resolve()."""
         if self.mode == CLUMPS:
+            R, tpl, scale = self.frames.R, self.clump, self._scale
             while True:
-                out.count = _resolve_clump_walls(bodies, self._frames_record, self._clumps, rows, n_rows, planes,
-                                                 out.rows)
+                out.count = _resolve_clump_walls(p.x, p.kind, scale, R, tpl.pos, tpl.r, rows, n_rows, normals,
+                                                 offsets, out.i, out.j, out.sub, out.depth, out.normal, out.point,
+                                                 out.radius)
                 if out.count <= out.capacity:
                     break
                 out.reserve(out.count)
         else:
-            out.count = _resolve_walls(bodies, self._frames_record, rows, n_rows, planes, out.rows)
+            out.count = _resolve_walls(p.x, p.kind, p.axes, p.r_bound, self.frames.M, self.frames.o, rows, n_rows,
+                                       normals, offsets, out.i, out.j, out.depth, out.normal, out.point, out.radius,
+                                       out.octant)
         return out

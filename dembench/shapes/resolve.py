@@ -13,7 +13,6 @@ from numba import njit
 
 from ..particles import POLY_ELLIPSOID, SPHERE
 from ..quaternion import to_matrix
-from ..records import Resolved
 from .ellipsoid import make_workspace, quadric
 from .polyellipsoid import poly_plane_support, poly_support_pair
 from .octant_pairs import poly_octant_pair
@@ -78,23 +77,17 @@ def _warm_normal(prev_i, prev_j, prev_n, prev_count, p, i, j, warm):
 
 
 @njit(cache=True)
-def _resolve_bodies(bodies, frames, pairs, mode, previous, prev_count, out):
-    """Resolve candidate pairs (m,2) sorted by (i, j) of the Bodies (their Frames); touching ones go to the
-    ContactRows `out`, in pair order (octant: a poly-ellipsoid pair's octants, 8 * body i's + body j's; else
-    0). The previous step's contacts (ContactRows `previous`, its first prev_count rows sorted the same
-    way) warm-start the support resolver (a merge walk finds each pair's last normal) when mode.warm.
-    Returns Resolved(count, fallbacks, dropped): an ellipsoid pair none of whose support starts converges
-    is resolved by yan2010 instead, and one whose yan2010 root finder fails by support (fallbacks: pairs
-    resolved by the other method; a poly-ellipsoid pair under yan2010 likewise); a pair neither method
-    resolves, or a poly-ellipsoid pair none of whose support starts converges under support, is left out of
-    the contacts (dropped)."""
-    x, kind, axes, r_bound = bodies.x, bodies.kind, bodies.axes, bodies.r_bound
-    R, A, Q, M, o = frames.R, frames.A, frames.Q, frames.M, frames.o
-    family, precision, few, compensated = mode.family, mode.precision, mode.few, mode.compensated
-    warm_start, paper_thresholds = mode.warm, mode.paper_thresholds
-    prev_i, prev_j, prev_n = previous.i, previous.j, previous.normal
-    ci, cj, depth, normal, point, radius, octant = out.i, out.j, out.depth, out.normal, out.point, out.radius, \
-        out.octant
+def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precision, few, compensated, warm_start,
+                    paper_thresholds, prev_i, prev_j, prev_n, prev_count, ci, cj, depth, normal, point, radius, octant):
+    """Resolve candidate pairs (m,2) sorted by (i, j); touching ones go to the contact arrays, in pair
+    order (octant: a poly-ellipsoid pair's octants, 8 * body i's + body j's; else 0). The previous step's
+    contacts (prev_i, prev_j sorted the same way, their normals prev_n) warm-start the support resolver
+    (a merge walk finds each pair's last normal) when warm_start. Returns (their count,
+    fallbacks, dropped): an ellipsoid pair none of whose support starts converges is resolved by yan2010
+    instead, and one whose yan2010 root finder fails by support (fallbacks: pairs resolved by the other
+    method; a poly-ellipsoid pair under yan2010 likewise); a pair neither method resolves, or a
+    poly-ellipsoid pair none of whose support starts converges under support, is left out of the contacts
+    (dropped)."""
     ws = make_workspace()
     ax1 = np.empty(3)
     ax2 = np.empty(3)
@@ -174,19 +167,14 @@ def _resolve_bodies(bodies, frames, pairs, mode, previous, prev_count, out):
         radius[c] = rs
         octant[c] = code
         c += 1
-    return Resolved(c, fallbacks, dropped)
+    return c, fallbacks, dropped
 
 
 @njit(cache=True)
-def _resolve_walls(bodies, frames, rows, n_rows, walls, out):
-    """Contacts with walls (Planes: inward normals (k,3), offsets (k,)) of the bodies rows[:n_rows], into the
-    ContactRows `out`: spheres analytically, ellipsoids and poly-ellipsoids by the support point of the octant
-    facing the wall (an ellipsoid's octants are all alike; octant: that octant, 0 for spheres). Returns the
-    count."""
-    x, kind, axes, r_bound, M, o = bodies.x, bodies.kind, bodies.axes, bodies.r_bound, frames.M, frames.o
-    wn, wd = walls.normals, walls.offsets
-    ci, cj, depth, normal, point, radius, octant = out.i, out.j, out.depth, out.normal, out.point, out.radius, \
-        out.octant
+def _resolve_walls(x, kind, axes, r_bound, M, o, rows, n_rows, wn, wd, ci, cj, depth, normal, point, radius, octant):
+    """Contacts with walls (inward normals wn (k,3), offsets wd (k,)) of the bodies rows[:n_rows]: spheres
+    analytically, ellipsoids and poly-ellipsoids by the support point of the octant facing the wall
+    (an ellipsoid's octants are all alike; octant: that octant, 0 for spheres). Returns the count."""
     ws = make_workspace()
     c = 0
     for k in range(n_rows):

@@ -24,11 +24,9 @@ def sphere_pair(xi, ri, xj, rj):
 
 
 @njit(cache=True)
-def _resolve_spheres(bodies, pairs, out):
-    """Resolve candidate pairs (m,2) of spheres (Bodies: centres x (n,3), radii r_bound (n,)); writes touching
-    ones into the ContactRows `out` (capacity >= m) and returns their count."""
-    x, r = bodies.x, bodies.r_bound
-    ci, cj, depth, normal, point, radius = out.i, out.j, out.depth, out.normal, out.point, out.radius
+def _resolve_spheres(x, r, pairs, ci, cj, depth, normal, point, radius):
+    """Resolve candidate pairs (m,2) of spheres with centres x (n,3), radii r (n,); writes touching ones
+    into the contact arrays (capacity >= m) and returns their count."""
     c = 0
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
