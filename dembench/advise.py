@@ -62,12 +62,15 @@ class Tolerance:
 
 @dataclass
 class Choice:
+    """One recommendation: its value and why, in words (the measured row that decided it)."""
     value: object
     why: str
 
 
 @dataclass
 class Advice:
+    """The advice for a scene: a Choice each for representation, resolver, time step (dt_fraction) and
+    search, the advised step dt (s), the expected time per step t_step (s) and notes."""
     representation: Choice
     resolver: Choice
     dt_fraction: Choice
@@ -78,9 +81,12 @@ class Advice:
 
     @property
     def wall_per_simulated_second(self) -> float:
+        """Wall seconds per simulated second, t_step / dt (nan without a positive dt)."""
         return self.t_step / self.dt if self.dt > 0 else math.nan
 
     def lines(self) -> list[str]:
+        """The advice as `dembench advise` prints it: a `name = value   # why` line per choice, the expected
+        cost, then the notes."""
         out = [f"representation = {self.representation.value}   # {self.representation.why}",
                f"resolver = {self.resolver.value}   # {self.resolver.why}",
                f"dt = {self.dt:.3g} s ({self.dt_fraction.value:g} dt_crit)   # {self.dt_fraction.why}",
@@ -112,6 +118,9 @@ def grain(particles: Particles) -> dict:
 
 
 def choose_representation(g: dict, tables: dict, tol: Tolerance) -> Choice:
+    """The representation of the scene's bodies (g: grain's) within `tol`: spheres where they are spheres or
+    within the tolerances of spherical, poly-ellipsoids and clumps as given, else the cheapest rung of
+    representation.csv within the tolerances, or the true shape (ellipsoid)."""
     if g["kinds"] <= {SPHERE}:
         return Choice("sphere", "the scene's bodies are spheres")
     if g["kinds"] & {POLY_ELLIPSOID, CLUMP}:
@@ -164,6 +173,9 @@ def overlap_scale(g: dict, scene, e_star: float) -> float:
 
 
 def choose_resolver(rep: str, g: dict, tables: dict, tol: Tolerance, scale: float) -> Choice:
+    """The resolver for representation `rep`: analytic for spheres, support for poly-ellipsoids, else the
+    cheapest in resolver_cost.csv whose worst force error in resolver_accuracy.csv at overlaps >= 0.1 `scale` is
+    within tol.force with none missed and whose every impact in impact.csv conserved energy (support if none is)."""
     if rep == "sphere" or (rep == "as given" and g["kinds"] <= {SPHERE, CLUMP}):
         return Choice("analytic", "spheres (and clumps of spheres) resolve in closed form")
     if POLY_ELLIPSOID in g["kinds"]:
@@ -206,6 +218,9 @@ def choose_resolver(rep: str, g: dict, tables: dict, tol: Tolerance, scale: floa
 
 
 def choose_time_step(g: dict, resolver: str, tables: dict, tol: Tolerance) -> Choice:
+    """The dt / dt_crit to advise: the largest in timestep.csv whose elastic-gas energy change is within
+    tol.energy for the scene's shape class (disk or ellipsoid) and `resolver` (else support's rows); 0.2 without
+    the table, 0.03 when no measured step is within it."""
     ts = tables.get("timestep.csv")
     if ts is None:
         return Choice(0.2, "no time-step table: the usual 0.2")

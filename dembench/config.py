@@ -26,6 +26,8 @@ class SceneError(InputError):
 
 @dataclass(frozen=True)
 class Material:
+    """The bodies' (and walls') material: density kg/m^3, Young's modulus Pa, Poisson ratio, friction,
+    restitution."""
     density: float = 2650.0          # kg/m^3
     youngs_modulus: float = 4.5e10   # Pa
     poisson_ratio: float = 0.25
@@ -35,6 +37,7 @@ class Material:
 
 @dataclass(frozen=True)
 class Box:
+    """The simulation box, corners lo and hi (m), and the faces (FACES) that carry a rigid wall."""
     lo: tuple[float, float, float]
     hi: tuple[float, float, float]
     walls: tuple[str, ...] = FACES   # faces that carry a rigid wall of the particles' material
@@ -42,6 +45,8 @@ class Box:
 
 @dataclass(frozen=True)
 class ParticleSpec:
+    """One body placed explicitly: semi-axes (m), position (m), velocity (m/s), orientation, angular velocity
+    (rad/s), and clump members."""
     axes: tuple[float, ...]                      # 1 value (sphere), 3 (ellipsoid) or 6 (poly-ellipsoid), m
     position: tuple[float, float, float]
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -52,6 +57,8 @@ class ParticleSpec:
 
 @dataclass(frozen=True)
 class Generate:
+    """Bodies generated on a jittered lattice: shape, count, nominal semi-axes (m), a size spread or a sieve
+    gradation, speed (m/s), spacing, region and orientation."""
     shape: str
     count: int
     axes: tuple[float, ...]          # nominal semi-axes, m
@@ -72,6 +79,8 @@ class Generate:
 
 @dataclass(frozen=True)
 class Scene:
+    """A validated scene (scene_from_dict): the time step dt (s), steps, material, gravity (m/s^2), search,
+    box, bodies (explicit or generated), contact resolver and the run's guards."""
     dt: float
     steps: int
     material: Material = field(default_factory=Material)
@@ -390,4 +399,5 @@ def load_toml(path) -> dict:
 
 
 def scene_from_toml(path) -> Scene:
+    """The Scene of a TOML file (load_toml, scene_from_dict), named after the file's stem."""
     return scene_from_dict(load_toml(path), name=Path(path).stem)

@@ -78,6 +78,8 @@ def supervise(rank: str) -> int:
 
 
 def main():
+    """The `dembench` command: checks the environment, supervises an MPI rank's worker, then runs cli.main
+    (libraries that will not load, or too little memory, said in one line)."""
     why = check_environment()
     if why:
         _say(why, 2)

@@ -185,6 +185,7 @@ class Particles:
 
     @property
     def n(self) -> int:
+        """The number of bodies."""
         return self.id.shape[0]
 
     def __len__(self) -> int:
@@ -216,6 +217,7 @@ class Particles:
                    shape_offset=offset, shape_q=shape_q, members=members)
 
     def copy(self) -> "Particles":
+        """A copy, every array copied."""
         return Particles(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
 
     def take(self, index) -> "Particles":
@@ -229,4 +231,5 @@ class Particles:
         return cls(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(cls)})
 
     def sorted_by_id(self) -> "Particles":
+        """A copy with the rows in ascending id order (stable)."""
         return self.take(np.argsort(self.id, kind="stable"))

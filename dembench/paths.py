@@ -42,10 +42,12 @@ def study_csv(name: str, results=None) -> Path:
 
 
 def tables_dir(results=None) -> Path:
+    """The folder the tables are written to: results_dir(results)/tables."""
     return results_dir(results) / "tables"
 
 
 def figures_dir(results=None) -> Path:
+    """The folder the figures are written to: results_dir(results)/figures."""
     return results_dir(results) / "figures"
 
 

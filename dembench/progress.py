@@ -67,6 +67,8 @@ class Progress:
                 self.bar.__exit__(*exc)
 
     def update(self, done: int, label: str | None = None):
+        """Marks `done` units done (and `label` the bar's description, when given); on a terminal redraws the bar
+        with the rate."""
         self.done = done
         if self.tty:
             elapsed = time.perf_counter() - self.t0

@@ -69,6 +69,7 @@ def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def conjugate(q: np.ndarray) -> np.ndarray:
+    """The conjugates (w, -x, -y, -z) of quaternions (..., 4): a unit quaternion's inverse rotation."""
     return np.asarray(q, float) * np.array([1.0, -1.0, -1.0, -1.0])
 
 

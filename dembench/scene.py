@@ -12,6 +12,7 @@ from .shapes import Walls
 
 
 def walls_of(scene: Scene) -> Walls:
+    """The rigid walls on the faces of the scene's box that carry one (Walls.box); none without a box or walls."""
     if scene.box is None or not scene.box.walls:
         return Walls(np.zeros((0, 3)), np.zeros(0), ())
     return Walls.box(scene.box.lo, scene.box.hi, scene.box.walls)

@@ -40,6 +40,7 @@ class System:
 
     @classmethod
     def of(cls, particles: Particles) -> "System":
+        """What `particles` show: the kinds present and the clump template's key (clump_key)."""
         return cls(frozenset(np.unique(particles.kind).tolist()), clump_key(particles))
 
 
@@ -164,6 +165,7 @@ class Simulation:
 
     @property
     def spheres_only(self) -> bool:
+        """Whether every body is a sphere (the contact model's SPHERES mode)."""
         return self.contact_model.mode == SPHERES
 
     def contact_count(self) -> int:
@@ -178,10 +180,13 @@ class Simulation:
 
     @classmethod
     def from_toml(cls, path, comm=None) -> "Simulation":
+        """A run of the scene TOML file at `path` (a serial one; ParallelSimulation.from_toml for several ranks)."""
         return cls.from_scene(scene_from_toml(path), comm)
 
     @classmethod
     def from_scene(cls, scene: Scene, comm=None) -> "Simulation":
+        """A run of `scene`, its particles built from it (build_particles); SceneError when comm has several
+        ranks."""
         _one_rank(comm)
         return cls(scene, build_particles(scene), comm=comm)
 

@@ -97,6 +97,7 @@ PAPER_CODE_DECADES = 3.0
 
 
 def cache_dir() -> Path:
+    """The folder deposited beds are cached in: <cache root>/beds (io.cache.cache_root)."""
     return cache_root() / "beds"
 
 
@@ -297,9 +298,12 @@ class Checkpoint:
         return self.stage, particles, state
 
     def seconds(self) -> float:
+        """Seconds of work on the deposition so far, those before a resume included."""
         return self.seconds_before + time.perf_counter() - self.t_start
 
     def save(self, sim: Simulation, stage: int, steps: list[int]):
+        """Writes the checkpoint: `sim`'s snapshot with the deposition's key, `stage`, its `steps`, seconds and
+        memory; the next is due CHECKPOINT_SECONDS after this one."""
         from ..io.snapshot import write_snapshot
 
         self.stage, self.steps = stage, list(steps)

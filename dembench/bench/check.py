@@ -47,6 +47,8 @@ NEEDS_ALL_CORES = ("parallel_speedup_2_ranks",)
 
 @dataclass(frozen=True)
 class Ratio:
+    """One ratio `dembench check` gates: its name, which way is `better` ("higher" or "lower"), what it is
+    `about`, and whether it must show a gain (above MIN_GAIN whatever its spread)."""
     name: str
     better: str          # "higher" or "lower"
     about: str
@@ -196,6 +198,8 @@ def passes(band, value) -> bool:
 
 
 def load_bands(path=None) -> dict:
+    """Each ratio's band (lo, hi) from the baseline TOML (default paths.reference_baseline(); lo 0 and hi inf
+    where unset); SceneError (one line) when the file or a ratio is missing."""
     import tomllib
 
     from ..config import SceneError
@@ -295,6 +299,7 @@ def cores_busy(seconds: float = 1.0) -> float:
 
 
 def load_report() -> str:
+    """The machine's load in words: cores busy now (cores_busy) of the cores, and the 1-minute load average."""
     import os
 
     return (f"machine load: {cores_busy():.2f} of {os.cpu_count()} cores busy now, 1-minute load average "

@@ -102,13 +102,16 @@ class EmulatedPoint:
 
     @property
     def n(self) -> int:
+        """Bodies in the mosaic: tile_n times the kx x ky tiles."""
         return self.tile_n * self.tiles[0] * self.tiles[1]
 
     @property
     def cg(self) -> int:
+        """Bodies per rank, n // ranks."""
         return self.n // self.ranks
 
     def label(self) -> str:
+        """The point in one line of words: shape, n and its tiles, ranks, search, resolver and grid."""
         grid = "x".join(map(str, self.grid)) if isinstance(self.grid, (tuple, list)) else self.grid
         return (f"{self.shape} n={self.n:,} ({self.tiles[0]}x{self.tiles[1]} tiles of {self.tile_n:,}) ranks={self.ranks} "
                 f"{self.search} {self.resolver} grid={grid}")
@@ -116,6 +119,8 @@ class EmulatedPoint:
 
 @dataclass(frozen=True)
 class EmulateSpec:
+    """An emulation spec (spec_from_dict): its name, the CSV `out` its rows go to, the points, repeats,
+    timeout (s), the communication calibration CSV, ranks stepped at once, and what an infeasible point does."""
     name: str
     out: str
     points: tuple
@@ -363,6 +368,7 @@ def spec_from_dict(data: dict, name: str = "emulated-adhoc", table="reference") 
 
 
 def spec_from_toml(path) -> EmulateSpec:
+    """The emulation spec of a TOML file (spec_from_dict), named after the file's stem."""
     return spec_from_dict(load_toml(path), name=Path(path).stem)
 
 

@@ -48,10 +48,12 @@ class Mosaic:
 
     @property
     def tile_n(self) -> int:
+        """Bodies in one tile (the settled bed)."""
         return self.tile.n
 
     @property
     def n(self) -> int:
+        """Bodies in the whole mosaic: kx x ky tiles."""
         return self.kx * self.ky * self.tile.n
 
     @property

@@ -50,6 +50,8 @@ POINT_START_SECONDS = 5.0       # a point's process start, its bed read, its JIT
 
 @dataclass(frozen=True)
 class NodeStudy:
+    """What a node study measures (module docstring): the rank counts, the strong-scaling bed sizes, the
+    weak-scaling bodies a rank, shapes, searches, resolver, the step budget (s), the calibration CGs, the folder."""
     ranks: tuple = ()               # rank counts; () = 1, 2, 4, ... up to the cores
     sizes: tuple = (20000, 80000)
     weak_cgs: tuple = (150, 2500, 20000)
@@ -62,6 +64,8 @@ class NodeStudy:
     log: object = field(default=None, compare=False)
 
     def rank_counts(self, cores: int) -> tuple:
+        """The rank counts to run: `ranks` with 1 and 2 added, ascending, or (none given) the powers of 2 up to
+        `cores`."""
         if self.ranks:
             return tuple(sorted(set(self.ranks) | {1, 2}))
         return tuple(2 ** k for k in range(int(math.log2(max(cores, 2))) + 1))
@@ -90,6 +94,8 @@ def numa_nodes() -> list[str]:
 
 
 def machine_description() -> dict:
+    """This machine as machine.json records it: CPU model, cores (this process's affinity), logical CPUs,
+    caches, NUMA nodes, memory bandwidth (GB/s), MPI library, host and its id."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     desc = {"cpu": cpu_model(), "cores": cores, "logical_cpus": os.cpu_count(), "caches": cpu_caches(),
             "numa": numa_nodes(), "mem_bw_gbs": memory_bandwidth(), "mpi_library": mpi_library(),
@@ -108,6 +114,8 @@ def machine_id(desc: dict) -> str:
 # ---- the points -----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class NodePoint:
+    """One point of the study: shape, search, resolver, scaling (strong: `size` the bed's n; weak: `size`
+    bodies a rank) and ranks."""
     shape: str
     search: str
     resolver: str
@@ -117,11 +125,14 @@ class NodePoint:
 
     @property
     def label(self) -> str:
+        """The point in one line of words."""
         what = f"n={self.size}" if self.scaling == "strong" else f"cg={self.size}"
         return f"{self.shape} {self.scaling} {what} ranks={self.ranks} {self.search} {self.resolver}"
 
 
 def points(study: NodeStudy, cores: int) -> list[NodePoint]:
+    """Every point of `study` on a machine of `cores` cores: per shape, search and rank count, the strong
+    points (sizes) then the weak ones (weak_cgs)."""
     from .spec import resolver_for
 
     out = []
@@ -177,6 +188,7 @@ def _emulated_point(p: NodePoint, steps: int):
 
 # ---- the study ------------------------------------------------------------------------------------------
 def sha256_of(path: Path) -> str:
+    """The SHA-256 of the file's bytes, hex."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 

@@ -58,6 +58,8 @@ def measure(n: int, steps: int, rounds: int, comm) -> dict | None:
 
 
 def main(argv: list[str]) -> int:
+    """The mpiexec job (argv: N STEPS ROUNDS): rank 0 prints the best {"serial", "parallel"} s per step as one
+    JSON line; exit status 2 unless on 2 ranks."""
     from ..parallel import world
 
     comm = world()

@@ -30,6 +30,8 @@ def _watch_parent(pid: int, every: float = 0.5):
 
 
 def main(argv: list[str]) -> int:
+    """Runs the point of argv[0]'s JSON (spec, point, repeats; kind "emulate": an emulated one), printing
+    `ROW <json row>` per row; 0, 130 when interrupted, 1 after `FAIL: <reason>` (under MPI the job aborted)."""
     from ..parallel import world
     from .runner import PARENT_ENV, point_rows
     from .spec import Point, Spec

@@ -67,6 +67,8 @@ SPHERE_AT = "[[particle]]\naxes = [1e-3]\nposition = [{}, {}, {}]\n"
 
 @dataclass(frozen=True)
 class Case:
+    """One hostile input or fault (module docstring): the command line or Python snippet, the words its one
+    line must hold, the files made for it, its limits, environment, signals and the outcome a valid one needs."""
     name: str
     args: tuple[str, ...]          # after `dembench`; "{d}" is the case's folder, "{fx}" the shared fixtures'
     expect: str                    # words the one line on stderr must hold (case-insensitive)
@@ -645,6 +647,8 @@ def _fill(text: str, folder: Path, fixtures: Path) -> str:
 
 
 def command(case: Case, folder: Path, fixtures: Path) -> list[str]:
+    """The case's command line in `folder`: `python -c` of its snippet, or the `dembench` beside this Python
+    with its args ({d}, {fx} filled in), under the MPI launcher when `ranks` is set."""
     bindir = Path(sys.executable).parent
     if case.python:
         body = "\n".join("    " + line for line in _fill(case.python, folder, fixtures).splitlines())
@@ -795,6 +799,7 @@ def try_all(work: Path, cases=None, workers: int = 2, log=None) -> list[dict]:
 
 
 def counts(rows: list[dict]) -> dict:
+    """How many rows were tried and how many had each outcome (clear ... untestable)."""
     outcomes = ("clear", "unclear", "accepted", "refused", "crash", "hang", "lost", "untestable")
     got = [r["outcome"] for r in rows]
     return {"tried": len(rows), **{o: got.count(o) for o in outcomes}}

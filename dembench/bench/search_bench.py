@@ -58,6 +58,8 @@ def bed_input(n: int, seed: int = 1, log=None):
 
 
 def cloud_input(n: int, seed: int = 1):
+    """The `cloud` input of n: centres (n,3) m uniform in a cube, radii (n,) m uniform in 1-3 mm, packing
+    fraction 0.3."""
     rng = np.random.default_rng(seed)
     r = rng.uniform(1e-3, 3e-3, n)
     side = (4.0 / 3.0 * math.pi * float((r ** 3).sum()) / 0.3) ** (1.0 / 3.0)
@@ -65,6 +67,7 @@ def cloud_input(n: int, seed: int = 1):
 
 
 def make_input(kind: str, n: int, log=None):
+    """Centres (n,3) m and radii (n,) m of input `kind` (bed or cloud); ValueError for another."""
     if kind == "bed":
         return bed_input(n, log=log)
     if kind == "cloud":
@@ -81,6 +84,7 @@ def _contract(i, j, x, r):
 
 
 def peer_available(name: str) -> bool:
+    """Whether the peer library `name` (scipy, freud, vesin) imports here."""
     try:
         __import__({"scipy": "scipy.spatial", "freud": "freud", "vesin": "vesin"}[name])
         return True
@@ -216,6 +220,8 @@ def peak_memory(kind: str, n: int, method: str) -> float:
 
 
 def default_methods(n: int) -> list[str]:
+    """The methods timed by default at n: every strategy (brute only up to BRUTE_MAX), verlet-static and
+    the peers that import."""
     ours = [m for m in STRATEGIES if m != "brute" or n <= BRUTE_MAX]
     return ours + ["verlet-static"] + [p for p in PEERS if peer_available(p)]
 

@@ -47,6 +47,7 @@ def bed_file(shape: str, n: int, seed: int, protocol: int) -> str:
 
 
 def file_sha256(path) -> str:
+    """The SHA-256 of the file's bytes, hex, read in 1 MiB blocks."""
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):

@@ -43,6 +43,8 @@ DEFAULT_TIMEOUT = 3600.0
 
 @dataclass(frozen=True)
 class Point:
+    """One sweep point: shape, n (the whole bed), search, resolver, ranks, and the settled bed's seed and
+    protocol (or, replicated, `ranks` mirror copies of the cg bed)."""
     shape: str
     n: int              # particles in the whole bed
     search: str
@@ -65,6 +67,8 @@ class Point:
 
 @dataclass(frozen=True)
 class Spec:
+    """A sweep spec (spec_from_dict): its name, the CSV `out`, shapes, sizes (cgs, or ns for strong scaling),
+    searches, resolvers, ranks, the beds, and how each point is timed."""
     name: str
     out: str
     shapes: tuple[str, ...]
@@ -233,4 +237,5 @@ def _check_memory(spec: Spec):
 
 
 def spec_from_toml(path) -> Spec:
+    """The sweep spec of a TOML file (spec_from_dict), named after the file's stem."""
     return spec_from_dict(load_toml(path), name=Path(path).stem)

@@ -50,11 +50,13 @@ def atomic_path(path, before_rename=None):
 
 
 def atomic_write_bytes(path, data: bytes):
+    """Writes `data` to `path` atomically (atomic_path): the file appears whole or not at all."""
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fh.write(data)
 
 
 def atomic_write_text(path, text: str):
+    """Writes `text` to `path` atomically, UTF-8 encoded (atomic_write_bytes)."""
     atomic_write_bytes(path, text.encode())
 
 

@@ -7,4 +7,5 @@ from pathlib import Path
 
 
 def cache_root() -> Path:
+    """The cache folder: $DEMBENCH_CACHE, or ~/.cache/dembench when that is unset or empty."""
     return Path(os.environ.get("DEMBENCH_CACHE") or Path.home() / ".cache" / "dembench")

@@ -28,6 +28,7 @@ class SnapshotError(InputError):
 
 
 def checksum(data: np.ndarray) -> str:
+    """The SHA-256 (hex) of an array's dtype, shape and bytes: a dataset's `sha256` attribute."""
     a = np.ascontiguousarray(data)
     h = hashlib.sha256(f"{a.dtype.str}{a.shape}".encode())
     h.update(a.tobytes())
@@ -101,6 +102,7 @@ def atomic_h5(path, before_rename=None, nbytes: int = 0):
 
 
 def write_particle_group(h, particles: Particles):
+    """Every Particles field to a dataset /particles/<field> of `h`, each with its checksum."""
     for f in fields(Particles):
         write_dataset(h, f"particles/{f.name}", getattr(particles, f.name))
 
@@ -160,6 +162,7 @@ def read_particle_group(h, path, legacy: bool = False) -> Particles:
 
 
 def read_attrs(h, path) -> dict:
+    """`h`'s attributes, JSON-decoded; SnapshotError (one line, naming `path`) when one is not JSON."""
     try:
         return {k: json.loads(v) for k, v in h.attrs.items()}
     except (TypeError, ValueError):

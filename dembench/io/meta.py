@@ -15,6 +15,8 @@ from .. import __version__
 
 @functools.lru_cache(maxsize=1)
 def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo's `model name`, else the platform's processor or machine), read
+    once."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):

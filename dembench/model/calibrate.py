@@ -39,6 +39,7 @@ def ping_pong(comm, count: int, repeats: int) -> float:
 
 
 def allreduce_time(comm, repeats: int) -> float:
+    """Seconds for an allreduce (MAX) of 4 float64 over `comm`, median over `repeats`."""
     from mpi4py import MPI
 
     send, recv = np.zeros(4), np.zeros(4)
@@ -76,6 +77,7 @@ def halo_refresh(comm, rows: int, repeats: int) -> float:
 
 
 def main():
+    """Measures the constants on 2 ranks (module docstring); rank 0 appends their row to --out (comm.csv)."""
     from mpi4py import MPI
 
     from ..io.meta import metadata

@@ -16,6 +16,8 @@ ROW_BYTES = 13 * 8
 
 @dataclass(frozen=True)
 class CommModel:
+    """A machine's communication constants (calibrate.py): latency s per message, bandwidth bytes/s, the
+    2-rank allreduce s, and the halo refresh's s per row."""
     latency: float            # s per point-to-point message
     bandwidth: float          # bytes / s
     allreduce: float          # s per allreduce at 2 ranks

@@ -22,6 +22,8 @@ PHASES = ("neighbor", "resolution", "force", "integrate", "other")
 
 @dataclass(frozen=True)
 class ComputeTable:
+    """Measured seconds per step of one rank against CG per (shape, search, resolver[, phase]), interpolated
+    in log-log (module docstring)."""
     points: dict          # (shape, search, resolver[, phase]) -> (cg (k,), seconds per step (k,)), cg ascending
 
     @classmethod

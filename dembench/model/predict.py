@@ -21,6 +21,8 @@ from .halo import halo_rows, messages_per_step
 
 @dataclass(frozen=True)
 class Prediction:
+    """The model's step of a P-rank run at `cg` particles and `halo` halo rows per rank: compute, halo
+    refresh, reduction and the wait for the slowest rank, s per step."""
     cg: float          # particles per rank
     halo: float        # halo rows per rank
     compute: float     # s per step
@@ -30,6 +32,7 @@ class Prediction:
 
     @property
     def t_step(self) -> float:
+        """Seconds per step: compute, the wait, the halo refresh and the reduction."""
         return self.compute + self.wait + self.halo_time + self.reduction
 
     @property

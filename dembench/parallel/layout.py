@@ -38,10 +38,12 @@ class Message:
 
     @property
     def bytes_sent(self) -> int:
+        """Bytes sent: the rows sent times ROW_FLOATS float64."""
         return self.sent * ROW_FLOATS * 8
 
     @property
     def bytes_received(self) -> int:
+        """Bytes received: the rows received times ROW_FLOATS float64."""
         return self.received * ROW_FLOATS * 8
 
 
@@ -72,6 +74,7 @@ class Layout:
 
     @property
     def size(self) -> int:
+        """The number of ranks (the grid's blocks)."""
         return self.grid.size
 
     def own(self, rank: int) -> np.ndarray:

@@ -35,6 +35,7 @@ class Drift:
 
     @cached_property
     def rows(self) -> pd.DataFrame:
+        """The file's ok rows, each with its sitting (sitting_of); none when the file does not exist."""
         from ..io.store import ok_rows, read_rows
 
         rows = ok_rows(read_rows(self.path)) if self.path.is_file() else pd.DataFrame(columns=POINT + ["t_step"])
@@ -46,6 +47,7 @@ class Drift:
         return self.rows.groupby(POINT + ["sitting"])["t_step"].median().unstack("sitting")
 
     def sittings(self) -> list[str]:
+        """The rows' sittings, sorted."""
         return sorted(self.rows["sitting"].unique())
 
     def factors(self) -> pd.Series:
@@ -66,6 +68,8 @@ class Drift:
         return [float(x) for x in (t.diff().dropna().dt.total_seconds() / 60).tolist()]
 
     def words(self) -> str:
+        """The drift in words: the sittings, how many minutes apart, and the largest and the median drift factor
+        over the points (with fewer than two sittings: none measured yet)."""
         n = len(self.sittings())
         if n < 2:
             return f"{n} sitting so far: no drift measured yet"

@@ -82,6 +82,8 @@ def _strong(system, shape):
 
 
 def wall_vs_nodes(emulated: pd.DataFrame, model: pd.DataFrame | None, shape: str, resolver: str, title: str):
+    """Wall time per step (ms) against nodes of a shape's emulated strong series, a panel per bed size, brute
+    and cells, with the model's curves (model.csv) where given."""
     import matplotlib.pyplot as plt
 
     system = _system(emulated)
@@ -105,16 +107,20 @@ def wall_vs_nodes(emulated: pd.DataFrame, model: pd.DataFrame | None, shape: str
 
 
 def fig11_emulated(emulated, model=None):
+    """Fig. 11 by emulation: wall time per step of ellipsoids (yan2010) against nodes (wall_vs_nodes)."""
     return wall_vs_nodes(emulated, model, "ellipsoid", "yan2010",
                          "Figs. 11: wall time per step of ellipsoids (yan2010) against nodes, emulated at the paper's scales")
 
 
 def fig12_emulated(emulated, model=None):
+    """Fig. 12 by emulation: wall time per step of poly-ellipsoids (yan2010) against nodes (wall_vs_nodes)."""
     return wall_vs_nodes(emulated, model, "poly-ellipsoid", "yan2010",
                          "Fig. 12: wall time per step of poly-ellipsoids (the paper's octant pairs) against nodes, emulated")
 
 
 def fig13_emulated_overhead(emulated, model=None):
+    """Figs. 13-14 by emulation: overhead % against nodes at 10^6 bodies (yan2010), by shape (cells) and
+    by search (ellipsoids); `model` is not drawn."""
     import matplotlib.pyplot as plt
 
     system = _system(emulated)
@@ -180,17 +186,23 @@ def _speedup(emulated, model, column: str, ylabel: str, title: str, ideal):
 
 
 def fig15_emulated_speedup(emulated, model=None):
+    """Fig. 15 by emulation: speedup of ellipsoids (yan2010) against the fewest nodes, with the model's,
+    the paper's (Table 6) and the ideal line."""
     return _speedup(emulated, model, "speedup", "speedup against one node",
                     "Fig. 15: speedup of ellipsoids (yan2010) against one node, emulated at the paper's scales",
                     lambda r: r)
 
 
 def fig16_emulated_efficiency(emulated, model=None):
+    """Fig. 16 by emulation: efficiency (speedup / nodes) of ellipsoids (yan2010), with the model's, the
+    paper's (Table 6) and the ideal 1."""
     return _speedup(emulated, model, "efficiency", "efficiency (speedup / nodes)",
                     "Fig. 16: efficiency of ellipsoids (yan2010) against one node, emulated", lambda r: np.ones_like(r))
 
 
 def fig17_emulated_weak(emulated):
+    """Figs. 17-18 by emulation: the weak series' (2,500 ellipsoids a node, brute) compute (measured) and
+    communication (modelled), ms per step against nodes."""
     import matplotlib.pyplot as plt
 
     system = _system(emulated)

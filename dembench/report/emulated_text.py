@@ -27,15 +27,18 @@ class EmulateCheck:
 
     @cached_property
     def rows(self) -> pd.DataFrame:
+        """Every row of emulate_check.csv; FileNotFoundError when it does not exist (make emulate-check)."""
         if not self.path.exists():
             raise FileNotFoundError(f"{self.path} does not exist (make emulate-check)")
         return pd.read_csv(self.path)
 
     @property
     def steps(self) -> pd.DataFrame:
+        """The whole step's rows (phase "step"): one per series and rank."""
         return self.rows[self.rows["phase"] == "step"]
 
     def count(self) -> int:
+        """How many rank steps were checked."""
         return len(self.steps)
 
     def within(self, bound: float = 0.10, column: str = "error") -> int:
@@ -54,6 +57,8 @@ class EmulateCheck:
         return float(v.min()), float(v.max())
 
     def self_worst(self, column: str = "measured_self_error") -> float:
+        """The largest |`column`| over the rank steps (default: the real runs' disagreement with
+        themselves)."""
         return float(self.steps[column].abs().max())
 
     def worst(self, phase: str = "step", column: str = "error") -> float:
@@ -79,9 +84,11 @@ class EmulateCheck:
                          (st["contacts_emulated"] / st["contacts_measured"] - 1).abs().max()))
 
     def repeats(self) -> tuple[int, int]:
+        """(fewest, most) repeats of a real run (repeats_measured)."""
         return int(self.rows["repeats_measured"].min()), int(self.rows["repeats_measured"].max())
 
     def provenance(self) -> str:
+        """Where and at what commit the rows were measured (report.tables.provenance; every row counted)."""
         return provenance(self.rows.assign(status="ok"))
 
     def table(self) -> str:
@@ -111,24 +118,29 @@ class EmulatedScale:
 
     @cached_property
     def raw(self) -> pd.DataFrame:
+        """The CSV's rows of every status; FileNotFoundError when it does not exist (make emulate)."""
         if not self.path.exists():
             raise FileNotFoundError(f"{self.path} does not exist (make emulate)")
         return pd.read_csv(self.path)
 
     @cached_property
     def system(self) -> pd.DataFrame:
+        """The P-rank step of every emulated point (bench/emulate.system_rows of the raw rows)."""
         from ..bench.emulate import system_rows
 
         return system_rows(self.raw)
 
     @property
     def ranks_measured(self) -> int:
+        """How many ok rank rows (rank >= 0) the file holds."""
         return int(len(ok_rows(self.raw[self.raw["rank"] >= 0])))
 
     def provenance(self) -> str:
+        """Where and at what commit the ok rank rows were measured (report.tables.provenance)."""
         return provenance(ok_rows(self.raw[self.raw["rank"] >= 0]))
 
     def infeasible(self) -> pd.DataFrame:
+        """The rows of the points recorded infeasible (status infeasible: blocks thinner than the border)."""
         return self.raw[self.raw["status"] == "infeasible"]
 
     def series(self, shape: str, n: int, search: str) -> pd.DataFrame:
@@ -138,6 +150,7 @@ class EmulatedScale:
                  & (s["fixed_blocks"].astype(str) == "False")].sort_values("nodes")
 
     def value(self, shape: str, n: int, search: str, nodes: float, column: str) -> float:
+        """`column` of one strong-scaling point (shape, n, search) at `nodes`; KeyError when there is none."""
         d = self.series(shape, n, search)
         d = d[d["nodes"] == nodes]
         if d.empty:
@@ -166,6 +179,7 @@ class EmulatedScale:
         return float(r.index[k]) if k < len(r) else float("nan")
 
     def span(self, column: str, **match) -> tuple[float, float]:
+        """(min, max) of `column` over the P-rank steps matching `match`; KeyError when none does."""
         d = self.system
         for k, v in match.items():
             d = d[d[k] == v]
@@ -232,11 +246,14 @@ class EmulatedScale:
         return float(w[column].iloc[0]), float(w[column].iloc[-1]), float(w[column].iloc[-1] / w[column].iloc[0])
 
     def weak_nodes(self) -> tuple[float, float]:
+        """(fewest, most) nodes of the weak series (fixed blocks, brute)."""
         s = self.system
         w = s[(s["fixed_blocks"].astype(str) == "True") & (s["search"] == "brute")]
         return float(w["nodes"].min()), float(w["nodes"].max())
 
     def table6(self, model=None, shape: str = "ellipsoid", n: int = 1_000_000) -> str:
+        """Table 6 at the paper's scale from these rows (tables.emulated_table6): `shape` with the paper's
+        resolver at n bodies, beside `model`'s rows."""
         from ..paper import PAPER_RESOLVER
         from .tables import emulated_table6
 
@@ -267,9 +284,12 @@ class EmulatedScale:
         return f"{int(flat.sum())} of {len(s)} points on a grid of one layer of blocks (px x py x 1)"
 
     def repeat_span(self) -> tuple[int, int]:
+        """(fewest, most) repeats of a P-rank step (the system rows' `repeats`)."""
         return int(self.system["repeats"].min()), int(self.system["repeats"].max())
 
     def infeasible_words(self) -> str:
+        """The infeasible points in words, by shape and n with their node counts (16 ranks a node); "none"
+        without any."""
         d = self.infeasible()
         if d.empty:
             return "none"
@@ -281,6 +301,7 @@ class EmulatedScale:
                          for (shape, n), v in sorted(by.items()))
 
     def most_nodes(self, shape: str, n: int) -> float:
+        """The most nodes at which both brute and cells were emulated for (shape, n); KeyError when none."""
         b = self.series(shape, n, "brute")["nodes"]
         c = self.series(shape, n, "cells")["nodes"]
         common = sorted(set(b) & set(c))
@@ -289,6 +310,8 @@ class EmulatedScale:
         return float(common[-1])
 
     def crossover_words(self, shape: str, n: int) -> str:
+        """Where brute overtakes cells by more than LEVEL for (shape, n), in words with the nodes and CG; else
+        up to which nodes it does not, and whether the two come within LEVEL."""
         nodes = lambda k: f"{k:,g} node{'' if k == 1 else 's'} (CG {n / (16 * k):,.0f})"
         k = self.crossover(shape, n)
         if k == k:
@@ -378,34 +401,43 @@ class CacheStudy:
 
     @cached_property
     def rows(self) -> pd.DataFrame:
+        """Every row of cache_study.csv; FileNotFoundError when it does not exist (make cache-study)."""
         if not self.path.exists():
             raise FileNotFoundError(f"{self.path} does not exist (make cache-study)")
         return pd.read_csv(self.path)
 
     @cached_property
     def cost(self) -> pd.DataFrame:
+        """The measured seconds per particle-step against CG of the study's shape and resolver (measured_cost
+        over the serial, strong and emulated CSVs that exist)."""
         read = lambda p: pd.read_csv(p) if p.exists() else None
         r = self.rows
         return measured_cost(r["shape"].iloc[0], r["resolver"].iloc[0], read(self._serial), read(self._strong),
                              read(self._emulated))
 
     def provenance(self) -> str:
+        """Where and at what commit the rows were measured (report.tables.provenance; every row counted)."""
         return provenance(self.rows.assign(status="ok"))
 
     def shape(self) -> str:
+        """The shape the study ran (its first row's)."""
         return str(self.rows["shape"].iloc[0])
 
     def cgs(self) -> tuple[int, int]:
+        """(least, most) CG of the rows."""
         return int(self.rows["cg"].min()), int(self.rows["cg"].max())
 
     def ll_mb(self, cache: str) -> float:
+        """The last-level cache size (ll_bytes) of setting `cache` (here or paper), MB (2^20 bytes)."""
         return float(self.rows[self.rows["cache"] == cache]["ll_bytes"].iloc[0]) / 2 ** 20
 
     def misses(self, search: str, cache: str, column: str = "ll_misses_per_particle_step") -> pd.Series:
+        """`column` (default LL misses per particle-step) of one search and cache setting, by CG ascending."""
         r = self.rows[(self.rows["search"] == search) & (self.rows["cache"] == cache)]
         return r.set_index("cg")[column].sort_index()
 
     def value(self, search: str, cache: str, cg: int, column: str = "ll_misses_per_particle_step") -> float:
+        """`column` of one search and cache setting at one CG (misses)."""
         return float(self.misses(search, cache, column)[cg])
 
     def rises(self, search: str, cache: str) -> pd.Series:

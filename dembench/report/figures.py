@@ -109,6 +109,7 @@ def _serial_resolver(rows: pd.DataFrame) -> dict:
 
 # ---- serial: Figs. 6-10 ---------------------------------------------------------------------------------
 def fig06_nsf(rows: pd.DataFrame):
+    """Figs. 6 and 8: NSF (%) against CG per shape and search from the one-rank rows, beside the paper's Table 1."""
     import matplotlib.pyplot as plt
 
     drawn = _serial_resolver(ok_rows(rows))
@@ -142,6 +143,8 @@ def fig06_nsf(rows: pd.DataFrame):
 
 
 def fig07_phase_shares(rows: pd.DataFrame, cg: int = 2000):
+    """Fig. 7: each phase's share of the median step at `cg` per shape and search, as pies, with the paper's
+    shares (Tables 3-5) where it has that CG; ResultsError without one-rank rows there."""
     import matplotlib.pyplot as plt
 
     from ..io.store import ResultsError
@@ -228,11 +231,15 @@ def _time_vs_cg(rows: pd.DataFrame, value: str, k: int, title: str, ylabel: str)
 
 
 def fig09_neighbor_time(rows: pd.DataFrame):
+    """Fig. 9: neighbor-estimate time (ms per step) against CG, ellipsoids and poly-ellipsoids, beside the
+    paper's Table 3."""
     return _time_vs_cg(rows, "t_neighbor", 3, "Neighbor-estimate time vs granularity (paper Fig. 9)",
                        "neighbor estimate (ms per step)")
 
 
 def fig10_resolution_time(rows: pd.DataFrame):
+    """Fig. 10: contact-resolution time (ms per step) against CG, ellipsoids and poly-ellipsoids, beside
+    the paper's Table 4."""
     return _time_vs_cg(rows, "t_resolution", 4, "Contact-resolution time vs granularity (paper Fig. 10)",
                        "contact resolution (ms per step)")
 
@@ -272,6 +279,8 @@ def _model_ranks(model: pd.DataFrame | None, n: int) -> set:
 
 
 def fig11_wall_vs_ranks(rows: pd.DataFrame, model: pd.DataFrame | None = None):
+    """Figs. 11-12's analog: wall time per step (ms) against ranks of the strong-scaling rows, linear and
+    log time, with the model's curves (model.csv) where given."""
     import matplotlib.pyplot as plt
 
     rows = _parallel(rows)
@@ -321,6 +330,8 @@ def _model_legend(ax, model):
 
 
 def fig13_overhead(rows: pd.DataFrame):
+    """Figs. 13-14's analog: overhead % (100 T_comm / T_step) on more than one rank, by shape (cells) and by
+    search, as median bars spanning min to max."""
     import matplotlib.pyplot as plt
 
     rows = _parallel(rows)
@@ -366,6 +377,8 @@ def _bars(ax, labels, values, colors, fontsize=7):
 
 
 def fig15_speedup(rows: pd.DataFrame, model: pd.DataFrame | None = None):
+    """Figs. 15-16's analog: speedup T(1) / T(p) and efficiency against ranks, with the ideal line and the
+    model's curves where given."""
     import matplotlib.pyplot as plt
 
     rows = _parallel(rows)

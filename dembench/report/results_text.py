@@ -116,6 +116,7 @@ class Csv:
 
     @cached_property
     def rows(self) -> pd.DataFrame:
+        """The file's ok rows (io.store.ok_rows); FileNotFoundError when it does not exist."""
         if not self.path.exists():
             raise FileNotFoundError(f"{self.path} does not exist")
         return ok_rows(pd.read_csv(self.path))
@@ -190,10 +191,12 @@ class Csv:
 
     @property
     def commits(self) -> str:
+        """The commits the ok rows were measured at, in words (commits)."""
         return commits(self.rows)
 
     @property
     def machines(self) -> str:
+        """The machines the ok rows were measured on, in words: host and CPU of each (host, cpu) pair."""
         m = self.rows[["host", "cpu"]].drop_duplicates()
         return "; ".join(f"host `{h}`, {c}" for h, c in m.itertuples(index=False))
 
@@ -204,6 +207,7 @@ class Serial(Csv):
 
     @cached_property
     def med(self) -> dict:
+        """The one-rank medians per point (report.tables.medians), by (shape, resolver, search, cg)."""
         return {(r.shape, r.resolver, r.search, int(r.cg)): r for r in medians(self.rows).itertuples()}
 
     def v(self, shape, resolver, search, cg, col="t_step") -> float:
@@ -214,6 +218,7 @@ class Serial(Csv):
             raise KeyError(f"{self.path.name}: no point {shape}, {resolver}, {search}, CG {cg}") from None
 
     def ms(self, shape, resolver, search, cg, col="t_step") -> float:
+        """The median of `col` at one point, in ms (v's value x 1e3)."""
         return 1e3 * self.v(shape, resolver, search, cg, col)
 
     def nsf(self, shape, resolver, search, cg) -> float:
@@ -283,6 +288,7 @@ class Serial(Csv):
         return float((beds.groupby(["shape", "cg"]).max() - beds.groupby(["shape", "cg"]).min()).max())
 
     def cgs(self, shape, resolver, search) -> list[int]:
+        """The CGs measured for (shape, resolver, search), ascending."""
         return sorted(c for (s, r, se, c) in self.med if (s, r, se) == (shape, resolver, search))
 
     def nsf_span(self, shape, resolver, search) -> tuple[float, float]:
@@ -325,6 +331,7 @@ class Serial(Csv):
         return ", ".join(f"{s} {r}" for s, r in groups if self.side(s, r, cg) == side) or "none"
 
     def has(self, shape, resolver, search, cg) -> bool:
+        """Whether the point (shape, resolver, search, cg) was measured."""
         return (shape, resolver, search, int(cg)) in self.med
 
     @cached_property
@@ -382,6 +389,8 @@ class ResolverCost(Csv):
     """resolver_cost.csv: µs per candidate pair by shape, resolver, CG and start."""
 
     def us(self, shape, resolver, cg, start=None) -> float:
+        """µs per candidate pair (us_per_pair) at one shape, resolver, CG (and start, when given): the median
+        where several rows match."""
         match = dict(shape=shape, resolver=resolver, cg=cg, **({"start": start} if start else {}))
         return float(self.one("us_per_pair", **match))
 
@@ -415,6 +424,7 @@ class Profile:
 
     @cached_property
     def text(self) -> str:
+        """The listing's text."""
         return self.path.read_text()
 
     def share(self, function: str) -> float:
@@ -457,6 +467,8 @@ class SearchBench(Csv):
     particle, seconds per call, peak resident growth (MB)."""
 
     def value(self, n: int, method: str, input: str = "bed", col: str = "ns_per_particle") -> float:
+        """`col` (default ns per particle) of one method at n on one input (the median where several rows
+        match)."""
         return float(self.one(col, input=input, n=n, method=method))
 
     def ratios(self, a: str, b: str, n_min: int = 0, inputs=("bed", "cloud")) -> list[float]:
@@ -470,6 +482,7 @@ class SearchBench(Csv):
 
     def values(self, method: str, col: str = "ns_per_particle", n_min: int = 0, n_max: float = np.inf,
                inputs=("bed", "cloud")) -> list[float]:
+        """Every row's `col` of one method at n_min <= n <= n_max on the inputs."""
         r = self.where(method=method)
         r = r[r["input"].isin(inputs) & (r["n"] >= n_min) & (r["n"] <= n_max)]
         return list(r[col])
@@ -524,10 +537,12 @@ class Gate:
 
     @cached_property
     def toml(self) -> dict:
+        """The TOML file's content."""
         return tomllib.loads(self.path.read_text())
 
     @property
     def sittings(self) -> list[dict]:
+        """The sittings ([[sitting]] tables) in the file's order, the newest last: each its machine and values."""
         return self.toml["sitting"]
 
     @property
@@ -545,9 +560,11 @@ class Gate:
         return float(self.toml["ratios"][name]["median"])
 
     def values(self, name: str) -> list[float]:
+        """Every value of ratio `name` over the sittings."""
         return [float(x) for s in self.sittings for x in s["values"].get(name, [])]
 
     def span(self, name: str) -> tuple[float, float]:
+        """(min, max) of ratio `name`'s values over the sittings."""
         v = self.values(name)
         return min(v), max(v)
 
@@ -578,6 +595,8 @@ class Scaling(Csv):
 
     @cached_property
     def med(self) -> pd.DataFrame:
+        """Medians over repeats of this mode's rows (bench.scaling.with_scaling), indexed by (shape, resolver,
+        search, size, ranks): size the bed's n (strong) or cg (weak)."""
         from ..bench.scaling import size_column, with_scaling
 
         rows = with_scaling(self.rows)
@@ -591,6 +610,7 @@ class Scaling(Csv):
         return sorted(found, key=lambda g: (paper.SHAPES.index(g[0]), g[1]))
 
     def sizes(self, shape: str, resolver: str) -> list[int]:
+        """The sizes (n or CG) measured for (shape, resolver), ascending."""
         return sorted({z for s, r, _, z, _ in self.med.index if (s, r) == (shape, resolver)})
 
     def v(self, shape, resolver, search, ranks, col="t_step", size=None) -> float:
@@ -610,6 +630,7 @@ class Scaling(Csv):
         return sorted(r[col])
 
     def ms(self, *point, **kw) -> float:
+        """The median of `col` at one point, in ms (v's arguments)."""
         return 1e3 * self.v(*point, **kw)
 
     def over(self, shape, resolver, ranks, col="t_step", size=None) -> float:
@@ -766,6 +787,8 @@ class ModelValidation(Csv):
         return int((self.rows["error"].abs() <= bound).sum())
 
     def table(self) -> str:
+        """Every point as Markdown: measured and model ms per step, the model's error, halo rows and
+        communication ms, measured / model."""
         lines = ["| study | shape | search | resolver | n | ranks | measured ms | model ms | error | "
                  "halo measured / model | comm measured / model ms |",
                  "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -790,12 +813,15 @@ class ModelLoo(Csv):
         return d["error"].abs()
 
     def median_error(self, kind: str, where: str | None = None) -> float:
+        """The median |error| of the points of `kind` (and `where`); KeyError when there are none."""
         return float(self._errors(kind, where).median())
 
     def worst_error(self, kind: str, where: str | None = None) -> float:
+        """The largest |error| of the points of `kind` (and `where`); KeyError when there are none."""
         return float(self._errors(kind, where).max())
 
     def count(self, kind: str, where: str | None = None) -> int:
+        """How many points of `kind` (and `where`) there are; KeyError when there are none."""
         return int(len(self._errors(kind, where)))
 
 
@@ -804,6 +830,7 @@ class Model(Csv):
     overhead in %; Eq. 2's phi and kappa in s)."""
 
     def at(self, shape, resolver, search, n, ranks, col="t_step") -> float:
+        """The predicted `col` (default t_step, s) at one shape, resolver, search, n and ranks."""
         return float(self.one(col, shape=shape, resolver=resolver, search=search, n=n, ranks=ranks))
 
     def over(self, shape, resolver, n, ranks, col="t_step") -> float:
@@ -847,6 +874,7 @@ class Reliability(Csv):
     OUTCOMES = ("clear", "unclear", "accepted", "refused", "crash", "hang", "lost")
 
     def count(self, outcome: str) -> int:
+        """How many cases had `outcome`."""
         return int((self.rows["outcome"] == outcome).sum())
 
     def groups(self) -> pd.DataFrame:
@@ -888,9 +916,11 @@ class Representation(Csv):
         return float(r[col].iloc[0])
 
     def bed(self, rep: str, col: str) -> float:
+        """A bed-part value (column `col`) of rung `rep`."""
         return float(self.one(col, part="bed", representation=rep))
 
     def heap(self, rep: str, col: str = "angle_of_repose") -> float:
+        """A heap-part value of rung `rep` (default its angle of repose, degrees)."""
         return float(self.one(col, part="heap", representation=rep))
 
     def over_ellipsoid(self, rep: str, col: str, part: str = "bed") -> float:
@@ -905,6 +935,8 @@ class Representation(Csv):
         return ["sphere"] + [c for c in clumps if c.startswith("clump")] + ["ellipsoid"]
 
     def table(self) -> str:
+        """The ladder as Markdown, a row per rung: fill, force and torque errors at a matched overlap, packing
+        fraction, coordination, deposit angle (°) and µs per step per grain."""
         lines = ["| rung | fill | force error | torque error | packing fraction | coordination | deposit angle | "
                  "µs per step per grain |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
 
@@ -926,6 +958,7 @@ class ResolverAccuracy(Csv):
     (pair, seed) and overlap (of the pair's smallest semi-axis); relative depth and force errors, missed."""
 
     def poses(self, resolver: str, poly: bool = False) -> pd.DataFrame:
+        """The resolver's rows of the poly-ellipsoid pairs (poly) or of the others."""
         r = self.where(resolver=resolver)
         return r[r["pair"].astype(str).str.startswith("poly") == poly]
 
@@ -936,6 +969,7 @@ class ResolverAccuracy(Csv):
         return float(r[col].max())
 
     def between(self, resolver, poly=False, overlap_min=0.0, overlap_max=1.0) -> pd.DataFrame:
+        """The resolver's rows (poly or not) at overlaps in [overlap_min, overlap_max]."""
         r = self.poses(resolver, poly)
         return r[(r["overlap"] >= overlap_min) & (r["overlap"] <= overlap_max)]
 
@@ -959,6 +993,7 @@ class ResolverAccuracy(Csv):
         return int(self.poses("support", poly).shape[0])
 
     def pose_count(self, poly: bool = False) -> int:
+        """How many poses (pair, seed) each resolver is tried on (support's rows counted)."""
         return int(self.poses("support", poly).groupby(["pair", "seed"]).ngroups)
 
     def cells(self, resolver, cost: "ResolverCost", poly=False) -> str:
@@ -1020,6 +1055,7 @@ class Impact(Csv):
         return r[r["size"] == self.SIZES[0]] if self.scale_free(resolver) else r
 
     def count(self, resolver: str, shape: str = "", **match) -> int:
+        """How many distinct cases of the resolver match (cases)."""
         return len(self.cases(resolver, shape, **match))
 
     def energies(self, resolver: str, shape: str = "", **match) -> list[float]:
@@ -1033,10 +1069,12 @@ class TimeStep(Csv):
     stopped carry its reason."""
 
     def run(self, shape: str, dt: float, resolver: str = "support") -> pd.Series:
+        """The first row, of any status, of one run: shape (a prefix), dt_fraction `dt` and resolver."""
         r = _shape(self.where_any(resolver=resolver, dt_fraction=dt), shape)
         return r.iloc[0]
 
     def err(self, shape: str, dt: float, resolver: str = "support") -> float:
+        """The relative energy change of one run (run's arguments)."""
         return float(self.run(shape, dt, resolver)["relative_energy_change"])
 
     def grown(self, shape: str, dt: float, resolver: str = "support") -> float:
@@ -1044,6 +1082,8 @@ class TimeStep(Csv):
         return from_reason(self.run(shape, dt, resolver)["reason"], "energy")
 
     def grown_span(self, shape: str, resolver: str) -> tuple[float, float]:
+        """(min, max) over the resolver's runs of a shape of the energy each gained, a fraction of its energy
+        scale (the guard's reason: every such run must have been stopped)."""
         r = _shape(self.where_any(resolver=resolver), shape)
         return span(from_reason(x, "energy") for x in r["reason"])
 
@@ -1057,10 +1097,13 @@ class Resting(Csv):
     origin (m); outcome, equilibrium overlap and rise (thrown), both over the smallest semi-axis c."""
 
     def v(self, resolver: str, shape: str, size: float, offset: float = 0.0, col: str = "overlap"):
+        """`col` (default the overlap over c) of the first case at one resolver, shape, size (m) and offset
+        (m)."""
         r = _shape(self.where(resolver=resolver, size=size, offset=offset), shape)
         return r[col].iloc[0]
 
     def values(self, col: str, resolver: str, **match) -> list:
+        """`col` of every ok row of the resolver matching `match`."""
         return list(self.where(resolver=resolver, **match)[col])
 
     def describe(self, resolver: str, outcome: str, offset: float) -> str:
@@ -1105,6 +1148,7 @@ class PeerEllipsoid(Csv):
     particle-step (us_per_pstep and each phase's t_*), medians over repeats."""
 
     def us(self, resolver: str, N: int, dt: float, col: str = "us_per_pstep") -> float:
+        """The median `col` (µs per particle-step) of one resolver at N and dt (s)."""
         r = self.where(resolver=resolver, N=N)
         return float(r[np.isclose(r["dt"], dt)][col].median())
 
@@ -1113,6 +1157,8 @@ class PeerEllipsoid(Csv):
         return [med / self.us("support", N, dt) for (N, dt), (_, med) in LIGGGHTS_SUPERQUADRIC.items()]
 
     def table(self) -> str:
+        """dembench's support and yan2010 beside LIGGGHTS' superquadrics (LIGGGHTS_SUPERQUADRIC) per N and dt,
+        µs per particle-step, as Markdown."""
         lines = ["| N | Δt | dembench `support` µs/particle-step (median) | dembench `yan2010` | "
                  "LIGGGHTS superquadric (min / median) |", "|---:|---:|---:|---:|---:|"]
         for (N, dt), (lo, med) in LIGGGHTS_SUPERQUADRIC.items():
@@ -1128,6 +1174,8 @@ class RadiusLife(Csv):
     MIN_SAMPLES = 100            # a case that loses the floor at once (an unstable rest) says nothing
 
     def cases(self, law: str | None = None):
+        """Per (law, shape, rests_on, rolls_about) with at least MIN_SAMPLES samples, of one law or all: samples,
+        median and worst |stiffness error|, worst |approach error|, the largest angle turned (°)."""
         r = self.rows if law is None else self.where(law=law)
         r = r.assign(err=r["stiffness_error"].abs(), app=r["approach_error"].abs())
         g = r.groupby(["law", "shape", "rests_on", "rolls_about"], sort=False)
@@ -1159,6 +1207,8 @@ class RadiusEnergy(Csv):
         return float(r["energy_change"].abs().max())
 
     def table(self) -> str:
+        """Every run as Markdown: law, spin (rad/s), samples in contact, R* over the run (mm) and the largest
+        energy change over the starting kinetic energy."""
         lines = ["| law | spin (rad/s) | samples in contact | R* over the run (mm) | largest energy change / "
                  "starting kinetic |", "|---|---:|---:|---:|---:|"]
         for r in self.rows.itertuples():
@@ -1253,10 +1303,12 @@ def paper_value(k: int, shape: str, search: str, cg: int, col: str | None = None
 
 
 def paper_ms(k: int, shape: str, search: str, cg: int) -> float:
+    """The paper's Table k step time at one point, in ms (paper_value x 1e3)."""
     return 1e3 * paper_value(k, shape, search, cg)
 
 
 def paper_nsf(shape: str, search: str, cg: int) -> float:
+    """The paper's Table 1 NSF at one point, in %."""
     return 100.0 * paper_value(1, shape, search, cg)
 
 
@@ -1439,6 +1491,8 @@ def first_difference(a: str, b: str) -> str | None:
 
 
 def main(argv=None) -> int:
+    """Writes RESULTS.md from the template and the CSVs under --results, or with --check compares; 0, 1 when
+    --check finds a difference, 2 when the template does not render."""
     ap = argparse.ArgumentParser(prog="python -m dembench.report.results_text", description=__doc__.split("\n")[0])
     ap.add_argument("--results", type=Path, default=REFERENCE, help="the results folder (default: the committed "
                     "reference, CHECKOUT/results)")
