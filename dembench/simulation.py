@@ -27,6 +27,7 @@ from .scene import build_particles, walls_of
 from .search import make_strategy
 from .search.verlet import VerletList
 from .shapes import RESOLVERS, Contacts, WallList, default_resolver
+from .shapes.contacts import rows_for
 from .shapes.clump import clump_template
 from .shapes.driver import SPHERES, ContactModel
 
@@ -130,7 +131,7 @@ class Simulation:
         self.wall_list = WallList(self.walls, scene.skin)
         self._walls_follow_search = isinstance(self.search, VerletList)   # one displacement check for both
         n = particles.n
-        self.contact_model = ContactModel(system.kinds, self.resolver, self.clump, scene.paper_thresholds, 4 * n + 16)
+        self.contact_model = ContactModel(system.kinds, self.resolver, self.clump, scene.paper_thresholds, rows_for(n))
         self.wall_contacts = Contacts(max(n * self.walls.count, 1))
         self.history = ContactHistory(n, self.walls.count * self.members)
         self.f = np.zeros((n, 3))

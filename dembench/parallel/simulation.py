@@ -25,6 +25,7 @@ import numpy as np
 
 from ..particles import MAX_MEMBERS, Particles
 from ..physics.material import critical_time_step
+from ..shapes.contacts import rows_for
 from ..shapes.planes import max_displacement
 from ..config import SceneError
 from ..scene import build_particles
@@ -120,8 +121,8 @@ class ParallelSimulation(Simulation):
         n = self.particles.n
         self.history.rebuild(history_parts, n)
         self.f, self.t = np.zeros((n, 3)), np.zeros((n, 3))
-        self._carry_warm_starts(old_ids, 4 * n + 16)
-        self.contact_model.previous.reserve(4 * n + 16)
+        self._carry_warm_starts(old_ids, rows_for(n))
+        self.contact_model.previous.reserve(rows_for(n))
         self.wall_contacts.reserve(max(n * self.walls.count, 1))
         self._x_ref = self.particles.x[:self.n_owned].copy()
         self._inv_smallest2 = self._smallest_radii() ** -2.0

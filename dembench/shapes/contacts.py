@@ -21,6 +21,12 @@ _FIELDS = {"i": ((), np.int64), "j": ((), np.int64), "sub": ((), np.int64), "dep
            "ft": ((3,), np.float64)}
 
 
+def rows_for(n: int) -> int:
+    """Contact rows to start with for n bodies: 4 a body (a dense bed has 2-3 pairs a body) and a few spare
+    (rows grow as a step needs)."""
+    return 4 * n + 16
+
+
 def bodies_in_contact(i: np.ndarray, j: np.ndarray, n: int) -> np.ndarray:
     """(n,) float: how many other bodies touch each of n bodies, from contact rows i, j (a clump touching
     another at several members counts it once)."""

@@ -23,7 +23,7 @@ import math
 from numba import njit
 
 from .ellipsoid import _add_curvature, _pow2_scale, contact_radius, quadric
-from .support import least_overlap, octant_quadric, support_overlap_compensated
+from .support import TINY_OVERLAP, least_overlap, octant_quadric, support_overlap_compensated
 
 POLY_NEWTON = 40     # Newton steps per start (the octant quadrics change between iterates)
 
@@ -64,7 +64,7 @@ def poly_support_pair(o1, M1, ax1, o2, M2, ax2, scale, warm, u_out, ws, few=Fals
     oct2 = octant_quadric(M2, ax2, nx, ny, nz, -1.0, inv2, Q2)
     octant_semi_axes(ax1, oct1, s1)
     octant_semi_axes(ax2, oct2, s2)
-    if best < 1e-5 and compensated:
+    if best < TINY_OVERLAP and compensated:
         for k in range(3):
             s1[k] /= scale
             s2[k] /= scale

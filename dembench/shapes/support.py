@@ -16,6 +16,8 @@ from numba import njit
 from .ellipsoid import _add_curvature, _pow2_scale, _two_prod, _two_sum, contact_radius
 
 MAX_NEWTON = 30          # Newton steps per start of the support resolver
+STARTS = 2 + 12          # per pair: the warm start, the centre line, then the two bodies' six axes, both senses
+TINY_OVERLAP = 1e-5      # of the pair's scale: below it h1 + h2 - u.d cancels, so it is recomputed compensated
 
 
 @njit(cache=True, inline="always")
@@ -207,7 +209,7 @@ def least_overlap(Q1, Q2, d, u, u_out, warm, poly, M1, ax1, M2, ax2, inv2, max_i
     best = math.inf
     ok = False
     has_warm = not (warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0)
-    for start in range(14):
+    for start in range(STARTS):
         if start == 0:
             if not has_warm:
                 continue
@@ -262,7 +264,7 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
     best = math.inf
     ok = False
     has_warm = not (warm[0] == 0.0 and warm[1] == 0.0 and warm[2] == 0.0)
-    for start in range(14):
+    for start in range(STARTS):
         if start == 0:
             if not has_warm:
                 continue
@@ -290,7 +292,7 @@ def support_pair(x1, R1, ax1, Qw1, Aw1, x2, R2, ax2, Qw2, Aw2, scale, warm, u_ou
     if not ok:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     nx, ny, nz = u_out[0], u_out[1], u_out[2]
-    if best < 1e-5 and compensated:
+    if best < TINY_OVERLAP and compensated:
         # tiny overlap: the plain sum h1 + h2 - u.d cancels to it; recompute it compensated
         for k in range(3):
             dm[k] = ax1[k] / scale
