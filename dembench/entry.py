@@ -90,14 +90,25 @@ def main():
             sys.exit(code)
     signal.signal(signal.SIGTERM, _terminated)
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)     # past a file-size limit a write fails (EFBIG): one line
+    short = ("out of memory while loading (the address-space or memory limit is below what numpy and numba "
+             "need: about 1 GiB)")
     try:
         from .cli import main as command_line
     except MemoryError:
-        _say("out of memory while loading (the address-space or memory limit is below what numpy and numba "
-             "need: about 1 GiB)", 1)
+        _say(short, 1)
     except (ImportError, OSError) as exc:
+        if _address_space_below(2 ** 30):      # a shared library that cannot be mapped fails as "not found"
+            _say(short, 1)
         _say(f"cannot load its libraries ({' '.join(str(exc).split())[:200]})", 1)
     command_line()
+
+
+def _address_space_below(size: int) -> bool:
+    """Whether this process's address-space limit (RLIMIT_AS) is set below `size` bytes."""
+    import resource
+
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    return soft != resource.RLIM_INFINITY and soft < size
 
 
 if __name__ == "__main__":
