@@ -75,6 +75,11 @@ def compile_group(name: str):
         return
     for scene in GROUPS[name]:
         Simulation.from_dict(scene).run(2)
+    for kernel, types in (pair for pairs in _pair_kernel_types().values() for pair in pairs):
+        other = [str(sig) for sig in kernel.signatures if tuple(sig) != types]
+        if other:                      # the resolver kernel asked for types the first stage did not compile
+            raise RuntimeError(f"{kernel.__name__} compiled again for other types ({other[0][:120]}...): "
+                               "update compile._pair_kernel_types")
 
 
 def compile_kernels(jobs: int | None = None, log=None) -> float:
