@@ -285,3 +285,23 @@ def advise(scene, particles: Particles, tables: dict, tol: Tolerance, critical_d
         notes.append("time-step rows are for 1:0.8:0.6 ellipsoids and 1:1:0.2 disks: the nearer class was used")
     return Advice(representation=rep, resolver=resolver, dt_fraction=frac, search=search, t_step=t_step,
                   dt=frac.value * critical_dt, notes=notes)
+
+
+def advise_file(scene_path, tolerances=(), src=None) -> list[str]:
+    """`dembench advise`: the advice's lines for the scene file `scene_path` (TOML) under `tolerances`
+    ("force=0.01" ..., Tolerance.parse) from the tables in `src` (default the committed results/); a bad
+    scene, tolerance or table raises ValueError (InputError) in one line."""
+    from dataclasses import replace
+
+    from . import paths
+    from .config import scene_from_toml
+    from .scene import build_particles
+    from .simulation import Simulation
+
+    tol = Tolerance.parse(tolerances)
+    sc = scene_from_toml(scene_path)
+    particles = build_particles(sc)
+    critical = Simulation(replace(sc, allow_unstable=True), particles).critical.dt
+    advice = advise(sc, particles, load_tables(Path(src) if src else paths.REFERENCE), tol, critical)
+    return [f"# {sc.name}: {particles.n} bodies; tolerances force {tol.force:g}, energy {tol.energy:g}, "
+            f"bulk {tol.bulk:g}"] + list(advice.lines())

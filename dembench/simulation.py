@@ -89,7 +89,9 @@ ENERGY_GAIN_FRACTION = 0.01
 
 class InstabilityError(RuntimeError):
     """The run went unstable: `step`, `particle` (global id) and `reason` say where and why. `collective`:
-    raised on every rank of an MPI run alike (so no rank is left waiting)."""
+    raised on every rank of an MPI run alike (so no rank is left waiting). The command line exits 3."""
+
+    exit_code = 3
 
     def __init__(self, step: int, particle, reason: str, collective: bool = False):
         self.step, self.particle, self.reason, self.collective = step, particle, reason, collective

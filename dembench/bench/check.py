@@ -349,3 +349,30 @@ def _closer(band, new, old) -> bool:
     def dist(v):
         return max(band[0] - v, v - band[1], 0.0)
     return dist(new) < dist(old)
+
+
+def update(quick: bool = True, baseline=None, log=print) -> list[str]:
+    """`dembench check --update`: a sitting measured (UPDATE_ROUNDS rounds) and added to the bands file
+    `baseline` (default paths.baseline(); its earlier sittings, else the committed file's, kept); returns a
+    line per ratio (the values' range and the band) and the closing line. SceneError: no band written."""
+    baseline = baseline or str(paths.baseline())
+    history = load_sittings(baseline) or load_sittings(paths.REFERENCE / "baseline" / "ratios.toml")
+    values = measure_rounds(quick, log=log)
+    bands = write_bands(values, baseline, history=history)
+    lines = [f"{r.name:36s} {min(values[r.name]):9.3f}-{max(values[r.name]):<9.3f} "
+             + (f">= {bands[r.name][0]:.3g}" if r.better == "higher" else f"<= {bands[r.name][1]:.3g}") for r in RATIOS]
+    return lines + [f"a sitting added to {len(history)} earlier one(s); bands written to {baseline}"]
+
+
+def gate(quick: bool = True, baseline=None, log=print) -> tuple[list[str], str | None]:
+    """`dembench check`: every ratio measured against the bands of `baseline` (default the committed
+    results/baseline/ratios.toml); returns (the table's lines, the failure to end on or None)."""
+    ok, rows = run(quick, load_bands(baseline or paths.reference_baseline()), log=log)
+    lines = [f"{'ratio':36s} {'measured':>9s}  {'band':>17s}  verdict"]
+    for row in rows:
+        lo, hi = row["band"]
+        band = f">= {lo:.3g}" if math.isinf(hi) else f"<= {hi:.3g}"
+        lines.append(f"{row['ratio']:36s} {row['measured']:9.3f}  {band:>17s}  {row['verdict']}")
+    failure = None if ok else (f"performance regression: a ratio is outside its band (measured again {RETRIES} "
+                               f"times; {load_report()})")
+    return lines, failure

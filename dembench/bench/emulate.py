@@ -825,3 +825,34 @@ def parse_grid(value: str | None):
     if len(dims) != 3:
         raise SceneError(f"--grid = {value!r}: allowed: {', '.join(GRID_RULES)} or PXxPYxPZ (e.g. 4x2x2)")
     return dims
+
+
+def plan(spec: EmulateSpec) -> list[str]:
+    """Every point checked before any work (check_points: a line each) and the communication calibration
+    read (comm_row); a point that cannot run, or no calibration, raises InputError in one line."""
+    from ..validate import InputError
+
+    try:
+        lines = check_points(spec)
+        comm_row(spec.comm)
+    except ValueError as exc:
+        raise exc if isinstance(exc, InputError) else InputError(str(exc)) from None
+    return lines
+
+
+def outcome(spec: EmulateSpec) -> tuple[str, list[str], str | None]:
+    """(the emulated P-rank steps of the spec's experiment as a table, or "", one line per failed point, the
+    error to end on or None), from the rows in spec.out."""
+    rows = read_rows(spec.out)
+    system = system_rows(rows[rows["experiment"] == spec.name]) if len(rows) else rows
+    table = ""
+    if len(system):
+        cols = ["shape", "search", "resolver", "n", "ranks", "grid", "t_compute", "t_step_here", "t_step_fdr",
+                "imbalance_own", "imbalance_step"]
+        table = ("emulated P-rank steps (s; communication modelled):\n"
+                 + system[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    failed = rows[rows["status"] == "failed"] if len(rows) else rows
+    lines = [f"failed: {r['shape']} n={r['n']} ranks={r['ranks']} {r['search']} {r['resolver']}: {r['reason']}"
+             for _, r in failed.iterrows()]
+    return table, lines, (f"{len(failed)} points failed (stored in {spec.out}; a rerun tries them again)"
+                          if len(failed) else None)

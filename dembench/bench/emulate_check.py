@@ -112,3 +112,40 @@ def compare(measured: pd.DataFrame, emulated: pd.DataFrame) -> pd.DataFrame:
                              contacts_measured=float(g["contacts"].median()),
                              contacts_emulated=float(mine["contacts"].median())))
     return pd.DataFrame(rows)
+
+
+def selected(shape=None, searches=None, resolvers=None) -> list[tuple]:
+    """The SERIES left by a shape, searches and resolvers (None: any); InputError when none is left."""
+    from ..validate import InputError
+
+    series = [s for s in SERIES if (shape is None or s[0] == shape) and (searches is None or s[1] in searches)
+              and (resolvers is None or s[2] in resolvers)]
+    if not series:
+        raise InputError("--check: no series left by --shape, --search, --resolver (series: "
+                         f"{'; '.join(' '.join(s) for s in SERIES)})")
+    return series
+
+
+def check(series, repeats: int = 5, folder=None, log=None, progress=None) -> tuple[pd.DataFrame, str]:
+    """`dembench emulate --check`: run_check over `series` into `folder` (default paths.results_dir()):
+    emulate_check_measured.csv, emulated_check.csv and the comparison emulate_check.csv, each checked
+    writable first; returns (the comparison, its path)."""
+    from .. import paths
+    from ..io.outputs import require_writable
+
+    folder = folder or paths.results_dir()
+    measured, emulated, out = (folder / "emulate_check_measured.csv", folder / "emulated_check.csv",
+                               folder / "emulate_check.csv")
+    for path in (measured, emulated, out):
+        require_writable(str(path), "the check's CSVs")
+    return run_check(str(measured), str(emulated), str(out), repeats, series, log=log, progress=progress), str(out)
+
+
+def verdict(frame: pd.DataFrame, out: str) -> tuple[str, str, str | None]:
+    """(the rank steps' table, the line counting those within BOUND, the failure to end on or None)."""
+    steps = frame[frame["phase"] == "step"]
+    table = steps[["shape", "search", "resolver", "rank", "t_measured", "t_emulated", "error"]].to_string(
+        index=False, float_format=lambda v: f"{v:.4g}")
+    bad = steps[steps["error"].abs() > BOUND]
+    line = f"{len(steps) - len(bad)} of {len(steps)} rank steps within {BOUND:.0%} -> {out}"
+    return table, line, (f"{len(bad)} rank steps off by more than {BOUND:.0%}" if len(bad) else None)

@@ -326,3 +326,26 @@ def compare(desc: dict, predictions: Path, scaling: Path, calibration: Path) -> 
                         measured_first=str(m["timestamp"].min()) if len(m) else "",
                         predictions_written=r["written"], predictions_sha256=digest, **metadata()))
     return pd.DataFrame(out)
+
+
+CHECK_COLUMNS = ["shape", "search", "scaling", "size", "ranks", "t_measured", "t_model", "t_emulated", "error_model",
+                 "error_emulated", "oversubscribed"]
+
+
+def node_study(budget: float = DEFAULT_BUDGET, ranks=None, sizes=None, weak_cgs=None, shapes=None, searches=None,
+               calibration_cg=None, out_dir=None, log=None) -> tuple[str, Path]:
+    """`dembench node-study`, callable with its option names (None: the NodeStudy default): run the study
+    (run), return (the model and emulation beside each measured point, as a table; the CSV it is in).
+    ValueError and RuntimeError (a point that cannot run, MPI missing) come out as InputError, one line."""
+    from .. import paths
+    from ..validate import InputError
+
+    given = {k: tuple(v) for k, v in (("ranks", ranks), ("sizes", sizes), ("weak_cgs", weak_cgs), ("shapes", shapes),
+                                       ("searches", searches), ("calibration_cg", calibration_cg)) if v is not None}
+    study = NodeStudy(**given, budget=budget, out_dir=str(out_dir or ""), log=log)
+    try:
+        check = run(study, paths.results_dir())
+    except (ValueError, RuntimeError) as exc:
+        raise InputError(f"node-study: {' '.join(str(exc).split())}") from None
+    return (check[CHECK_COLUMNS].to_string(index=False, float_format=lambda v: f"{v:.4g}"),
+            paths.results_dir() / "node_model_check.csv")

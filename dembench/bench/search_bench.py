@@ -21,9 +21,11 @@ import math
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+from ..io.atomic import atomic_write_text
 from ..io.meta import metadata
 from ..io.store import append_rows, read_rows
 from ..search import STRATEGIES, make_strategy, sort_pairs
@@ -307,3 +309,14 @@ def markdown(rows) -> str:
             lines += ["", f"Crossover: {cross}."]
         lines.append("")
     return "\n".join(lines)
+
+
+def bench_table(inputs, sizes, memory_at=None, repeats: int = 5, out=None, force: bool = False, log=None,
+                progress=None) -> str:
+    """`dembench bench-search`: bench over inputs and sizes; with `out`, every row there (this run's and
+    earlier ones) and its markdown table written beside it as .md; returns the table ("" when no row)."""
+    rows = bench(inputs, sizes, out=out, memory_at=memory_at, repeats=repeats, log=log, force=force, progress=progress)
+    if out is not None:
+        rows = read_rows(out).to_dict("records")
+        atomic_write_text(Path(out).with_suffix(".md"), markdown(rows))
+    return markdown(rows) if rows else ""

@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 from ..validate import InputError
+from .atomic import probe_writable
 
 
 def _same(a: Path, b: Path) -> bool:
@@ -76,3 +77,11 @@ def guard_kind(label: str, path, columns: tuple[str, ...], what: str):
 
 
 __all__ = ["guard", "guard_kind", "guard_series", "series_members"]
+
+
+def require_writable(path, what: str):
+    """Refuse (InputError), before any work, an output that cannot be written (a probe file is created
+    beside it); `what` names it in the message (an option, e.g. "--out")."""
+    why = probe_writable(path)
+    if why:
+        raise InputError(f"{what} {path}: cannot be written ({why})")

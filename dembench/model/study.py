@@ -102,3 +102,47 @@ def run_model(spec: dict, measured: pd.DataFrame, comm: CommModel, out, validati
     if loo is not None:
         atomic_write_text(loo, pd.DataFrame(leave_one_cg_out(measured, comm)).assign(**meta).to_csv(index=False))
     return frame, check, jitter, crossovers(frame)
+
+
+def model_command(spec_path="experiments/model.toml", src=None, comm=None, out=None, validation=None, loo=None,
+                  log=print) -> list[str]:
+    """`dembench model`, callable with its option names: every output checked first (no input replaced, none
+    of another kind replaced, writable), the inputs read (load_inputs), the beds it needs announced through
+    `log`, the model run (run_model); returns the lines it ends with (predictions, the validation's largest
+    error, the measured jitter, the crossovers). Defaults: src the committed results/, comm comm.csv where
+    `make model` calibrated it, out paths.model_csv(), validation and loo beside it."""
+    from .. import paths
+    from ..bench.beds import to_deposit
+    from ..io.outputs import guard, guard_kind, require_writable
+
+    src = src or str(paths.REFERENCE)
+    comm = comm or (str(paths.comm_csv()) if paths.comm_csv().is_file() else None)
+    out = out or str(paths.model_csv())
+    validation = validation or str(Path(out).with_name("model_validation.csv"))
+    loo = loo or str(Path(validation).with_name("model_loo.csv"))
+    guard({"--out": out, "--validation": validation, "--loo": loo},
+          {"--spec": spec_path, "--comm": comm, "--from": [Path(src) / f"{n}.csv" for n in STUDIES]})
+    guard_kind("--out", out, tuple(MODEL_COLUMNS), "model predictions")
+    guard_kind("--validation", validation, ("t_measured", "t_model"), "the model's validation")
+    guard_kind("--loo", loo, ("t_measured", "t_model"), "the model's leave-one-CG-out test")
+    for path, what in ((out, "--out"), (validation, "--validation"), (loo, "--loo")):
+        require_writable(path, what)
+    try:
+        spec, measured, comm_model = load_inputs(spec_path, src, comm)
+    except (SceneError, ResultsError) as exc:
+        raise type(exc)(f"model: {exc}") from None
+    needed = beds_needed(spec, measured)
+    beds_first = to_deposit(needed)
+    log(f"model: {len(spec['series'])} series at {len(spec['n'])} sizes, and beside the measured multi-rank "
+        f"points on {len(needed) - len(spec['series'])} beds"
+        + (f"; first {len(beds_first)} beds to deposit (not shipped, not cached): {'; '.join(beds_first)}"
+           if beds_first else ""))
+    frame, check, jitter, found = run_model(spec, measured, comm_model, out, validation, loo)
+    per_node = int(spec["ranks_per_node"])
+    lines = [f"{len(frame)} predictions -> {out}; {len(check)} measured points beside the model -> {validation} "
+             f"(largest error {100 * check['error'].abs().max():.1f}%); rank jitter {100 * jitter:.2g}% (measured)"]
+    for _, c in found.iterrows():
+        where = (f"brute faster from {int(c['ranks'])} ranks ({c['ranks'] / per_node:g} nodes, CG {c['cg']:.0f})"
+                 if c["ranks"] == c["ranks"] else "cells faster at every rank count")
+        lines.append(f"  {c['shape']} ({c['resolver']}), n = {int(c['n']):,}: {where}")
+    return lines

@@ -992,3 +992,26 @@ def _write(drawn, out: Path) -> list[Path]:
     for name, data, _ in drawn:
         atomic_write_bytes(out / name, data)
     return [out / name for name, _, _ in drawn]
+
+
+def draw(src=None, results_dir=None, out=None, log=None) -> tuple[list[Path], Path]:
+    """`dembench figures`: (the files written, the folder). `src` a results folder (every figure its CSVs give;
+    default the committed results/) or a sweep CSV of the user's (render_sweep). Where they go unless `out`:
+    beside a CSV as <stem>-figures; a folder's into <folder>/figures; the committed folder's (or any with
+    `results_dir`) into paths.figures_dir(results_dir), never into the committed results/."""
+    from .. import paths
+    from ..io.outputs import require_writable
+    from ..validate import InputError
+
+    src = Path(src) if src else paths.REFERENCE
+    if not src.exists():
+        raise InputError(f"{src}: no such results folder; give --from a folder or a sweep CSV")
+    own = src.is_file()
+    if out is None and own:
+        out = src.with_name(f"{src.stem}-figures")
+    elif out is None:
+        reference = src.resolve() == paths.REFERENCE.resolve()
+        out = paths.figures_dir(results_dir) if reference or results_dir else src / "figures"
+    out = Path(out)
+    require_writable(out / "figure.png", "--out")
+    return (render_sweep if own else render_all)(src, out, log=log), out

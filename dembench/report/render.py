@@ -136,3 +136,15 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
         data = png_bytes(fig)
     atomic_write_bytes(Path(out), data)
     return Path(out)
+
+
+def render_file(snapshot, out=None, color_by: str = "contacts", max_particles: int = 3000, legacy: bool = False) -> str:
+    """`dembench render`: the picture of `snapshot` written to `out` (default: the snapshot's name with .png),
+    checked first (not the snapshot itself, writable: InputError); returns render's line."""
+    from ..io.outputs import guard, require_writable
+
+    label = "-o" if out else "the PNG (the snapshot's name with .png)"
+    out = out or str(Path(snapshot).with_suffix(".png"))
+    guard({label: out}, {"the snapshot": snapshot})
+    require_writable(out, "-o")
+    return render(snapshot, out, color_by=color_by, max_particles=max_particles, legacy=legacy)
