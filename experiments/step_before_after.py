@@ -100,6 +100,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="runs/step_before_after.csv")
     ap.add_argument("--blocks", type=int, default=30, help="timed blocks per side, point and build order (>= 7)")
     ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--only", action="append", metavar="SHAPE:SEARCH", help="measure these points only (repeatable) "
+                    "[default: every shape with brute and cells]")
     ap.add_argument("--point", nargs=2, metavar=("SHAPE", "SEARCH"), help=argparse.SUPPRESS)   # one child's work
     ap.add_argument("--copy", type=Path, help=argparse.SUPPRESS)
     ap.add_argument("--first", default="before", help=argparse.SUPPRESS)
@@ -117,7 +119,8 @@ def main(argv=None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         copy = package_copy(a.before.resolve(), Path(tmp))
-        for shape, search in POINTS:          # one process per point and order: nothing carried over
+        chosen = [tuple(o.split(":")) for o in a.only] if a.only else POINTS
+        for shape, search in chosen:          # one process per point and order: nothing carried over
             got = []
             for first in ("before", "after"):
                 out = subprocess.run(pin + [sys.executable, __file__, "--point", shape, search, "--copy", str(copy),
