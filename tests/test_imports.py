@@ -97,3 +97,48 @@ def test_the_scan_finds_a_cycle_and_function_level_imports():
     graph = import_graph()
     assert "dembench.shapes.clump" in graph["dembench.particles"]       # imported inside mass_properties
     assert "dembench.search.direct" in graph["dembench.search.verlet"]
+
+
+# The layers of docs/architecture.md, lowest first: a module imports only modules of its own layer or below.
+LAYERS = (
+    ("state", ("dembench", "dembench.kinds", "dembench.particles", "dembench.quaternion", "dembench.validate")),
+    ("files", ("dembench.io", "dembench.paths")),
+    ("kernels", ("dembench.records", "dembench.search", "dembench.shapes", "dembench.physics")),
+    ("scenes", ("dembench.config", "dembench.scene", "dembench.paper", "dembench.paper_code")),
+    ("engine", ("dembench.simulation", "dembench.parallel", "dembench.runs", "dembench.notices",
+                "dembench.progress", "dembench.compile")),
+    ("studies", ("dembench.bench", "dembench.model", "dembench.advise")),
+    ("report", ("dembench.report",)),
+    ("faces", ("dembench.cli", "dembench.cli_options", "dembench.errors", "dembench.entry")),
+)
+# the edges that go up, each with its reason (docs/architecture.md)
+UPWARD = {
+    ("dembench.io.snapshot", "dembench.shapes.contacts"): "a snapshot stores the engine's contacts",
+    ("dembench.particles", "dembench.shapes.clump"): "a clump's mass properties (until the shape registry)",
+}
+
+
+def layer_of(module: str) -> int:
+    """The index in LAYERS of the longest prefix naming `module` (KeyError: a module in no layer)."""
+    best = max(((k, len(p)) for k, (_, prefixes) in enumerate(LAYERS) for p in prefixes
+                if module == p or module.startswith(p + ".")), key=lambda kp: kp[1], default=None)
+    if best is None:
+        raise KeyError(f"{module}: in no layer of LAYERS (add it where it belongs)")
+    return best[0]
+
+
+def upward_edges(graph: dict[str, set[str]]) -> list[str]:
+    return sorted(f"{m} ({LAYERS[layer_of(m)][0]}) imports {t} ({LAYERS[layer_of(t)][0]})"
+                  for m, targets in graph.items() for t in targets
+                  if layer_of(t) > layer_of(m) and (m, t) not in UPWARD)
+
+
+def test_every_module_imports_only_its_layer_and_those_below():
+    graph = import_graph()
+    assert not upward_edges(graph)
+    assert all((m, t) in {(m, t) for m in graph for t in graph[m]} for m, t in UPWARD), "a stale exception"
+
+
+def test_an_import_that_goes_up_a_layer_is_found():
+    planted = {**import_graph(), "dembench.physics.forces": {"dembench.bench.runner"}}
+    assert upward_edges(planted) == ["dembench.physics.forces (kernels) imports dembench.bench.runner (studies)"]
