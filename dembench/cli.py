@@ -12,9 +12,9 @@ from .progress import Progress
 
 def _echo(lines, err: bool = False):
     """Each non-empty line (or one string) echoed, to stderr with `err`."""
-    for line in [lines] if isinstance(lines, str) else lines:
-        if line:
-            click.echo(line, err=err)
+    text = "\n".join(line for line in ([lines] if isinstance(lines, str) else lines) if line)
+    if text:
+        click.echo(text, err=err)
 
 
 def _log(line: str):
@@ -341,7 +341,7 @@ def beds_verify(no_statistics):
     with Progress(len(manifest()), "verifying shipped beds", unit="beds") as bar:
         count, problems = verify_all(not no_statistics,
                                      each=lambda k, line, bad: ((bar.stage if bad else bar.note)(line), bar.update(k)))
-    _finish("", [], problems and f"{len(problems)} of {count} shipped beds do not match the manifest")
+    _finish("", [], f"{len(problems)} of {count} shipped beds do not match the manifest" if problems else None)
     click.echo(f"{count} shipped beds match the manifest ({'sha256 only' if no_statistics else 'sha256 and statistics'})")
 
 

@@ -18,9 +18,16 @@ def split(ctx, param, value):
     return items
 
 
+def _int_or_text(v: str):
+    try:
+        return int(v)
+    except ValueError:
+        return v
+
+
 def split_ints(ctx, param, value):
     """A comma-separated list of integers; anything else is passed on for the spec to refuse in one line."""
-    return None if value is None else [int(v) if v.lstrip("-").isdigit() else v for v in split(ctx, param, value)]
+    return None if value is None else [_int_or_text(v) for v in split(ctx, param, value)]
 
 
 def int_list(ctx, param, value):

@@ -1,4 +1,4 @@
-"""The command line stays thin (issue 34): cli.py under MAX_LINES, each command function at most
+"""The command line stays thin (issue 34): cli.py under MAX_LINES, each of its functions at most
 MAX_COMMAND_LINES from its `def` to its end, and no loop in any of them (the work, its loops over points,
 steps or beds, lives in the modules the commands call)."""
 import ast
@@ -12,13 +12,8 @@ MAX_COMMAND_LINES = 25
 
 
 def command_functions(tree: ast.Module) -> list[ast.FunctionDef]:
-    """The functions click makes commands of (decorated with <group>.command or <group>.group), and the
-    helpers a command hands its work to (a leading underscore, called from a command)."""
-    def is_command(d):
-        target = d.func if isinstance(d, ast.Call) else d
-        return isinstance(target, ast.Attribute) and target.attr in ("command", "group")
-    return [n for n in tree.body if isinstance(n, ast.FunctionDef)
-            and (any(is_command(d) for d in n.decorator_list) or n.name.startswith("_emulate"))]
+    """Every top-level function of cli.py: the commands and the few helpers they share."""
+    return [n for n in tree.body if isinstance(n, ast.FunctionDef)]
 
 
 def offences(source: str) -> list[str]:
