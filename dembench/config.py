@@ -11,11 +11,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import validate
-from .particles import KIND_NAMES, MAX_MEMBERS
+from .particles import MAX_MEMBERS
+from .shapes.registry import SHAPES as SHAPE_TABLE, shape_named
 from .validate import InputError
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-SHAPES = tuple(KIND_NAMES.values())  # shapes the engine can run
+SHAPES = tuple(s.name for s in SHAPE_TABLE)  # shapes the engine can run (shapes/registry.py)
 SIEVING = ("linear", "discrete")      # how [generate] gradation draws a size (scene.sieve_sizes)
 HERTZ_RADIUS = ("tracked", "first-touch", "local")   # the laws of R* over a contact's life (physics/forces.py)
 
@@ -46,13 +47,15 @@ class Box:
 @dataclass(frozen=True)
 class ParticleSpec:
     """One body placed explicitly: semi-axes (m), position (m), velocity (m/s), orientation, angular velocity
-    (rad/s), and clump members."""
+    (rad/s), clump members, and its shape when the axes do not say it (with that shape's keys' form)."""
     axes: tuple[float, ...]                      # 1 value (sphere), 3 (ellipsoid) or 6 (poly-ellipsoid), m
     position: tuple[float, float, float]
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     orientation: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)   # unit quaternion (w, x, y, z)
     angular_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     members: int = 0                             # > 0: a clump of this many spheres fitted in the ellipsoid axes
+    shape: str | None = None                     # None: the simplest shape the axes allow (or a clump)
+    form: tuple[float, float] = (2.0, 2.0)       # the shape's form exponents (a superquadric's blockiness)
 
 
 @dataclass(frozen=True)
@@ -70,6 +73,7 @@ class Generate:
     hi: tuple[float, float, float] | None = None
     orientation: tuple[float, float, float, float] | None = None   # None: uniformly random
     members: int = 0                 # shape "clump": spheres per clump, fitted in the ellipsoid `axes`
+    form: tuple[float, float] = (2.0, 2.0)   # the shape's form exponents (a superquadric's blockiness)
     # a sieve curve instead of size_spread: ((size m, fraction passing), ...) by increasing size, the last
     # passing 1; a body's first semi-axis is drawn from it (linear between sieves, the fraction passing the
     # smallest sieve at its size) and its other semi-axes scaled with it
@@ -216,45 +220,74 @@ def _box(data) -> Box:
 def _particle(data, k) -> ParticleSpec:
     where = f"particle[{k}]"
     t = _Table(data, where)
-    axes = t.vector("axes", 1, sizes=(1, 3, 6), kind="length")
+    shape = shape_named(t.choice("shape", SHAPES)) if t.has("shape") else None
+    form = (2.0, 2.0)
+    if shape is None:                  # the axes say the shape (and members make a clump)
+        axes = t.vector("axes", 1, sizes=(1, 3, 6), kind="length")
+        members = t.number("members", 0, lo=0, hi=MAX_MEMBERS, integer=True)
+        if members and len(axes) != 3:
+            raise SceneError(f"{where}.members = {members}: a clump is fitted in an ellipsoid: give 3 axes "
+                             f"(got {len(axes)})")
+    else:
+        axes = t.vector("axes", shape.axes[0], sizes=shape.axes, kind="length")
+        values = shape_keys(t, shape)
+        members, form = int(values.get("members", 0)), _form(shape, values)
     q = t.quaternion("orientation", ParticleSpec.orientation)
-    members = t.number("members", 0, lo=0, hi=MAX_MEMBERS, integer=True)
-    if members and len(axes) != 3:
-        raise SceneError(f"{where}.members = {members}: a clump is fitted in an ellipsoid: give 3 axes "
-                         f"(got {len(axes)})")
     p = ParticleSpec(axes=axes, position=t.vector("position", 3, kind="coordinate"),
                      velocity=t.vector("velocity", 3, ParticleSpec.velocity, kind="velocity"),
                      orientation=q,
                      angular_velocity=t.vector("angular_velocity", 3, ParticleSpec.angular_velocity,
                                                kind="angular_velocity"),
-                     members=members)
-    t.finish()
+                     members=members, shape=shape.name if shape else None, form=form)
+    t.finish(documented=("shape", *sorted({k.name for s in SHAPE_TABLE for k in s.keys})))
     return p
+
+
+def shape_keys(t: _Table, shape) -> dict:
+    """The values of `shape`'s own scene keys (its Shape.keys, shapes/registry.py) read from table t; a key
+    of another shape is refused naming the shapes it belongs to."""
+    for key in sorted({k.name for s in SHAPE_TABLE for k in s.keys} - {k.name for k in shape.keys}):
+        if t.has(key):
+            owners = [s.name for s in SHAPE_TABLE if key in {k.name for k in s.keys}]
+            raise SceneError(f"{t._name(key)}: only for shape {' or '.join(owners)} (this one is {shape.name!r})")
+    values = {}
+    for k in shape.keys:
+        default = REQUIRED if k.default is None else (k.default[0] if k.size == 1 else k.default)
+        if k.size == 1:
+            values[k.name] = t.number(k.name, default, lo=k.lo, hi=k.hi, integer=k.integer)
+        else:
+            values[k.name] = t._checked(k.name, default, lambda name, v, k=k: validate.vector(
+                name, v, (k.size,), lo=k.lo, hi=k.hi))
+    return values
+
+
+def _form(shape, values: dict) -> tuple:
+    return tuple(shape.form(values)) if shape.form else (2.0, 2.0)
 
 
 def _generate(data, box: Box | None) -> Generate:
     t = _Table(data, "generate")
-    shape = t.choice("shape", SHAPES)
-    for key, shapes in (("ratios", ("ellipsoid", "clump")), ("members", ("clump",))):
-        if t.has(key) and shape not in shapes:
-            raise SceneError(f"generate.{key}: only for shape {' or '.join(shapes)} (this one is {shape!r})")
-    sizes = {"sphere": (1,), "ellipsoid": (3,), "poly-ellipsoid": (6,), "clump": (3,)}[shape]
-    members = t.number("members", REQUIRED, lo=1, hi=MAX_MEMBERS, integer=True) if shape == "clump" else 0
-    if shape in ("ellipsoid", "clump") and t.has("ratios"):
+    shape = shape_named(t.choice("shape", SHAPES))
+    if t.has("ratios") and shape.axes != (3,):
+        owners = [s.name for s in SHAPE_TABLE if s.axes == (3,)]
+        raise SceneError(f"generate.ratios: only for shape {' or '.join(owners)} (this one is {shape.name!r})")
+    values = shape_keys(t, shape)
+    members = int(values.get("members", 0))
+    if t.has("ratios"):
         a = t.vector("axes", 1, kind="length")
         ratios = t.vector("ratios", 2, positive=True)
         if not all(0 < r <= 1 for r in ratios):
             raise SceneError(f"generate.ratios = {list(ratios)}: must be b/a and c/a in (0, 1]")
         axes = (a[0], a[0] * ratios[0], a[0] * ratios[1])
     else:
-        axes = t.vector("axes", sizes[0], sizes=sizes, kind="length")
+        axes = t.vector("axes", shape.axes[0], sizes=shape.axes, kind="length")
     orientation = t.raw("orientation", "random")
     if isinstance(orientation, str) and orientation != "random":
         raise SceneError(f"generate.orientation = {orientation!r}: allowed: \"random\" or a non-zero quaternion "
                          "[w, x, y, z]")
     orientation = None if orientation == "random" else t.quaternion("orientation", None)
     g = Generate(
-        shape=shape,
+        shape=shape.name,
         count=t.number("count", REQUIRED, lo=0, hi=validate.MAX_BODIES, integer=True),
         axes=axes,
         size_spread=t.number("size_spread", 0.0, lo=0.0, hi=1.0, hi_open=True),
@@ -265,10 +298,12 @@ def _generate(data, box: Box | None) -> Generate:
         hi=t.vector("hi", 3, kind="coordinate") if t.has("hi") else None,
         orientation=orientation,
         members=members,
+        form=_form(shape, values),
         gradation=_gradation(t.raw("gradation", [])),
         sieving=t.choice("sieving", SIEVING, "linear"),
     )
-    t.finish(documented=("ratios", "members", "lo", "hi", "gradation", "sieving"))
+    t.finish(documented=("ratios", "lo", "hi", "gradation", "sieving", *sorted({k.name for s in SHAPE_TABLE
+                                                                          for k in s.keys})))
     if t.has("sieving") and not g.gradation:
         raise SceneError("generate.sieving: only with a generate.gradation (it says how sizes are drawn from it)")
     if g.gradation and g.size_spread:

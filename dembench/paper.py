@@ -8,7 +8,8 @@ bed); Table 6 on up to 1,024 16-core nodes. `table(k)` returns Table k as a tidy
 """
 from __future__ import annotations
 
-from .particles import ELLIPSOID, KIND_NAMES, POLY_ELLIPSOID, SPHERE
+from .particles import ELLIPSOID, POLY_ELLIPSOID, SPHERE
+from .shapes.registry import NAMES as KIND_NAMES
 
 CG = (50, 150, 500, 2000, 5000)
 SHAPES = tuple(KIND_NAMES[k] for k in (SPHERE, ELLIPSOID, POLY_ELLIPSOID))   # the study's, in the paper's order

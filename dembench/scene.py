@@ -6,7 +6,8 @@ import math
 import numpy as np
 
 from .config import Scene, SceneError
-from .particles import Particles, expand_axes
+from .particles import CLUMP, Particles, expand_axes, kind_of_axes
+from .shapes.registry import shape_named
 from .quaternion import random_unit
 from .shapes import Walls
 
@@ -48,9 +49,11 @@ def sieve_sizes(gradation, u: np.ndarray, sieving: str = "linear") -> np.ndarray
 def build_particles(scene: Scene) -> Particles:
     """Explicit [[particle]] entries (ids 0..k-1, in order) followed by the [generate] lattice."""
     rng = np.random.default_rng(scene.seed)
-    axes, x, v, w, q, members = [], [], [], [], [], []
+    axes, x, v, w, q, members, kind, form = [], [], [], [], [], [], [], []
     for p in scene.particles:
         members.append(p.members)
+        kind.append(shape_named(p.shape).code if p.shape else CLUMP if p.members else kind_of_axes(expand_axes(p.axes)))
+        form.append(p.form)
         axes.append(expand_axes(p.axes))
         x.append(p.position)
         v.append(p.velocity)
@@ -77,6 +80,8 @@ def build_particles(scene: Scene) -> Particles:
         pos = pos + rng.uniform(-g.jitter, g.jitter, pos.shape) * gap[:, None]
         axes.extend(gen_axes)
         members.extend([g.members] * g.count)
+        kind.extend([shape_named(g.shape).code] * g.count)
+        form.extend([g.form] * g.count)
         x.extend(pos)
         v.extend(rng.uniform(-g.speed, g.speed, (g.count, 3)))
         w.extend(np.zeros((g.count, 3)))
@@ -88,4 +93,5 @@ def build_particles(scene: Scene) -> Particles:
     return Particles.build(np.arange(n), np.array(axes).reshape(n, 6), np.array(x, float).reshape(n, 3),
                            scene.material.density, v=np.array(v, float).reshape(n, 3),
                            w=np.array(w, float).reshape(n, 3), q=np.array(q, float).reshape(n, 4),
-                           members=np.array(members, dtype=np.int64))
+                           members=np.array(members, dtype=np.int64), kind=np.array(kind, dtype=np.int64),
+                           form=np.array(form, float).reshape(n, 2))

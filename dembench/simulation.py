@@ -18,7 +18,9 @@ import numpy as np
 
 from .config import Scene, SceneError, scene_from_dict, scene_from_toml
 from .validate import MAX_STEPS, number
-from .particles import CLUMP, KIND_NAMES, SPHERE, Particles, clump_ratios
+from .particles import CLUMP, SPHERE, Particles
+from .shapes.clump import clump_ratios
+from .shapes.registry import NAMES as KIND_NAMES
 from .quaternion import matrices
 from .physics import ContactHistory, ContactLaw, critical_time_step
 from .physics.forces import HERTZ_RADIUS_LAWS, pair_forces, wall_forces

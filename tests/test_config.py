@@ -39,7 +39,7 @@ def _with(path, value):
     ("box.walls", ["x-", "w+"], r"^box.walls = \['x-', 'w\+'\]: allowed: true, false or a list"),
     ("box.hi", [0.01, -1, 0.01], r"^box.hi = \[0.01, -1.0, 0.01\]: must exceed box.lo"),
     ("box.lo", [0, 0], r"^box.lo = \[0, 0\]: must be a list of 3 numbers$"),
-    ("generate.shape", "cube", r"^generate.shape = 'cube': allowed: sphere, ellipsoid, poly-ellipsoid, clump$"),
+    ("generate.shape", "cube", r"^generate.shape = 'cube': allowed: sphere, ellipsoid, poly-ellipsoid, clump, superquadric$"),
     ("generate.shape", "poly-ellipsoid", r"^generate.axes = \[0.001\]: must be a list of 6 numbers$"),
     ("generate.orientation", "up", r'^generate.orientation = .up.: allowed: "random" or a non-zero quaternion'),
     ("resolver", "newton", r"^resolver = 'newton': allowed: analytic, yan2010, support, yan2010-f32, yan2010-f32-world, support-cold, support-few, support-plain$"),

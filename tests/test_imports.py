@@ -95,7 +95,7 @@ def test_the_scan_finds_a_cycle_and_function_level_imports():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [frozenset({"a", "b", "c"})]
     assert not cycles({"a": {"b"}, "b": set()})
     graph = import_graph()
-    assert "dembench.shapes.clump" in graph["dembench.particles"]       # imported inside mass_properties
+    assert "dembench.shapes.registry" in graph["dembench.particles"]    # imported inside Particles.build
     assert "dembench.search.direct" in graph["dembench.search.verlet"]
 
 
@@ -114,7 +114,9 @@ LAYERS = (
 # the edges that go up, each with its reason (docs/architecture.md)
 UPWARD = {
     ("dembench.io.snapshot", "dembench.shapes.contacts"): "a snapshot stores the engine's contacts",
-    ("dembench.particles", "dembench.shapes.clump"): "a clump's mass properties (until the shape registry)",
+    ("dembench.particles", "dembench.shapes.registry"): "a body's mass properties are its shape's",
+    ("dembench.io.hdf5", "dembench.shapes.registry"): "a bed file names the kinds it refuses",
+    ("dembench.io.snapshot", "dembench.shapes.registry"): "a restart names the kinds it refuses",
 }
 
 

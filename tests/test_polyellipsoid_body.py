@@ -2,7 +2,14 @@
 import numpy as np
 import pytest
 
-from dembench.particles import ELLIPSOID, POLY_ELLIPSOID, mass_properties, octant_axes, poly_moments
+from dembench.particles import ELLIPSOID, POLY_ELLIPSOID
+from dembench.shapes.polyellipsoid import octant_axes, poly_moments
+from dembench.shapes.registry import mass_properties as _mass_properties
+
+
+def mass_properties(kind, axes, density):
+    n = len(kind)
+    return _mass_properties(kind, axes, np.full((n, 2), 2.0), np.zeros(n, dtype=np.int64), density)
 from dembench.quaternion import matrices
 
 BODIES = [

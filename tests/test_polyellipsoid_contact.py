@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dembench.particles import POLY_ELLIPSOID, poly_moments
+from dembench.particles import POLY_ELLIPSOID
+from dembench.shapes.polyellipsoid import poly_moments
 from dembench.quaternion import matrices
 from dembench.shapes import contact
 from dembench.simulation import Simulation

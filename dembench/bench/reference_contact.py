@@ -144,7 +144,7 @@ def poly_yan_reference(axes1, q1, x1, axes2, q2, x2):
     centres of mass x): box and octant-sub-box pruning by corners (float64), then in PAPER_OCTANT_ORDER the
     first octant pair whose two full octant ellipsoids' deepest points (yan_reference's, 50 digits) lie
     each in its own octant. Returns (depth, normal (3,), point (3,), (octant 1, octant 2)) or None."""
-    from dembench.particles import poly_moments
+    from dembench.shapes.polyellipsoid import poly_moments
 
     frames = []
     for ax, q, x in ((axes1, q1, x1), (axes2, q2, x2)):
@@ -350,7 +350,7 @@ def poly_touching(q1, ax1, q2, ax2, u):
     """Centre of mass of poly-ellipsoid 2 (six semi-axes ax2, octant frame q2) touching poly-ellipsoid 1
     (ax1, q1, centre of mass at the origin) with common normal u from 1 to 2: their octants' support
     points in +u and -u meet."""
-    from dembench.particles import poly_moments
+    from dembench.shapes.polyellipsoid import poly_moments
 
     pts = []
     for q, ax, sign in ((q1, ax1, 1.0), (q2, ax2, -1.0)):

@@ -16,11 +16,12 @@ from dataclasses import fields
 import h5py
 import numpy as np
 
-from ..particles import KIND_NAMES, Particles
+from ..particles import Particles
+from ..shapes.registry import NAMES as KIND_NAMES, SHAPES, shape_of
 from ..validate import MAX_BODIES, InputError
 from .atomic import atomic_path
 
-OPTIONAL = ("shape_offset", "shape_q", "members")     # Particles fields that older files lack
+OPTIONAL = ("shape_offset", "shape_q", "members", "form")     # Particles fields that older files lack
 
 
 class SnapshotError(InputError):
@@ -101,10 +102,19 @@ def atomic_h5(path, before_rename=None, nbytes: int = 0):
         yield h
 
 
+def written_fields(particles: Particles) -> list:
+    """The Particles fields a file of these bodies holds: every field but those that only some shapes
+    declare (Shape.fields, shapes/registry.py) and none of these bodies' shapes does."""
+    declared = {f for s in SHAPES for f in s.fields}
+    used = {f for code in set(particles.kind.tolist()) for f in shape_of(code).fields}
+    return [f.name for f in fields(Particles) if f.name in used or f.name not in declared - {"axes"}]
+
+
 def write_particle_group(h, particles: Particles):
-    """Every Particles field to a dataset /particles/<field> of `h`, each with its checksum."""
-    for f in fields(Particles):
-        write_dataset(h, f"particles/{f.name}", getattr(particles, f.name))
+    """The Particles fields of written_fields to datasets /particles/<field> of `h`, each with its checksum
+    (a field left out reads back as its default)."""
+    for name in written_fields(particles):
+        write_dataset(h, f"particles/{name}", getattr(particles, name))
 
 
 INTEGER_FIELDS = ("id", "kind", "members")
@@ -148,8 +158,8 @@ def check_particles(got: dict, path) -> dict:
 
 
 def read_particle_group(h, path, legacy: bool = False) -> Particles:
-    """The Particles of /particles (fields added after a file was written, shape_offset and shape_q, take
-    their defaults), checked by check_particles."""
+    """The Particles of /particles (OPTIONAL fields a file lacks, added after it was written or left out by
+    written_fields, take their defaults), checked by check_particles."""
     g = h.get("particles")
     if not isinstance(g, h5py.Group):
         raise SnapshotError(f"{path}: no /particles group (not a dembench particle file or snapshot)")

@@ -25,7 +25,8 @@ from dataclasses import asdict
 import h5py
 import numpy as np
 
-from ..particles import KIND_NAMES, Particles
+from ..particles import Particles
+from ..shapes.registry import NAMES as KIND_NAMES
 from ..shapes.contacts import bodies_in_contact
 from .hdf5 import (SnapshotError, atomic_h5, particle_bytes, open_h5, read_attrs, read_dataset, read_particle_group,
                    write_dataset, write_particle_group)
@@ -146,7 +147,8 @@ def check_continues(path, particles: Particles, state: dict, attrs: dict, scene,
             k = bad[0]
             name = (lambda v: KIND_NAMES.get(int(v), v)) if field == "kind" else int
             differ(f"{what} (body {mine.id[k]})", name(getattr(mine, field)[k]), name(getattr(theirs, field)[k]))
-    for field, what in (("axes", "the semi-axes"), ("mass", "the mass (material.density or the axes)")):
+    for field, what in (("axes", "the semi-axes"), ("form", "the form exponents (a superquadric's blockiness)"),
+                        ("mass", "the mass (material.density or the axes)")):
         a, b = getattr(mine, field), getattr(theirs, field)
         bad = np.nonzero(~np.isclose(a, b, rtol=1e-9, atol=0.0).reshape(n, -1).all(axis=1))[0]
         if len(bad):

@@ -3,9 +3,9 @@
 poly-ellipsoids, a clump's member spheres), shaded by a fixed light, coloured by its contact count or its
 speed.
 
-Surfaces are meshes of the unit sphere mapped octant by octant onto each body's semi-axes (a+ where the
-shape-frame coordinate is >= 0, a- where it is negative: continuous across the octant planes), placed by
-the body's shape frame; all faces go into one collection, depth-sorted by matplotlib.
+Surfaces are meshes of the unit sphere mapped onto each body by its shape (shapes/registry.py: octant by
+octant onto the semi-axes for spheres, ellipsoids and poly-ellipsoids, radially onto a superquadric),
+placed by the body's shape frame; all faces go into one collection, depth-sorted by matplotlib.
 """
 from __future__ import annotations
 
@@ -26,35 +26,19 @@ def unit_mesh(nu: int = 12, nv: int = 7) -> np.ndarray:
 
 
 def surface_quads(particles, nu: int = 12, nv: int = 7):
-    """World-frame quads (q, 4, 3) in m of every body's surface, and the body (q,) each belongs to; a
-    clump is drawn as its member spheres (its template from its axes and members, shapes/clump.py)."""
-    from ..particles import CLUMP, clump_ratios
-    from ..quaternion import matrices
+    """World-frame quads (q, 4, 3) in m of every body's surface, and the body (q,) each belongs to: each
+    shape maps the unit-sphere mesh onto its bodies (its `surface`, shapes/registry.py; a clump draws its
+    member spheres), kind by kind in code order."""
     from ..shapes import body_frames, shape_frames
-    from ..shapes.clump import clump_template
+    from ..shapes.registry import shape_of
 
     p = particles
     R = body_frames(p.q, p.axes)[0]
     M, o = shape_frames(p.x, R, p.shape_q, p.shape_offset)
-    plus, minus = p.axes[:, 0::2], p.axes[:, 1::2]                          # (n, 3)
-    owner = np.arange(p.n)
-    clumps = np.nonzero(p.kind == CLUMP)[0]
-    if len(clumps):                     # each member a sphere body of its own, drawn for its clump
-        keep = np.nonzero(p.kind != CLUMP)[0]
-        Rc = matrices(p.q[clumps])
-        centres, radii, owners = [o[keep]], [plus[keep]], [keep]
-        for n, i in enumerate(clumps):
-            t = clump_template(clump_ratios(p.axes[i]), int(p.members[i]))
-            a = p.axes[i, 0]
-            centres.append(p.x[i] + a * t.pos @ Rc[n].T)
-            radii.append(np.repeat(a * t.r[:, None], 3, axis=1))
-            owners.append(np.full(t.k, i))
-        o, owner = np.concatenate(centres), np.concatenate(owners)
-        plus = minus = np.concatenate(radii)
-        M = np.concatenate([M[keep], np.tile(np.eye(3), (len(o) - len(keep), 1, 1))])
     u = unit_mesh(nu, nv)                                                   # (V, U, 3)
-    s = u[None] * np.where(u[None] >= 0.0, plus[:, None, None, :], minus[:, None, None, :])
-    w = o[:, None, None, :] + np.einsum("nij,nvuj->nvui", M, s)              # (m, V, U, 3)
+    parts = [shape_of(code).surface(p, np.nonzero(p.kind == code)[0], u, M, o) for code in np.unique(p.kind)]
+    w = np.concatenate([points for points, _ in parts]) if parts else np.zeros((0,) + u.shape)
+    owner = np.concatenate([rows for _, rows in parts]) if parts else np.zeros(0, dtype=np.int64)
     quads = np.stack([w[:, :-1, :-1], w[:, :-1, 1:], w[:, 1:, 1:], w[:, 1:, :-1]], axis=3)
     return quads.reshape(-1, 4, 3), np.repeat(owner, nu * nv)
 
@@ -88,7 +72,7 @@ def render(path, out, color_by: str = "contacts", max_particles: int = 3000, tit
     from .palette import RC, png_bytes
     from ..io.atomic import atomic_write_bytes
     from ..io.hdf5 import read_particles
-    from ..particles import KIND_NAMES
+    from ..shapes.registry import NAMES as KIND_NAMES
 
     if color_by not in COLOR_BY:
         raise ValueError(f"color_by = {color_by!r}: allowed: {', '.join(COLOR_BY)}")

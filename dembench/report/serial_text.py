@@ -162,7 +162,7 @@ class Serial(Csv):
     def missing(self, why: str) -> str:
         """A sentence naming the spec's points (paper.SHAPES x paper.CG x paper's and fast resolvers, brute and
         cells) not measured, and `why`, or "" when all are."""
-        from ..particles import KIND_NAMES
+        from ..shapes.registry import NAMES as KIND_NAMES
         from ..shapes.resolvers import default_resolver
 
         kinds = {name: kind for kind, name in KIND_NAMES.items()}

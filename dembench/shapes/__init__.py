@@ -12,11 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..particles import CLUMP, KIND_NAMES, POLY_ELLIPSOID, Particles, expand_axes
+from ..particles import CLUMP, POLY_ELLIPSOID, Particles, expand_axes
 from .contacts import Contacts
 from .driver import ContactModel
 from .planes import WallList, Walls
 from .resolve import body_frames, body_frames_into, shape_frames, shape_frames_into
+from .registry import NAMES as KIND_NAMES
 from .resolvers import RESOLVERS, Resolver, default_resolver
 from .sphere import sphere_pair
 

@@ -26,6 +26,7 @@ from numba import njit
 
 from ..kinds import CLUMP, MAX_MEMBERS
 from ..quaternion import principal_frame
+from .shape import MEMBERS, Key, Shape
 
 FIT_CELLS = 48        # coverage samples per major axis in the greedy fit (at least 5 across c)
 CANDIDATE_CELLS = 16  # candidate centres per semi-major axis (at least 4 per c), the centre among them
@@ -250,3 +251,47 @@ def _resolve_clump_walls(x, kind, scale, R, pos, r, rows, n_rows, wn, wd, ci, cj
                     radius[c] = rm
                 c += 1
     return c
+
+
+def clump_ratios(axes6: np.ndarray) -> tuple:
+    """(b/a, c/a) of the ellipsoid a clump was fitted in, rounded so bodies alike up to scale share one
+    template."""
+    return (round(float(axes6[2] / axes6[0]), 12), round(float(axes6[4] / axes6[0]), 12))
+
+
+def mass_properties(axes, form, members, density):
+    """The Shape contract's mass properties of clumps, from their template (scaled by the major semi-axis a:
+    V ~ a^3, I ~ a^5, r ~ a); the principal frame is the template's."""
+    m = axes.shape[0]
+    mass, inertia, r_bound = np.empty(m), np.empty((m, 3)), np.empty(m)
+    for i in range(m):
+        t = clump_template(clump_ratios(axes[i]), int(members[i]))
+        a = float(axes[i, 0])
+        mass[i] = density * t.volume * a ** 3
+        inertia[i] = density * t.inertia * a ** 5
+        r_bound[i] = t.r_bound * a
+    return mass, inertia, r_bound, np.zeros((m, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (m, 1))
+
+
+def member_surface(p, rows, u, M, o):
+    """World points (k, V, U, 3) m of the member spheres of clumps `rows` from unit-sphere directions u
+    (V, U, 3), and the clump each belongs to (k,)."""
+    from ..quaternion import matrices
+
+    points, owner = [], []
+    for i in rows:
+        t = clump_template(clump_ratios(p.axes[i]), int(p.members[i]))
+        a = p.axes[i, 0]
+        centres = p.x[i] + a * t.pos @ matrices(p.q[i:i + 1])[0].T
+        points.append(centres[:, None, None, :] + a * t.r[:, None, None, None] * u[None])
+        owner.append(np.full(t.k, i))
+    if not points:
+        return np.zeros((0,) + u.shape), np.zeros(0, dtype=np.int64)
+    return np.concatenate(points), np.concatenate(owner)
+
+
+SHAPE = Shape(name="clump", code=CLUMP, about="a rigid clump of `members` spheres fitted in the ellipsoid `axes`",
+              axes=(3,), path=MEMBERS, resolvers=("analytic",), mass_properties=mass_properties,
+              surface=member_surface, bed_axes=(1.2e-3, 0.96e-3, 0.72e-3), color="#8c564b",
+              keys=(Key("members", 1, 1, MAX_MEMBERS, None, "spheres per clump, fitted in the ellipsoid `axes`",
+                        integer=True),))

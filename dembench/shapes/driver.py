@@ -6,6 +6,8 @@ holds at a moment):
     CLUMPS    clumps of one template (with spheres): member spheres, analytic
     BODIES    ellipsoids and poly-ellipsoids (with spheres): the resolver's kernel, warm-started from the
               previous step's contacts
+    CONVEX    a shape of the CONVEX path among them (a superquadric; shapes/shape.py): every pair by the
+              support map of its shapes (shapes/convex.py), warm-started likewise
 It owns this step's contacts and the last step's (the warm starts), the per-body frames of the bodies (R,
 A, Q: rotation, quadric and its inverse (n,3,3); M, o: octant frames (n,3,3) and their origins (n,3)),
 grows the contact buffers and checks what it is given. The kernels it runs are private to shapes/.
@@ -19,11 +21,13 @@ import numpy as np
 from ..particles import CLUMP, SPHERE, Particles
 from .clump import _resolve_clump_pairs, _resolve_clump_walls
 from .contacts import Contacts
+from .convex import _resolve_convex, _resolve_convex_walls
+from .registry import convex
 from .resolve import _resolve_bodies, _resolve_walls, body_frames_into, shape_frames_into
 from .resolvers import Resolver
 from .sphere import _resolve_spheres
 
-SPHERES, CLUMPS, BODIES = "spheres", "clumps", "bodies"
+SPHERES, CLUMPS, BODIES, CONVEX = "spheres", "clumps", "bodies", "convex"
 Frames = namedtuple("Frames", "R A Q M o")
 
 
@@ -38,7 +42,8 @@ class ContactModel:
 
     def __init__(self, kinds, resolver: Resolver, clump=None, paper_thresholds: bool = False, capacity: int = 256):
         kinds = set(kinds)
-        self.mode = CLUMPS if CLUMP in kinds else SPHERES if kinds <= {SPHERE} else BODIES
+        self.mode = (CLUMPS if CLUMP in kinds else SPHERES if kinds <= {SPHERE} else CONVEX if convex(kinds)
+                     else BODIES)
         if self.mode == CLUMPS and clump is None:
             raise ValueError("a scene with clumps needs its clump template")
         self.resolver, self.clump, self.paper_thresholds = resolver, clump, bool(paper_thresholds)
@@ -85,6 +90,12 @@ class ContactModel:
             R, A, Q, M, o = self.frames
             body_frames_into(p.q, p.axes, R, A, Q)
             shape_frames_into(p.x, R, p.shape_q, p.shape_offset, M, o)
+            if self.mode == CONVEX:
+                _, _, few, _, warm = self.resolver.kernel_args()
+                con.count, self.fallbacks, self.dropped = _resolve_convex(
+                    p.x, p.kind, p.axes, p.form, p.r_bound, M, o, pairs, few, warm, prev.i, prev.j, prev.normal,
+                    prev.count, con.i, con.j, con.depth, con.normal, con.point, con.radius, con.octant)
+                return con
             con.count, self.fallbacks, self.dropped = _resolve_bodies(
                 p.x, p.kind, p.axes, p.r_bound, R, A, Q, M, o, pairs, *self.resolver.kernel_args(),
                 self.paper_thresholds, prev.i, prev.j, prev.normal, prev.count, con.i, con.j, con.depth, con.normal,
@@ -104,6 +115,10 @@ class ContactModel:
                 if out.count <= out.capacity:
                     break
                 out.reserve(out.count)
+        elif self.mode == CONVEX:
+            out.count = _resolve_convex_walls(p.x, p.kind, p.axes, p.form, p.r_bound, self.frames.M, self.frames.o,
+                                              rows, n_rows, normals, offsets, out.i, out.j, out.depth, out.normal,
+                                              out.point, out.radius, out.octant)
         else:
             out.count = _resolve_walls(p.x, p.kind, p.axes, p.r_bound, self.frames.M, self.frames.o, rows, n_rows,
                                        normals, offsets, out.i, out.j, out.depth, out.normal, out.point, out.radius,

@@ -17,7 +17,10 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from ..kinds import ELLIPSOID
 from .hertz import TABLE, hertz_radius
+from .shape import QUADRIC, Shape
+from .sphere import octant_surface
 
 
 @njit(cache=True, inline="always")
@@ -113,3 +116,32 @@ def contact_radius(C):
     prod = 0.5 * (tr * tr - tr2)
     disc = math.sqrt(max(0.25 * tr * tr - prod, 0.0))
     return hertz_radius(0.5 * tr + disc, 0.5 * tr - disc, TABLE)
+
+
+@njit(cache=True, inline="always")
+def support(ax6, form, inv, vx, vy, vz):
+    """The Shape contract's support map of an ellipsoid (semi-axes ax6[0::2]): with D = diag(a, b, c),
+    h = |D v|, s = D^2 v / h, Hess h = (D^2 - s s^T) / h."""
+    a2, b2, c2 = (ax6[0] * inv) ** 2, (ax6[2] * inv) ** 2, (ax6[4] * inv) ** 2
+    sx, sy, sz = a2 * vx, b2 * vy, c2 * vz
+    h = math.sqrt(vx * sx + vy * sy + vz * sz)
+    sx, sy, sz = sx / h, sy / h, sz / h
+    return (h, sx, sy, sz, (a2 - sx * sx) / h, -sx * sy / h, -sx * sz / h, (b2 - sy * sy) / h, -sy * sz / h,
+            (c2 - sz * sz) / h)
+
+
+def mass_properties(axes, form, members, density):
+    """The Shape contract's mass properties of solid ellipsoids: m = 4/3 pi abc rho,
+    I = m/5 (b^2+c^2, a^2+c^2, a^2+b^2), bounding radius the largest semi-axis."""
+    a, b, c = axes[:, 0], axes[:, 2], axes[:, 4]
+    mass = density * 4.0 / 3.0 * np.pi * a * b * c
+    inertia = np.stack([b * b + c * c, a * a + c * c, a * a + b * b], axis=1) * (mass / 5.0)[:, None]
+    m = a.shape[0]
+    return mass, inertia, axes.max(axis=1), np.zeros((m, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (m, 1))
+
+
+SHAPE = Shape(name="ellipsoid", code=ELLIPSOID, about="ellipsoid of semi-axes `axes` = [a, b, c]", axes=(3,),
+              path=QUADRIC, resolvers=("yan2010", "support", "yan2010-f32", "yan2010-f32-world", "support-cold",
+                                       "support-few", "support-plain"),
+              mass_properties=mass_properties, surface=octant_surface, support=support,
+              bed_axes=(1.2e-3, 0.96e-3, 0.72e-3), color="#d62728")

@@ -20,9 +20,14 @@ plane, so R* is continuous as a contact crosses an octant plane.
 """
 import math
 
+import numpy as np
 from numba import njit
 
+from ..kinds import POLY_ELLIPSOID
+from ..quaternion import from_matrix, principal_frame
 from .ellipsoid import _add_curvature, _pow2_scale, contact_radius, quadric
+from .shape import OCTANTS as OCTANTS_PATH, Shape
+from .sphere import octant_surface
 from .support import TINY_OVERLAP, least_overlap, octant_quadric, support_overlap_compensated
 
 POLY_NEWTON = 40     # Newton steps per start (the octant quadrics change between iterates)
@@ -220,3 +225,97 @@ def blended_curvature(C, M, ax6, o, x, nx, ny, nz, reach, inv_scale, A):
     for i in range(3):
         for j in range(3):
             C[i, j] += c11 * t1[i] * t1[j] + c12 * (t1[i] * t2[j] + t2[i] * t1[j]) + c22 * t2[i] * t2[j]
+
+
+OCTANTS = np.array([(sx, sy, sz) for sx in (1, -1) for sy in (1, -1) for sz in (1, -1)], dtype=np.float64)
+
+
+def octant_axes(axes6: np.ndarray, signs) -> tuple:
+    """Semi-axes (A, B, C) of the octant with signs (sx, sy, sz) of a (6,) poly-ellipsoid (a+, a-, b+, b-, c+, c-)."""
+    return (axes6[0] if signs[0] > 0 else axes6[1], axes6[2] if signs[1] > 0 else axes6[3],
+            axes6[4] if signs[2] > 0 else axes6[5])
+
+
+def poly_moments(axes6: np.ndarray):
+    """Volume (m^3), centroid d (3,) and second moments M_ij = integral x_i x_j dV (3,3) of a
+    poly-ellipsoid in its octant frame (Peters et al. 2009: eight octant ellipsoids sharing axes).
+    Per octant of semi-axes A, B, C and signs s: V = pi ABC/6, integral x = s_x pi A^2 BC/16,
+    integral x^2 = pi A^3 BC/30, integral xy = s_x s_y A^2 B^2 C/15 (and cyclic)."""
+    V = 0.0
+    S = np.zeros(3)
+    M = np.zeros((3, 3))
+    for s in OCTANTS:
+        ax = np.array(octant_axes(axes6, s))
+        abc = ax.prod()
+        V += np.pi * abc / 6.0
+        S += s * np.pi * abc * ax / 16.0
+        M += np.diag(np.pi * abc * ax ** 2 / 30.0)
+        for i, j in ((0, 1), (0, 2), (1, 2)):
+            v = s[i] * s[j] * abc * ax[i] * ax[j] / 15.0
+            M[i, j] += v
+            M[j, i] += v
+    return V, S / V, M
+
+
+def poly_bounding_radius(axes6: np.ndarray, centre: np.ndarray, samples: int = 200) -> float:
+    """Bounding radius (m) of a poly-ellipsoid about `centre` (octant frame): the largest distance over a
+    dense parametric sampling of each octant's surface patch, with a 1e-3 margin, never above the
+    rigorous bound |centre| + largest semi-axis."""
+    t = np.linspace(0.0, np.pi / 2, samples)
+    th, ph = np.meshgrid(t, t, indexing="ij")
+    unit = np.stack([np.cos(th) * np.cos(ph), np.cos(th) * np.sin(ph), np.sin(th)], axis=-1).reshape(-1, 3)
+    best = 0.0
+    for s in OCTANTS:
+        pts = unit * s * np.array(octant_axes(axes6, s))
+        best = max(best, float(np.sqrt(((pts - centre) ** 2).sum(axis=1)).max()))
+    return min(best * (1.0 + 1e-3), float(np.linalg.norm(centre) + axes6.max()))
+
+
+def mass_properties(axes, form, members, density):
+    """The Shape contract's mass properties of solid poly-ellipsoids, from their octant moments:
+    I_cm = rho (tr M 1 - M) - m (|d|^2 1 - d d^T), diagonalised; the body frame is the principal frame
+    about the centre of mass, reached from the octant frame by shape_offset and shape_q (particles.py).
+    Bodies alike up to scale share one computation: V ~ s^3, I ~ s^5, d, r ~ s."""
+    m = axes.shape[0]
+    mass, inertia, r_bound = np.empty(m), np.empty((m, 3)), np.empty(m)
+    offset, shape_q = np.zeros((m, 3)), np.empty((m, 4))
+    unit_shapes = {}
+    for i in range(m):
+        scale = float(axes[i].max())
+        key = tuple(np.round(axes[i] / scale, 12))
+        if key not in unit_shapes:
+            unit = axes[i] / scale
+            V, d, M = poly_moments(unit)
+            I_cm = (np.trace(M) * np.eye(3) - M) - V * (d @ d * np.eye(3) - np.outer(d, d))
+            moments, P = principal_frame(I_cm)
+            unit_shapes[key] = (V, moments, poly_bounding_radius(unit, d), -P.T @ d, from_matrix(P.T))
+        V, moments, r, off, q = unit_shapes[key]
+        mass[i] = density * V * scale ** 3
+        inertia[i] = density * moments * scale ** 5
+        r_bound[i] = r * scale
+        offset[i] = off * scale            # x_body = P^T (x_octant - d)
+        shape_q[i] = q
+    return mass, inertia, r_bound, offset, shape_q
+
+
+@njit(cache=True, inline="always")
+def support(ax6, form, inv, vx, vy, vz):
+    """The Shape contract's support map of a poly-ellipsoid in its octant frame: the ellipsoid one of the
+    octant facing v (a+ where v_k >= 0, else a-)."""
+    a = (ax6[0] if vx >= 0.0 else ax6[1]) * inv
+    b = (ax6[2] if vy >= 0.0 else ax6[3]) * inv
+    c = (ax6[4] if vz >= 0.0 else ax6[5]) * inv
+    a2, b2, c2 = a * a, b * b, c * c
+    sx, sy, sz = a2 * vx, b2 * vy, c2 * vz
+    h = math.sqrt(vx * sx + vy * sy + vz * sz)
+    sx, sy, sz = sx / h, sy / h, sz / h
+    return (h, sx, sy, sz, (a2 - sx * sx) / h, -sx * sy / h, -sx * sz / h, (b2 - sy * sy) / h, -sy * sz / h,
+            (c2 - sz * sz) / h)
+
+
+SHAPE = Shape(name="poly-ellipsoid", code=POLY_ELLIPSOID,
+              about="poly-ellipsoid (Peters et al. 2009) of semi-axes `axes` = [a+, a-, b+, b-, c+, c-]",
+              axes=(6,), path=OCTANTS_PATH, resolvers=("yan2010", "support", "support-cold", "support-few",
+                                                        "support-plain"),
+              mass_properties=mass_properties, surface=octant_surface, support=support,
+              bed_axes=(1.2e-3, 0.96e-3, 0.96e-3, 0.72e-3, 0.72e-3, 0.6e-3), color="#2ca02c")

@@ -1,7 +1,8 @@
 """The resolvers: one table, read by the Python side (scene validation, contact()) and, as scalars, by the
 kernels (shapes/resolve.py).
 
-Each entry names the bodies it handles and how its family's kernel is run:
+Each entry says how its family's kernel is run (the shapes it handles are those whose Shape names it,
+shapes/registry.py):
     family       ANALYTIC (spheres, clumps of spheres: closed form), YAN2010 (the paper's sextic),
                  SUPPORT (common-normal depth by Newton on the support functions)
     precision    yan2010's arithmetic: DOUBLE, F32 (the sextic in float32, no polish), F32_WORLD (that, with
@@ -17,7 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..particles import CLUMP, ELLIPSOID, POLY_ELLIPSOID, SPHERE
+from ..kinds import CLUMP, SPHERE
+from .registry import SHAPES
 from .yan2010 import DOUBLE, F32, F32_WORLD
 
 ANALYTIC, YAN2010, SUPPORT = 0, 1, 2
@@ -27,7 +29,6 @@ ANALYTIC, YAN2010, SUPPORT = 0, 1, 2
 class Resolver:
     """One resolver of the table (module docstring): its name, the kinds it handles and its kernel's mode."""
     name: str
-    kinds: tuple              # body kinds it can resolve
     family: int               # ANALYTIC, YAN2010 or SUPPORT
     about: str
     precision: int = DOUBLE
@@ -35,29 +36,34 @@ class Resolver:
     compensated: bool = True
     warm: bool = True
 
+    @property
+    def kinds(self) -> tuple:
+        """The kind codes it handles: the shapes that name it (shapes/registry.py)."""
+        return tuple(s.code for s in SHAPES if self.name in s.resolvers)
+
     def kernel_args(self) -> tuple:
         """(family, precision, few, compensated, warm): what the kernels are given."""
         return self.family, self.precision, self.few, self.compensated, self.warm
 
 
 RESOLVERS = {r.name: r for r in (
-    Resolver("analytic", (SPHERE, CLUMP), ANALYTIC, "spheres and clumps of spheres: closed form, member by member"),
-    Resolver("yan2010", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), YAN2010,
+    Resolver("analytic", ANALYTIC, "spheres and clumps of spheres: closed form, member by member"),
+    Resolver("yan2010", YAN2010,
              "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues "
              "(poly-ellipsoids: the paper code's octant pairs, pruned by bounding boxes)"),
-    Resolver("support", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+    Resolver("support", SUPPORT,
              "penetration depth along the common normal: Newton on the support functions' overlap"),
     # weaker variants, for the accuracy and stability studies (a scene may name them, to see what they do)
-    Resolver("yan2010-f32", (SPHERE, ELLIPSOID), YAN2010,
+    Resolver("yan2010-f32", YAN2010,
              "yan2010 with the sextic rounded to float32, solved in float32, no Newton polish", precision=F32),
-    Resolver("yan2010-f32-world", (SPHERE, ELLIPSOID), YAN2010,
+    Resolver("yan2010-f32-world", YAN2010,
              "yan2010-f32 seeing the bodies through float32 quadric coefficients in world coordinates",
              precision=F32_WORLD),
-    Resolver("support-cold", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+    Resolver("support-cold", SUPPORT,
              "support without warm starts (every pair from the centre line and the axes)", warm=False),
-    Resolver("support-few", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+    Resolver("support-few", SUPPORT,
              "support with 3 Newton steps per start, the last iterate taken as converged", few=True),
-    Resolver("support-plain", (SPHERE, ELLIPSOID, POLY_ELLIPSOID), SUPPORT,
+    Resolver("support-plain", SUPPORT,
              "support without the compensated recomputation of tiny overlaps", compensated=False),
 )}
 

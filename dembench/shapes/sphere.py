@@ -2,7 +2,11 @@
 contact point midway through the overlap, R* = r_i r_j / (r_i + r_j). Cost: a few ns per pair."""
 import math
 
+import numpy as np
 from numba import njit
+
+from ..kinds import SPHERE
+from .shape import SPHERES, Shape
 
 
 @njit(cache=True, inline="always")
@@ -46,3 +50,36 @@ def _resolve_spheres(x, r, pairs, ci, cj, depth, normal, point, radius):
         radius[c] = rs
         c += 1
     return c
+
+
+@njit(cache=True, inline="always")
+def support(ax6, form, inv, vx, vy, vz):
+    """The Shape contract's support map of a sphere (radius ax6[0]): h = r, s = r v, Hess h = r (I - v v^T)."""
+    r = ax6[0] * inv
+    return (r, r * vx, r * vy, r * vz, r * (1.0 - vx * vx), -r * vx * vy, -r * vx * vz, r * (1.0 - vy * vy),
+            -r * vy * vz, r * (1.0 - vz * vz))
+
+
+def mass_properties(axes, form, members, density):
+    """The Shape contract's mass properties of solid spheres: m = 4/3 pi r^3 rho, I = 2/5 m r^2."""
+    r = axes[:, 0]
+    mass = density * 4.0 / 3.0 * np.pi * r ** 3
+    m = r.shape[0]
+    return (mass, np.repeat((0.4 * mass * r * r)[:, None], 3, axis=1), r.copy(), np.zeros((m, 3)),
+            np.tile([1.0, 0.0, 0.0, 0.0], (m, 1)))
+
+
+def octant_surface(p, rows, u, M, o):
+    """World points (k, V, U, 3) m of bodies `rows` drawn from unit-sphere directions u (V, U, 3), each octant
+    of u scaled by that octant's semi-axes (a+ where the shape-frame coordinate is >= 0, else a-) and
+    placed by the shape frames M (n,3,3) and origins o (n,3); and the body of each (k,)."""
+    plus, minus = p.axes[rows, 0::2], p.axes[rows, 1::2]
+    s = u[None] * np.where(u[None] >= 0.0, plus[:, None, None, :], minus[:, None, None, :])
+    return o[rows, None, None, :] + np.einsum("nij,nvuj->nvui", M[rows], s), rows
+
+
+SHAPE = Shape(name="sphere", code=SPHERE, about="sphere of radius `axes` = [r]", axes=(1,), path=SPHERES,
+              resolvers=("analytic", "yan2010", "support", "support-cold", "support-few", "support-plain",
+                         "yan2010-f32", "yan2010-f32-world"),
+              mass_properties=mass_properties, surface=octant_surface, support=support, bed_axes=(1.2e-3,),
+              color="#1f77b4")
