@@ -65,7 +65,9 @@ def build_particles(scene: Scene) -> Particles:
         scale = (sieve_sizes(g.gradation, rng.uniform(0.0, 1.0, g.count), g.sieving) / base[0] if g.gradation
                  else rng.uniform(1.0 - g.size_spread, 1.0 + g.size_spread, g.count))
         gen_axes = base[None, :] * scale[:, None]
-        spacing = g.spacing * 2.0 * float(gen_axes.max())
+        shape = shape_named(g.shape)
+        reach = (shape.reach(base, np.array(g.form)) if shape.reach else float(base.max())) * scale   # (count,) m
+        spacing = g.spacing * 2.0 * float(reach.max())
         lo = g.lo if g.lo is not None else scene.box.lo
         hi = g.hi if g.hi is not None else scene.box.hi
         fit = math.prod(lattice_capacity(lo, hi, spacing))
@@ -76,11 +78,11 @@ def build_particles(scene: Scene) -> Particles:
             raise SceneError(f"generate.count = {g.count}: only {fit} lattice sites fit in "
                              f"{list(lo)} .. {list(hi)} at spacing {spacing:.4g} m (allowed: <= {fit})")
         pos = lattice_sites(lo, hi, spacing, g.count)
-        gap = spacing - 2.0 * gen_axes.max(axis=1)
+        gap = spacing - 2.0 * reach
         pos = pos + rng.uniform(-g.jitter, g.jitter, pos.shape) * gap[:, None]
         axes.extend(gen_axes)
         members.extend([g.members] * g.count)
-        kind.extend([shape_named(g.shape).code] * g.count)
+        kind.extend([shape.code] * g.count)
         form.extend([g.form] * g.count)
         x.extend(pos)
         v.extend(rng.uniform(-g.speed, g.speed, (g.count, 3)))

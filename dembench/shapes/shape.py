@@ -54,5 +54,7 @@ class Shape:
     support: Callable | None = None  # CONVEX: numba (ax6 (6,), form (2,), inv 1/m, vx, vy, vz) -> (h, sx, sy,
     #                                sz, H00, H01, H02, H11, H12, H22): support function, support point and
     #                                Hessian of h at unit v in its shape frame, lengths times inv
+    reach: Callable | None = None  # (axes (6,), form (2,)) -> m: how far from its centre a body may reach (a
+    #                                lattice site keeps that clear); None: its largest semi-axis
     fields: tuple = ("axes",)      # the Particles fields that hold its geometry (a restart must match them)
     bed_form: tuple = (2.0, 2.0)   # the form exponents of its study beds

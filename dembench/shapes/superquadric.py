@@ -75,12 +75,17 @@ def mass_properties(axes, form, members, density):
     """The Shape contract's mass properties (shapes/shape.py) of superquadrics: principal frame = the axes."""
     m = axes.shape[0]
     mass, inertia, r_bound = np.empty(m), np.empty((m, 3)), np.empty(m)
+    unit_shapes = {}       # bodies alike up to scale share one computation: V ~ s^3, I ~ s^5, r ~ s
     for i in range(m):
-        a, b, c = axes[i, 0], axes[i, 2], axes[i, 4]
-        n1, n2 = form[i]
-        mass[i] = density * volume(a, b, c, n1, n2)
-        inertia[i] = density * unit_inertia(a, b, c, n1, n2)
-        r_bound[i] = bounding_radius(a, b, c, n1, n2)
+        scale = float(axes[i, 0])
+        key = (round(axes[i, 2] / scale, 12), round(axes[i, 4] / scale, 12), float(form[i, 0]), float(form[i, 1]))
+        if key not in unit_shapes:
+            unit = (1.0, key[0], key[1], key[2], key[3])
+            unit_shapes[key] = (volume(*unit), unit_inertia(*unit), bounding_radius(*unit))
+        V, I, r = unit_shapes[key]
+        mass[i] = density * V * scale ** 3
+        inertia[i] = density * I * scale ** 5
+        r_bound[i] = r * scale
     return mass, inertia, r_bound, np.zeros((m, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (m, 1))
 
 
@@ -131,5 +136,5 @@ SHAPE = Shape(
     bed_axes=(1.2e-3, 0.96e-3, 0.72e-3), bed_form=(4.0, 4.0), color="#9467bd",
     keys=(Key("blockiness", 2, 2.0, BLOCKINESS_MAX, (2.0, 2.0),
               "n1, n2: the exponents of LIGGGHTS' superquadric (2, 2: the ellipsoid; larger: blockier)"),),
-    form=_form, fields=("axes", "form"),
+    form=_form, fields=("axes", "form"), reach=lambda ax6, form: bounding_radius(ax6[0], ax6[2], ax6[4], *form),
 )
