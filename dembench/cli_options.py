@@ -92,10 +92,10 @@ def study_options(name: str, repeats: int, steps: str, warmup: str, resolvers: s
 
 def bed_options(f):
     """The options naming one settled bed: --shape, --n, --seed, --protocol."""
-    from .paper import SHAPES
+    from .bench.beds import SHAPE_AXES
 
     return options(
-        opt("--shape", type=click.Choice(SHAPES), required=True, help="the bodies' shape"),
+        opt("--shape", type=click.Choice(tuple(SHAPE_AXES)), required=True, help="the bodies' shape"),
         opt("--n", type=click.IntRange(min=2), required=True, help="bodies in the bed"),
         opt("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="the bed's seed"),
         opt("--protocol", type=click.IntRange(min=1, max=2), default=1, show_default=True,

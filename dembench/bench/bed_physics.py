@@ -6,12 +6,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..search import STRATEGIES
-from ..shapes import body_frames, shape_frames
+from ..shapes import body_frames, default_resolver, shape_frames
+from ..shapes.registry import SHAPES
 
 PAPER_MATERIAL = {"density": 2650.0, "youngs_modulus": 4.5e10, "poisson_ratio": 0.25, "friction": 0.5,
                   "restitution": 0.5}
-# non-spheres are deposited with `support`
-DEPOSITION_RESOLVER = {"sphere": "analytic", "ellipsoid": "support", "poly-ellipsoid": "support"}
+# every shape is deposited with its default resolver: analytic for spheres, `support` for the others
+DEPOSITION_RESOLVER = {s.name: default_resolver([s.code]) for s in SHAPES if s.bed_axes}
 # the paper code's contactDamp (times 2 sqrt(m* k_n), k_n the Hertz tangent stiffness)
 PAPER_CODE_DAMPING_RATIO = 0.55
 

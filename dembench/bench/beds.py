@@ -57,11 +57,12 @@ from ..config import scene_from_dict
 from ..io.cache import cache_root
 from ..io.hdf5 import read_particles, write_particles
 from ..io.meta import git_commit, metadata
-from ..particles import Particles
+from ..particles import Particles, expand_axes
 from ..progress import Progress
 from ..quaternion import from_matrix, matrices, multiply
 from ..simulation import Simulation
 from . import shipped_beds
+from ..shapes.registry import SHAPES, shape_named
 from .bed_physics import (DEPOSITION_RESOLVER, PAPER_CODE_DAMPING_RATIO, PAPER_MATERIAL, bed_statistics,
                           paper_code_restitution)
 
@@ -85,8 +86,8 @@ TILE_MAX = 5000
 # nominal semi-axes; sizes spread +-1/6: radius or major semi-axis 1.0-1.4 mm; ellipsoids b/a = 0.8,
 # c/a = 0.6 (the paper code's reference input); poly-ellipsoids (a+, a-, b+, b-, c+, c-) = a (1, 0.8,
 # 0.8, 0.6, 0.6, 0.5) (our choice: the paper gives no dimensions); non-spheres deposited with `support`
-SHAPE_AXES = {"sphere": [1.2e-3], "ellipsoid": [1.2e-3, 0.96e-3, 0.72e-3],
-              "poly-ellipsoid": [1.2e-3, 0.96e-3, 0.96e-3, 0.72e-3, 0.72e-3, 0.6e-3]}
+# 0.8, 0.6, 0.6, 0.5) (our choice: the paper gives no dimensions); any other shape its Shape.bed_axes
+SHAPE_AXES = {s.name: list(s.bed_axes) for s in SHAPES if s.bed_axes}
 SIZE_SPREAD = 1.0 / 6.0
 LATTICE_SPACING = 1.05
 # protocol 2: the reference input's sieves (major semi-axis m, fraction passing), drawn discretely; its
@@ -99,6 +100,15 @@ PAPER_CODE_DECADES = 3.0
 def cache_dir() -> Path:
     """The folder deposited beds are cached in: <cache root>/beds (io.cache.cache_root)."""
     return cache_root() / "beds"
+
+
+def reach_of(shape: str, axes) -> float:
+    """How far (m) from its centre a body of `shape` with semi-axes `axes` (its study beds' keys) reaches:
+    its Shape.reach, else its largest semi-axis."""
+    s = shape_named(shape)
+    if s.reach is None:
+        return float(max(axes))
+    return float(s.reach(expand_axes(axes), np.array(s.form(dict(s.bed_keys)) if s.form else (2.0, 2.0))))
 
 
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
@@ -117,7 +127,8 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
     axes = SHAPE_AXES[shape]
     if paper_code:                       # the sieves give the major semi-axis; the others keep their ratios
         axes = [a * PAPER_CODE_SIEVES[-1][0] / axes[0] for a in axes]
-    spacing = (2.0 * max(axes) if paper_code else LATTICE_SPACING * 2.0 * max(axes) * (1.0 + SIZE_SPREAD))
+    reach = reach_of(shape, axes)
+    spacing = (2.0 * reach if paper_code else LATTICE_SPACING * 2.0 * reach * (1.0 + SIZE_SPREAD))
     k = max(math.ceil(n ** (1.0 / 3.0)), 1)
     layers = math.ceil(n / (k * k))
     width = k * spacing
@@ -134,7 +145,8 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
              "material": material, "allow_unstable": True, "local_damping": local_damping,
              "hertz_radius": BED_HERTZ_RADIUS,
              "box": {"lo": [0.0, 0.0, 0.0], "hi": [width, width, height]},
-             "generate": {"shape": shape, "count": n, "axes": list(axes), **sizes}}
+             "generate": {"shape": shape, "count": n, "axes": list(axes), **sizes,
+                          **dict(shape_named(shape).bed_keys)}}
     probe = Simulation.from_dict(scene)
     scene["dt"] = DT_FRACTION * probe.critical.dt
     scene["allow_unstable"] = False

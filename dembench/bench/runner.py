@@ -25,6 +25,7 @@ import time
 
 import pandas as pd
 
+from ..shapes.registry import SHAPES
 from ..config import scene_from_dict
 from ..io.meta import machine, metadata
 from ..io.store import append_rows, ok_rows, read_rows, update_rows
@@ -66,7 +67,7 @@ LEGACY_PROTOCOL = 1    # and the bed protocol (beds.BED_PROTOCOL: the only one t
 LEGACY_REPLICATED = False   # and whether the bed was replicated per rank (none was)
 
 
-AUTO_PARTICLE_STEPS = {"sphere": 1_000_000, "ellipsoid": 50_000, "poly-ellipsoid": 50_000}   # --steps auto
+AUTO_PARTICLE_STEPS = {s.name: s.sweep_steps for s in SHAPES}   # --steps auto (Shape.sweep_steps)
 
 
 def auto_steps(shape: str, n: int) -> int:

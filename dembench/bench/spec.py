@@ -33,6 +33,7 @@ from pathlib import Path
 
 from .. import paper, paths, validate
 from ..config import SceneError, _Table, load_toml
+from .beds import SHAPE_AXES
 
 RESOLVER_ALIASES = ("paper", "fast")
 # A point's wall-clock limit unless the spec gives one. The timed steps of the slowest committed point
@@ -111,16 +112,16 @@ class Spec:
 
 def resolver_for(shape: str, name: str) -> str | None:
     """The resolver a point of `shape` uses for the spec's entry `name` (None: it cannot resolve shape)."""
-    from ..particles import ELLIPSOID, POLY_ELLIPSOID, SPHERE
     from ..shapes import RESOLVERS, default_resolver
+    from ..shapes.registry import shape_named
     from ..paper import PAPER_RESOLVER
 
-    kind = {"sphere": SPHERE, "ellipsoid": ELLIPSOID, "poly-ellipsoid": POLY_ELLIPSOID}[shape]
-    if name == "paper":
-        return PAPER_RESOLVER[shape]
+    kind = shape_named(shape).code
+    if name == "paper":                  # a shape none of the paper's codes has: its default
+        return PAPER_RESOLVER.get(shape, default_resolver((kind,)))
     if name == "fast":
         return default_resolver((kind,))
-    if shape == "sphere":
+    if default_resolver((kind,)) == "analytic":
         return "analytic"
     return name if kind in RESOLVERS[name].kinds else None
 
@@ -179,7 +180,7 @@ def spec_from_dict(data: dict, name: str = "adhoc") -> Spec:
         raise SceneError(f"steps = {steps!r}: must be \"auto\" or an integer in [1, {validate.MAX_STEPS:.0e}]")
     spec = Spec(
         name=spec_name, out=out,
-        shapes=_names(t, "shapes", paper.SHAPES),
+        shapes=_names(t, "shapes", tuple(SHAPE_AXES), list(paper.SHAPES)),
         cgs=_ints(t, "cg", lo=2) if "n" not in data else (),
         ns=_ints(t, "n", lo=2) if "n" in data else (),
         searches=_names(t, "search", tuple(STRATEGIES), ["brute", "cells"]),

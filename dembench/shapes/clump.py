@@ -292,6 +292,6 @@ def member_surface(p, rows, u, M, o):
 
 SHAPE = Shape(name="clump", code=CLUMP, about="a rigid clump of `members` spheres fitted in the ellipsoid `axes`",
               axes=(3,), path=MEMBERS, resolvers=("analytic",), mass_properties=mass_properties,
-              surface=member_surface, bed_axes=(1.2e-3, 0.96e-3, 0.72e-3), color="#8c564b",
+              surface=member_surface, bed_axes=(), color="#8c564b",
               keys=(Key("members", 1, 1, MAX_MEMBERS, None, "spheres per clump, fitted in the ellipsoid `axes`",
                         integer=True),))

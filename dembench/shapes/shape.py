@@ -47,7 +47,7 @@ class Shape:
     mass_properties: Callable      # (axes, form, members, density kg/m^3) -> mass (m,) kg, inertia (m,3)
     #                                kg m^2 principal, r_bound (m,) m, shape offset (m,3) m, shape rotation (m,4)
     surface: Callable              # (axes (6,), form (2,), k) -> (k, k, 3) points of its surface, body frame, m
-    bed_axes: tuple                # semi-axes (m) of the study beds of this shape (bench/beds.py)
+    bed_axes: tuple                # semi-axes (m) of the study beds of this shape (bench/beds.py); (): none
     color: str                     # its colour in figures
     keys: tuple = ()               # Key, ...: its scene keys beyond `axes`
     form: Callable | None = None   # {key: values} -> (n1, n2): its form exponents from its keys
@@ -57,4 +57,5 @@ class Shape:
     reach: Callable | None = None  # (axes (6,), form (2,)) -> m: how far from its centre a body may reach (a
     #                                lattice site keeps that clear); None: its largest semi-axis
     fields: tuple = ("axes",)      # the Particles fields that hold its geometry (a restart must match them)
-    bed_form: tuple = (2.0, 2.0)   # the form exponents of its study beds
+    bed_keys: tuple = ()           # (key, value), ...: its own scene keys in its study beds
+    sweep_steps: int = 50_000      # particle-steps a sweep point of this shape times when told `--steps auto`

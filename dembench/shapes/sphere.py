@@ -82,4 +82,4 @@ SHAPE = Shape(name="sphere", code=SPHERE, about="sphere of radius `axes` = [r]",
               resolvers=("analytic", "yan2010", "support", "support-cold", "support-few", "support-plain",
                          "yan2010-f32", "yan2010-f32-world"),
               mass_properties=mass_properties, surface=octant_surface, support=support, bed_axes=(1.2e-3,),
-              color="#1f77b4")
+              color="#1f77b4", sweep_steps=1_000_000)

@@ -133,7 +133,7 @@ SHAPE = Shape(
     about="superquadric (LIGGGHTS' shape superquadric): semi-axes a, b, c and blockiness n1, n2",
     axes=(3,), path=CONVEX, resolvers=("support", "support-cold", "support-few"),
     mass_properties=mass_properties, surface=surface, support=support,
-    bed_axes=(1.2e-3, 0.96e-3, 0.72e-3), bed_form=(4.0, 4.0), color="#9467bd",
+    bed_axes=(1.2e-3, 0.96e-3, 0.72e-3), bed_keys=(("blockiness", [4.0, 4.0]),), color="#9467bd",
     keys=(Key("blockiness", 2, 2.0, BLOCKINESS_MAX, (2.0, 2.0),
               "n1, n2: the exponents of LIGGGHTS' superquadric (2, 2: the ellipsoid; larger: blockier)"),),
     form=_form, fields=("axes", "form"), reach=lambda ax6, form: bounding_radius(ax6[0], ax6[2], ax6[4], *form),
