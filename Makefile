@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: parallel-20000-seeds paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: parallel-20000-seeds paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant superquadric-study reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -220,6 +220,13 @@ skin:
 resolver-accuracy:
 	rm -f results/resolver_accuracy.csv
 	$(PY) experiments/resolver_accuracy.py --out results/resolver_accuracy.csv
+
+# The superquadric (issue 34): its resolver accuracy against the 50-digit references and its cost per pair on a
+# settled bed beside the ellipsoid's, in one run each (a few minutes, plus the bed's deposition the first time).
+superquadric-study:
+	rm -f results/resolver_accuracy_superquadric.csv results/resolver_cost_superquadric.csv
+	$(PY) experiments/superquadric_accuracy.py --out results/resolver_accuracy_superquadric.csv
+	$(PY) experiments/resolver_cost.py --superquadric --cg 500 --out results/resolver_cost_superquadric.csv
 
 # dembench on the peer ellipsoid scene (LIGGGHTS' superquadric figures are in the peer README).
 peer-ellipsoid:

@@ -36,17 +36,21 @@ def peer_orientations(n: int, count: int) -> np.ndarray:
 
 
 def peer_scene(txt: Path, n: int, search: str = "cells", shape: str = "sphere", dt: float = DT,
-               resolver: str | None = None) -> dict:
+               resolver: str | None = None, blockiness: float = 2.0, axes=None) -> dict:
     """The peer scene of n^3 bodies: spheres of radius 1 mm, or ellipsoids 1.0/0.8/0.6 mm with the
-    peer's orientations; same lattice, velocities, material, walls and gravity."""
+    peer's orientations (shape "superquadric": those grains with `blockiness` n1 = n2, the peer's
+    `blockiness N N`, semi-axes `axes` if given); same lattice, velocities, material, walls and gravity."""
     data = np.loadtxt(txt)
     L = n * SPACING
     if shape == "sphere":
         bodies = [{"axes": [R], "position": row[:3].tolist(), "velocity": row[3:6].tolist()} for row in data]
     else:
         q = peer_orientations(n, len(data))
-        bodies = [{"axes": ELLIPSOID_AXES, "position": row[:3].tolist(), "velocity": row[3:6].tolist(),
+        bodies = [{"axes": list(axes or ELLIPSOID_AXES), "position": row[:3].tolist(), "velocity": row[3:6].tolist(),
                    "orientation": qq.tolist()} for row, qq in zip(data, q)]
+        if shape == "superquadric":
+            for b in bodies:
+                b.update(shape="superquadric", blockiness=[blockiness, blockiness])
     scene = {"dt": dt, "steps": 1000, "gravity": [0.0, 0.0, -9.81], "search": search, "seed": 12345 + n,
              "material": {"density": RHO, "youngs_modulus": E, "poisson_ratio": NU, "friction": MU,
                           "restitution": liggghts_equivalent_restitution()},

@@ -1,11 +1,14 @@
 """Contact resolution cost per candidate pair: spheres, and every ellipsoid resolver, on settled beds.
 
 usage: python experiments/resolver_cost.py [--cg 500,2000] [--poly] [--variants] [--run K] [--out results/resolver_cost.csv]
+       python experiments/resolver_cost.py --superquadric [--cg 500] [--out results/resolver_cost_superquadric.csv]
 For each bed size: the sphere bed and the ellipsoid bed of that size (shipped or cached settled beds),
 candidate pairs from `cells`; each resolver is timed on the bed's pairs as the engine runs it (the bodies'
 frames, then the pairs), process CPU time, min over 7 repeats. `support` is timed in steady state (warm-started from the same pairs' previous
 normals, as in a run) and cold (no previous contacts). --poly adds the poly-ellipsoid bed of each size, with
 support and yan2010 (the paper code's octant pairs; octant_pairs: how many it solves per candidate pair).
+--superquadric instead: the superquadric study bed (blockiness 4 4, shapes/superquadric.py) with support
+warm, cold and support-few, beside the ellipsoid bed's support warm and cold measured in the same run.
 """
 from __future__ import annotations
 
@@ -74,16 +77,42 @@ def _octant_pairs_solved(bodies, pairs) -> float:
     return float(sum(solved)) / len(pairs)
 
 
+def _superquadric_rows(n):
+    """The superquadric bed of size n (support warm and cold, support-few) and the ellipsoid bed's support
+    warm and cold beside it, timed one after the other in this process."""
+    rows = []
+    for shape, names in (("ellipsoid", (("support", True), ("support", False))),
+                         ("superquadric", (("support", True), ("support", False), ("support-few", True)))):
+        _, bed, _ = settled_bed(shape, n, 1)
+        pairs = STRATEGIES["cells"]().pairs(bed.x, bed.r_bound)
+        for name, warm in names:
+            t, c = _timed(bed, pairs, name, warm, repeats=7)
+            rows.append(dict(shape=shape, cg=n, resolver=name, start="warm" if warm else "cold", pairs=len(pairs),
+                             contacts=c, us_per_pair=t / len(pairs) * 1e6, repeats=7))
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cg", default="500,2000")
     ap.add_argument("--out", default=str(study_csv("resolver_cost")))
     ap.add_argument("--poly", action="store_true", help="also the poly-ellipsoid bed (support and yan2010)")
     ap.add_argument("--variants", action="store_true", help="also the weaker variants (resolver_accuracy.py)")
+    ap.add_argument("--superquadric", action="store_true", help="the superquadric bed beside the ellipsoid's")
     ap.add_argument("--run", type=int, default=1, help="a label for this run, recorded in its rows (repeated runs "
                     "into one CSV show the run-to-run spread)")
     a = ap.parse_args()
     sizes, ratios = [int(v) for v in a.cg.split(",")], []
+    if a.superquadric:
+        for n in sizes:
+            rows = _superquadric_rows(n)
+            for r in rows:
+                r.update(run=a.run, **metadata())
+                print(f"cg {n} {r['shape']} {r['resolver']} ({r['start']}): {r['us_per_pair']:.4f} us per candidate "
+                      f"pair, {r['contacts']} contacts of {r['pairs']} pairs")
+            append_rows(a.out, rows, COLUMNS)
+            print(f"cg {n}: superquadric/ellipsoid (support, warm) {rows[2]['us_per_pair'] / rows[0]['us_per_pair']:.2f}x")
+        return
     with Progress(len(sizes), "resolver cost", unit="bed sizes", announce=True) as bar:
         for k, n in enumerate(sizes, 1):
             rows = []

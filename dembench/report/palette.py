@@ -2,8 +2,10 @@
 short names per shape, matplotlib's settings, and the PNG bytes (the same figure, the same bytes)."""
 import io
 
-COLOR = {"sphere": "#1f77b4", "ellipsoid": "#d62728", "poly-ellipsoid": "#2ca02c"}
-SHORT = {"sphere": "sphere", "ellipsoid": "ellipsoid", "poly-ellipsoid": "poly"}
+from ..shapes.registry import SHAPES
+
+COLOR = {s.name: s.color for s in SHAPES}         # each shape's own (shapes/registry.py)
+SHORT = {s.name: s.name for s in SHAPES} | {"poly-ellipsoid": "poly"}
 RC = {"font.family": "DejaVu Sans", "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9,
       "legend.fontsize": 8, "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.dpi": 100,
       "savefig.dpi": 120, "axes.grid": True, "grid.alpha": 0.3, "path.simplify": False}
