@@ -18,8 +18,9 @@ import time
 _LATTICE = {"lo": [0.0, 0.0, 0.0], "hi": [0.012, 0.012, 0.012], "walls": True}
 
 
-def _scene(shape: str, axes: list, resolver: str | None = None, search: str = "cells", members: int = 0) -> dict:
-    gen = {"shape": shape, "count": 8, "axes": axes, "speed": 0.3, "spacing": 1.05}
+def _scene(shape: str, axes: list, resolver: str | None = None, search: str = "cells", members: int = 0,
+           **keys) -> dict:
+    gen = {"shape": shape, "count": 8, "axes": axes, "speed": 0.3, "spacing": 1.05, **keys}
     if members:
         gen["members"] = members
     scene = {"dt": 1e-8, "search": search, "box": _LATTICE, "generate": gen, "allow_unstable": True}
@@ -35,7 +36,7 @@ POLY = [1.2e-3, 0.7e-3, 0.9e-3, 0.6e-3, 0.8e-3, 0.5e-3]
 GROUPS = {
     "bodies": [_scene("ellipsoid", ELLIPSOID, "support"), _scene("poly-ellipsoid", POLY, "yan2010")],
     "rest": [_scene("sphere", [1e-3], search=s) for s in ("cells", "brute", "tree", "verlet")]
-            + [_scene("clump", ELLIPSOID, members=4)],
+            + [_scene("clump", ELLIPSOID, members=4), _scene("superquadric", ELLIPSOID, "support", blockiness=[4, 4])],
 }
 
 

@@ -78,4 +78,35 @@ def _support_dispatch():
     return chain
 
 
+def _forget_stale_kernels():
+    """numba caches a kernel keyed on its own file only; support_of inlines every shape's support map, and
+    shapes/convex.py inlines support_of. When a shape module or this file changes (a shape added, a support
+    map edited), those two files' cached kernels are deleted, once, so that they compile afresh."""
+    import hashlib
+    import os
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    sources = [Path(__file__).resolve()] + [Path(m.__file__).resolve() for m in (sphere, ellipsoid, polyellipsoid,
+                                                                                  clump, superquadric)]
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
+    roots = [here / "__pycache__"] + ([Path(os.environ["NUMBA_CACHE_DIR"])] if os.environ.get("NUMBA_CACHE_DIR") else [])
+    stamp = here / "__pycache__" / "registry.sha256"
+    try:
+        if stamp.read_text() == digest:
+            return
+    except OSError:
+        pass
+    for root in roots:
+        for stem in ("registry", "convex"):
+            for f in root.rglob(f"{stem}.*.nb[ic]"):
+                f.unlink(missing_ok=True)
+    try:
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:                      # a read-only install: its caches are what it was installed with
+        pass
+
+
+_forget_stale_kernels()
 support_of = _support_dispatch()
