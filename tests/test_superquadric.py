@@ -82,10 +82,12 @@ def test_volume_and_inertia_against_monte_carlo(form):
     V = box * inside.mean()
     se = box * math.sqrt(inside.mean() * (1 - inside.mean()) / m)
     assert abs(volume(*AX, *form) - V) < 4 * se
+    x2 = np.where(inside[:, None], x * x, 0.0)
+    f = np.stack([x2[:, 1] + x2[:, 2], x2[:, 0] + x2[:, 2], x2[:, 0] + x2[:, 1]], axis=1)   # per sample, I_xx ..
+    I_mc, I_se = box * f.mean(axis=0), box * f.std(axis=0) / math.sqrt(m)
+    assert np.all(np.abs(unit_inertia(*AX, *form) - I_mc) < 4 * I_se), (unit_inertia(*AX, *form), I_mc, I_se)
     y = x[inside]
     second = box / m * (y[:, :, None] * y[:, None, :]).sum(axis=0)      # integral x_i x_j dV
-    I_mc = np.array([second[1, 1] + second[2, 2], second[0, 0] + second[2, 2], second[0, 0] + second[1, 1]])
-    assert np.allclose(unit_inertia(*AX, *form), I_mc, rtol=0.01)
     assert np.abs(second - np.diag(np.diag(second))).max() < 0.01 * second.max()   # principal axes: the axes
 
 

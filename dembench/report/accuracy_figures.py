@@ -345,3 +345,51 @@ def skin_rule(rows: pd.DataFrame):
           "one run per point")
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return fig
+
+
+# ---- ours: the superquadric beside the ellipsoid ---------------------------------------------------------
+def superquadric_contact(accuracy: pd.DataFrame, ellipsoid: pd.DataFrame, cost: pd.DataFrame):
+    """Left: the worst depth error of `support` against the overlap (of the smallest semi-axis) per
+    superquadric pair (resolver_accuracy_superquadric.csv: blockiness n1 n2 of the two bodies), the 1:0.8:0.6
+    ellipsoid poses of resolver_accuracy.csv dashed beside them. Right: µs per candidate pair on the settled
+    beds (resolver_cost_superquadric.csv: the superquadric bed, blockiness 4 4, and the ellipsoid bed timed in
+    the same run), warm and cold starts."""
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.5, 4.0))
+    sup = accuracy[accuracy["resolver"] == "support"]
+    for k, (pair, g) in enumerate(sup.groupby("pair", sort=True)):
+        worst = g.groupby("overlap")["depth_error"].max()
+        ax.plot(worst.index, worst.clip(lower=1e-17), "o-", color=plt.cm.viridis(k / max(1, sup["pair"].nunique() - 1)),
+                ms=4, label=f"blockiness {pair}")
+    ell = ellipsoid[(ellipsoid["resolver"] == "support") & (ellipsoid["pair"] == "1:0.8:0.6 | 1:0.8:0.6")]
+    if len(ell):
+        worst = ell.groupby("overlap")["depth_error"].max()
+        ax.plot(worst.index, worst.clip(lower=1e-17), "s--", color=COLOR["ellipsoid"], ms=4,
+                label="ellipsoid (its own resolver)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("overlap / smallest semi-axis")
+    ax.set_ylabel("worst relative depth error, support")
+    ax.set_title("Depth against the 50-digit references")
+    ax.legend(fontsize=7)
+    labels, values, colors = [], [], []
+    for (shape, start), g in cost.groupby(["shape", "start"], sort=True):
+        g = g[g["resolver"] == "support"]
+        if len(g):
+            labels.append(f"{shape}\n{start}")
+            values.append(float(g["us_per_pair"].median()))
+            colors.append(COLOR.get(shape, "0.5"))
+    bx.bar(range(len(values)), values, color=colors)
+    for x, v in enumerate(values):
+        bx.annotate(f"{v:.2f}", (x, v), textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8)
+    bx.set_xticks(range(len(values)), labels)
+    bx.set_ylabel("µs per candidate pair, support")
+    cg = int(cost["cg"].max()) if len(cost) else 0
+    bx.set_title(f"Cost on settled beds of {cg} bodies, one run")
+    repeats = int(cost["repeats"].max()) if len(cost) else 0
+    measured_footer(fig, pd.concat([accuracy.iloc[:1], cost.iloc[:1]]).ffill(), repeats, bars=False,
+                    what=f"errors: the worst over {accuracy['seed'].nunique()} poses per overlap; cost: the least of "
+                         f"{repeats} repeats")
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    return fig

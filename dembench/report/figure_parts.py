@@ -27,13 +27,15 @@ def stats(rows: pd.DataFrame, keys: list[str], value: str) -> pd.DataFrame:
     return pd.DataFrame({"median": g.median(), "lo": g.min(), "hi": g.max(), "repeats": g.size()}).reset_index()
 
 
-def measured_footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool = True):
+def measured_footer(fig, rows: pd.DataFrame, repeats: int, extra: str = "", bars: bool = True, what: str | None = None):
     """The footer of a measured figure: where its rows were measured, of how many repeats (or repeats x bed
-    seeds) each point is the median, whether bars span min-max, then `extra`."""
+    seeds) each point is the median (or `what` each point is, when given), whether bars span min-max, then
+    `extra`."""
     from .tables import provenance
 
-    what = f"median of {repeats} repeats"
-    if "seed" in rows.columns and rows["seed"].nunique() > 1:      # points on several bed seeds
+    if what is None:
+        what = f"median of {repeats} repeats"
+    if what.startswith("median") and "seed" in rows.columns and rows["seed"].nunique() > 1:      # points on several bed seeds
         keys = [k for k in ("shape", "resolver", "search", "cg", "ranks", "n") if k in rows.columns]
         n = ok_rows(rows).groupby(keys).size()
         count = f"{n.min()}" if n.min() == n.max() else f"{n.min()}–{n.max()}"

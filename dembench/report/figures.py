@@ -18,6 +18,8 @@ timestamps in the file): the same CSVs give the same bytes.
     stability_map            outcome by shape, resolver and dt / dt_crit; resting pairs and beds by resolver
     impact_energy            energy change of elastic impacts by resolver, shape, pose and grain size
     representation_ladder    sphere / clumps / ellipsoid: contact error, and bulk error against cost
+    superquadric_contact     the superquadric's depth error against overlap and cost per pair, beside the
+                             ellipsoid's (issue 34)
     fig11_emulated ... fig17_emulated_weak, cache_study
                              the paper's Figs. 11-18 at its scales by emulation, and the cache study
                              (report/emulated_figures.py)
@@ -39,7 +41,7 @@ import pandas as pd
 
 from ..io.atomic import atomic_write_bytes, atomic_write_text
 from ..io.store import ok_rows
-from .accuracy_figures import impact_energy, representation_ladder, resolver_pareto, skin_rule, speed_accuracy, stability_map, timestep_accuracy
+from .accuracy_figures import impact_energy, representation_ladder, resolver_pareto, skin_rule, speed_accuracy, stability_map, superquadric_contact, timestep_accuracy
 from .emulated_figures import FIGURES as EMULATED_FIGURES
 from .palette import RC, png_bytes
 from .paper_figures import fig06_nsf, fig07_phase_shares, fig09_neighbor_time, fig10_resolution_time, fig11_wall_vs_ranks, fig13_overhead, fig15_speedup, fig17_weak_scaling
@@ -62,6 +64,8 @@ FIGURES = (
     ("stability_map", ("timestep.csv", "?resting.csv", "?bed_stability.csv"), stability_map),
     ("impact_energy", ("impact.csv",), impact_energy),
     ("representation_ladder", ("representation.csv",), representation_ladder),
+    ("superquadric_contact", ("resolver_accuracy_superquadric.csv", "resolver_accuracy.csv",
+                              "resolver_cost_superquadric.csv"), superquadric_contact),
 ) + tuple(EMULATED_FIGURES)
 
 

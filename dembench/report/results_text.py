@@ -89,7 +89,8 @@ def namespace(results: Path) -> dict:
              "model_validation": ModelValidation, "model_loo": ModelLoo, "model": Model, "reliability": Reliability,
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
-             "peer_ellipsoid": PeerEllipsoid, "memory": Csv, "step_before_after": StepBeforeAfter}
+             "peer_ellipsoid": PeerEllipsoid, "memory": Csv, "step_before_after": StepBeforeAfter,
+             "resolver_accuracy_superquadric": ResolverAccuracy, "resolver_cost_superquadric": ResolverCost}
     for name, kind in kinds.items():
         ns[name] = kind(results / f"{name}.csv")
     ns["parallel_strong"] = Scaling(results / "parallel_strong.csv", "strong")

@@ -35,6 +35,10 @@ class Resolver:
     few: bool = False
     compensated: bool = True
     warm: bool = True
+    tolerance: float | None = None   # the relative error tests hold its depth to against the common-normal depth at
+    #                                  overlaps of 1e-6 .. 1e-3 of the size (tests/test_registry.py); None: not that
+    #                                  depth (yan2010's deepest points differ from it by a few %: its own 50-digit
+    #                                  reference holds it, tests/test_ellipsoid_contact.py) or inexact by design
 
     @property
     def kinds(self) -> tuple:
@@ -47,24 +51,27 @@ class Resolver:
 
 
 RESOLVERS = {r.name: r for r in (
-    Resolver("analytic", ANALYTIC, "spheres and clumps of spheres: closed form, member by member"),
+    Resolver("analytic", ANALYTIC, "spheres and clumps of spheres: closed form, member by member", tolerance=1e-9),
     Resolver("yan2010", YAN2010,
              "Yan et al. 2010: deepest points from a sextic solved by companion-matrix eigenvalues "
              "(poly-ellipsoids: the paper code's octant pairs, pruned by bounding boxes)"),
     Resolver("support", SUPPORT,
-             "penetration depth along the common normal: Newton on the support functions' overlap"),
+             "penetration depth along the common normal: Newton on the support functions' overlap", tolerance=1e-6),
     # weaker variants, for the accuracy and stability studies (a scene may name them, to see what they do)
     Resolver("yan2010-f32", YAN2010,
-             "yan2010 with the sextic rounded to float32, solved in float32, no Newton polish", precision=F32),
+             "yan2010 with the sextic rounded to float32, solved in float32, no Newton polish", precision=F32,
+             tolerance=None),
     Resolver("yan2010-f32-world", YAN2010,
              "yan2010-f32 seeing the bodies through float32 quadric coefficients in world coordinates",
              precision=F32_WORLD),
     Resolver("support-cold", SUPPORT,
-             "support without warm starts (every pair from the centre line and the axes)", warm=False),
+             "support without warm starts (every pair from the centre line and the axes)", warm=False,
+             tolerance=1e-6),
     Resolver("support-few", SUPPORT,
              "support with 3 Newton steps per start, the last iterate taken as converged", few=True),
     Resolver("support-plain", SUPPORT,
-             "support without the compensated recomputation of tiny overlaps", compensated=False),
+             "support without the compensated recomputation of tiny overlaps", compensated=False,
+             tolerance=1e-6),
 )}
 
 

@@ -54,10 +54,13 @@ def _resolve_spheres(x, r, pairs, ci, cj, depth, normal, point, radius):
 
 @njit(cache=True, inline="always")
 def support(ax6, form, inv, vx, vy, vz):
-    """The Shape contract's support map of a sphere (radius ax6[0]): h = r, s = r v, Hess h = r (I - v v^T)."""
+    """The Shape contract's support map of a sphere (radius ax6[0]): h = r |v|, s = r v / |v|,
+    Hess h = r (I - v v^T / |v|^2) / |v|."""
+    n = math.sqrt(vx * vx + vy * vy + vz * vz)
     r = ax6[0] * inv
-    return (r, r * vx, r * vy, r * vz, r * (1.0 - vx * vx), -r * vx * vy, -r * vx * vz, r * (1.0 - vy * vy),
-            -r * vy * vz, r * (1.0 - vz * vz))
+    ux, uy, uz, k = vx / n, vy / n, vz / n, r / n
+    return (r * n, r * ux, r * uy, r * uz, k * (1.0 - ux * ux), -k * ux * uy, -k * ux * uz, k * (1.0 - uy * uy),
+            -k * uy * uz, k * (1.0 - uz * uz))
 
 
 def mass_properties(axes, form, members, density):
