@@ -27,7 +27,7 @@ REFERENCE_STUDIES = (
     "resting", "bed_stability", "impact", "energy_drift", "representation", "hertz_radius_life",
     "hertz_radius_energy", "threshold_bed", "peer_liggghts", "peer_ellipsoid", "reliability",
     "reliability_before", "paper_code_beds", "emulate_check", "emulate_check_measured", "cache_study", "drift", "emulated_check", "emulated_scale", "emulated_sharing",
-    "step_before_after", "memory")
+    "step_before_after", "memory", "resolver_accuracy_superquadric", "resolver_cost_superquadric", "peer_blocky")
 
 
 def results_dir(given=None) -> Path:
