@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 export NUMBA_NUM_THREADS ?= 1
 
-.PHONY: parallel-20000-seeds paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant superquadric-study reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
+.PHONY: parallel-20000-seeds paper-code-beds drift model-reference emulate emulate-quick emulate-check emulate-sharing node-study cache-study weak-replicated parallel-seeds paper-protocol threshold-bed results hertz-radius-life resolver-cost-octant superquadric-study peer-blocky reliability install test test-long reproduce check-update tables parallel figures bench-search peer peer-ellipsoid resolver-cost resolver-accuracy timestep skin resting bed-stability impact representation model clean
 
 install: $(VENV)/bin/activate
 	$(PY) -m pip install --quiet --upgrade pip
@@ -231,6 +231,11 @@ superquadric-study:
 # dembench on the peer ellipsoid scene (LIGGGHTS' superquadric figures are in the peer README).
 peer-ellipsoid:
 	$(PY) experiments/peer_ellipsoid.py --n 10,20 --dt 6e-6,1e-5 --reps 3 --out results/peer_ellipsoid.csv
+
+# dembench beside LIGGGHTS with superquadrics on the blocky-grain peer scene (issue 34): needs a LIGGGHTS built
+# by ../shared/peers/liggghts/build_sq.sh (apt-get install -y libboost-dev first), given as LIGGGHTS_SQ.
+peer-blocky:
+	$(PY) experiments/peer_blocky.py --liggghts $(LIGGGHTS_SQ) --n 10 --reps 3 --out results/peer_blocky.csv
 
 # dembench beside LIGGGHTS on the peer sphere scene (needs: apt-get install -y liggghts).
 peer:

@@ -11,7 +11,8 @@ lattice, its velocities, the peer's orientations, density 2500, E = 5e7 Pa, six 
 grain reaches 1.0035 mm from its centre, as far as the ellipsoid's 1.0 mm, so the lattice's 0.05 mm gaps stay
 open whatever the orientation; unscaled, its corners would overlap at the start). Per repeat: LIGGGHTS (`run 1` untimed, then its `run 1000` loop time),
 then dembench (`support`, cells: 1 untimed step, then 1,000 timed); µs per particle-step, and the contacts
-each found (LIGGGHTS: pairs through its narrow phase, at the end; dembench: at the end).
+each found (LIGGGHTS: pairs through its narrow phase, at the end; dembench: at the end), with dembench's
+candidate pairs per particle and phase times (µs per particle-step).
 LIGGGHTS sets R* to the bounding spheres' (its curvatureLimitFactor is 0 in the peer input); dembench uses
 the surfaces' curvature capped at 10x that (shapes/convex.py): the same bodies, the same contacts, a
 different stiffness where faces meet.
@@ -39,7 +40,8 @@ from dembench.simulation import Simulation  # noqa: E402
 PEERS = Path(__file__).parent / "peers" / "liggghts"
 AXES = (0.9e-3, 0.72e-3, 0.54e-3)
 COLUMNS = ["code", "resolver", "n", "N", "blockiness", "dt", "repeat", "steps", "us_per_pstep", "contacts_per_particle",
-           "version", "git", "host", "cpu", "timestamp"]
+           "candidate_pairs_per_particle", "t_neighbor", "t_resolution", "t_force", "t_integrate", "version", "git",
+           "host", "cpu", "timestamp"]
 ENV = dict(os.environ, OMP_NUM_THREADS="1", OMPI_MCA_plm="isolated", OMPI_ALLOW_RUN_AS_ROOT="1",
            OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_btl_vader_single_copy_mechanism="none")
 
@@ -86,12 +88,14 @@ def dembench(txt: Path, n: int, dt: float, blockiness: float, steps: int = 1000)
     sim = Simulation.from_dict(peer_scene(txt, n, shape="superquadric", dt=dt, resolver="support",
                                           blockiness=blockiness, axes=AXES))
     sim.run(1)
+    sim.reset_timers()
     t0 = time.perf_counter()
     sim.run(steps)
     wall = time.perf_counter() - t0
-    N = sim.particles.n
+    N, s = sim.particles.n, sim.summary()
     return dict(code="dembench cells", resolver="support", N=N, steps=steps, us_per_pstep=wall / steps / N * 1e6,
-                contacts_per_particle=sim.summary()["contacts"] / N)
+                contacts_per_particle=s["contacts"] / N, candidate_pairs_per_particle=s["pairs"] / N,
+                **{f"t_{k}": v / steps / N * 1e6 for k, v in sim.timers.items()})
 
 
 def main():

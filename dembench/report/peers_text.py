@@ -3,6 +3,7 @@ scipy, freud and vesin."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 from .csv_text import Csv
 from .formats import sig
@@ -128,3 +129,29 @@ class PeerEllipsoid(Csv):
             lines.append(f"| {N:,} | {dt:g} | {self.us('support', N, dt):.3f} | {sig(self.us('yan2010', N, dt))} | "
                          f"{lo:.3f} / {med:.3f} |")
         return "\n".join(lines).replace("e-06", "e-6").replace("e-05", "e-5")
+
+
+class PeerBlocky(Csv):
+    """peer_blocky.csv: dembench and LIGGGHTS with superquadrics on the blocky peer scene, interleaved in one
+    run; µs per particle-step and contacts per particle, per code and repeat."""
+
+    def _code(self, code: str) -> pd.DataFrame:
+        return self.rows[self.rows["code"].astype(str).str.startswith(code)]
+
+    def us(self, code: str, col: str = "us_per_pstep") -> float:
+        """The median `col` (µs per particle-step, a phase's t_*, candidate pairs per particle) of the code
+        whose label starts with `code`."""
+        return float(self._code(code)[col].median())
+
+    def spread(self, code: str) -> tuple[float, float]:
+        """(min, max) µs per particle-step over the code's repeats."""
+        r = self._code(code)["us_per_pstep"]
+        return float(r.min()), float(r.max())
+
+    def contacts(self, code: str) -> float:
+        """The code's contacts per particle at the end of its run (the median over repeats)."""
+        return float(self._code(code)["contacts_per_particle"].median())
+
+    def label(self, code: str) -> str:
+        """The code's full label (LIGGGHTS' names its version)."""
+        return str(self._code(code)["code"].iloc[0])

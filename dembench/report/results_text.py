@@ -28,7 +28,7 @@ from .findings import findings_table
 from .formats import EN_DASH, pct, sci, sci_span, sig, signed, span
 from .gate_text import Gate, Reliability, StepBeforeAfter
 from .model_text import Model, ModelLoo, ModelValidation, model_jitter
-from .peers_text import PeerEllipsoid, PeerLiggghts, SearchBench
+from .peers_text import PeerBlocky, PeerEllipsoid, PeerLiggghts, SearchBench
 from .scaling_text import Scaling, pooled
 from .serial_text import Profile, ResolverCost, Serial, derived_paper_ratio, paper_code_table, paper_ms, paper_nsf, paper_ratio, paper_value, protocol_table, search_crossover
 
@@ -90,7 +90,8 @@ def namespace(results: Path) -> dict:
              "reliability_before": Reliability, "representation": Representation,
              "resolver_accuracy": ResolverAccuracy, "impact": Impact, "timestep": TimeStep, "resting": Resting,
              "peer_ellipsoid": PeerEllipsoid, "memory": Csv, "step_before_after": StepBeforeAfter,
-             "resolver_accuracy_superquadric": ResolverAccuracy, "resolver_cost_superquadric": ResolverCost}
+             "resolver_accuracy_superquadric": ResolverAccuracy, "resolver_cost_superquadric": ResolverCost,
+             "peer_blocky": PeerBlocky}
     for name, kind in kinds.items():
         ns[name] = kind(results / f"{name}.csv")
     ns["parallel_strong"] = Scaling(results / "parallel_strong.csv", "strong")
