@@ -27,6 +27,8 @@ import numpy as np
 from .io.store import ok_rows
 from .notices import ellipsoid_spread
 from .particles import CLUMP, ELLIPSOID, POLY_ELLIPSOID, SPHERE, Particles
+from .shapes import default_resolver
+from .shapes.registry import NAMES as KIND_NAMES
 
 TABLES = ("representation.csv", "resolver_accuracy.csv", "resolver_cost.csv", "timestep.csv", "impact.csv",
           "paper_serial.csv")
@@ -125,6 +127,9 @@ def choose_representation(g: dict, tables: dict, tol: Tolerance) -> Choice:
         return Choice("sphere", "the scene's bodies are spheres")
     if g["kinds"] & {POLY_ELLIPSOID, CLUMP}:
         return Choice("as given", "poly-ellipsoids and clumps are not on a measured ladder: kept as the scene has them")
+    if g["kinds"] - {SPHERE, ELLIPSOID}:
+        names = ", ".join(KIND_NAMES[k] for k in sorted(g["kinds"] - {SPHERE, ELLIPSOID}))
+        return Choice("as given", f"{names}: not on a measured ladder: kept as the scene has them")
     if g["spread"] <= min(tol.force, tol.bulk):
         return Choice("sphere", f"the ellipsoids are within {100 * g['spread']:.2g}% of spherical, inside the force "
                       f"and bulk tolerances: volume-equivalent spheres resolve ~50x cheaper per pair")
@@ -181,6 +186,10 @@ def choose_resolver(rep: str, g: dict, tables: dict, tol: Tolerance, scale: floa
     if POLY_ELLIPSOID in g["kinds"]:
         return Choice("support", "poly-ellipsoids: the common-normal resolver (yan2010's octant pairs are the "
                       "paper's method, kept for comparison)")
+    if g["kinds"] - {SPHERE, ELLIPSOID, CLUMP}:
+        names = ", ".join(KIND_NAMES[k] for k in sorted(g["kinds"] - {SPHERE, ELLIPSOID, CLUMP}))
+        return Choice(default_resolver(g["kinds"]), f"{names}: the default resolver (the accuracy and cost tables "
+                      "rank the ellipsoid's resolvers only)")
     acc, cost = tables.get("resolver_accuracy.csv"), tables.get("resolver_cost.csv")
     if acc is None or cost is None:
         return Choice("support", "no accuracy or cost table: the default")

@@ -186,3 +186,21 @@ def test_the_scene_keys_are_the_shapes():
         scene_from_dict({**_scene(shape="ellipsoid"), "steps": 1})
     sim = Simulation.from_dict({**_scene(), "steps": 0})
     assert np.all(sim.particles.form == 4.0)
+
+
+def test_advice_keeps_a_superquadric_and_its_resolver():
+    from dembench.advise import choose_representation, choose_resolver, grain, Tolerance
+
+    sim = Simulation.from_dict({**_scene(), "steps": 0})
+    g = grain(sim.particles)
+    rep = choose_representation(g, {}, Tolerance())
+    assert rep.value == "as given" and "superquadric" in rep.why
+    assert choose_resolver(rep.value, g, {}, Tolerance(), 1e-3).value == "support"
+
+
+def test_a_superquadric_bed_is_not_shipped_in_a_format_without_its_form(tmp_path):
+    from dembench.bench import shipped_beds
+
+    sim = Simulation.from_dict({**_scene(), "steps": 0})
+    with pytest.raises(ValueError, match="semi-axes only: a superquadric bed"):
+        shipped_beds.write(tmp_path / "b.h5", {}, sim.particles, {})

@@ -30,6 +30,7 @@ import numpy as np
 from ..io.atomic import atomic_write_text, locked
 from ..io.hdf5 import SnapshotError, atomic_h5, open_h5, read_attrs, read_dataset, write_dataset
 from ..particles import ELLIPSOID, SPHERE, Particles
+from ..shapes.registry import shape_of
 
 SHIPPED_DIR = Path(__file__).resolve().parents[1] / "data" / "beds"
 MANIFEST = "manifest.json"
@@ -77,6 +78,10 @@ def write(path, scene: dict, particles: Particles, info: dict):
     kind = int(particles.kind[0]) if particles.n else SPHERE
     if np.any(particles.kind != kind) or np.any(particles.members != 0):
         raise ValueError("a shipped bed holds bodies of one kind and no clumps")
+    shape = shape_of(kind)
+    if set(shape.fields) - {"axes"}:              # the format keeps semi-axes only; its reader infers the kind
+        raise ValueError(f"a shipped bed holds semi-axes only: a {shape.name} bed (its {', '.join(shape.fields)}) "
+                         "stays in the bed cache")
     axes = particles.axes
     axes = axes[:, :1] if kind == SPHERE else axes[:, ::2] if kind == ELLIPSOID else axes
     rows, index = np.unique(axes, axis=0, return_inverse=True)
