@@ -231,7 +231,7 @@ def _particle(data, k) -> ParticleSpec:
     else:
         axes = t.vector("axes", shape.axes[0], sizes=shape.axes, kind="length")
         values = shape_keys(t, shape)
-        members, form = int(values.get("members", 0)), _form(shape, values)
+        members, form = int(values.get("members", 0)), shape.form_of(values)
     q = t.quaternion("orientation", ParticleSpec.orientation)
     p = ParticleSpec(axes=axes, position=t.vector("position", 3, kind="coordinate"),
                      velocity=t.vector("velocity", 3, ParticleSpec.velocity, kind="velocity"),
@@ -259,10 +259,6 @@ def shape_keys(t: _Table, shape) -> dict:
             values[k.name] = t._checked(k.name, default, lambda name, v, k=k: validate.vector(
                 name, v, (k.size,), lo=k.lo, hi=k.hi))
     return values
-
-
-def _form(shape, values: dict) -> tuple:
-    return tuple(shape.form(values)) if shape.form else (2.0, 2.0)
 
 
 def _generate(data, box: Box | None) -> Generate:
@@ -298,7 +294,7 @@ def _generate(data, box: Box | None) -> Generate:
         hi=t.vector("hi", 3, kind="coordinate") if t.has("hi") else None,
         orientation=orientation,
         members=members,
-        form=_form(shape, values),
+        form=shape.form_of(values),
         gradation=_gradation(t.raw("gradation", [])),
         sieving=t.choice("sieving", SIEVING, "linear"),
     )

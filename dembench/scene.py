@@ -66,7 +66,7 @@ def build_particles(scene: Scene) -> Particles:
                  else rng.uniform(1.0 - g.size_spread, 1.0 + g.size_spread, g.count))
         gen_axes = base[None, :] * scale[:, None]
         shape = shape_named(g.shape)
-        reach = (shape.reach(base, np.array(g.form)) if shape.reach else float(base.max())) * scale   # (count,) m
+        reach = shape.reach_of(base, g.form) * scale             # (count,) m: how far each body reaches
         spacing = g.spacing * 2.0 * float(reach.max())
         lo = g.lo if g.lo is not None else scene.box.lo
         hi = g.hi if g.hi is not None else scene.box.hi

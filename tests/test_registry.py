@@ -18,8 +18,8 @@ AXES = {1: (1e-3,), 3: (1e-3, 0.8e-3, 0.6e-3), 6: (1e-3, 0.7e-3, 0.9e-3, 0.6e-3,
 
 
 def _form(shape):
-    return np.array(shape.form({k.name: k.default for k in shape.keys}) if shape.form else (2.0, 2.0)) \
-        if shape.name != "superquadric" else np.array([4.0, 3.0])
+    """The form exponents of the shape's study beds (a superquadric's blockiness 4 4, not the ellipsoid limit)."""
+    return np.array(shape.form_of(dict(shape.bed_keys)))
 
 
 def _body(shape, q=(1.0, 0.0, 0.0, 0.0), x=(0.0, 0.0, 0.0)):

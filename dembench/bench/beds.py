@@ -102,15 +102,6 @@ def cache_dir() -> Path:
     return cache_root() / "beds"
 
 
-def reach_of(shape: str, axes) -> float:
-    """How far (m) from its centre a body of `shape` with semi-axes `axes` (its study beds' keys) reaches:
-    its Shape.reach, else its largest semi-axis."""
-    s = shape_named(shape)
-    if s.reach is None:
-        return float(max(axes))
-    return float(s.reach(expand_axes(axes), np.array(s.form(dict(s.bed_keys)) if s.form else (2.0, 2.0))))
-
-
 def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: float = 1.0,
               local_damping: float = 0.0, protocol: int = BED_PROTOCOL, gravity_factor: float = 1.0) -> dict:
     """The bed's scene as a dict: box, material (modulus divided by `softening`), generator (protocol 2:
@@ -127,7 +118,8 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
     axes = SHAPE_AXES[shape]
     if paper_code:                       # the sieves give the major semi-axis; the others keep their ratios
         axes = [a * PAPER_CODE_SIEVES[-1][0] / axes[0] for a in axes]
-    reach = reach_of(shape, axes)
+    s = shape_named(shape)
+    reach = s.reach_of(expand_axes(axes), s.form_of(dict(s.bed_keys)))
     spacing = (2.0 * reach if paper_code else LATTICE_SPACING * 2.0 * reach * (1.0 + SIZE_SPREAD))
     k = max(math.ceil(n ** (1.0 / 3.0)), 1)
     layers = math.ceil(n / (k * k))
@@ -146,7 +138,7 @@ def bed_scene(shape: str, n: int, seed: int, search: str = "cells", softening: f
              "hertz_radius": BED_HERTZ_RADIUS,
              "box": {"lo": [0.0, 0.0, 0.0], "hi": [width, width, height]},
              "generate": {"shape": shape, "count": n, "axes": list(axes), **sizes,
-                          **dict(shape_named(shape).bed_keys)}}
+                          **dict(s.bed_keys)}}
     probe = Simulation.from_dict(scene)
     scene["dt"] = DT_FRACTION * probe.critical.dt
     scene["allow_unstable"] = False

@@ -15,16 +15,7 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 
-DPS = 50
-
-
-def _rot(q):
-    w, x, y, z = [mp.mpf(float(v)) for v in q]
-    n = mp.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / n, x / n, y / n, z / n
-    return mp.matrix([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+from .reference_contact import DPS, _rot
 
 
 def _F(x, ax, n1, n2):

@@ -24,8 +24,9 @@ from ..kinds import SPHERE
 from .hertz import TABLE, hertz_radius
 from .registry import support_of
 from .resolve import _warm_normal
-from .sphere import sphere_gap
+from .sphere import sphere_rows
 from .ellipsoid import _pow2_scale
+from .support import sphere_step, tangent_basis
 
 CONVEX_NEWTON = 60       # line-searched Newton steps per start (linear convergence at a flat face)
 FEW = 3                  # support-few: steps per start, the last iterate accepted
@@ -61,18 +62,6 @@ def _world_support(kind, ax6, form, inv, M, ux, uy, uz):
 
 
 @njit(cache=True, inline="always")
-def _tangent(ux, uy, uz):
-    """A unit tangent basis e, f of unit u."""
-    if abs(ux) < 0.9:
-        ex, ey, ez = 0.0, -uz, uy
-    else:
-        ex, ey, ez = uz, 0.0, -ux
-    ne = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
-    ex, ey, ez = ex * ne, ey * ne, ez * ne
-    return ex, ey, ez, uy * ez - uz * ey, uz * ex - ux * ez, ux * ey - uy * ex
-
-
-@njit(cache=True, inline="always")
 def _quad(H, ax, ay, az, bx, by, bz):
     """a^T H b for H given as (xx, xy, xz, yy, yz, zz)."""
     return (ax * (H[0] * bx + H[1] * by + H[2] * bz) + ay * (H[1] * bx + H[3] * by + H[4] * bz)
@@ -98,25 +87,13 @@ def least_overlap(b1, b2, d, inv, ux, uy, uz, max_iter):
     for _ in range(max_iter):
         if val < 0.0:
             return val, ux, uy, uz, True, True
-        ex, ey, ez, fx, fy, fz = _tangent(ux, uy, uz)
+        ex, ey, ez, fx, fy, fz = tangent_basis(ux, uy, uz)
         ge = g[0] * ex + g[1] * ey + g[2] * ez
         gf = g[0] * fx + g[1] * fy + g[2] * fz
         hee = _quad(H, ex, ey, ez, ex, ey, ez) - val
         hef = _quad(H, ex, ey, ez, fx, fy, fz)
         hff = _quad(H, fx, fy, fz, fx, fy, fz) - val
-        det = hee * hff - hef * hef
-        if hee > 0.0 and det > 0.0:
-            s1 = -(hff * ge - hef * gf) / det
-            s2 = -(hee * gf - hef * ge) / det
-        else:                                      # not convex here: a bounded gradient step
-            gn = math.sqrt(ge * ge + gf * gf)
-            scale = min(0.25 / gn, 1.0) if gn > 0.0 else 0.0
-            s1, s2 = -ge * scale, -gf * scale
-        step = math.sqrt(s1 * s1 + s2 * s2)
-        if step > 0.5:                             # trust region on the sphere
-            s1 *= 0.5 / step
-            s2 *= 0.5 / step
-            step = 0.5
+        s1, s2, step = sphere_step(hee, hef, hff, ge, gf)
         if step < 1e-9:
             return val, ux, uy, uz, True, False
         for _ in range(HALVINGS):
@@ -198,7 +175,7 @@ def convex_pair(b1, o1, r1, b2, o2, r2, warm, few):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     s1 = _world_support(b1[0], b1[1], b1[2], inv, b1[3], nx, ny, nz)
     s2 = _world_support(b2[0], b2[1], b2[2], inv, b2[3], -nx, -ny, -nz)
-    ex, ey, ez, fx, fy, fz = _tangent(nx, ny, nz)
+    ex, ey, ez, fx, fy, fz = tangent_basis(nx, ny, nz)
     a = _curvature((s1[4], s1[5], s1[6], s1[7], s1[8], s1[9]), ex, ey, ez, fx, fy, fz)
     b = _curvature((s2[4], s2[5], s2[6], s2[7], s2[8], s2[9]), ex, ey, ez, fx, fy, fz)
     rs = _radius(a[0] + b[0], a[1] + b[1], a[2] + b[2], RADIUS_LIMIT * r1 * r2 / (r1 + r2) * inv) * scale
@@ -219,7 +196,7 @@ def convex_plane(b, o, r, nx, ny, nz, offset):
     dep = offset - (nx * sx + ny * sy + nz * sz)
     if dep <= 0.0:
         return dep, sx, sy, sz, 0.0
-    ex, ey, ez, fx, fy, fz = _tangent(nx, ny, nz)
+    ex, ey, ez, fx, fy, fz = tangent_basis(nx, ny, nz)
     k = _curvature((s[4], s[5], s[6], s[7], s[8], s[9]), ex, ey, ez, fx, fy, fz)
     return dep, sx, sy, sz, _radius(k[0], k[1], k[2], RADIUS_LIMIT * r * inv) * scale
 
@@ -235,12 +212,9 @@ def _resolve_convex(x, kind, axes, form, r_bound, M, o, pairs, few, warm_start, 
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
         if kind[i] == SPHERE and kind[j] == SPHERE:       # two spheres: closed form
-            dep, nx, ny, nz, rs = sphere_gap(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2], r_bound[i],
-                                             r_bound[j])
+            dep, nx, ny, nz, px, py, pz, rs = sphere_rows(x, r_bound, i, j)
             if dep <= 0.0 or rs == 0.0:
                 continue
-            s = r_bound[i] - 0.5 * dep
-            px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
         else:
             p = _warm_normal(prev_i, prev_j, prev_n, prev_count if warm_start else 0, p, i, j, warm)
             dep, nx, ny, nz, px, py, pz, rs, ok = convex_pair((kind[i], axes[i], form[i], M[i]), o[i], r_bound[i],

@@ -1,5 +1,5 @@
 """The shape registry: every shape the engine runs, each one module declaring its `SHAPE` (the contract of
-shapes/shape.py). Adding a shape is its module and its name in the two lines below; everything else (scene
+shapes/shape.py). Adding a shape is its module and its name in the import line and MODULES below; everything else (scene
 keys, mass properties, resolvers, the contact path, walls, snapshots, beds, pictures, figures) reads it here.
 
     SHAPES             the Shape of each, in code order
@@ -16,8 +16,8 @@ from numba import njit
 from . import clump, ellipsoid, polyellipsoid, sphere, superquadric
 from .shape import CONVEX, Shape
 
-SHAPES: tuple = tuple(sorted((m.SHAPE for m in (sphere, ellipsoid, polyellipsoid, clump, superquadric)),
-                             key=lambda s: s.code))
+MODULES = (sphere, ellipsoid, polyellipsoid, clump, superquadric)
+SHAPES: tuple = tuple(sorted((m.SHAPE for m in MODULES), key=lambda s: s.code))
 NAMES = {s.code: s.name for s in SHAPES}
 _BY_NAME = {s.name: s for s in SHAPES}
 assert len(NAMES) == len(SHAPES) == len(_BY_NAME), "two shapes share a code or a name"
@@ -87,8 +87,7 @@ def _forget_stale_kernels():
     from pathlib import Path
 
     here = Path(__file__).resolve().parent
-    sources = [Path(__file__).resolve()] + [Path(m.__file__).resolve() for m in (sphere, ellipsoid, polyellipsoid,
-                                                                                  clump, superquadric)]
+    sources = [Path(__file__).resolve()] + [Path(m.__file__).resolve() for m in MODULES]
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
     roots = [here / "__pycache__"] + ([Path(os.environ["NUMBA_CACHE_DIR"])] if os.environ.get("NUMBA_CACHE_DIR") else [])
     stamp = here / "__pycache__" / "registry.sha256"

@@ -19,7 +19,7 @@ from .octant_pairs import poly_octant_pair
 from .resolvers import SUPPORT, YAN2010
 from .support import support_pair
 from .yan2010 import DOUBLE, yan2010_pair
-from .sphere import sphere_gap
+from .sphere import sphere_rows
 
 
 @njit(cache=True)
@@ -100,12 +100,9 @@ def _resolve_bodies(x, kind, axes, r_bound, R, A, Q, M, o, pairs, family, precis
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
         if kind[i] == SPHERE and kind[j] == SPHERE:
-            dep, nx, ny, nz, rs = sphere_gap(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2], r_bound[i],
-                                             r_bound[j])
+            dep, nx, ny, nz, px, py, pz, rs = sphere_rows(x, r_bound, i, j)
             if dep <= 0.0 or rs == 0.0:
                 continue
-            s = r_bound[i] - 0.5 * dep
-            px, py, pz = x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz
             code = 0
         elif kind[i] == POLY_ELLIPSOID or kind[j] == POLY_ELLIPSOID:
             scale = max(r_bound[i], r_bound[j])

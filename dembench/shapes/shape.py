@@ -18,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+import numpy as np
+
 SPHERES, QUADRIC, OCTANTS, MEMBERS, CONVEX = range(5)
 
 
@@ -59,3 +61,12 @@ class Shape:
     fields: tuple = ("axes",)      # the Particles fields that hold its geometry (a restart must match them)
     bed_keys: tuple = ()           # (key, value), ...: its own scene keys in its study beds
     sweep_steps: int = 50_000      # particle-steps a sweep point of this shape times when told `--steps auto`
+
+    def form_of(self, values: dict) -> tuple:
+        """Its form exponents (n1, n2) from the values of its scene keys; 2, 2 for a shape without them."""
+        return tuple(float(v) for v in self.form(values)) if self.form else (2.0, 2.0)
+
+    def reach_of(self, axes6, form) -> float:
+        """How far (m) from its centre a body of semi-axes axes6 (6,) and form exponents (2,) reaches: its
+        `reach`, else its largest semi-axis."""
+        return float(self.reach(axes6, np.asarray(form, dtype=float))) if self.reach else float(np.max(axes6))

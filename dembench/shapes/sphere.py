@@ -21,6 +21,15 @@ def sphere_gap(dx, dy, dz, ri, rj):
     return depth, dx / d, dy / d, dz / d, ri * rj / (ri + rj)
 
 
+@njit(cache=True, inline="always")
+def sphere_rows(x, r, i, j):
+    """(depth, nx, ny, nz, px, py, pz, R*) of spheres i, j of centres x (n,3) and radii r (n,): the contact
+    point midway through the overlap; depth <= 0 or R* = 0 when they do not touch."""
+    dep, nx, ny, nz, rs = sphere_gap(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1], x[j, 2] - x[i, 2], r[i], r[j])
+    s = r[i] - 0.5 * dep
+    return dep, nx, ny, nz, x[i, 0] + s * nx, x[i, 1] + s * ny, x[i, 2] + s * nz, rs
+
+
 @njit(cache=True)
 def sphere_pair(xi, ri, xj, rj):
     """(depth, nx, ny, nz, R*) for two spheres of centres xi, xj (3,) and radii ri, rj (m)."""

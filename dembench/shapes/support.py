@@ -81,6 +81,39 @@ def octant_quadric(M, ax6, ux, uy, uz, sign, inv2, Q):
 
 
 @njit(cache=True, inline="always")
+def tangent_basis(ux, uy, uz):
+    """A unit tangent basis e, f (six scalars) of unit u."""
+    if abs(ux) < 0.9:
+        ex, ey, ez = 0.0, -uz, uy
+    else:
+        ex, ey, ez = uz, 0.0, -ux
+    ne = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
+    ex, ey, ez = ex * ne, ey * ne, ez * ne
+    return ex, ey, ez, uy * ez - uz * ey, uz * ex - ux * ez, ux * ey - uy * ex
+
+
+@njit(cache=True, inline="always")
+def sphere_step(hee, hef, hff, ge, gf):
+    """The step (s1, s2) along the tangent basis for the tangent gradient (ge, gf) and Riemannian Hessian
+    (hee, hef, hff): Newton where the Hessian is positive definite, else a bounded gradient step, within a
+    trust region of 0.5 rad; and its length."""
+    det = hee * hff - hef * hef
+    if hee > 0.0 and det > 0.0:
+        s1 = -(hff * ge - hef * gf) / det
+        s2 = -(hee * gf - hef * ge) / det
+    else:                                     # not convex here: a bounded gradient step
+        gn = math.sqrt(ge * ge + gf * gf)
+        scale = min(0.25 / gn, 1.0) if gn > 0.0 else 0.0
+        s1, s2 = -ge * scale, -gf * scale
+    step = math.sqrt(s1 * s1 + s2 * s2)
+    if step > 0.5:                            # trust region on the sphere
+        s1 *= 0.5 / step
+        s2 *= 0.5 / step
+        step = 0.5
+    return s1, s2, step
+
+
+@njit(cache=True, inline="always")
 def _newton_on_sphere(Q1, Q2, dx, dy, dz, ux, uy, uz):
     """One Newton step on the unit sphere for overlap(u) = sqrt(u^T Q1 u) + sqrt(u^T Q2 u) - u.d.
     Returns (overlap at u, new ux, uy, uz, step length, |tangent gradient|_1)."""
@@ -95,14 +128,7 @@ def _newton_on_sphere(Q1, Q2, dx, dy, dz, ux, uy, uz):
     gx = a0 * i1 + b0 * i2 - dx
     gy = a1 * i1 + b1 * i2 - dy
     gz = a2 * i1 + b2 * i2 - dz
-    # tangent basis e, f of u
-    if abs(ux) < 0.9:
-        ex, ey, ez = 0.0, -uz, uy
-    else:
-        ex, ey, ez = uz, 0.0, -ux
-    ne = 1.0 / math.sqrt(ex * ex + ey * ey + ez * ez)
-    ex, ey, ez = ex * ne, ey * ne, ez * ne
-    fx, fy, fz = uy * ez - uz * ey, uz * ex - ux * ez, ux * ey - uy * ex
+    ex, ey, ez, fx, fy, fz = tangent_basis(ux, uy, uz)
     ge = gx * ex + gy * ey + gz * ez
     gf = gx * fx + gy * fy + gz * fz
     # Riemannian Hessian: sum_k (e^T Q_k e / h_k - (q_k . e)^2 / h_k^3) - overlap (e^T e)
@@ -120,18 +146,7 @@ def _newton_on_sphere(Q1, Q2, dx, dy, dz, ux, uy, uz):
     hee += (ex * qe0 + ey * qe1 + ez * qe2) * i2 - be * be * i23 - val
     hef += (fx * qe0 + fy * qe1 + fz * qe2) * i2 - be * bf * i23
     hff += (fx * qf0 + fy * qf1 + fz * qf2) * i2 - bf * bf * i23 - val
-    det = hee * hff - hef * hef
-    if hee > 0.0 and det > 0.0:
-        s1 = -(hff * ge - hef * gf) / det
-        s2 = -(hee * gf - hef * ge) / det
-    else:                                     # not convex here: a bounded gradient step
-        gn = math.sqrt(ge * ge + gf * gf)
-        scale = min(0.25 / gn, 1.0) if gn > 0.0 else 0.0
-        s1, s2 = -ge * scale, -gf * scale
-    step = math.sqrt(s1 * s1 + s2 * s2)
-    if step > 0.5:                            # trust region on the sphere
-        s1 *= 0.5 / step
-        s2 *= 0.5 / step
+    s1, s2, step = sphere_step(hee, hef, hff, ge, gf)
     ux += s1 * ex + s2 * fx
     uy += s1 * ey + s2 * fy
     uz += s1 * ez + s2 * fz
