@@ -235,6 +235,7 @@ peer-ellipsoid:
 # dembench beside LIGGGHTS with superquadrics on the blocky-grain peer scene (issue 34): needs a LIGGGHTS built
 # by ../shared/peers/liggghts/build_sq.sh (apt-get install -y libboost-dev first), given as LIGGGHTS_SQ.
 peer-blocky:
+	rm -f results/peer_blocky.csv
 	$(PY) experiments/peer_blocky.py --liggghts $(LIGGGHTS_SQ) --n 10 --reps 3 --out results/peer_blocky.csv
 
 # dembench beside LIGGGHTS on the peer sphere scene (needs: apt-get install -y liggghts).
